@@ -1,0 +1,51 @@
+cmake_minimum_required(VERSION 3.20)
+project(ikspes VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(IKSPES_WERROR "Treat compiler warnings as errors (on in CI)" OFF)
+option(IKSPES_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(IKSPES_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(IKSPES_BUILD_BENCH "Build the benchmarks in bench/ (not part of the default tests)" OFF)
+
+# CGAL's CMake ships a FindEigen3 that hides the Eigen3::Eigen target: find Eigen first, in
+# config mode.
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(CGAL 5 REQUIRED)
+find_package(VTK 9 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML IOCore)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(nlohmann_json 3 REQUIRED)
+if(IKSPES_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+endif()
+
+# Project-wide warning and sanitizer flags, applied to our own targets only.
+add_library(ikspes_flags INTERFACE)
+target_compile_options(ikspes_flags INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
+  -Wno-sign-conversion)
+if(IKSPES_WERROR)
+  target_compile_options(ikspes_flags INTERFACE -Werror)
+endif()
+if(IKSPES_SANITIZE)
+  target_compile_options(ikspes_flags INTERFACE -fsanitize=address,undefined
+    -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  target_link_options(ikspes_flags INTERFACE -fsanitize=address,undefined)
+endif()
+
+add_subdirectory(libikspes)
+add_subdirectory(geometry)
+add_subdirectory(tools)
+
+if(IKSPES_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(IKSPES_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,37 @@
+// Particle seeding (SPEC §3-§5): a lattice over the model, boundary layers, tunnel and fissure
+// marks, per-particle strengths.
+#pragma once
+
+#include <cstddef>
+
+#include "ikspes/geometry_types.hpp"
+#include "ikspes/particles.hpp"
+#include "ikspes/scene.hpp"
+
+namespace ikspes::geometry {
+
+struct SeedCounts {
+  std::size_t interior = 0;  // particles inside the model
+  std::size_t boundary = 0;
+  std::size_t tunnel = 0;
+  std::size_t fissure = 0;
+  std::size_t nx = 0, ny = 0;  // interior lattice columns and rows
+};
+
+// Seeds the scene's model with the given geometry:
+// - interior lattice first (row by row from the bottom, left to right), square (cell centres at
+//   origin + (i + 1/2) dx) or hexagonal (rows dx sqrt(3)/2 apart, odd rows shifted dx/2, the
+//   rows centred in the height); then `boundary_layers` layers of the same lattice outside the
+//   model on all sides, corners included (state boundary);
+// - particles inside a tunnel outline: state tunnel; else within fissures.mark_distance of a
+//   fissure: state fissure, mark 0; every other particle mark 1;
+// - volume = lattice cell area, mass = density * volume, density = rho0, velocity and
+//   displacement 0, stress = the in-situ stress, failure mode none, failure step -1;
+// - strengths: ucs from Weibull (heterogeneity, one draw per particle in index order) or the
+//   material value; tensile strength and cohesion scaled by ucs_i / ucs_material.
+// Throws InputError if the spacing does not tile the model (square lattice) or the model holds
+// fewer than 2 particles per side.
+Particles seed_particles(const Scene& scene, const GeometrySet& geometry,
+                         SeedCounts* counts = nullptr);
+
+}  // namespace ikspes::geometry

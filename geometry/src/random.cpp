@@ -1,0 +1,1 @@
+#include "ikspes/geometry/random.hpp"

@@ -1,0 +1,13 @@
+# libikspes: the solver library. `ikspes_core` is plain C++ (no VTK, no CGAL); `ikspes_io` holds
+# the VTK readers and writers (VTK at the edges).
+file(GLOB IKSPES_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(ikspes_core STATIC ${IKSPES_CORE_SOURCES})
+target_include_directories(ikspes_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(ikspes_core PUBLIC OpenMP::OpenMP_CXX Eigen3::Eigen
+  PRIVATE ikspes_flags nlohmann_json::nlohmann_json)
+target_compile_definitions(ikspes_core PRIVATE IKSPES_VERSION="${PROJECT_VERSION}")
+
+file(GLOB IKSPES_IO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/io/*.cpp)
+add_library(ikspes_io STATIC ${IKSPES_IO_SOURCES})
+target_link_libraries(ikspes_io PUBLIC ikspes_core PRIVATE ikspes_flags
+  VTK::CommonCore VTK::CommonDataModel VTK::IOXML VTK::IOCore)

@@ -1,0 +1,35 @@
+// VTK XML files: particles as .vtu, geometry as .vtp. Both written atomically (temporary name,
+// then rename) and read back with checks. VTK stays inside libikspes/io.
+#pragma once
+
+#include <filesystem>
+#include <optional>
+
+#include "ikspes/geometry_types.hpp"
+#include "ikspes/particles.hpp"
+
+namespace ikspes::io {
+
+struct VtuOptions {
+  std::optional<double> time;  // written as the TimeValue field array when set
+};
+
+// Particles as an unstructured grid: points = positions (z = 0), one VTK_VERTEX cell per
+// particle, every registry field with output = true as point data (vectors with 3 components,
+// tensors with 6 named XX YY ZZ XY YZ XZ), field data "state_names". Appended, zlib-compressed
+// binary, 64-bit headers. Throws InputError if the file cannot be written.
+void write_particles_vtu(const std::filesystem::path& file, const Particles& particles,
+                         const VtuOptions& options = {});
+
+// Reads a .vtu into the data model. Every registry field with output = true must be present
+// as point data with the right type, component count and length; otherwise InputError names
+// the file and the array and says what is wrong.
+Particles read_particles_vtu(const std::filesystem::path& file);
+
+// Geometry as polydata: each tunnel outline a closed polyline, each fissure a 2-point line;
+// cell data "kind" (0 tunnel outline, 1 fissure) and "index" (within its kind); field data
+// "tunnel_names".
+void write_geometry_vtp(const std::filesystem::path& file, const GeometrySet& geometry);
+GeometrySet read_geometry_vtp(const std::filesystem::path& file);
+
+}  // namespace ikspes::io

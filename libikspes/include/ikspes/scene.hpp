@@ -1,0 +1,135 @@
+// The scene: every parameter of a run, read from JSON (docs/SCENE.md documents each key).
+//
+// A Scene is fully resolved: defaults filled in, derived values computed, stresses converted to
+// the code's tension-positive convention, paths made absolute. Reading validates everything
+// before anything else happens; an InputError names the file and the dotted key.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "ikspes/geometry_types.hpp"
+
+namespace ikspes {
+
+enum class Lattice { Square, Hexagonal };
+enum class KernelKind { CubicSpline, WendlandC2 };
+enum class StressConvention { CompressionPositive, TensionPositive };
+enum class TunnelShape { Circular, UShaped, Horseshoe, Polygon };
+enum class FissureSource { Random, File };
+enum class WeibullParameter { Scale, Mean };
+
+struct DomainSpec {
+  Vec2 origin;  // lower-left corner of the rock model [m]
+  Vec2 size;    // width, height [m]
+  Box box() const { return {origin, {origin.x + size.x, origin.y + size.y}}; }
+};
+
+struct DiscretisationSpec {
+  double spacing = 0.5;  // particle spacing dx [m]
+  Lattice lattice = Lattice::Square;
+  KernelKind kernel = KernelKind::CubicSpline;
+  double smoothing_ratio = 1.3;  // h / dx
+  int boundary_layers = 3;       // layers outside the model; >= kernel support 2h / dx
+  double smoothing_length() const { return smoothing_ratio * spacing; }
+  double support_radius() const { return 2.0 * smoothing_length(); }
+};
+
+struct MaterialSpec {
+  double density = 2700.0;           // rho0 [kg/m^3]
+  double youngs_modulus = 50.59e9;   // E [Pa]
+  double poisson_ratio = 0.2;        // nu [1]
+  double ucs = 155e6;                // sigma_c [Pa] (Weibull scale or mean, see heterogeneity)
+  double friction_angle_deg = 40.0;  // phi [deg]
+  double cohesion = 0.0;             // c [Pa] (resolved)
+  double tensile_strength = 0.0;     // sigma_t [Pa] (resolved)
+  double bulk_modulus() const { return youngs_modulus / (3.0 * (1.0 - 2.0 * poisson_ratio)); }
+  double shear_modulus() const { return youngs_modulus / (2.0 * (1.0 + poisson_ratio)); }
+};
+
+// In-situ stress in the code's convention (tension positive), whatever the file said.
+struct InSituStress {
+  double sxx = 0.0, syy = 0.0, sxy = 0.0, szz = 0.0;  // [Pa]
+  StressConvention file_convention = StressConvention::CompressionPositive;
+};
+
+struct TunnelSpec {
+  std::string name;
+  TunnelShape shape = TunnelShape::Circular;
+  Vec2 center;                 // [m]
+  double diameter = 12.4;      // circular [m]
+  double span = 12.4;          // u_shaped, horseshoe: width (horseshoe: 2r) [m]
+  double height = 12.4;        // u_shaped: total height [m]
+  double rotation_deg = 0.0;   // counter-clockwise about the centre [deg]
+  int segments = 0;            // polygon segments of a full circle; 0 = automatic
+  std::filesystem::path file;  // polygon: WKT POLYGON or vertex list (absolute)
+  std::vector<Vec2> vertices;  // polygon: inline vertices (alternative to file)
+};
+
+struct LcgSpec {  // article eq. 15; default MINSTD
+  std::uint64_t a = 16807, c = 0, m = 2147483647;
+};
+
+struct FissureSpec {
+  FissureSource source = FissureSource::Random;
+  int count = 20;
+  double length_mean = 9.0, length_std = 0.0;  // [m]
+  double dip_mean_deg = 45.0, dip_std_deg = 0.0;
+  std::uint64_t seed = 1;
+  LcgSpec lcg;
+  Box region;                   // midpoints uniform over this box (default: the model)
+  std::filesystem::path file;   // source = file: segments "x1 y1 x2 y2" per line
+  double mark_distance = 0.25;  // particles within this distance get mark 0 [m] (default dx/2)
+};
+
+struct HeterogeneitySpec {
+  bool enabled = true;           // false: homogeneous (Weibull modulus m = infinity)
+  double weibull_modulus = 5.0;  // m
+  WeibullParameter ucs_is = WeibullParameter::Scale;  // what material.ucs means
+  std::uint64_t seed = 2;
+};
+
+enum class StageKind { Balance, Excavate, Run };
+struct StageSpec {  // placeholder the solver fills (issue 3)
+  StageKind kind = StageKind::Balance;
+  std::string name;
+  int steps = 0;
+  std::vector<std::string> tunnels;  // excavate: outlines to open (empty = all)
+};
+
+struct OutputSpec {
+  int every = 500;                  // frame interval [steps]
+  std::vector<std::string> fields;  // registry field names written to frames
+};
+
+struct Scene {
+  std::string source;              // file name used in messages ("<default>" if built in)
+  std::filesystem::path base_dir;  // relative paths in the scene resolve against this
+  DomainSpec domain;
+  DiscretisationSpec discretisation;
+  MaterialSpec material;
+  InSituStress in_situ;
+  std::vector<TunnelSpec> tunnels;
+  FissureSpec fissures;
+  HeterogeneitySpec heterogeneity;
+  std::vector<StageSpec> stages;
+  OutputSpec output;
+  std::string resolved_json;  // the scene as run: every default filled in (pretty JSON)
+};
+
+// Reads a scene file; `overrides` are "dotted.key=VALUE" strings (VALUE parsed as JSON, else
+// taken as a string) applied before validation. Throws InputError.
+Scene load_scene(const std::filesystem::path& file, const std::vector<std::string>& overrides = {});
+// The built-in default scene (the article's base case) with overrides.
+Scene default_scene(const std::vector<std::string>& overrides = {});
+// Parses scene text; `source` names it in messages, `base_dir` resolves relative paths.
+Scene parse_scene(const std::string& text, const std::string& source,
+                  const std::filesystem::path& base_dir,
+                  const std::vector<std::string>& overrides = {});
+// The full default scene as JSON a user can edit (derived values shown as "auto").
+std::string default_scene_text();
+
+}  // namespace ikspes

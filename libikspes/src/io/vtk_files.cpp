@@ -1,0 +1,1 @@
+#include "ikspes/io/vtk_files.hpp"

@@ -1,0 +1,23 @@
+include(GoogleTest)
+
+# One test executable per folder, from every .cpp in it.
+function(ikspes_test_suite name dir)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cpp)
+  if(NOT sources)
+    return()
+  endif()
+  add_executable(${name} ${sources})
+  target_link_libraries(${name} PRIVATE ${ARGN} ikspes_flags GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    IKSPES_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    IKSPES_TOOLS_DIR="${PROJECT_BINARY_DIR}/tools")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${dir})
+endfunction()
+
+ikspes_test_suite(test_libikspes libikspes ikspes_core)
+ikspes_test_suite(test_io io ikspes_io VTK::CommonCore VTK::CommonDataModel VTK::IOXML)
+ikspes_test_suite(test_geometry geometry ikspes_geometry)
+ikspes_test_suite(test_tools tools ikspes_core)
+if(TARGET test_tools)
+  add_dependencies(test_tools ikspes ikspes-outline ikspes-fissures ikspes-seed)
+endif()

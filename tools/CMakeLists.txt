@@ -1,0 +1,15 @@
+# One thin main per tool; shared option parsing in common/.
+file(GLOB IKSPES_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/common/*.cpp)
+if(NOT IKSPES_CLI_SOURCES)
+  return()
+endif()
+add_library(ikspes_cli STATIC ${IKSPES_CLI_SOURCES})
+target_include_directories(ikspes_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common)
+target_link_libraries(ikspes_cli PUBLIC ikspes_core ikspes_io ikspes_geometry PRIVATE ikspes_flags)
+
+foreach(tool ikspes ikspes-outline ikspes-fissures ikspes-seed)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${tool}.cpp)
+    add_executable(${tool} ${tool}.cpp)
+    target_link_libraries(${tool} PRIVATE ikspes_cli ikspes_flags)
+  endif()
+endforeach()
