@@ -14,7 +14,7 @@ function(ikspes_test_suite name dir)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${dir})
 endfunction()
 
-ikspes_test_suite(test_libikspes libikspes ikspes_core)
+ikspes_test_suite(test_libikspes libikspes ikspes_core nlohmann_json::nlohmann_json)
 ikspes_test_suite(test_io io ikspes_io VTK::CommonCore VTK::CommonDataModel VTK::IOXML)
 ikspes_test_suite(test_geometry geometry ikspes_geometry)
 ikspes_test_suite(test_tools tools ikspes_core)

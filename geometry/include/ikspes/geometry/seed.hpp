@@ -31,7 +31,16 @@ struct SeedCounts {
 //   material value; tensile strength and cohesion scaled by ucs_i / ucs_material.
 // Throws InputError if the spacing does not tile the model (square lattice) or the model holds
 // fewer than 2 particles per side.
+// Throws InputError also if the model would hold more than kMaxParticles (see below).
 Particles seed_particles(const Scene& scene, const GeometrySet& geometry,
                          SeedCounts* counts = nullptr);
+
+// The number of particles seed_particles would make (interior and boundary), computed without
+// allocating; throws InputError for the same spacing and size errors as seed_particles.
+std::size_t estimate_particle_count(const Scene& scene);
+
+// Larger models are refused (at Particles::bytes_per_particle() each, about 7 GB): most likely
+// a spacing typed in the wrong unit.
+inline constexpr std::size_t kMaxParticles = 50'000'000;
 
 }  // namespace ikspes::geometry

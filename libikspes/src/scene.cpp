@@ -1,0 +1,693 @@
+// Scene reading and validation. Every key is read through a Section, which records the value
+// it used (or its default) into two documents: the template (what `ikspes run --print-scene`
+// prints; derived values shown as "auto") and the resolved scene (what a run folder's
+// scene.json holds; every value filled in). Keys a section did not read are errors, so the
+// code below is the one list of scene keys; docs/SCENE.md documents them and a test checks that
+// every key of the default scene is documented there.
+#include "ikspes/scene.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <set>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "ikspes/error.hpp"
+#include "ikspes/particles.hpp"
+
+namespace ikspes {
+
+namespace fs = std::filesystem;
+using json = nlohmann::ordered_json;
+
+namespace {
+
+std::string fmt(double v) {
+  std::ostringstream s;
+  s.precision(10);
+  s << v;
+  return s.str();
+}
+
+std::string type_name(const json& v) {
+  if (v.is_null()) return "null";
+  if (v.is_boolean()) return "a boolean";
+  if (v.is_number()) return "a number";
+  if (v.is_string()) return "a string (\"" + v.get<std::string>() + "\")";
+  if (v.is_array()) return "an array";
+  return "an object";
+}
+
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j)
+      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] != b[j - 1])});
+    std::swap(prev, cur);
+  }
+  return prev[b.size()];
+}
+
+// Allowed range of a number; bounds are inclusive unless marked open.
+struct Range {
+  double lo = -std::numeric_limits<double>::infinity();
+  double hi = std::numeric_limits<double>::infinity();
+  bool lo_open = false, hi_open = false;
+  static Range any() { return {}; }
+  static Range positive() { return {0.0, Range{}.hi, true, false}; }
+  static Range nonnegative() { return {0.0, Range{}.hi, false, false}; }
+  static Range open(double a, double b) { return {a, b, true, true}; }
+  static Range closed(double a, double b) { return {a, b, false, false}; }
+  bool contains(double v) const {
+    return (lo_open ? v > lo : v >= lo) && (hi_open ? v < hi : v <= hi);
+  }
+  std::string describe() const {
+    if (std::isinf(hi)) return std::string(lo_open ? "> " : ">= ") + fmt(lo);
+    if (std::isinf(lo)) return std::string(hi_open ? "< " : "<= ") + fmt(hi);
+    return std::string("in ") + (lo_open ? "(" : "[") + fmt(lo) + ", " + fmt(hi) +
+           (hi_open ? ")" : "]");
+  }
+};
+
+// One JSON object of the scene being read.
+class Section {
+ public:
+  Section(const std::string& source, const json& in, std::string path, json& tmpl, json& res)
+      : source_(source), in_(in), path_(std::move(path)), tmpl_(tmpl), res_(res) {
+    if (!in_.is_object()) fail("", "expected an object, got " + type_name(in_));
+    tmpl_ = json::object();
+    res_ = json::object();
+  }
+
+  [[noreturn]] void fail(const std::string& key, const std::string& what) const {
+    throw InputError(source_ + ": " + where(key) + ": " + what);
+  }
+  std::string where(const std::string& key) const {
+    if (key.empty()) return path_.empty() ? "(top level)" : path_;
+    return path_.empty() ? key : path_ + "." + key;
+  }
+  bool has(const std::string& key) const { return in_.contains(key); }
+  const std::string& source() const { return source_; }
+
+  double number(const std::string& key, double def, const std::string& unit, Range r) {
+    const double v = has(key) ? as_number(key, in_.at(key)) : def;
+    check_range(key, v, r);
+    record(key, v, v, unit);
+    return v;
+  }
+  // A number, or "auto" (the default) for a value derived later with set_resolved().
+  std::optional<double> number_or_auto(const std::string& key, const std::string& unit,
+                                       Range r) {
+    if (!has(key) || (in_.at(key).is_string() && in_.at(key).get<std::string>() == "auto")) {
+      record(key, "auto", nullptr, unit);
+      return std::nullopt;
+    }
+    const double v = as_number(key, in_.at(key), true);
+    check_range(key, v, r);
+    record(key, v, v, unit);
+    return v;
+  }
+  void set_resolved(const std::string& key, json v) { res_[key] = std::move(v); }
+
+  long long integer(const std::string& key, long long def, const std::string& unit,
+                    long long lo, long long hi) {
+    long long v = def;
+    if (has(key)) {
+      const double d = as_number(key, in_.at(key));
+      if (d != std::floor(d)) fail(key, "expected an integer, got " + fmt(d));
+      if (d < static_cast<double>(lo) || d > static_cast<double>(hi))
+        fail(key, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " +
+                      fmt(d));
+      v = static_cast<long long>(d);
+    }
+    record(key, v, v, unit);
+    return v;
+  }
+  std::uint64_t unsigned_integer(const std::string& key, std::uint64_t def) {
+    std::uint64_t v = def;
+    if (has(key)) {
+      const json& j = in_.at(key);
+      if (j.is_number_unsigned())
+        v = j.get<std::uint64_t>();
+      else if (j.is_number_integer() && j.get<long long>() >= 0)
+        v = static_cast<std::uint64_t>(j.get<long long>());
+      else
+        fail(key, "expected a non-negative integer, got " + type_name(j));
+    }
+    record(key, v, v, "");
+    return v;
+  }
+  bool boolean(const std::string& key, bool def) {
+    bool v = def;
+    if (has(key)) {
+      if (!in_.at(key).is_boolean())
+        fail(key, "expected true or false, got " + type_name(in_.at(key)));
+      v = in_.at(key).get<bool>();
+    }
+    record(key, v, v, "");
+    return v;
+  }
+  std::string string(const std::string& key, const std::string& def) {
+    std::string v = def;
+    if (has(key)) {
+      if (!in_.at(key).is_string()) fail(key, "expected a string, got " + type_name(in_.at(key)));
+      v = in_.at(key).get<std::string>();
+    }
+    record(key, v, v, "");
+    return v;
+  }
+  // One of named choices; returns its index.
+  template <typename E>
+  E choice(const std::string& key, E def, const std::vector<std::pair<std::string, E>>& names) {
+    std::string given;
+    for (const auto& [n, e] : names)
+      if (e == def) given = n;
+    if (has(key)) {
+      if (!in_.at(key).is_string()) fail(key, "expected a string, got " + type_name(in_.at(key)));
+      given = in_.at(key).get<std::string>();
+    }
+    for (const auto& [n, e] : names) {
+      if (n == given) {
+        record(key, n, n, "");
+        return e;
+      }
+    }
+    std::string list;
+    for (const auto& [n, e] : names) list += (list.empty() ? "\"" : ", \"") + n + "\"";
+    fail(key, "unknown value \"" + given + "\"; expected one of " + list);
+  }
+  Vec2 vec2(const std::string& key, Vec2 def, const std::string& unit, Range r) {
+    Vec2 v = has(key) ? as_vec2(key, in_.at(key)) : def;
+    if (!r.contains(v.x)) fail(key + "[0]", "must be " + r.describe() + ", got " + fmt(v.x));
+    if (!r.contains(v.y)) fail(key + "[1]", "must be " + r.describe() + ", got " + fmt(v.y));
+    record(key, json::array({v.x, v.y}), json::array({v.x, v.y}), unit);
+    return v;
+  }
+  std::optional<Vec2> vec2_or_auto(const std::string& key, const std::string& unit) {
+    if (!has(key) || (in_.at(key).is_string() && in_.at(key).get<std::string>() == "auto")) {
+      record(key, "auto", nullptr, unit);
+      return std::nullopt;
+    }
+    Vec2 v = as_vec2(key, in_.at(key));
+    record(key, json::array({v.x, v.y}), json::array({v.x, v.y}), unit);
+    return v;
+  }
+  const json& raw(const std::string& key) const { return in_.at(key); }
+  void record_raw(const std::string& key, const json& t, const json& r, const std::string& unit) {
+    record(key, t, r, unit);
+  }
+
+  Section child(const std::string& key) {
+    static const json empty = json::object();
+    used_.insert(key);
+    return Section(source_, has(key) ? in_.at(key) : empty, where(key), tmpl_[key], res_[key]);
+  }
+
+  // Every key of the input must have been read; keys starting with '_' are comments.
+  void finish() {
+    if (!units_.empty()) {
+      tmpl_["_units"] = units_;
+    }
+    for (const auto& [key, value] : in_.items()) {
+      if (key.starts_with("_") || used_.count(key)) continue;
+      std::string best;
+      std::size_t best_d = 3;
+      for (const auto& u : used_) {
+        const std::size_t d = edit_distance(key, u);
+        if (d < best_d) best_d = d, best = u;
+      }
+      std::string msg = "unknown key";
+      if (!best.empty()) msg += " (did you mean \"" + best + "\"?)";
+      if (!extra_hint_.empty()) msg += "; " + extra_hint_;
+      fail(key, msg);
+    }
+  }
+  void hint(std::string h) { extra_hint_ = std::move(h); }
+
+ private:
+  double as_number(const std::string& key, const json& v, bool or_auto = false) const {
+    if (!v.is_number())
+      fail(key, std::string("expected a number") + (or_auto ? " or \"auto\"" : "") + ", got " +
+                    type_name(v));
+    const double d = v.get<double>();
+    if (!std::isfinite(d)) fail(key, "must be finite");
+    return d;
+  }
+  Vec2 as_vec2(const std::string& key, const json& v) const {
+    if (!v.is_array() || v.size() != 2)
+      fail(key, "expected an array of 2 numbers [x, y], got " + type_name(v));
+    return {as_number(key + "[0]", v[0]), as_number(key + "[1]", v[1])};
+  }
+  void check_range(const std::string& key, double v, const Range& r) const {
+    if (!r.contains(v)) fail(key, "must be " + r.describe() + ", got " + fmt(v));
+  }
+  void record(const std::string& key, const json& t, const json& r, const std::string& unit) {
+    used_.insert(key);
+    tmpl_[key] = t;
+    res_[key] = r;
+    if (!unit.empty()) units_[key] = unit;
+  }
+
+  const std::string& source_;
+  const json& in_;
+  std::string path_;
+  json& tmpl_;
+  json& res_;
+  std::set<std::string> used_;
+  json units_ = json::object();
+  std::string extra_hint_;
+};
+
+// An array of objects, each read by `read_item`.
+template <typename F>
+void read_array(Section& parent, const std::string& key, const json& def, F read_item) {
+  const json& arr = parent.has(key) ? parent.raw(key) : def;
+  if (!arr.is_array()) parent.fail(key, "expected an array, got " + type_name(arr));
+  json t = json::array(), r = json::array();
+  for (std::size_t k = 0; k < arr.size(); ++k) {
+    json ti, ri;
+    Section item(parent.source(), arr[k], parent.where(key) + "[" + std::to_string(k) + "]", ti,
+                 ri);
+    read_item(item, k, arr.size());
+    item.finish();
+    t.push_back(std::move(ti));
+    r.push_back(std::move(ri));
+  }
+  parent.record_raw(key, t, r, "");
+}
+
+json default_tunnels() { return json::array({json::object()}); }
+json default_stages() {
+  return json::array({{{"kind", "balance"}, {"name", "balance"}, {"steps", 7000}},
+                      {{"kind", "excavate"}, {"name", "excavation"}},
+                      {{"kind", "run"}, {"name", "run"}, {"steps", 3000}}});
+}
+
+void read_domain(Section s, Scene& sc) {
+  sc.domain.size = s.vec2("size", {100.0, 100.0}, "m", Range::positive());
+  if (auto o = s.vec2_or_auto("origin", "m")) {
+    sc.domain.origin = *o;
+  } else {
+    sc.domain.origin = {-sc.domain.size.x / 2, -sc.domain.size.y / 2};
+    s.set_resolved("origin", json::array({sc.domain.origin.x, sc.domain.origin.y}));
+  }
+  s.finish();
+}
+
+void read_discretisation(Section s, Scene& sc) {
+  auto& d = sc.discretisation;
+  const bool gave_count = s.has("particles_per_side");
+  const auto n = s.integer("particles_per_side", 200, "", 2, 1000000);
+  const auto dx = s.number_or_auto("spacing", "m", Range::positive());
+  if (dx) {
+    d.spacing = *dx;
+    const double per_side = sc.domain.size.x / *dx;
+    if (gave_count && std::abs(per_side - static_cast<double>(n)) > 1e-9 * per_side)
+      s.fail("particles_per_side", std::to_string(n) + " contradicts spacing " + fmt(*dx) +
+                                       " (" + fmt(per_side) +
+                                       " per side over the domain width): give one of the two");
+  } else {
+    d.spacing = sc.domain.size.x / static_cast<double>(n);
+  }
+  s.set_resolved("spacing", d.spacing);
+  s.set_resolved("particles_per_side", std::llround(sc.domain.size.x / d.spacing));
+  if (d.spacing * 2 > std::min(sc.domain.size.x, sc.domain.size.y))
+    s.fail("spacing", fmt(d.spacing) + " m leaves fewer than 2 particles across the domain");
+  d.lattice = s.choice<Lattice>("lattice", Lattice::Square,
+                                {{"square", Lattice::Square}, {"hexagonal", Lattice::Hexagonal}});
+  d.kernel = s.choice<KernelKind>(
+      "kernel", KernelKind::CubicSpline,
+      {{"cubic_spline", KernelKind::CubicSpline}, {"wendland_c2", KernelKind::WendlandC2}});
+  d.smoothing_ratio = s.number("smoothing_ratio", 1.3, "1", Range{0.5, 3.0, true, false});
+  const int needed = static_cast<int>(std::ceil(2.0 * d.smoothing_ratio - 1e-9));
+  if (auto b = s.number_or_auto("boundary_layers", "", Range::positive())) {
+    if (*b != std::floor(*b)) s.fail("boundary_layers", "expected an integer, got " + fmt(*b));
+    if (*b < needed)
+      s.fail("boundary_layers", "must be at least ceil(2 h/dx) = " + std::to_string(needed) +
+                                    " (one kernel support), got " + fmt(*b));
+    d.boundary_layers = static_cast<int>(*b);
+  } else {
+    d.boundary_layers = needed;
+  }
+  s.set_resolved("boundary_layers", d.boundary_layers);
+  s.finish();
+}
+
+void read_material(Section s, Scene& sc) {
+  auto& m = sc.material;
+  m.density = s.number("density", 2700.0, "kg/m^3", Range::positive());
+  m.youngs_modulus = s.number("youngs_modulus", 50.59e9, "Pa", Range::positive());
+  m.poisson_ratio = s.number("poisson_ratio", 0.2, "1", Range::open(-1.0, 0.5));
+  m.ucs = s.number("ucs", 155e6, "Pa", Range::positive());
+  m.friction_angle_deg = s.number("friction_angle", 40.0, "deg", Range::open(0.0, 90.0));
+  const double phi = m.friction_angle_deg * M_PI / 180.0;
+  // SPEC §5: c = sigma_c (1 - sin phi) / (2 cos phi), so that Mohr-Coulomb's uniaxial strength
+  // equals sigma_c; sigma_t = sigma_c / 10. Neither is stated in the article.
+  m.cohesion = s.number_or_auto("cohesion", "Pa", Range::positive())
+                   .value_or(m.ucs * (1.0 - std::sin(phi)) / (2.0 * std::cos(phi)));
+  m.tensile_strength =
+      s.number_or_auto("tensile_strength", "Pa", Range::positive()).value_or(m.ucs / 10.0);
+  s.set_resolved("cohesion", m.cohesion);
+  s.set_resolved("tensile_strength", m.tensile_strength);
+  s.finish();
+}
+
+void read_in_situ(Section s, Scene& sc) {
+  auto& st = sc.in_situ;
+  st.file_convention = s.choice<StressConvention>(
+      "convention", StressConvention::CompressionPositive,
+      {{"compression_positive", StressConvention::CompressionPositive},
+       {"tension_positive", StressConvention::TensionPositive}});
+  const double sxx = s.number("sxx", 38.89e6, "Pa", Range::any());
+  const double syy = s.number("syy", 42.15e6, "Pa", Range::any());
+  const double sxy = s.number("sxy", 5.85e6, "Pa", Range::any());
+  // Plane strain from a state with no out-of-plane strain: szz = nu (sxx + syy).
+  const double szz = s.number_or_auto("szz", "Pa", Range::any())
+                         .value_or(sc.material.poisson_ratio * (sxx + syy));
+  s.set_resolved("szz", szz);
+  // The code is tension positive (SPEC preamble): convert once, here.
+  const double sign = st.file_convention == StressConvention::CompressionPositive ? -1.0 : 1.0;
+  st.sxx = sign * sxx;
+  st.syy = sign * syy;
+  st.sxy = sign * sxy;
+  st.szz = sign * szz;
+  s.finish();
+}
+
+void read_tunnel(Section& s, std::size_t k, std::size_t count, Scene& sc) {
+  TunnelSpec t;
+  const std::string def_name = count == 1 ? "tunnel" : "tunnel" + std::to_string(k + 1);
+  t.name = s.string("name", def_name);
+  if (t.name.empty()) s.fail("name", "must not be empty");
+  t.shape = s.choice<TunnelShape>("shape", TunnelShape::Circular,
+                                  {{"circular", TunnelShape::Circular},
+                                   {"u_shaped", TunnelShape::UShaped},
+                                   {"horseshoe", TunnelShape::Horseshoe},
+                                   {"polygon", TunnelShape::Polygon}});
+  const Vec2 mid{sc.domain.origin.x + sc.domain.size.x / 2,
+                 sc.domain.origin.y + sc.domain.size.y / 2};
+  if (t.shape == TunnelShape::Polygon) {
+    // Polygon vertices are model coordinates (a CAD outline): no centre or rotation.
+    s.hint("a polygon takes \"file\" or \"vertices\" in model coordinates");
+    const bool has_file = s.has("file"), has_vertices = s.has("vertices");
+    if (has_file == has_vertices)
+      s.fail("", "a polygon tunnel needs exactly one of \"file\" or \"vertices\"");
+    if (has_file) {
+      const std::string f = s.string("file", "");
+      if (f.empty()) s.fail("file", "must not be empty");
+      t.file = fs::path(f).is_absolute() ? fs::path(f) : sc.base_dir / f;
+      s.set_resolved("file", t.file.string());
+    } else {
+      const json& v = s.raw("vertices");
+      if (!v.is_array()) s.fail("vertices", "expected an array of [x, y], got " + type_name(v));
+      json t_out = json::array();
+      for (std::size_t i = 0; i < v.size(); ++i) {
+        const std::string key = "vertices[" + std::to_string(i) + "]";
+        if (!v[i].is_array() || v[i].size() != 2 || !v[i][0].is_number() ||
+            !v[i][1].is_number())
+          s.fail(key, "expected [x, y] with two numbers, got " + type_name(v[i]));
+        t.vertices.push_back({v[i][0].get<double>(), v[i][1].get<double>()});
+        t_out.push_back(json::array({t.vertices.back().x, t.vertices.back().y}));
+      }
+      s.record_raw("vertices", t_out, t_out, "m");
+    }
+  } else {
+    const char* keys = t.shape == TunnelShape::Circular ? "diameter"
+                       : t.shape == TunnelShape::UShaped  ? "span, height"
+                                                          : "span";
+    s.hint(std::string("this shape takes: name, shape, center, ") + keys + ", rotation, segments");
+    if (auto c = s.vec2_or_auto("center", "m")) {
+      t.center = *c;
+    } else {
+      t.center = mid;
+      s.set_resolved("center", json::array({mid.x, mid.y}));
+    }
+    if (t.shape == TunnelShape::Circular) {
+      t.diameter = s.number("diameter", 12.4, "m", Range::positive());
+    } else {
+      t.span = s.number("span", 12.4, "m", Range::positive());
+      if (t.shape == TunnelShape::UShaped) {
+        t.height = s.number("height", 12.4, "m", Range::positive());
+        if (t.height < t.span / 2)
+          s.fail("height", "must be at least span/2 = " + fmt(t.span / 2) +
+                               " m (the semicircular crown), got " + fmt(t.height));
+      }
+    }
+    t.rotation_deg = s.number("rotation", 0.0, "deg", Range::any());
+    t.segments = static_cast<int>(s.integer("segments", 0, "", 0, 1000000));
+    if (t.segments != 0 && t.segments < 8)
+      s.fail("segments", "must be 0 (automatic) or at least 8, got " +
+                             std::to_string(t.segments));
+  }
+  for (const auto& other : sc.tunnels)
+    if (other.name == t.name) s.fail("name", "\"" + t.name + "\" is used by another tunnel");
+  sc.tunnels.push_back(std::move(t));
+}
+
+void read_fissures(Section s, Scene& sc) {
+  auto& f = sc.fissures;
+  f.source = s.choice<FissureSource>("source", FissureSource::Random,
+                                     {{"random", FissureSource::Random},
+                                      {"file", FissureSource::File}});
+  if (f.source == FissureSource::File) {
+    s.hint("with source \"file\" the keys are: source, file, mark_distance");
+    const std::string file = s.string("file", "");
+    if (file.empty()) s.fail("file", "source \"file\" needs a file of segments");
+    f.file = fs::path(file).is_absolute() ? fs::path(file) : sc.base_dir / file;
+    s.set_resolved("file", f.file.string());
+  } else {
+    s.hint("with source \"random\" the keys are: source, count, length_mean, length_std, "
+           "dip_mean, dip_std, seed, lcg, region, mark_distance");
+    f.count = static_cast<int>(s.integer("count", 20, "", 0, 1000000));
+    f.length_mean = s.number("length_mean", 9.0, "m", Range::positive());
+    f.length_std = s.number("length_std", 0.0, "m", Range::nonnegative());
+    f.dip_mean_deg = s.number("dip_mean", 45.0, "deg", Range::any());
+    f.dip_std_deg = s.number("dip_std", 0.0, "deg", Range::nonnegative());
+    f.seed = s.unsigned_integer("seed", 1);
+    {
+      Section l = s.child("lcg");
+      f.lcg.a = l.unsigned_integer("a", 16807);
+      f.lcg.c = l.unsigned_integer("c", 0);
+      f.lcg.m = l.unsigned_integer("m", 2147483647);
+      if (f.lcg.m < 2 || f.lcg.m > (1ULL << 62)) l.fail("m", "must be in [2, 2^62]");
+      if (f.lcg.a == 0 || f.lcg.a >= f.lcg.m) l.fail("a", "must be in [1, m)");
+      if (f.lcg.c >= f.lcg.m) l.fail("c", "must be in [0, m)");
+      if (f.lcg.c == 0 && f.seed % f.lcg.m == 0)
+        s.fail("seed", "must not be a multiple of lcg.m when lcg.c = 0 (the generator would "
+                       "stay at 0)");
+      l.finish();
+    }
+    const Box dom = sc.domain.box();
+    if (s.has("region") && !(s.raw("region").is_string() && s.raw("region") == "auto")) {
+      const json& r = s.raw("region");
+      if (!r.is_array() || r.size() != 4 ||
+          !std::all_of(r.begin(), r.end(), [](const json& v) { return v.is_number(); }))
+        s.fail("region", "expected \"auto\" or [xmin, ymin, xmax, ymax], got " + type_name(r));
+      f.region = {{r[0].get<double>(), r[1].get<double>()},
+                  {r[2].get<double>(), r[3].get<double>()}};
+      if (!(f.region.min.x < f.region.max.x && f.region.min.y < f.region.max.y))
+        s.fail("region", "needs xmin < xmax and ymin < ymax");
+      if (f.region.min.x < dom.min.x || f.region.min.y < dom.min.y ||
+          f.region.max.x > dom.max.x || f.region.max.y > dom.max.y)
+        s.fail("region", "must lie inside the domain");
+      s.record_raw("region", r, r, "m");
+    } else {
+      f.region = dom;
+      s.record_raw("region", "auto",
+                   json::array({dom.min.x, dom.min.y, dom.max.x, dom.max.y}), "m");
+    }
+  }
+  f.mark_distance = s.number_or_auto("mark_distance", "m", Range::nonnegative())
+                        .value_or(sc.discretisation.spacing / 2);
+  s.set_resolved("mark_distance", f.mark_distance);
+  s.finish();
+}
+
+void read_heterogeneity(Section s, Scene& sc) {
+  auto& h = sc.heterogeneity;
+  h.enabled = s.boolean("enabled", true);
+  h.weibull_modulus = s.number("weibull_modulus", 5.0, "1", Range{0.0, 1000.0, true, false});
+  h.ucs_is = s.choice<WeibullParameter>(
+      "ucs_is", WeibullParameter::Scale,
+      {{"scale", WeibullParameter::Scale}, {"mean", WeibullParameter::Mean}});
+  h.seed = s.unsigned_integer("seed", 2);
+  s.finish();
+}
+
+void read_stage(Section& s, std::size_t k, Scene& sc) {
+  StageSpec st;
+  st.kind = s.choice<StageKind>("kind", StageKind::Balance,
+                                {{"balance", StageKind::Balance},
+                                 {"excavate", StageKind::Excavate},
+                                 {"run", StageKind::Run}});
+  st.name = s.string("name", "stage" + std::to_string(k + 1));
+  st.steps = static_cast<int>(
+      s.integer("steps", st.kind == StageKind::Balance ? 7000 : 0, "", 0, 1000000000));
+  if (st.kind == StageKind::Excavate) {
+    json names = json::array();
+    if (s.has("tunnels")) {
+      const json& v = s.raw("tunnels");
+      if (!v.is_array()) s.fail("tunnels", "expected an array of tunnel names");
+      for (const auto& n : v) {
+        if (!n.is_string()) s.fail("tunnels", "expected tunnel names, got " + type_name(n));
+        const std::string name = n.get<std::string>();
+        if (std::none_of(sc.tunnels.begin(), sc.tunnels.end(),
+                         [&](const TunnelSpec& t) { return t.name == name; }))
+          s.fail("tunnels", "no tunnel is named \"" + name + "\"");
+        st.tunnels.push_back(name);
+        names.push_back(name);
+      }
+    }
+    s.record_raw("tunnels", names, names, "");
+  }
+  sc.stages.push_back(std::move(st));
+}
+
+void read_output(Section s, Scene& sc) {
+  sc.output.every = static_cast<int>(s.integer("every", 500, "", 1, 1000000000));
+  json names = json::array();
+  if (s.has("fields")) {
+    const json& v = s.raw("fields");
+    if (!v.is_array()) s.fail("fields", "expected an array of field names");
+    for (const auto& n : v) {
+      if (!n.is_string() || !find_field(n.get<std::string>()))
+        s.fail("fields", "unknown field " + n.dump() + " (see docs/SCENE.md for the list)");
+      sc.output.fields.push_back(n.get<std::string>());
+    }
+  } else {
+    for (const auto& f : field_registry())
+      if (f.output) sc.output.fields.emplace_back(f.name);
+  }
+  for (const auto& n : sc.output.fields) names.push_back(n);
+  s.record_raw("fields", names, names, "");
+  s.finish();
+}
+
+struct Parsed {
+  Scene scene;
+  json tmpl, res;
+};
+
+Parsed parse(const json& in, const std::string& source, const fs::path& base_dir) {
+  Parsed p;
+  Scene& sc = p.scene;
+  sc.source = source;
+  sc.base_dir = base_dir;
+  Section top(source, in, "", p.tmpl, p.res);
+  top.string("description", "");
+  read_domain(top.child("domain"), sc);
+  read_discretisation(top.child("discretisation"), sc);
+  read_material(top.child("material"), sc);
+  read_in_situ(top.child("in_situ_stress"), sc);
+  read_array(top, "tunnels", default_tunnels(),
+             [&](Section& s, std::size_t k, std::size_t n) { read_tunnel(s, k, n, sc); });
+  if (sc.tunnels.empty()) top.fail("tunnels", "needs at least one tunnel");
+  read_fissures(top.child("fissures"), sc);
+  read_heterogeneity(top.child("heterogeneity"), sc);
+  read_array(top, "stages", default_stages(),
+             [&](Section& s, std::size_t k, std::size_t) { read_stage(s, k, sc); });
+  read_output(top.child("output"), sc);
+  top.finish();
+  sc.resolved_json = p.res.dump(2) + "\n";
+  return p;
+}
+
+// "a.b.0.c=VALUE": VALUE is JSON if it parses, else a string.
+void apply_override(json& doc, const std::string& assignment, const json& defaults) {
+  const auto eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw UsageError("--set " + assignment + ": expected KEY=VALUE");
+  const std::string key = assignment.substr(0, eq), text = assignment.substr(eq + 1);
+  json value = json::parse(text, nullptr, false);
+  if (value.is_discarded()) value = text;
+
+  std::vector<std::string> parts;
+  std::stringstream ss(key);
+  for (std::string part; std::getline(ss, part, '.');) {
+    if (part.empty()) throw UsageError("--set " + assignment + ": empty key segment");
+    parts.push_back(part);
+  }
+  json* node = &doc;
+  const json* def = &defaults;
+  for (std::size_t i = 0; i < parts.size(); ++i) {
+    const std::string& part = parts[i];
+    const bool last = i + 1 == parts.size();
+    const bool index = !part.empty() && std::all_of(part.begin(), part.end(), [](unsigned char c) { return std::isdigit(c) != 0; });
+    if (index && node->is_array()) {
+      const std::size_t k = std::stoul(part);
+      if (k > node->size())
+        throw InputError("--set " + assignment + ": index " + part + " is out of range (" +
+                         std::to_string(node->size()) + " items)");
+      if (k == node->size()) node->push_back(json::object());
+      node = &(*node)[k];
+      def = (def && def->is_array() && k < def->size()) ? &(*def)[k] : nullptr;
+    } else {
+      if (!node->is_object())
+        throw InputError("--set " + assignment + ": \"" + part + "\" is inside a value that is " +
+                         type_name(*node) + ", not an object");
+      const json* sub = (def && def->is_object() && def->contains(part)) ? &def->at(part) : nullptr;
+      if (!node->contains(part) && !last) {
+        // "stages.2.steps=100" edits the third default stage.
+        (*node)[part] = (sub && sub->is_array()) ? *sub : json::object();
+      }
+      node = &(*node)[part];
+      def = sub;
+    }
+    if (last) *node = value;
+  }
+}
+
+json default_template() {
+  static const json t = parse(json::object(), "<default>", fs::current_path()).tmpl;
+  return t;
+}
+
+Scene parse_json(json in, const std::string& source, const fs::path& base_dir,
+                 const std::vector<std::string>& overrides) {
+  if (!overrides.empty()) {
+    // Arrays absent from the file start from their default items (objects start empty and
+    // take their defaults when read).
+    const json defaults = {{"tunnels", default_tunnels()}, {"stages", default_stages()}};
+    for (const auto& o : overrides) apply_override(in, o, defaults);
+  }
+  return parse(in, source, base_dir).scene;
+}
+
+}  // namespace
+
+Scene parse_scene(const std::string& text, const std::string& source, const fs::path& base_dir,
+                  const std::vector<std::string>& overrides) {
+  json in;
+  try {
+    in = json::parse(text);
+  } catch (const json::parse_error& e) {
+    // nlohmann's message carries "line L, column C".
+    std::string what = e.what();
+    const auto p = what.find("parse error");
+    throw InputError(source + ": invalid JSON: " + (p == std::string::npos ? what : what.substr(p)));
+  }
+  return parse_json(std::move(in), source, base_dir, overrides);
+}
+
+Scene load_scene(const fs::path& file, const std::vector<std::string>& overrides) {
+  std::ifstream f(file, std::ios::binary);
+  if (!f) throw InputError(file.string() + ": cannot open scene file");
+  std::stringstream buf;
+  buf << f.rdbuf();
+  const fs::path dir = fs::absolute(file).parent_path();
+  return parse_scene(buf.str(), file.string(), dir, overrides);
+}
+
+Scene default_scene(const std::vector<std::string>& overrides) {
+  return parse_json(json::object(), "<default scene>", fs::current_path(), overrides);
+}
+
+std::string default_scene_text() { return default_template().dump(2) + "\n"; }
+
+}  // namespace ikspes

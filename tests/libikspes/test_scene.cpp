@@ -1,0 +1,230 @@
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <regex>
+#include <set>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "ikspes/error.hpp"
+#include "ikspes/scene.hpp"
+
+using namespace ikspes;
+using ::testing::HasSubstr;
+
+namespace {
+
+Scene parse(const std::string& text, const std::vector<std::string>& sets = {}) {
+  return parse_scene(text, "s.json", "/tmp", sets);
+}
+
+std::string error_of(const std::string& text, const std::vector<std::string>& sets = {}) {
+  try {
+    parse(text, sets);
+  } catch (const InputError& e) {
+    return e.what();
+  } catch (const UsageError& e) {
+    return std::string("usage: ") + e.what();
+  }
+  return "no error";
+}
+
+}  // namespace
+
+TEST(SceneDefaults, ArticleBaseCase) {
+  const Scene s = default_scene();
+  EXPECT_DOUBLE_EQ(s.domain.size.x, 100.0);
+  EXPECT_DOUBLE_EQ(s.domain.origin.x, -50.0);
+  EXPECT_DOUBLE_EQ(s.discretisation.spacing, 0.5);
+  EXPECT_EQ(s.discretisation.boundary_layers, 3);  // ceil(2 * 1.3)
+  EXPECT_DOUBLE_EQ(s.material.youngs_modulus, 50.59e9);
+  EXPECT_DOUBLE_EQ(s.material.tensile_strength, 15.5e6);
+  // c = sigma_c (1 - sin phi) / (2 cos phi) = 36.1 MPa for 155 MPa, 40 deg (SPEC §5).
+  EXPECT_NEAR(s.material.cohesion, 36.14e6, 0.01e6);
+  // Compression positive in the file, tension positive inside.
+  EXPECT_DOUBLE_EQ(s.in_situ.sxx, -38.89e6);
+  EXPECT_DOUBLE_EQ(s.in_situ.syy, -42.15e6);
+  EXPECT_DOUBLE_EQ(s.in_situ.sxy, -5.85e6);
+  EXPECT_DOUBLE_EQ(s.in_situ.szz, -0.2 * (38.89e6 + 42.15e6));
+  ASSERT_EQ(s.tunnels.size(), 1u);
+  EXPECT_EQ(s.tunnels[0].shape, TunnelShape::Circular);
+  EXPECT_DOUBLE_EQ(s.tunnels[0].diameter, 12.4);
+  EXPECT_EQ(s.tunnels[0].center, (Vec2{0, 0}));
+  EXPECT_EQ(s.fissures.count, 20);
+  EXPECT_DOUBLE_EQ(s.fissures.length_mean, 9.0);
+  EXPECT_DOUBLE_EQ(s.fissures.dip_mean_deg, 45.0);
+  EXPECT_DOUBLE_EQ(s.fissures.mark_distance, 0.25);
+  EXPECT_EQ(s.fissures.region, s.domain.box());
+  EXPECT_TRUE(s.heterogeneity.enabled);
+  EXPECT_DOUBLE_EQ(s.heterogeneity.weibull_modulus, 5.0);
+  ASSERT_EQ(s.stages.size(), 3u);
+  EXPECT_EQ(s.stages[0].steps, 7000);
+  EXPECT_FALSE(s.output.fields.empty());
+}
+
+TEST(SceneDefaults, PrintedSceneParsesToTheSameScene) {
+  const std::string text = default_scene_text();
+  const Scene a = default_scene();
+  const Scene b = parse(text);
+  EXPECT_EQ(a.resolved_json, b.resolved_json);
+  // The resolved scene parses too, to the same thing.
+  EXPECT_EQ(parse(a.resolved_json).resolved_json, a.resolved_json);
+  EXPECT_THAT(text, HasSubstr("\"cohesion\": \"auto\""));
+  EXPECT_THAT(text, HasSubstr("\"_units\""));
+}
+
+TEST(SceneDefaults, DerivedValuesFollowTheirInputs) {
+  const Scene s = parse(R"({"material": {"ucs": 100e6}, "discretisation": {"spacing": 1.0}})");
+  EXPECT_DOUBLE_EQ(s.material.tensile_strength, 10e6);
+  EXPECT_DOUBLE_EQ(s.fissures.mark_distance, 0.5);
+  const Scene t = parse(R"({"discretisation": {"particles_per_side": 300}})");
+  EXPECT_DOUBLE_EQ(t.discretisation.spacing, 100.0 / 300.0);
+  const Scene w = parse(R"({"discretisation": {"smoothing_ratio": 2.0}})");
+  EXPECT_EQ(w.discretisation.boundary_layers, 4);
+  const Scene o = parse(R"({"domain": {"size": [200, 100]}})");
+  EXPECT_EQ(o.domain.origin, (Vec2{-100, -50}));
+}
+
+TEST(SceneDefaults, TensionPositiveFileIsTakenAsIs) {
+  const Scene s = parse(R"({"in_situ_stress": {"convention": "tension_positive",
+                               "sxx": -1e6, "syy": -2e6, "sxy": 0.5e6, "szz": -1e6}})");
+  EXPECT_DOUBLE_EQ(s.in_situ.sxx, -1e6);
+  EXPECT_DOUBLE_EQ(s.in_situ.sxy, 0.5e6);
+  EXPECT_DOUBLE_EQ(s.in_situ.szz, -1e6);
+}
+
+TEST(SceneErrors, NameTheKey) {
+  EXPECT_THAT(error_of(R"({"domain": {"sise": [1, 2]}})"),
+              HasSubstr("s.json: domain.sise: unknown key (did you mean \"size\"?)"));
+  EXPECT_THAT(error_of(R"({"material": {"poisson_ratio": 0.7}})"),
+              HasSubstr("material.poisson_ratio: must be in (-1, 0.5), got 0.7"));
+  EXPECT_THAT(error_of(R"({"material": {"youngs_modulus": "50 GPa"}})"),
+              HasSubstr("material.youngs_modulus: expected a number"));
+  EXPECT_THAT(error_of(R"({"material": {"friction_angle": 90}})"),
+              HasSubstr("material.friction_angle: must be in (0, 90)"));
+  EXPECT_THAT(error_of(R"({"discretisation": {"spacing": -1}})"),
+              HasSubstr("discretisation.spacing: must be > 0"));
+  EXPECT_THAT(error_of(R"({"discretisation": {"lattice": "triangular"}})"),
+              HasSubstr("discretisation.lattice: unknown value \"triangular\""));
+  EXPECT_THAT(error_of(R"({"discretisation": {"spacing": 0.4, "particles_per_side": 200}})"),
+              HasSubstr("particles_per_side: 200 contradicts spacing 0.4"));
+  EXPECT_THAT(error_of(R"({"discretisation": {"boundary_layers": 2}})"),
+              HasSubstr("boundary_layers: must be at least ceil(2 h/dx) = 3"));
+  EXPECT_THAT(error_of(R"({"fissures": {"count": 2.5}})"),
+              HasSubstr("fissures.count: expected an integer"));
+  EXPECT_THAT(error_of(R"({"fissures": {"count": -1}})"), HasSubstr("fissures.count: must be in"));
+  EXPECT_THAT(error_of(R"({"fissures": {"region": [0, 0, 80, 10]}})"),
+              HasSubstr("fissures.region: must lie inside the domain"));
+  EXPECT_THAT(error_of(R"({"fissures": {"seed": 0}})"), HasSubstr("fissures.seed"));
+  EXPECT_THAT(error_of(R"({"fissures": {"source": "file"}})"),
+              HasSubstr("fissures.file: source \"file\" needs a file"));
+  EXPECT_THAT(error_of(R"({"fissures": {"source": "file", "file": "f.txt", "count": 3}})"),
+              HasSubstr("fissures.count: unknown key"));
+  EXPECT_THAT(error_of(R"({"tunnels": []})"), HasSubstr("tunnels: needs at least one tunnel"));
+  EXPECT_THAT(error_of(R"({"tunnels": [{"shape": "circular", "span": 3}]})"),
+              HasSubstr("tunnels[0].span: unknown key"));
+  EXPECT_THAT(error_of(R"({"tunnels": [{"shape": "u_shaped", "span": 10, "height": 4}]})"),
+              HasSubstr("tunnels[0].height: must be at least span/2 = 5"));
+  EXPECT_THAT(error_of(R"({"tunnels": [{"name": "a"}, {"name": "a", "center": [20, 0]}]})"),
+              HasSubstr("tunnels[1].name: \"a\" is used by another tunnel"));
+  EXPECT_THAT(error_of(R"({"tunnels": [{"shape": "polygon"}]})"),
+              HasSubstr("needs exactly one of \"file\" or \"vertices\""));
+  EXPECT_THAT(error_of(R"({"tunnels": [{"shape": "polygon", "vertices": [[0, 0], [1]]}]})"),
+              HasSubstr("tunnels[0].vertices[1]: expected [x, y]"));
+  EXPECT_THAT(error_of(R"({"stages": [{"kind": "excavate", "tunnels": ["nope"]}]})"),
+              HasSubstr("stages[0].tunnels: no tunnel is named \"nope\""));
+  EXPECT_THAT(error_of(R"({"output": {"fields": ["stress", "sigma9"]}})"),
+              HasSubstr("output.fields: unknown field \"sigma9\""));
+  EXPECT_THAT(error_of(R"({"domain": [1, 2]})"), HasSubstr("domain: expected an object"));
+  EXPECT_THAT(error_of(R"({"domain": {"size": [100]}})"),
+              HasSubstr("domain.size: expected an array of 2 numbers"));
+  EXPECT_THAT(error_of(R"({"bogus": 1})"), HasSubstr("s.json: bogus: unknown key"));
+  EXPECT_THAT(error_of("{\"domain\": {\n  \"size\": [1, 2],,\n}}"),
+              HasSubstr("s.json: invalid JSON: parse error at line 2"));
+  EXPECT_THAT(error_of(""), HasSubstr("s.json: invalid JSON"));
+}
+
+TEST(SceneErrors, CommentsAreIgnored) {
+  EXPECT_NO_THROW(parse(R"({"_comment": "hi", "material": {"_note": "marble"}})"));
+}
+
+TEST(SceneOverrides, DottedPathsAndArrays) {
+  const Scene s = parse("{}", {"fissures.count=30", "material.ucs=100e6",
+                               "tunnels.0.shape=horseshoe", "stages.2.steps=100",
+                               "description=hello world"});
+  EXPECT_EQ(s.fissures.count, 30);
+  EXPECT_DOUBLE_EQ(s.material.ucs, 100e6);
+  EXPECT_EQ(s.tunnels[0].shape, TunnelShape::Horseshoe);
+  ASSERT_EQ(s.stages.size(), 3u);
+  EXPECT_EQ(s.stages[2].steps, 100);
+  EXPECT_EQ(s.stages[0].steps, 7000);
+  // A second tunnel appended by index.
+  const Scene t = parse("{}", {"tunnels.1.center=[30, 0]", "tunnels.1.diameter=5"});
+  ASSERT_EQ(t.tunnels.size(), 2u);
+  EXPECT_EQ(t.tunnels[0].name, "tunnel1");
+  EXPECT_EQ(t.tunnels[1].name, "tunnel2");
+  EXPECT_DOUBLE_EQ(t.tunnels[1].diameter, 5.0);
+}
+
+TEST(SceneOverrides, BadOverridesNameThemselves) {
+  EXPECT_THAT(error_of("{}", {"fissures.count"}), HasSubstr("usage: --set fissures.count"));
+  EXPECT_THAT(error_of("{}", {"fissures.cnt=3"}),
+              HasSubstr("fissures.cnt: unknown key (did you mean \"count\"?)"));
+  EXPECT_THAT(error_of("{}", {"tunnels.5.diameter=3"}), HasSubstr("index 5 is out of range"));
+  EXPECT_THAT(error_of("{}", {"material.ucs=strong"}),
+              HasSubstr("material.ucs: expected a number, got a string (\"strong\")"));
+}
+
+TEST(SceneFiles, RelativePathsResolveAgainstTheSceneFile) {
+  const Scene s = parse_scene(R"({"tunnels": [{"shape": "polygon", "file": "cavern.wkt"}],
+                                  "fissures": {"source": "file", "file": "f.txt"}})",
+                              "x.json", "/data/scenes");
+  EXPECT_EQ(s.tunnels[0].file, std::filesystem::path("/data/scenes/cavern.wkt"));
+  EXPECT_EQ(s.fissures.file, std::filesystem::path("/data/scenes/f.txt"));
+  EXPECT_THAT(
+      [] {
+        try {
+          load_scene("/nonexistent/scene.json");
+        } catch (const InputError& e) {
+          return std::string(e.what());
+        }
+        return std::string();
+      }(),
+      HasSubstr("/nonexistent/scene.json: cannot open scene file"));
+}
+
+// docs/SCENE.md documents every key of the default scene (and of each tunnel shape).
+TEST(SceneDocs, EveryKeyIsDocumented) {
+  std::ifstream f(std::string(IKSPES_SOURCE_DIR) + "/docs/SCENE.md");
+  ASSERT_TRUE(f) << "docs/SCENE.md missing";
+  std::stringstream buf;
+  buf << f.rdbuf();
+  const std::string doc = buf.str();
+  std::set<std::string> keys;
+  // Keys as documented: "domain.size", "tunnels[].diameter".
+  std::function<void(const nlohmann::json&, const std::string&)> walk =
+      [&](const nlohmann::json& j, const std::string& prefix) {
+        for (const auto& [k, v] : j.items()) {
+          if (k.starts_with("_")) continue;
+          keys.insert(prefix + k);
+          if (v.is_object()) walk(v, prefix + k + ".");
+          if (v.is_array())
+            for (const auto& item : v)
+              if (item.is_object()) walk(item, prefix + k + "[].");
+        }
+      };
+  walk(nlohmann::json::parse(default_scene_text()), "");
+  for (const char* shape : {"u_shaped", "horseshoe"})
+    walk(nlohmann::json::parse(parse("{}", {std::string("tunnels.0.shape=") + shape}).resolved_json),
+         "");
+  walk(nlohmann::json::parse(
+           parse(R"({"tunnels": [{"shape": "polygon", "vertices": [[0,0],[1,0],[0,1]]}],
+                    "fissures": {"source": "file", "file": "f"}})")
+               .resolved_json),
+       "");
+  for (const auto& k : keys)
+    EXPECT_NE(doc.find("`" + k + "`"), std::string::npos) << "docs/SCENE.md lacks `" << k << "`";
+}

@@ -1,0 +1,51 @@
+// The preprocessing chain shared by ikspes-seed and the driver: scene -> outlines and
+// fissures -> particles, and the files it writes. Everything is computed and checked in memory
+// before the first file is written, so bad input never leaves output behind.
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "cli.hpp"
+#include "ikspes/geometry/seed.hpp"
+#include "ikspes/geometry_types.hpp"
+#include "ikspes/particles.hpp"
+#include "ikspes/scene.hpp"
+
+namespace ikspes::pipeline {
+
+// Declares the scene-related options every scene-reading tool shares (--set).
+void add_scene_options(cli::Parser& parser);
+// The scene named by the first positional argument (or the built-in default when absent and
+// allowed), with the --set overrides applied.
+Scene scene_from_args(const cli::Args& args);
+
+// Outlines and fissures of the scene, or the geometry of a .vtp a user supplies (its outlines
+// are validated against the scene's domain and against each other).
+GeometrySet build_geometry(const Scene& scene,
+                           const std::optional<std::filesystem::path>& geometry_file = {});
+
+struct Seeded {
+  GeometrySet geometry;
+  Particles particles;
+  geometry::SeedCounts counts;
+  double seconds = 0.0;  // seeding wall time
+};
+Seeded seed(const Scene& scene, const std::optional<std::filesystem::path>& geometry_file = {});
+
+struct Written {
+  std::filesystem::path path;
+  std::string what;
+};
+// Writes scene.json, geometry.vtp and particles.vtu into dir (created if needed), atomically.
+std::vector<Written> write_seeded(const std::filesystem::path& dir, const Scene& scene,
+                                  const Seeded& seeded);
+// Refuses an output folder path that exists and is not a directory.
+void check_output_dir(const std::filesystem::path& dir);
+
+std::string describe_counts(const Seeded& seeded);
+void print_written(const std::vector<Written>& files);
+
+}  // namespace ikspes::pipeline

@@ -1,0 +1,120 @@
+// ikspes: the driver. `ikspes run [SCENE] -o DIR` runs the whole chain for one scene.
+// Until the solver exists (issue 3) the chain is the preprocessing: outlines, fissures, seeding.
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+
+#include "cli.hpp"
+#include "ikspes/error.hpp"
+#include "ikspes/geometry/outline.hpp"
+#include "ikspes/geometry/seed.hpp"
+#include "pipeline.hpp"
+
+using namespace ikspes;
+
+namespace {
+
+const char* kTop =
+    "ikspes: SPH simulation of excavation damage around tunnels in fissured rock (IKSPH-2D)\n"
+    "\n"
+    "Usage: ikspes COMMAND [options]\n"
+    "\n"
+    "Commands:\n"
+    "  run [SCENE] -o DIR    run the chain for a scene (the built-in default scene if absent)\n"
+    "\n"
+    "The tools of the chain also run alone: ikspes-outline, ikspes-fissures, ikspes-seed.\n"
+    "'ikspes run --help' lists the options. Exit codes: 0 success, 1 bad input or failed run,\n"
+    "2 bad usage.\n";
+
+const char* stage_name(StageKind k) {
+  switch (k) {
+    case StageKind::Balance: return "balance";
+    case StageKind::Excavate: return "excavate";
+    case StageKind::Run: return "run";
+  }
+  return "?";
+}
+
+void print_plan(const Scene& scene, const GeometrySet& g, std::size_t particles) {
+  const auto& d = scene.discretisation;
+  std::printf("Scene %s\n", scene.source.c_str());
+  std::printf("  model      %g m x %g m, spacing %g m (%s lattice), h = %g dx, %d boundary layers\n",
+              scene.domain.size.x, scene.domain.size.y, d.spacing,
+              d.lattice == Lattice::Square ? "square" : "hexagonal", d.smoothing_ratio,
+              d.boundary_layers);
+  std::printf("  particles  %zu (%.1f MB)\n", particles,
+              double(particles * Particles::bytes_per_particle()) / 1e6);
+  for (const auto& t : g.tunnels)
+    std::printf("  tunnel     %s: %zu vertices, area %.4g m^2\n", t.name.c_str(),
+                t.vertices.size(), geometry::area(t));
+  std::printf("  fissures   %zu\n", g.fissures.size());
+  std::printf("  stages     ");
+  for (std::size_t k = 0; k < scene.stages.size(); ++k)
+    std::printf("%s%s (%s, %d steps)", k ? ", " : "", scene.stages[k].name.c_str(),
+                stage_name(scene.stages[k].kind), scene.stages[k].steps);
+  std::printf("\n");
+}
+
+int run(int argc, char** argv) {
+  cli::Parser p("ikspes run", "run the chain for one scene", "[SCENE] -o DIR [options]");
+  p.positional("SCENE", "scene file (JSON); the built-in default scene if absent", false)
+      .option("output", 'o', "DIR", "run folder (created; default ./ikspes-run)")
+      .flag("dry-run", 0, "validate the scene and print what would run; write nothing")
+      .flag("print-scene", 0,
+            "print the full scene as JSON (the default scene, or SCENE with its defaults "
+            "filled in) and exit");
+  pipeline::add_scene_options(p);
+  p.example("ikspes run -o out",
+            "the article's base case: circular tunnel, 20 fissures of 9 m at 45 deg")
+      .example("ikspes run --print-scene > my.json && ikspes run my.json --set fissures.count=40 -o out40",
+               "start a scene of your own from the full default")
+      .note("The chain now: tunnel outlines -> fissures -> particle seeding. The solver stages "
+            "(balance, excavation, run) are listed in the scene and come with the solver.");
+
+  const cli::Args a = p.parse(argc, argv, 2);
+  if (a.has("print-scene")) {
+    if (a.positional.empty() && a.all("set").empty())
+      std::cout << default_scene_text();
+    else
+      std::cout << pipeline::scene_from_args(a).resolved_json;
+    return cli::kExitOk;
+  }
+  const Scene scene = pipeline::scene_from_args(a);
+  const std::filesystem::path dir = a.get("output").value_or("ikspes-run");
+  pipeline::check_output_dir(dir);
+  if (a.has("dry-run")) {
+    const GeometrySet g = pipeline::build_geometry(scene);
+    print_plan(scene, g, geometry::estimate_particle_count(scene));
+    std::printf("Would write %s/{scene.json,geometry.vtp,particles.vtu}. Scene is valid.\n",
+                dir.string().c_str());
+    return cli::kExitOk;
+  }
+  const pipeline::Seeded s = pipeline::seed(scene);
+  print_plan(scene, s.geometry, s.particles.size());
+  std::printf("Seeded %s in %.3f s\n", pipeline::describe_counts(s).c_str(), s.seconds);
+  pipeline::print_written(pipeline::write_seeded(dir, scene, s));
+  std::printf("\nThe solver stages are not part of this build yet: this run is the "
+              "preprocessing chain.\nOpen it in ParaView:\n  paraview %s %s\n",
+              (dir / "particles.vtu").string().c_str(), (dir / "geometry.vtp").string().c_str());
+  std::printf("(colour by 'state': 0 intact, 3 fissure, 4 tunnel, 6 boundary; or by 'ucs')\n");
+  return cli::kExitOk;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return cli::run_tool("ikspes", [&] {
+    if (argc < 2) throw UsageError("missing COMMAND (try 'ikspes run')");
+    const std::string cmd = argv[1];
+    if (cmd == "-h" || cmd == "--help" || cmd == "help") {
+      std::cout << kTop;
+      return cli::kExitOk;
+    }
+    if (cmd == "--version") {
+      std::cout << "ikspes " << IKSPES_VERSION << "\n";
+      return cli::kExitOk;
+    }
+    if (cmd == "run") return run(argc, argv);
+    throw UsageError("unknown command '" + cmd + "'");
+  });
+}
