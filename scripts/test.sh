@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# Quick start, command 2 (and CI): install what is missing, build with warnings as errors, run
+# every test. `scripts/test.sh --sanitize` does the same in an ASan/UBSan build (build-asan/).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/install-deps.sh
+dir=build
+flags=(-DCMAKE_BUILD_TYPE=Release -DIKSPES_WERROR=ON)
+if [ "${1:-}" = "--sanitize" ]; then
+  dir=build-asan
+  flags=(-DCMAKE_BUILD_TYPE=Debug -DIKSPES_WERROR=ON -DIKSPES_SANITIZE=ON)
+  export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1
+fi
+cmake -S . -B "$dir" -G Ninja "${flags[@]}" >/dev/null
+cmake --build "$dir" -j2
+ctest --test-dir "$dir" --output-on-failure -j2

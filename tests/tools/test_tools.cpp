@@ -1,0 +1,234 @@
+// End-to-end runs of the tools on small scenes: outputs, exit codes, bad input.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "ikspes/io/vtk_files.hpp"
+#include "ikspes/scene.hpp"
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+namespace {
+
+struct Result {
+  int code;
+  std::string out;  // stdout and stderr
+};
+
+Result run(const std::string& tool, const std::string& args) {
+  const std::string cmd = std::string(IKSPES_TOOLS_DIR) + "/" + tool + " " + args + " 2>&1";
+  FILE* p = ::popen(cmd.c_str(), "r");
+  if (!p) return {-1, "popen failed"};
+  std::string out;
+  std::array<char, 4096> buf{};
+  while (std::fgets(buf.data(), buf.size(), p)) out += buf.data();
+  const int status = ::pclose(p);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+std::string example(const std::string& name) {
+  return std::string(IKSPES_SOURCE_DIR) + "/examples/" + name;
+}
+
+std::string read_file(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+void write_file(const fs::path& p, const std::string& text) { std::ofstream(p) << text; }
+
+class Tools : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("ikspes-tools-" + std::string(::testing::UnitTest::GetInstance()
+                                              ->current_test_info()
+                                              ->name()) +
+            "-" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string at(const std::string& name) const { return (dir_ / name).string(); }
+  fs::path dir_;
+};
+
+const char* kTools[] = {"ikspes", "ikspes-outline", "ikspes-fissures", "ikspes-seed"};
+
+}  // namespace
+
+TEST_F(Tools, HelpShowsAnExampleAndExitCodes) {
+  for (const char* t : kTools) {
+    const Result r = run(t, "--help");
+    EXPECT_EQ(r.code, 0) << t;
+    EXPECT_THAT(r.out, HasSubstr("Exit codes")) << t;
+  }
+  for (const char* t : {"ikspes-outline", "ikspes-fissures", "ikspes-seed"}) {
+    const Result r = run(t, "--help");
+    EXPECT_THAT(r.out, HasSubstr("Example")) << t;
+    EXPECT_THAT(r.out, HasSubstr("--set KEY=VALUE")) << t;
+  }
+  const Result r = run("ikspes", "run --help");
+  EXPECT_EQ(r.code, 0);
+  EXPECT_THAT(r.out, HasSubstr("--dry-run"));
+  EXPECT_THAT(r.out, HasSubstr("Example"));
+}
+
+TEST_F(Tools, BadUsageExitsTwo) {
+  EXPECT_EQ(run("ikspes", "").code, 2);
+  EXPECT_EQ(run("ikspes", "frobnicate").code, 2);
+  EXPECT_EQ(run("ikspes", "run --no-such-option").code, 2);
+  EXPECT_EQ(run("ikspes-seed", example("small.json")).code, 2);  // no -o
+  EXPECT_EQ(run("ikspes-outline", "-o " + at("x.png")).code, 2);
+  const Result r = run("ikspes-seed", "--bogus");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.out, HasSubstr("unknown option --bogus"));
+}
+
+TEST_F(Tools, PrintSceneIsTheFullDefaultScene) {
+  const Result r = run("ikspes", "run --print-scene");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(r.out, ikspes::default_scene_text());
+  // Written to a file and read back, it runs as the default.
+  write_file(at("my.json"), r.out);
+  EXPECT_EQ(run("ikspes", "run " + at("my.json") + " --dry-run -o " + at("x")).code, 0);
+}
+
+TEST_F(Tools, RunWritesTheSeededModelAndSaysHowToOpenIt) {
+  const Result r = run("ikspes", "run " + example("small.json") + " -o " + at("run"));
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("paraview"));
+  EXPECT_THAT(r.out, HasSubstr(at("run") + "/particles.vtu"));
+  for (const char* f : {"particles.vtu", "geometry.vtp", "scene.json"})
+    EXPECT_TRUE(fs::exists(dir_ / "run" / f)) << f;
+  const ikspes::Particles p = ikspes::io::read_particles_vtu(dir_ / "run" / "particles.vtu");
+  EXPECT_EQ(p.size(), 80u * 80u + (86u * 86u - 80u * 80u));
+  EXPECT_GT(p.count(ikspes::ParticleState::Tunnel), 0u);
+  EXPECT_GT(p.count(ikspes::ParticleState::Fissure), 0u);
+  const ikspes::GeometrySet g = ikspes::io::read_geometry_vtp(dir_ / "run" / "geometry.vtp");
+  EXPECT_EQ(g.tunnels.size(), 1u);
+  EXPECT_EQ(g.fissures.size(), 6u);
+  // The scene as run loads again and gives the same scene.
+  const ikspes::Scene again = ikspes::load_scene(dir_ / "run" / "scene.json");
+  EXPECT_EQ(again.resolved_json, read_file(dir_ / "run" / "scene.json"));
+  // No temporary files are left behind.
+  for (const auto& e : fs::directory_iterator(dir_ / "run"))
+    EXPECT_EQ(e.path().string().find(".tmp"), std::string::npos) << e.path();
+}
+
+TEST_F(Tools, DryRunWritesNothing) {
+  const Result r = run("ikspes", "run " + example("small.json") + " --dry-run -o " + at("dry"));
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("Scene is valid"));
+  EXPECT_THAT(r.out, HasSubstr("balance"));
+  EXPECT_FALSE(fs::exists(dir_ / "dry"));
+}
+
+TEST_F(Tools, EveryExampleSceneValidates) {
+  for (const auto& e : fs::directory_iterator(std::string(IKSPES_SOURCE_DIR) + "/examples")) {
+    if (e.path().extension() != ".json") continue;
+    const Result r = run("ikspes", "run " + e.path().string() + " --dry-run -o " + at("x"));
+    EXPECT_EQ(r.code, 0) << e.path() << "\n" << r.out;
+  }
+}
+
+TEST_F(Tools, BadInputExitsOneNamesTheProblemAndWritesNothing) {
+  write_file(at("bad.json"), R"({"material": {"poisson_ratio": 0.5}})");
+  Result r = run("ikspes", "run " + at("bad.json") + " -o " + at("out1"));
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.out, HasSubstr(at("bad.json") + ": material.poisson_ratio: must be in"));
+  EXPECT_FALSE(fs::exists(dir_ / "out1"));
+
+  r = run("ikspes-seed", at("missing.json") + " -o " + at("out2"));
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.out, HasSubstr("missing.json: cannot open"));
+  EXPECT_FALSE(fs::exists(dir_ / "out2"));
+
+  // A self-intersecting polygon (a bow tie): the message names the edges.
+  write_file(at("bowtie.txt"), "0 0\n10 10\n10 0\n0 10\n");
+  r = run("ikspes-seed",
+          example("small.json") + " --set tunnels.0.shape=polygon --set tunnels.0.file=" +
+              at("bowtie.txt") + " -o " + at("out3"));
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.out, HasSubstr("intersect"));
+  EXPECT_FALSE(fs::exists(dir_ / "out3"));
+
+  // A tunnel outside the model.
+  r = run("ikspes-seed", example("small.json") + " '--set=tunnels.0.center=[30,0]' -o " + at("out4"));
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.out, HasSubstr("outside"));
+  EXPECT_FALSE(fs::exists(dir_ / "out4"));
+
+  // A bad override.
+  r = run("ikspes", "run --set fissures.count=many -o " + at("out5"));
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.out, HasSubstr("fissures.count: expected a number"));
+  EXPECT_FALSE(fs::exists(dir_ / "out5"));
+
+  // A corrupt geometry file given to the seeder.
+  write_file(at("junk.vtp"), "not a vtk file");
+  r = run("ikspes-seed", example("small.json") + " --geometry " + at("junk.vtp") + " -o " +
+                             at("out6"));
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.out, HasSubstr("junk.vtp"));
+  EXPECT_FALSE(fs::exists(dir_ / "out6"));
+}
+
+TEST_F(Tools, OutlineToWktAndBack) {
+  Result r = run("ikspes-outline", "--set tunnels.0.shape=horseshoe -o " + at("h.wkt"));
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("area 127.5"));  // 3.317 r^2 for r = 6.2 m
+  r = run("ikspes-outline", "--polygon " + at("h.wkt"));
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("area 127.5"));
+  r = run("ikspes-outline", example("jinping_headrace.json") + " -o " + at("four.vtp"));
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(ikspes::io::read_geometry_vtp(dir_ / "four.vtp").tunnels.size(), 4u);
+  // Several outlines do not fit one WKT polygon.
+  EXPECT_EQ(run("ikspes-outline", example("jinping_headrace.json") + " -o " + at("x.wkt")).code,
+            2);
+}
+
+TEST_F(Tools, FissuresToFileAndBackGiveTheSameModel) {
+  ASSERT_EQ(run("ikspes-fissures", example("small.json") + " -o " + at("f.txt")).code, 0);
+  ASSERT_EQ(run("ikspes-seed", example("small.json") + " -o " + at("a")).code, 0);
+  ASSERT_EQ(run("ikspes-seed", example("small.json") +
+                                   " '--set=fissures={\"source\":\"file\",\"file\":\"" +
+                                   at("f.txt") + "\"}' -o " + at("b"))
+                .code,
+            0);
+  const auto pa = ikspes::io::read_particles_vtu(dir_ / "a" / "particles.vtu");
+  const auto pb = ikspes::io::read_particles_vtu(dir_ / "b" / "particles.vtu");
+  EXPECT_EQ(pa, pb);
+}
+
+TEST_F(Tools, SameSeedSameBytesOtherSeedOtherFissures) {
+  const std::string s = example("small.json");
+  ASSERT_EQ(run("ikspes-seed", s + " -o " + at("a")).code, 0);
+  ASSERT_EQ(run("ikspes-seed", s + " -o " + at("b")).code, 0);
+  ASSERT_EQ(run("ikspes-seed", s + " --set fissures.seed=99 -o " + at("c")).code, 0);
+  EXPECT_EQ(read_file(dir_ / "a" / "particles.vtu"), read_file(dir_ / "b" / "particles.vtu"));
+  EXPECT_EQ(read_file(dir_ / "a" / "geometry.vtp"), read_file(dir_ / "b" / "geometry.vtp"));
+  EXPECT_NE(read_file(dir_ / "a" / "geometry.vtp"), read_file(dir_ / "c" / "geometry.vtp"));
+  EXPECT_NE(read_file(dir_ / "a" / "particles.vtu"), read_file(dir_ / "c" / "particles.vtu"));
+}
+
+TEST_F(Tools, SeedTakesGeometryFromTheOtherTools) {
+  ASSERT_EQ(run("ikspes-outline", example("small.json") + " -o " + at("o.vtp")).code, 0);
+  Result r = run("ikspes-seed", example("small.json") + " --geometry " + at("o.vtp") + " -o " +
+                                    at("g"));
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto p = ikspes::io::read_particles_vtu(dir_ / "g" / "particles.vtu");
+  EXPECT_GT(p.count(ikspes::ParticleState::Tunnel), 0u);
+  EXPECT_EQ(p.count(ikspes::ParticleState::Fissure), 0u);  // the file held no fissures
+}
