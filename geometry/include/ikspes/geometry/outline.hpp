@@ -20,6 +20,11 @@ int circle_segments(double radius, double tol);
 // spec, or circle_segments(r, 1e-3 * spacing) when it is 0. The result is validated
 // (validate_outline) and counter-clockwise. `context` prefixes messages (e.g. "scene.json:
 // tunnels[0]").
+// The centre is the circle's centre, the middle of a U-shape's bounding box (with height = span
+// also its crown centre) and a horseshoe's crown centre (also the middle of its 2r x 2r box).
+// Arcs of radius R get per_circle * sweep / 2 pi segments (at least 2), per_circle being
+// `segments` or circle_segments(R, 1e-3 * spacing); vertices lie on the arcs. A polygon is in
+// model coordinates as given (e.g. from CAD): centre and rotation apply to built-in shapes only.
 Outline make_outline(const TunnelSpec& spec, double spacing, const Box& domain,
                      const std::string& context);
 
@@ -36,7 +41,8 @@ void validate_outline(Outline& outline, const Box& domain, const std::string& co
 
 double area(const Outline& outline);  // > 0 for a counter-clockwise outline
 double perimeter(const Outline& outline);
-// True if p lies inside or on the outline.
+// True if p lies inside or on the outline (exact predicates). O(V): a bounding-box reject, then
+// a ray-crossing test.
 bool contains(const Outline& outline, Vec2 p);
 
 // Reads a polygon file: WKT "POLYGON ((x y, x y, ...))" (outer ring only; holes are an error),
