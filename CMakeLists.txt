@@ -29,7 +29,9 @@ endif()
 # Project-wide warning and sanitizer flags, applied to our own targets only.
 add_library(ikspes_flags INTERFACE)
 target_compile_options(ikspes_flags INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
-  -Wno-sign-conversion)
+  -Wno-sign-conversion
+  # GCC 12 reports false -Wrestrict positives inside std::string at -O2 (GCC bug 105651).
+  -Wno-restrict)
 if(IKSPES_WERROR)
   target_compile_options(ikspes_flags INTERFACE -Werror)
 endif()

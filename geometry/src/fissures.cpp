@@ -143,8 +143,9 @@ std::vector<Segment> generate_fissures(const FissureSpec& spec, const Box& domai
   out.reserve(static_cast<std::size_t>(spec.count));
   for (int k = 0; k < spec.count; ++k) {
     // Draw order is part of the reproducibility contract (fissures.hpp).
-    const double x0 = region.min.x + rng.uniform() * region.width();
-    const double y0 = region.min.y + rng.uniform() * region.height();
+    // (min + u * width may round an ulp past max: clamp.)
+    const double x0 = std::min(region.min.x + rng.uniform() * region.width(), region.max.x);
+    const double y0 = std::min(region.min.y + rng.uniform() * region.height(), region.max.y);
     double length = box_muller(rng, spec.length_mean, spec.length_std);
     while (!(length > 0.0)) length = box_muller(rng, spec.length_mean, spec.length_std);
     const double dip = box_muller(rng, spec.dip_mean_deg, spec.dip_std_deg);

@@ -17,9 +17,9 @@ namespace ikspes::geometry {
 
 namespace {
 
-std::string num(double v) {
+std::string num(double v, int digits = 12) {
   std::ostringstream o;
-  o.precision(12);
+  o.precision(digits);
   o << v;
   return o.str();
 }
@@ -106,7 +106,7 @@ void check_size(const Scene& scene, std::size_t n) {
   const double gb =
       static_cast<double>(n) * static_cast<double>(Particles::bytes_per_particle()) / 1e9;
   throw InputError(scene.source + ": discretisation.spacing: " + num(scene.discretisation.spacing) +
-                   " m gives " + std::to_string(n) + " particles (" + num(gb) + " GB at " +
+                   " m gives " + std::to_string(n) + " particles (" + num(gb, 3) + " GB at " +
                    std::to_string(Particles::bytes_per_particle()) +
                    " bytes each), more than the limit of " + std::to_string(kMaxParticles));
 }
@@ -137,10 +137,13 @@ void node_range(double a, double b, double base, double off, double step, long k
   hi = std::min(kmax, static_cast<long>(std::ceil((b - base) / step - off)) + 1);
 }
 
-// Tunnel: interior particles inside any outline, tested only within each outline's bounding box.
+// Tunnel: interior particles inside an outline get state tunnel and the outline's index (the
+// first outline wins); tested only within each outline's bounding box.
 void mark_tunnels(const Plan& p, const std::vector<Outline>& tunnels, Particles& parts) {
   const auto px = parts.real(Field::Position, 0), py = parts.real(Field::Position, 1);
-  for (const Outline& o : tunnels) {
+  const auto index = parts.int32(Field::Tunnel);
+  for (std::size_t t = 0; t < tunnels.size(); ++t) {
+    const Outline& o = tunnels[t];
     if (o.vertices.empty()) continue;
     Box bb{o.vertices.front(), o.vertices.front()};
     for (const Vec2& v : o.vertices) {
@@ -154,8 +157,10 @@ void mark_tunnels(const Plan& p, const std::vector<Outline>& tunnels, Particles&
       node_range(bb.min.x, bb.max.x, p.origin.x, 0.5 + p.row_shift(j), p.dx, 0, p.nx - 1, i0, i1);
       for (long i = i0; i <= i1; ++i) {
         const auto k = static_cast<std::size_t>(j * p.nx + i);
-        if (parts.state(k) == ParticleState::Intact && contains(o, {px[k], py[k]}))
+        if (parts.state(k) == ParticleState::Intact && contains(o, {px[k], py[k]})) {
           parts.set_state(k, ParticleState::Tunnel);
+          index[k] = static_cast<std::int32_t>(t);
+        }
       }
     }
   }
@@ -239,7 +244,7 @@ Particles seed_particles(const Scene& scene, const GeometrySet& geometry, SeedCo
   check_size(scene, n);
   check_inputs(scene);
 
-  Particles parts(n);  // zero-filled: velocity, displacement, mode none, state intact
+  Particles parts(n);  // zero-filled: velocity, displacement, energy, mode none, state intact
   const auto px = parts.real(Field::Position, 0), py = parts.real(Field::Position, 1);
   std::size_t k = 0;
   for (long j = 0; j < p.ny; ++j)
@@ -258,6 +263,7 @@ Particles seed_particles(const Scene& scene, const GeometrySet& geometry, SeedCo
   std::fill_n(parts.real(Field::Mass).begin(), n, mat.density * volume);
   std::fill_n(parts.real(Field::Mark).begin(), n, 1.0);
   std::fill_n(parts.int32(Field::FailureStep).begin(), n, -1);
+  std::fill_n(parts.int32(Field::Tunnel).begin(), n, -1);  // outside every tunnel
   // SPEC §5: the whole rock starts at the in-situ stress (tension positive).
   std::fill_n(parts.real(Field::Stress, kXX).begin(), n, scene.in_situ.sxx);
   std::fill_n(parts.real(Field::Stress, kYY).begin(), n, scene.in_situ.syy);

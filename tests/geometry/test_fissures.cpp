@@ -121,13 +121,19 @@ TEST(FissureClip, RandomSegmentsStayInsideAndCollinear) {
       const double t = k / 1000.0;
       hits = inside({s.a.x + t * (s.b.x - s.a.x), s.a.y + t * (s.b.y - s.a.y)}, shrunk);
     }
-    if (hits) ASSERT_TRUE(c) << n;
+    if (hits) {
+      ASSERT_TRUE(c) << n;
+    }
     if (!c) continue;
     ++clipped_count;
     ASSERT_TRUE(inside(c->a, kDomain)) << n;
     ASSERT_TRUE(inside(c->b, kDomain)) << n;
-    if (inside(s.a, kDomain)) EXPECT_EQ(c->a, s.a);
-    if (inside(s.b, kDomain)) EXPECT_EQ(c->b, s.b);
+    if (inside(s.a, kDomain)) {
+      EXPECT_EQ(c->a, s.a);
+    }
+    if (inside(s.b, kDomain)) {
+      EXPECT_EQ(c->b, s.b);
+    }
     const double ux = s.b.x - s.a.x, uy = s.b.y - s.a.y, l2 = ux * ux + uy * uy;
     for (Vec2 p : {c->a, c->b}) {
       const double cross = (p.x - s.a.x) * uy - (p.y - s.a.y) * ux;

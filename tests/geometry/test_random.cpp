@@ -126,7 +126,8 @@ TEST(BoxMuller, UsesTwoSuccessiveUniforms) {
   Lcg a(7), b(7);
   for (int n = 0; n < 100; ++n) {
     const double r1 = b.uniform(), r2 = b.uniform();
-    const double z = 3.0 + 2.0 * std::sqrt(-2.0 * std::log(r1)) * std::cos(2 * std::numbers::pi * r2);
+    const double z =
+        3.0 + 2.0 * std::sqrt(-2.0 * std::log(r1)) * std::cos(2 * std::numbers::pi * r2);
     EXPECT_EQ(box_muller(a, 3.0, 2.0), z);
   }
   EXPECT_EQ(a.next(), b.next());  // both streams in step

@@ -20,18 +20,19 @@ struct SeedCounts {
 
 // Seeds the scene's model with the given geometry:
 // - interior lattice first (row by row from the bottom, left to right), square (cell centres at
-//   origin + (i + 1/2) dx) or hexagonal (rows dx sqrt(3)/2 apart, odd rows shifted dx/2, the
-//   rows centred in the height); then `boundary_layers` layers of the same lattice outside the
-//   model on all sides, corners included (state boundary);
-// - particles inside a tunnel outline: state tunnel; else within fissures.mark_distance of a
-//   fissure: state fissure, mark 0; every other particle mark 1;
+//   origin + (i + 1/2) dx) or hexagonal (rows dx sqrt(3)/2 apart, odd rows shifted dx/2 so that
+//   an odd row's last particle sits on the right edge, the rows centred in the height); then
+//   `boundary_layers` layers of the same lattice outside the model on all sides, corners
+//   included (state boundary);
+// - particles inside a tunnel outline: state tunnel, field tunnel = the outline's index in
+//   geometry.tunnels (-1 for every other particle); else within fissures.mark_distance of a
+//   fissure: state fissure, mark 0; every other particle mark 1 (boundary ones are never marked);
 // - volume = lattice cell area, mass = density * volume, density = rho0, velocity and
 //   displacement 0, stress = the in-situ stress, failure mode none, failure step -1;
 // - strengths: ucs from Weibull (heterogeneity, one draw per particle in index order) or the
 //   material value; tensile strength and cohesion scaled by ucs_i / ucs_material.
-// Throws InputError if the spacing does not tile the model (square lattice) or the model holds
-// fewer than 2 particles per side.
-// Throws InputError also if the model would hold more than kMaxParticles (see below).
+// Throws InputError if the spacing does not tile the model (its width; on the square lattice its
+// height too), the model holds fewer than 2 particles per side, or more than kMaxParticles.
 Particles seed_particles(const Scene& scene, const GeometrySet& geometry,
                          SeedCounts* counts = nullptr);
 
@@ -39,8 +40,8 @@ Particles seed_particles(const Scene& scene, const GeometrySet& geometry,
 // allocating; throws InputError for the same spacing and size errors as seed_particles.
 std::size_t estimate_particle_count(const Scene& scene);
 
-// Larger models are refused (at Particles::bytes_per_particle() each, about 7 GB): most likely
-// a spacing typed in the wrong unit.
+// Larger models are refused (at Particles::bytes_per_particle() each, over 10 GB): most likely a
+// spacing typed in the wrong unit.
 inline constexpr std::size_t kMaxParticles = 50'000'000;
 
 }  // namespace ikspes::geometry

@@ -1,0 +1,3 @@
+# Benchmarks: standalone mains, built with -DIKSPES_BUILD_BENCH=ON, not part of the tests.
+add_executable(ikspes-bench-seed seed_bench.cpp)
+target_link_libraries(ikspes-bench-seed PRIVATE ikspes_geometry ikspes_flags)

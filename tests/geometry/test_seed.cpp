@@ -1,0 +1,479 @@
+// Particle seeding (SPEC §3-§5): lattices, boundary layers, tunnel and fissure marks, strengths.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <set>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "ikspes/error.hpp"
+#include "ikspes/geometry/fissures.hpp"
+#include "ikspes/geometry/outline.hpp"
+#include "ikspes/geometry/random.hpp"
+#include "ikspes/geometry/seed.hpp"
+
+using namespace ikspes;
+using namespace ikspes::geometry;
+
+namespace {
+
+// The article's model (SPEC §5), built by hand.
+Scene model_scene() {
+  Scene s;
+  s.source = "test";
+  s.domain = {{-50, -50}, {100, 100}};
+  s.discretisation.spacing = 0.5;
+  s.material.cohesion = 36.1e6;
+  s.material.tensile_strength = 15.5e6;
+  s.in_situ = {-38.89e6, -42.15e6, -5.85e6, -16.2e6};
+  s.fissures.region = s.domain.box();
+  s.fissures.mark_distance = 0.25;
+  return s;
+}
+
+// A regular n-gon, counter-clockwise.
+Outline circle(Vec2 c, double r, int n = 64) {
+  Outline o;
+  o.name = "circle";
+  for (int k = 0; k < n; ++k) {
+    const double t = 2 * std::numbers::pi * k / n;
+    o.vertices.push_back({c.x + r * std::cos(t), c.y + r * std::sin(t)});
+  }
+  return o;
+}
+
+double shoelace_area(const Outline& o) {
+  double a = 0;
+  const auto& v = o.vertices;
+  for (std::size_t k = 0; k < v.size(); ++k) {
+    const Vec2 p = v[k], q = v[(k + 1) % v.size()];
+    a += p.x * q.y - q.x * p.y;
+  }
+  return 0.5 * a;
+}
+
+double perimeter_of(const Outline& o) {
+  double l = 0;
+  const auto& v = o.vertices;
+  for (std::size_t k = 0; k < v.size(); ++k) {
+    const Vec2 p = v[k], q = v[(k + 1) % v.size()];
+    l += std::hypot(q.x - p.x, q.y - p.y);
+  }
+  return l;
+}
+
+Vec2 pos(const Particles& p, std::size_t k) {
+  return {p.real(Field::Position, 0)[k], p.real(Field::Position, 1)[k]};
+}
+
+template <class F>
+std::string input_error(F&& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "no InputError";
+  return {};
+}
+
+bool has(const std::string& s, const std::string& part) {
+  return s.find(part) != std::string::npos;
+}
+
+// Number of other particles at distance dx (within 1e-9 dx) of each of the first `n`.
+std::vector<int> neighbours_at(const Particles& p, std::size_t n, double dx) {
+  std::vector<int> c(n, 0);
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = 0; j < p.size(); ++j) {
+      if (i == j) continue;
+      const Vec2 a = pos(p, i), b = pos(p, j);
+      const double d = std::hypot(a.x - b.x, a.y - b.y);
+      EXPECT_GE(d, dx * (1 - 1e-9)) << i << " " << j;  // nothing closer than dx
+      c[i] += std::abs(d - dx) <= 1e-9 * dx;
+    }
+  return c;
+}
+
+}  // namespace
+
+TEST(SeedSquare, DefaultModelCountsAndOrder) {
+  const Scene s = model_scene();
+  SeedCounts c;
+  const Particles p = seed_particles(s, {}, &c);
+  EXPECT_EQ(c.nx, 200u);
+  EXPECT_EQ(c.ny, 200u);
+  EXPECT_EQ(c.interior, 40000u);
+  EXPECT_EQ(c.boundary, 206u * 206u - 200u * 200u);
+  EXPECT_EQ(c.tunnel, 0u);
+  EXPECT_EQ(c.fissure, 0u);
+  ASSERT_EQ(p.size(), 206u * 206u);
+  EXPECT_EQ(estimate_particle_count(s), p.size());
+  // Interior row by row from the bottom, left to right, at origin + (i + 1/2) dx.
+  EXPECT_EQ(pos(p, 0), (Vec2{-49.75, -49.75}));
+  EXPECT_EQ(pos(p, 1), (Vec2{-49.25, -49.75}));
+  EXPECT_EQ(pos(p, 199), (Vec2{49.75, -49.75}));
+  EXPECT_EQ(pos(p, 200), (Vec2{-49.75, -49.25}));
+  EXPECT_EQ(pos(p, 39999), (Vec2{49.75, 49.75}));
+  // Then the boundary, row-major over the lattice extended by 3 layers.
+  EXPECT_EQ(pos(p, 40000), (Vec2{-51.25, -51.25}));
+  EXPECT_EQ(pos(p, p.size() - 1), (Vec2{51.25, 51.25}));
+  EXPECT_EQ(p.count(ParticleState::Intact), 40000u);
+  EXPECT_EQ(p.count(ParticleState::Boundary), c.boundary);
+  for (std::size_t k = 0; k < p.size(); ++k)
+    ASSERT_EQ(p.state(k), k < 40000 ? ParticleState::Intact : ParticleState::Boundary) << k;
+}
+
+// The boundary particles are exactly the lattice nodes of the 3-layer ring, corners included.
+TEST(SeedSquare, BoundaryIsTheLatticeRing) {
+  const Scene s = model_scene();
+  const Particles p = seed_particles(s, {});
+  std::set<std::pair<long, long>> nodes;
+  for (std::size_t k = 40000; k < p.size(); ++k) {
+    const Vec2 x = pos(p, k);
+    const double fi = (x.x + 50) / 0.5 - 0.5, fj = (x.y + 50) / 0.5 - 0.5;
+    const long i = std::lround(fi), j = std::lround(fj);
+    ASSERT_NEAR(fi, static_cast<double>(i), 1e-9);
+    ASSERT_NEAR(fj, static_cast<double>(j), 1e-9);
+    ASSERT_TRUE(i >= -3 && i < 203 && j >= -3 && j < 203) << i << " " << j;
+    ASSERT_FALSE(i >= 0 && i < 200 && j >= 0 && j < 200) << i << " " << j;
+    nodes.insert({i, j});
+  }
+  EXPECT_EQ(nodes.size(), p.size() - 40000);  // no node twice
+  Scene none = s;
+  none.discretisation.boundary_layers = 0;
+  EXPECT_EQ(seed_particles(none, {}).size(), 40000u);
+}
+
+TEST(SeedSquare, FieldsInitialised) {
+  Scene s = model_scene();
+  s.heterogeneity.enabled = false;
+  const Particles p = seed_particles(s, {});
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    ASSERT_EQ(p.real(Field::Volume)[k], 0.25);
+    ASSERT_EQ(p.real(Field::Density)[k], 2700.0);
+    ASSERT_EQ(p.real(Field::Mass)[k], 2700.0 * 0.25);
+    ASSERT_EQ(p.real(Field::Mark)[k], 1.0);
+    ASSERT_EQ(p.real(Field::Stress, kXX)[k], -38.89e6);
+    ASSERT_EQ(p.real(Field::Stress, kYY)[k], -42.15e6);
+    ASSERT_EQ(p.real(Field::Stress, kXY)[k], -5.85e6);
+    ASSERT_EQ(p.real(Field::Stress, kZZ)[k], -16.2e6);
+    ASSERT_EQ(p.int32(Field::FailureStep)[k], -1);
+    ASSERT_EQ(p.uint8(Field::FailureMode)[k], 0);
+    for (int d = 0; d < 2; ++d) {
+      ASSERT_EQ(p.real(Field::Velocity, d)[k], 0.0);
+      ASSERT_EQ(p.real(Field::Displacement, d)[k], 0.0);
+    }
+  }
+}
+
+// Square lattice: every interior particle has its 4 neighbours at dx, boundary ones included.
+TEST(SeedSquare, LatticeNeighbours) {
+  Scene s = model_scene();
+  s.domain = {{1, 2}, {3, 2.5}};
+  SeedCounts c;
+  const Particles p = seed_particles(s, {}, &c);
+  EXPECT_EQ(c.interior, 30u);
+  for (int n : neighbours_at(p, c.interior, 0.5)) EXPECT_EQ(n, 4);
+}
+
+// Tunnel: the count times dx^2 approximates the area, with an error bounded by the cells the
+// outline crosses (perimeter / dx); and it is exactly the interior particles inside.
+TEST(SeedTunnel, CircleCountMatchesArea) {
+  const Scene s = model_scene();
+  GeometrySet g;
+  g.tunnels.push_back(circle({0.3, -0.2}, 6.2));
+  SeedCounts c;
+  const Particles p = seed_particles(s, g, &c);
+  const double area = shoelace_area(g.tunnels[0]), dx = 0.5;
+  EXPECT_GT(c.tunnel, 0u);
+  EXPECT_EQ(c.tunnel, p.count(ParticleState::Tunnel));
+  EXPECT_LE(std::abs(static_cast<double>(c.tunnel) - area / (dx * dx)),
+            perimeter_of(g.tunnels[0]) / dx);
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    const bool in = k < c.interior && contains(g.tunnels[0], pos(p, k));
+    ASSERT_EQ(p.state(k) == ParticleState::Tunnel, in) << k;
+    ASSERT_EQ(p.real(Field::Mark)[k], 1.0);  // excavated later, not now
+  }
+}
+
+TEST(SeedTunnel, SquareBetweenLatticeLinesIsExact) {
+  const Scene s = model_scene();
+  GeometrySet g;
+  // Edges at +-5.1 and (20.1, 25.9) are between lattice lines: 20 x 20 and 12 x 12 particles.
+  g.tunnels.push_back({"a", {{-5.1, -5.1}, {5.1, -5.1}, {5.1, 5.1}, {-5.1, 5.1}}});
+  g.tunnels.push_back({"b", {{20.1, 20.1}, {25.9, 20.1}, {25.9, 25.9}, {20.1, 25.9}}});
+  SeedCounts c;
+  const Particles p = seed_particles(s, g, &c);
+  EXPECT_EQ(c.tunnel, 400u + 144u);
+  // Each tunnel particle carries the index of its outline, every other particle -1.
+  const auto t = p.int32(Field::Tunnel);
+  EXPECT_EQ(std::count(t.begin(), t.end(), 0), 400);
+  EXPECT_EQ(std::count(t.begin(), t.end(), 1), 144);
+  EXPECT_EQ(std::count(t.begin(), t.end(), -1), static_cast<long>(p.size()) - 544);
+  for (std::size_t k = 0; k < p.size(); ++k)
+    ASSERT_EQ(t[k] >= 0, p.state(k) == ParticleState::Tunnel) << k;
+}
+
+// Fissure marks against a brute-force search over every particle and segment, on a small model,
+// for both lattices; with a tunnel crossed by a fissure, fissures crossing the model edge, and an
+// exact tie (a horizontal fissure at y = 10, rows at 10 +- 0.125 = mark distance); and a mark
+// distance wider than the spacing, so that the search window must reach beyond adjacent nodes.
+TEST(SeedFissure, MarksMatchBruteForce) {
+  for (auto [lat, r] : {std::pair{Lattice::Square, 0.125}, std::pair{Lattice::Hexagonal, 0.125},
+                        std::pair{Lattice::Square, 0.6}, std::pair{Lattice::Hexagonal, 0.6}}) {
+    SCOPED_TRACE(std::string(lat == Lattice::Square ? "square" : "hexagonal") + " r " +
+                 std::to_string(r));
+    Scene s = model_scene();
+    s.domain = {{0, 0}, {20, 20}};
+    s.discretisation.spacing = 0.25;
+    s.discretisation.lattice = lat;
+    s.fissures.mark_distance = r;
+    s.fissures.region = s.domain.box();
+    s.fissures.count = 15;
+    s.fissures.length_mean = 6;
+    s.fissures.length_std = 2;
+    s.fissures.dip_mean_deg = 30;
+    s.fissures.dip_std_deg = 40;
+    s.fissures.seed = 17;
+    GeometrySet g;
+    g.tunnels.push_back(circle({10, 10}, 3));
+    g.fissures = generate_fissures(s.fissures, s.domain.box());
+    g.fissures.push_back({{2, 10}, {18, 10}});         // horizontal, through the tunnel, tie
+    g.fissures.push_back({{4.3, 1}, {4.3, 19}});       // vertical
+    g.fissures.push_back({{0, 0.2}, {20, 0.2}});       // along the bottom edge
+    g.fissures.push_back({{0, 15}, {5, 20}});          // corner to edge
+    g.fissures.push_back({{19.9, 0.1}, {19.9, 0.1}});  // a point
+    SeedCounts c;
+    const Particles p = seed_particles(s, g, &c);
+    const double r2 = r * r;
+    std::size_t fissure = 0;
+    for (std::size_t k = 0; k < p.size(); ++k) {
+      const Vec2 x = pos(p, k);
+      ParticleState want = ParticleState::Intact;
+      if (k >= c.interior) {
+        want = ParticleState::Boundary;
+      } else if (contains(g.tunnels[0], x)) {
+        want = ParticleState::Tunnel;
+      } else {
+        for (const Segment& f : g.fissures)
+          if (squared_distance(x, f) <= r2) want = ParticleState::Fissure;
+      }
+      ASSERT_EQ(p.state(k), want) << k << " at " << x.x << ", " << x.y;
+      ASSERT_EQ(p.real(Field::Mark)[k], want == ParticleState::Fissure ? 0.0 : 1.0) << k;
+      fissure += want == ParticleState::Fissure;
+    }
+    EXPECT_EQ(c.fissure, fissure);
+    EXPECT_GT(fissure, 500u);
+    EXPECT_GT(c.tunnel, 300u);
+  }
+}
+
+// On the square lattice the tie at y = 10 +- 0.125 marks both rows, left and right of the tunnel.
+TEST(SeedFissure, TieAtMarkDistanceIsMarked) {
+  Scene s = model_scene();
+  s.domain = {{0, 0}, {20, 20}};
+  s.discretisation.spacing = 0.25;
+  s.fissures.mark_distance = 0.125;
+  GeometrySet g;
+  g.fissures.push_back({{2, 10}, {18, 10}});
+  SeedCounts c;
+  const Particles p = seed_particles(s, g, &c);
+  EXPECT_EQ(c.fissure, 2u * 64u);  // x = 2.125 .. 17.875 in both rows
+  for (std::size_t k = 0; k < c.interior; ++k) {
+    const Vec2 x = pos(p, k);
+    const bool on = std::abs(x.y - 10) == 0.125 && x.x > 2 && x.x < 18;
+    ASSERT_EQ(p.state(k) == ParticleState::Fissure, on) << x.x << ", " << x.y;
+  }
+}
+
+TEST(SeedFissure, DefaultModelWithGeneratedSet) {
+  Scene s = model_scene();
+  GeometrySet g;
+  g.tunnels.push_back(circle({0, 0}, 6.2));
+  g.fissures = generate_fissures(s.fissures, s.domain.box());
+  SeedCounts c;
+  const Particles p = seed_particles(s, g, &c);
+  // 20 fissures of up to 9 m marked in a band one particle wide: about 18 particles each.
+  EXPECT_GT(c.fissure, 20u * 10u);
+  EXPECT_LT(c.fissure, 20u * 40u);
+  EXPECT_EQ(c.fissure, p.count(ParticleState::Fissure));
+  for (std::size_t k = 0; k < p.size(); ++k)
+    if (p.state(k) == ParticleState::Fissure) {
+      ASSERT_EQ(p.real(Field::Mark)[k], 0.0);
+    }
+}
+
+// SPEC §4: the 40 000 interior strengths follow Weibull(155 MPa, m = 5): the sample mean's
+// standard error is 0.11 %, the sample std's about 0.3 %, so 1 % is a safe bound.
+TEST(SeedWeibull, InteriorMomentsMatch) {
+  const Scene s = model_scene();
+  SeedCounts c;
+  const Particles p = seed_particles(s, {}, &c);
+  const auto ucs = p.real(Field::Ucs).first(c.interior);
+  double sum = 0, sq = 0;
+  for (double u : ucs) sum += u;
+  const double n = static_cast<double>(ucs.size()), mean = sum / n;
+  for (double u : ucs) sq += (u - mean) * (u - mean);
+  const double sd = std::sqrt(sq / (n - 1));
+  EXPECT_NEAR(mean / weibull_mean(155e6, 5), 1, 0.01);
+  EXPECT_NEAR(sd / weibull_stddev(155e6, 5), 1, 0.01);
+}
+
+TEST(SeedWeibull, UcsAsMean) {
+  Scene s = model_scene();
+  s.heterogeneity.ucs_is = WeibullParameter::Mean;
+  SeedCounts c;
+  const Particles p = seed_particles(s, {}, &c);
+  double sum = 0;
+  for (double u : p.real(Field::Ucs).first(c.interior)) sum += u;
+  EXPECT_NEAR(sum / static_cast<double>(c.interior) / 155e6, 1, 0.01);
+}
+
+// One draw per particle in index order, boundary particles included.
+TEST(SeedWeibull, OneDrawPerParticleInIndexOrder) {
+  Scene s = model_scene();
+  s.domain = {{0, 0}, {10, 10}};
+  s.heterogeneity.seed = 77;
+  const Particles p = seed_particles(s, {});
+  StrengthRng rng(77);
+  for (std::size_t k = 0; k < p.size(); ++k)
+    ASSERT_EQ(p.real(Field::Ucs)[k], weibull_inverse(rng.uniform(), 155e6, 5)) << k;
+}
+
+TEST(SeedStrengths, TensileAndCohesionScaleWithUcs) {
+  const Scene s = model_scene();
+  const Particles p = seed_particles(s, {});
+  const auto ucs = p.real(Field::Ucs), t = p.real(Field::TensileStrength),
+             c = p.real(Field::Cohesion);
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    ASSERT_NEAR(t[k] / ucs[k], 15.5e6 / 155e6, 1e-15);
+    ASSERT_NEAR(c[k] / ucs[k], 36.1e6 / 155e6, 1e-15);
+  }
+}
+
+TEST(SeedStrengths, HomogeneousWhenDisabled) {
+  Scene s = model_scene();
+  s.heterogeneity.enabled = false;
+  const Particles p = seed_particles(s, {});
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    ASSERT_EQ(p.real(Field::Ucs)[k], 155e6);
+    ASSERT_EQ(p.real(Field::TensileStrength)[k], 15.5e6);
+    ASSERT_EQ(p.real(Field::Cohesion)[k], 36.1e6);
+  }
+}
+
+TEST(SeedReproducible, SameSeedSameParticles) {
+  Scene s = model_scene();
+  GeometrySet g;
+  g.tunnels.push_back(circle({0, 0}, 6.2));
+  g.fissures = generate_fissures(s.fissures, s.domain.box());
+  const Particles a = seed_particles(s, g);
+  EXPECT_TRUE(a == seed_particles(s, g));
+  s.heterogeneity.seed = 3;
+  const Particles b = seed_particles(s, g);
+  EXPECT_FALSE(a == b);
+  EXPECT_TRUE(std::ranges::equal(a.real(Field::Position, 0), b.real(Field::Position, 0)));
+  EXPECT_TRUE(std::ranges::equal(a.uint8(Field::State), b.uint8(Field::State)));
+  std::size_t same = 0;
+  for (std::size_t k = 0; k < a.size(); ++k) same += a.real(Field::Ucs)[k] == b.real(Field::Ucs)[k];
+  EXPECT_EQ(same, 0u);
+}
+
+// Hexagonal: nx = width / dx, rows dx sqrt(3)/2 apart, as many as fit, centred in the height.
+TEST(SeedHexagonal, CountsPositionsAndVolume) {
+  Scene s = model_scene();
+  s.discretisation.lattice = Lattice::Hexagonal;
+  SeedCounts c;
+  const Particles p = seed_particles(s, {}, &c);
+  const double dx = 0.5, dy = 0.5 * std::sqrt(3.0) / 2;
+  EXPECT_EQ(c.nx, 200u);
+  EXPECT_EQ(c.ny, 230u);  // floor(100 / 0.433) = floor(230.94)
+  EXPECT_EQ(c.interior, 46000u);
+  EXPECT_EQ(p.size(), 206u * 236u);
+  EXPECT_EQ(estimate_particle_count(s), p.size());
+  for (std::size_t k = 0; k < p.size(); ++k) ASSERT_EQ(p.real(Field::Volume)[k], dx * dy);
+  const double y0 = pos(p, 0).y, ylast = pos(p, c.interior - 1).y;
+  EXPECT_NEAR(y0 - -50, 50 - ylast, 1e-12);  // centred
+  EXPECT_NEAR(ylast - y0, 229 * dy, 1e-9);
+  EXPECT_EQ(pos(p, 0).x, -49.75);
+  EXPECT_EQ(pos(p, 199).x, 49.75);
+  EXPECT_EQ(pos(p, 200).x, -49.5);  // odd row shifted by dx/2 ...
+  EXPECT_EQ(pos(p, 399).x, 50.0);   // ... so its last particle is on the right edge
+  EXPECT_NEAR(pos(p, 200).y - y0, dy, 1e-12);
+}
+
+// Hexagonal: every interior particle has 6 neighbours at dx, boundary layers included (the row
+// pattern continues outward), and nothing is closer.
+TEST(SeedHexagonal, LatticeNeighbours) {
+  Scene s = model_scene();
+  s.domain = {{0, 0}, {4, 3}};
+  s.discretisation.lattice = Lattice::Hexagonal;
+  SeedCounts c;
+  const Particles p = seed_particles(s, {}, &c);
+  EXPECT_EQ(c.nx, 8u);
+  EXPECT_EQ(c.ny, 6u);  // floor(3 / 0.433) = floor(6.93)
+  EXPECT_EQ(p.size(), 14u * 12u);
+  for (int n : neighbours_at(p, c.interior, 0.5)) EXPECT_EQ(n, 6);
+}
+
+TEST(SeedInvalid, NonTilingSpacing) {
+  Scene s = model_scene();
+  s.discretisation.spacing = 0.3;
+  std::string m = input_error([&] { seed_particles(s, {}); });
+  EXPECT_EQ(m.rfind("test: discretisation.spacing: 0.3 m does not tile the model width 100 m", 0),
+            0u)
+      << m;
+  EXPECT_EQ(input_error([&] { estimate_particle_count(s); }), m);
+  s.discretisation.lattice = Lattice::Hexagonal;
+  EXPECT_TRUE(has(input_error([&] { seed_particles(s, {}); }), "discretisation.spacing"));
+  s = model_scene();
+  s.domain.size = {100, 100.25};
+  m = input_error([&] { seed_particles(s, {}); });
+  EXPECT_TRUE(has(m, "discretisation.spacing") && has(m, "height 100.25 m")) << m;
+  s.discretisation.lattice = Lattice::Hexagonal;  // any height is fine for hexagonal rows
+  EXPECT_NO_THROW(estimate_particle_count(s));
+}
+
+// dx = 1/3 is not exactly representable: 100 / dx is an integer only to rounding.
+TEST(SeedInvalid, TilingToRoundingIsAccepted) {
+  Scene s = model_scene();
+  s.discretisation.spacing = 1.0 / 3.0;
+  EXPECT_EQ(estimate_particle_count(s), 306u * 306u);
+}
+
+TEST(SeedInvalid, OtherBadInputs) {
+  Scene s = model_scene();
+  s.discretisation.spacing = 0;
+  EXPECT_TRUE(has(input_error([&] { seed_particles(s, {}); }), "discretisation.spacing"));
+  s.discretisation.spacing = 100;
+  EXPECT_TRUE(has(input_error([&] { seed_particles(s, {}); }), "at least 2 per side"));
+  s = model_scene();
+  s.discretisation.boundary_layers = -1;
+  EXPECT_TRUE(has(input_error([&] { seed_particles(s, {}); }), "discretisation.boundary_layers"));
+  s = model_scene();
+  s.heterogeneity.weibull_modulus = 0;
+  EXPECT_TRUE(has(input_error([&] { seed_particles(s, {}); }), "heterogeneity.weibull_modulus"));
+  s = model_scene();
+  s.material.ucs = 0;
+  EXPECT_TRUE(has(input_error([&] { seed_particles(s, {}); }), "material.ucs"));
+  s = model_scene();
+  s.fissures.mark_distance = -1;
+  EXPECT_TRUE(has(input_error([&] { seed_particles(s, {}); }), "fissures.mark_distance"));
+}
+
+// Absurd sizes are refused before anything is allocated, with the count and the memory.
+TEST(SeedInvalid, TooManyParticles) {
+  Scene s = model_scene();
+  s.discretisation.spacing = 0.01;
+  EXPECT_EQ(estimate_particle_count(s), 10006u * 10006u);
+  const std::string m = input_error([&] { seed_particles(s, {}); });
+  EXPECT_TRUE(has(m, "discretisation.spacing") && has(m, "100120036 particles") && has(m, "GB") &&
+              has(m, std::to_string(kMaxParticles)))
+      << m;
+  s.discretisation.spacing = 1e-12;
+  EXPECT_TRUE(has(input_error([&] { seed_particles(s, {}); }), "too small"));
+}
