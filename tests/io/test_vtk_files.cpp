@@ -22,17 +22,18 @@
 #include <vtkXMLUnstructuredGridReader.h>
 #include <vtkXMLUnstructuredGridWriter.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
-#include <iostream>
 #include <iterator>
 #include <limits>
 #include <set>
 #include <string>
 #include <vector>
 
+#include "ikspes/derived.hpp"
 #include "ikspes/error.hpp"
 
 namespace ikspes::io {
@@ -79,10 +80,12 @@ double sample_value(Field f, int c, std::size_t i) {
   return 1000.0 * static_cast<double>(f) + 100.0 * c + static_cast<double>(i) + 0.25;
 }
 
-// Every field filled by walking the registry (a new field is covered without editing the test).
+// Every state field filled by walking the registry (a new field is covered without editing the
+// test); derived fields computed from the stress, as the solver does before writing a frame.
 Particles sample_particles(std::size_t n = 9) {
   Particles p(n);
   for (const FieldInfo& f : field_registry()) {
+    if (f.derived) continue;
     switch (f.type) {
       case ValueType::Float64:
         for (int c = 0; c < stored_components(f.shape); ++c)
@@ -99,6 +102,7 @@ Particles sample_particles(std::size_t n = 9) {
     }
   }
   for (std::size_t i = 0; i < n; ++i) p.set_state(i, static_cast<ParticleState>(i % kStateCount));
+  compute_derived(p);
   return p;
 }
 
@@ -142,6 +146,9 @@ std::string refusal(Fn fn, std::string* err = nullptr) {
     fn();
   } catch (const InputError& e) {
     msg = e.what();
+  } catch (...) {
+    ::testing::internal::GetCapturedStderr();
+    throw;
   }
   const std::string captured = ::testing::internal::GetCapturedStderr();
   if (err != nullptr) *err = captured;
@@ -187,12 +194,15 @@ TEST_F(VtkFiles, ParticlesReadByVtkReader) {
     EXPECT_EQ(xyz[2], 0.0);
   }
 
+  // One array per written registry field (the position is the points), named as the registry.
   vtkPointData* pd = grid->GetPointData();
-  std::set<std::string> names;
+  std::set<std::string> names, expected;
   for (int a = 0; a < pd->GetNumberOfArrays(); ++a) names.insert(pd->GetArrayName(a));
-  EXPECT_EQ(names, (std::set<std::string>{"velocity", "displacement", "stress", "density", "mass",
-                                          "volume", "fracture_mark", "state", "failure_mode",
-                                          "failure_step", "ucs", "tensile_strength", "cohesion"}));
+  for (const FieldInfo& f : field_registry())
+    if (f.output && f.id != Field::Position) expected.insert(std::string(f.name));
+  EXPECT_EQ(names, expected);
+  EXPECT_EQ(pd->GetNumberOfArrays(), static_cast<int>(expected.size()));
+  EXPECT_TRUE(names.count("stress") && names.count("state") && names.count("fracture_mark"));
 
   auto* stress = vtkDoubleArray::SafeDownCast(pd->GetAbstractArray("stress"));
   ASSERT_NE(stress, nullptr);
@@ -317,7 +327,6 @@ class BadVtu : public VtkFiles {
     vtk_write_vtu(path("bad.vtu"), grid_);
     std::string err;
     std::string msg = refusal([&] { read_particles_vtu(path("bad.vtu")); }, &err);
-    std::cout << "MSG " << msg << "\n";
     EXPECT_EQ(err, "") << "VTK wrote to stderr";
     EXPECT_THAT(msg, HasSubstr(path("bad.vtu").string() + ": "));
     return msg;
@@ -332,6 +341,14 @@ TEST_F(BadVtu, GoodFileRewrittenByVtkIsAccepted) {
   EXPECT_EQ(read_particles_vtu(path("copy.vtu")), sample_particles(kN));
 }
 
+TEST_F(BadVtu, DerivedArraysNotRequired) {
+  // A file from another seeder holds the state only; the reader recomputes the rest.
+  for (const FieldInfo& f : field_registry())
+    if (f.derived) grid_->GetPointData()->RemoveArray(std::string(f.name).c_str());
+  vtk_write_vtu(path("state_only.vtu"), grid_);
+  EXPECT_EQ(read_particles_vtu(path("state_only.vtu")), sample_particles(kN));
+}
+
 TEST_F(BadVtu, MissingArray) {
   grid_->GetPointData()->RemoveArray("fracture_mark");
   EXPECT_THAT(refuse(), HasSubstr("missing point array 'fracture_mark'"));
@@ -343,7 +360,10 @@ TEST_F(BadVtu, ShortArray) {
   volume->SetNumberOfTuples(kN - 5);
   volume->FillValue(1.0);
   grid_->GetPointData()->AddArray(volume);  // replaces the one with that name
-  EXPECT_THAT(refuse(), HasSubstr("volume"));
+  // VTK's reader finds this one (it reads one tuple per point) and says so.
+  const std::string msg = refuse();
+  EXPECT_THAT(msg, HasSubstr("not a readable VTK unstructured grid"));
+  EXPECT_THAT(msg, HasSubstr("\"volume\""));
 }
 
 TEST_F(BadVtu, WrongType) {
@@ -404,12 +424,30 @@ TEST_F(VtkFiles, TruncatedVtu) {
   EXPECT_EQ(err, "");
 }
 
+TEST_F(VtkFiles, CorruptCompressedData) {
+  write_particles_vtu(path("p.vtu"), sample_particles(2000));
+  std::string bytes = slurp(path("p.vtu"));
+  // Garble the middle of the zlib stream of 'stress' (its header, 4 UInt64 for one block, stays
+  // intact so that VTK does not size buffers from garbage).
+  const auto array = bytes.find(R"(Name="stress")");
+  const auto at = bytes.find("offset=\"", array) + 8;
+  const auto data = bytes.find("<AppendedData encoding=\"raw\">");
+  const auto start = bytes.find('_', data) + 1 + std::stoul(bytes.substr(at)) + 4 * 8;
+  ASSERT_NE(array, std::string::npos);
+  for (std::size_t k = start + 16; k < start + 48; ++k) bytes[k] = static_cast<char>(~bytes[k]);
+  std::ofstream(path("p.vtu"), std::ios::binary) << bytes;
+  std::string err;
+  const std::string msg = refusal([&] { read_particles_vtu(path("p.vtu")); }, &err);
+  EXPECT_THAT(msg, HasSubstr(path("p.vtu").string() + ": not a readable VTK unstructured grid: "));
+  EXPECT_EQ(err, "");
+}
+
 TEST_F(VtkFiles, EmptyVtu) {
   std::ofstream(path("empty.vtu")).close();
   std::string err;
   const std::string msg = refusal([&] { read_particles_vtu(path("empty.vtu")); }, &err);
-  EXPECT_THAT(msg,
-              HasSubstr(path("empty.vtu").string() + ": not a readable VTK unstructured grid: "));
+  EXPECT_THAT(msg, HasSubstr(path("empty.vtu").string() +
+                             ": not a readable VTK unstructured grid: the file is empty"));
   EXPECT_EQ(err, "");
 }
 
@@ -542,7 +580,6 @@ class BadVtp : public VtkFiles {
     vtk_write_vtp(path("bad.vtp"), poly_);
     std::string err;
     std::string msg = refusal([&] { read_geometry_vtp(path("bad.vtp")); }, &err);
-    std::cout << "MSG " << msg << "\n";
     EXPECT_EQ(err, "") << "VTK wrote to stderr";
     EXPECT_THAT(msg, HasSubstr(path("bad.vtp").string() + ": "));
     return msg;
@@ -601,7 +638,7 @@ TEST_F(BadVtp, KindNotOnePerCell) {
   add({3, 4}, 1);
   add({5, 6}, 1);
   kind_->SetNumberOfTuples(1);
-  EXPECT_THAT(refuse(), HasSubstr("kind"));
+  EXPECT_THAT(refuse(), HasSubstr("\"kind\""));
 }
 
 TEST_F(BadVtp, UnknownKind) {

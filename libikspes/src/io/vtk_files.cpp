@@ -3,6 +3,7 @@
 #include <vtkCellArray.h>
 #include <vtkCellData.h>
 #include <vtkCommand.h>
+#include <vtkDataCompressor.h>
 #include <vtkDoubleArray.h>
 #include <vtkExecutive.h>
 #include <vtkFieldData.h>
@@ -15,6 +16,7 @@
 #include <vtkStringArray.h>
 #include <vtkUnsignedCharArray.h>
 #include <vtkUnstructuredGrid.h>
+#include <vtkXMLDataParser.h>
 #include <vtkXMLPolyDataReader.h>
 #include <vtkXMLPolyDataWriter.h>
 #include <vtkXMLUnstructuredGridReader.h>
@@ -32,6 +34,7 @@
 #include <vector>
 
 #include "ikspes/atomic_file.hpp"
+#include "ikspes/derived.hpp"
 #include "ikspes/error.hpp"
 
 namespace ikspes::io {
@@ -230,9 +233,15 @@ void write_xml(const fs::path& file, vtkDataObject* data) {
     writer->SetCompressorTypeToZLib();
     writer->SetHeaderTypeToUInt64();
     writer->SetIdTypeToInt64();
+    messages->watch(writer->GetCompressor());
     const int ok = writer->Write();
-    if (ok == 0 || !messages->empty() || writer->GetErrorCode() != 0)
-      throw InputError(file.string() + ": cannot write: " + messages->text());
+    if (ok == 0 || !messages->empty() || writer->GetErrorCode() != 0) {
+      // VTK names the temporary file; the user knows the target.
+      std::string why = messages->text();
+      for (auto p = why.find(tmp.string()); p != std::string::npos; p = why.find(tmp.string()))
+        why.replace(p, tmp.string().size(), file.string());
+      throw InputError(file.string() + ": cannot write: " + why);
+    }
   });
 }
 
@@ -245,12 +254,23 @@ void read_xml(Reader* reader, const fs::path& file, const std::string& what) {
   // Checked here because VTK's message for these cases ("Error opening file") says less.
   if (!fs::exists(status)) throw InputError(prefix + "no such file");
   if (fs::is_directory(status)) throw InputError(prefix + "is a directory");
+  if (fs::is_regular_file(status) && fs::file_size(file, ec) == 0)
+    throw InputError(prefix + "the file is empty");
   auto messages = vtkSmartPointer<MessageCollector>::New();
   messages->watch(reader);
   messages->watch(reader->GetExecutive());
   reader->SetParserErrorObserver(messages);
   reader->SetFileName(file.c_str());
-  reader->Update();
+  try {
+    // The header first: it makes the decompressor, whose errors would otherwise reach stderr.
+    reader->UpdateInformation();
+    if (messages->empty() && reader->GetXMLParser() != nullptr)
+      messages->watch(reader->GetXMLParser()->GetCompressor());
+    if (messages->empty()) reader->Update();
+  } catch (const std::exception& e) {
+    // Corrupt compression headers make VTK size its buffers from garbage.
+    throw InputError(prefix + "corrupt data (" + e.what() + ")");
+  }
   if (!messages->empty() || reader->GetErrorCode() != 0 ||
       reader->GetOutputDataObject(0) == nullptr)
     throw InputError(prefix + messages->text());
@@ -378,7 +398,8 @@ Particles read_particles_vtu(const fs::path& file) {
 
   vtkPointData* pd = grid->GetPointData();
   for (const FieldInfo& f : field_registry()) {
-    if (!is_point_array(f)) continue;
+    // Derived fields are not state: recomputed below, so files from elsewhere need not hold them.
+    if (!is_point_array(f) || f.derived) continue;
     const std::string array = std::string(f.name);
     const std::string where = name + ": array '" + array + "'";
     vtkAbstractArray* a = pd->GetAbstractArray(array.c_str());
@@ -419,6 +440,8 @@ Particles read_particles_vtu(const fs::path& file) {
       }
     }
   }
+
+  compute_derived(p);
 
   // A state outside the enum would be undefined behaviour wherever it is switched on.
   const auto states = p.uint8(Field::State);

@@ -17,13 +17,15 @@ struct VtuOptions {
 // Particles as an unstructured grid: points = positions (z = 0), one VTK_VERTEX cell per
 // particle, every registry field with output = true as point data (vectors with 3 components,
 // tensors with 6 named XX YY ZZ XY YZ XZ), field data "state_names". Appended, zlib-compressed
-// binary, 64-bit headers. Throws InputError if the file cannot be written.
+// binary, 64-bit headers. Derived fields are written as they are stored: call compute_derived
+// first. Throws InputError if the file cannot be written.
 void write_particles_vtu(const std::filesystem::path& file, const Particles& particles,
                          const VtuOptions& options = {});
 
-// Reads a .vtu into the data model. Every registry field with output = true must be present
-// as point data with the right type, component count and length; otherwise InputError names
-// the file and the array and says what is wrong.
+// Reads a .vtu into the data model. Every registry field with output = true, except derived
+// ones, must be present as point data with the right type, component count and length;
+// otherwise InputError names the file and the array and says what is wrong. Derived fields are
+// recomputed from the stress (compute_derived), not read.
 Particles read_particles_vtu(const std::filesystem::path& file);
 
 // Geometry as polydata: each tunnel outline a closed polyline, each fissure a 2-point line;
