@@ -11,7 +11,10 @@ function(ikspes_test_suite name dir)
   target_compile_definitions(${name} PRIVATE
     IKSPES_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     IKSPES_TOOLS_DIR="${PROJECT_BINARY_DIR}/tools")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${dir})
+  # ctest runs tests side by side on the machine's cores: one OpenMP thread each, or spinning
+  # threads starve each other (tests that compare thread counts set their own).
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+    PROPERTIES LABELS ${dir} ENVIRONMENT "OMP_NUM_THREADS=1")
 endfunction()
 
 ikspes_test_suite(test_libikspes libikspes ikspes_core nlohmann_json::nlohmann_json)

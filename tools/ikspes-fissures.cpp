@@ -31,8 +31,8 @@ int main(int argc, char** argv) {
     const std::vector<Segment> fissures = geometry::build_fissures(scene);
     double total = 0.0;
     for (const auto& s : fissures) total += std::hypot(s.b.x - s.a.x, s.b.y - s.a.y);
-    std::printf("%zu fissures, mean length %.4g m (after clipping to the model)\n",
-                fissures.size(), fissures.empty() ? 0.0 : total / double(fissures.size()));
+    std::printf("%zu fissures, mean length %.4g m (after clipping to the model)\n", fissures.size(),
+                fissures.empty() ? 0.0 : total / double(fissures.size()));
     if (auto out = a.get("output")) {
       const std::filesystem::path file = *out;
       if (file.extension() == ".vtp") {
@@ -41,7 +41,8 @@ int main(int argc, char** argv) {
         std::ostringstream s;
         s.precision(17);
         s << "# ikspes fissure segments: x1 y1 x2 y2 [m]\n";
-        for (const auto& f : fissures) s << f.a.x << " " << f.a.y << " " << f.b.x << " " << f.b.y << "\n";
+        for (const auto& f : fissures)
+          s << f.a.x << " " << f.a.y << " " << f.b.x << " " << f.b.y << "\n";
         write_text_file(file, s.str());
       } else {
         throw UsageError("--output " + *out + ": use a .vtp or .txt file name");

@@ -31,8 +31,7 @@ int main(int argc, char** argv) {
     std::vector<std::string> sets = a.all("set");
     if (auto poly = a.get("polygon")) {
       sets.insert(sets.begin(), "tunnels=[{\"name\": \"polygon\", \"shape\": \"polygon\"}]");
-      sets.insert(sets.begin() + 1,
-                  "tunnels.0.file=" + std::filesystem::absolute(*poly).string());
+      sets.insert(sets.begin() + 1, "tunnels.0.file=" + std::filesystem::absolute(*poly).string());
     }
     cli::Args scene_args = a;
     scene_args.values["set"] = sets;

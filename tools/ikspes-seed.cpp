@@ -14,8 +14,9 @@ int main(int argc, char** argv) {
                 "marks, Weibull strengths",
                 "[SCENE] -o DIR [options]");
   p.positional("SCENE", "scene file (JSON); the built-in default scene if absent", false)
-      .option("output", 'o', "DIR", "output folder (created): particles.vtu, geometry.vtp, "
-                                    "scene.json")
+      .option("output", 'o', "DIR",
+              "output folder (created): particles.vtu, geometry.vtp, "
+              "scene.json")
       .option("geometry", 0, "FILE.vtp",
               "take the tunnel outlines and fissures from this file instead of the scene");
   pipeline::add_scene_options(p);

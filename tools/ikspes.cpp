@@ -28,9 +28,12 @@ const char* kTop =
 
 const char* stage_name(StageKind k) {
   switch (k) {
-    case StageKind::Balance: return "balance";
-    case StageKind::Excavate: return "excavate";
-    case StageKind::Run: return "run";
+    case StageKind::Balance:
+      return "balance";
+    case StageKind::Excavate:
+      return "excavate";
+    case StageKind::Run:
+      return "run";
   }
   return "?";
 }
@@ -38,15 +41,15 @@ const char* stage_name(StageKind k) {
 void print_plan(const Scene& scene, const GeometrySet& g, std::size_t particles) {
   const auto& d = scene.discretisation;
   std::printf("Scene %s\n", scene.source.c_str());
-  std::printf("  model      %g m x %g m, spacing %g m (%s lattice), h = %g dx, %d boundary layers\n",
-              scene.domain.size.x, scene.domain.size.y, d.spacing,
-              d.lattice == Lattice::Square ? "square" : "hexagonal", d.smoothing_ratio,
-              d.boundary_layers);
+  std::printf(
+      "  model      %g m x %g m, spacing %g m (%s lattice), h = %g dx, %d boundary layers\n",
+      scene.domain.size.x, scene.domain.size.y, d.spacing,
+      d.lattice == Lattice::Square ? "square" : "hexagonal", d.smoothing_ratio, d.boundary_layers);
   std::printf("  particles  %zu (%.1f MB)\n", particles,
               double(particles * Particles::bytes_per_particle()) / 1e6);
   for (const auto& t : g.tunnels)
-    std::printf("  tunnel     %s: %zu vertices, area %.4g m^2\n", t.name.c_str(),
-                t.vertices.size(), geometry::area(t));
+    std::printf("  tunnel     %s: %zu vertices, area %.4g m^2\n", t.name.c_str(), t.vertices.size(),
+                geometry::area(t));
   std::printf("  fissures   %zu\n", g.fissures.size());
   std::printf("  stages     ");
   for (std::size_t k = 0; k < scene.stages.size(); ++k)
@@ -66,10 +69,13 @@ int run(int argc, char** argv) {
   pipeline::add_scene_options(p);
   p.example("ikspes run -o out",
             "the article's base case: circular tunnel, 20 fissures of 9 m at 45 deg")
-      .example("ikspes run --print-scene > my.json && ikspes run my.json --set fissures.count=40 -o out40",
-               "start a scene of your own from the full default")
-      .note("The chain now: tunnel outlines -> fissures -> particle seeding. The solver stages "
-            "(balance, excavation, run) are listed in the scene and come with the solver.");
+      .example(
+          "ikspes run --print-scene > my.json && ikspes run my.json --set fissures.count=40 -o "
+          "out40",
+          "start a scene of your own from the full default")
+      .note(
+          "The chain now: tunnel outlines -> fissures -> particle seeding. The solver stages "
+          "(balance, excavation, run) are listed in the scene and come with the solver.");
 
   const cli::Args a = p.parse(argc, argv, 2);
   if (a.has("print-scene")) {
@@ -93,9 +99,10 @@ int run(int argc, char** argv) {
   print_plan(scene, s.geometry, s.particles.size());
   std::printf("Seeded %s in %.3f s\n", pipeline::describe_counts(s).c_str(), s.seconds);
   pipeline::print_written(pipeline::write_seeded(dir, scene, s));
-  std::printf("\nThe solver stages are not part of this build yet: this run is the "
-              "preprocessing chain.\nOpen it in ParaView:\n  paraview %s %s\n",
-              (dir / "particles.vtu").string().c_str(), (dir / "geometry.vtp").string().c_str());
+  std::printf(
+      "\nThe solver stages are not part of this build yet: this run is the "
+      "preprocessing chain.\nOpen it in ParaView:\n  paraview %s %s\n",
+      (dir / "particles.vtu").string().c_str(), (dir / "geometry.vtp").string().c_str());
   std::printf("(colour by 'state': 0 intact, 3 fissure, 4 tunnel, 6 boundary; or by 'ucs')\n");
   return cli::kExitOk;
 }

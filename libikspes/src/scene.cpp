@@ -102,8 +102,7 @@ class Section {
     return v;
   }
   // A number, or "auto" (the default) for a value derived later with set_resolved().
-  std::optional<double> number_or_auto(const std::string& key, const std::string& unit,
-                                       Range r) {
+  std::optional<double> number_or_auto(const std::string& key, const std::string& unit, Range r) {
     if (!has(key) || (in_.at(key).is_string() && in_.at(key).get<std::string>() == "auto")) {
       record(key, "auto", nullptr, unit);
       return std::nullopt;
@@ -115,15 +114,15 @@ class Section {
   }
   void set_resolved(const std::string& key, json v) { res_[key] = std::move(v); }
 
-  long long integer(const std::string& key, long long def, const std::string& unit,
-                    long long lo, long long hi) {
+  long long integer(const std::string& key, long long def, const std::string& unit, long long lo,
+                    long long hi) {
     long long v = def;
     if (has(key)) {
       const double d = as_number(key, in_.at(key));
       if (d != std::floor(d)) fail(key, "expected an integer, got " + fmt(d));
       if (d < static_cast<double>(lo) || d > static_cast<double>(hi))
-        fail(key, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " +
-                      fmt(d));
+        fail(key,
+             "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " + fmt(d));
       v = static_cast<long long>(d);
     }
     record(key, v, v, unit);
@@ -282,7 +281,9 @@ void read_array(Section& parent, const std::string& key, const json& def, F read
   parent.record_raw(key, t, r, "");
 }
 
-json default_tunnels() { return json::array({json::object()}); }
+json default_tunnels() {
+  return json::array({json::object()});
+}
 json default_stages() {
   return json::array({{{"kind", "balance"}, {"name", "balance"}, {"steps", 7000}},
                       {{"kind", "excavate"}, {"name", "excavation"}},
@@ -309,8 +310,8 @@ void read_discretisation(Section s, Scene& sc) {
     d.spacing = *dx;
     const double per_side = sc.domain.size.x / *dx;
     if (gave_count && std::abs(per_side - static_cast<double>(n)) > 1e-9 * per_side)
-      s.fail("particles_per_side", std::to_string(n) + " contradicts spacing " + fmt(*dx) +
-                                       " (" + fmt(per_side) +
+      s.fail("particles_per_side", std::to_string(n) + " contradicts spacing " + fmt(*dx) + " (" +
+                                       fmt(per_side) +
                                        " per side over the domain width): give one of the two");
   } else {
     d.spacing = sc.domain.size.x / static_cast<double>(n);
@@ -360,16 +361,16 @@ void read_material(Section s, Scene& sc) {
 
 void read_in_situ(Section s, Scene& sc) {
   auto& st = sc.in_situ;
-  st.file_convention = s.choice<StressConvention>(
-      "convention", StressConvention::CompressionPositive,
-      {{"compression_positive", StressConvention::CompressionPositive},
-       {"tension_positive", StressConvention::TensionPositive}});
+  st.file_convention =
+      s.choice<StressConvention>("convention", StressConvention::CompressionPositive,
+                                 {{"compression_positive", StressConvention::CompressionPositive},
+                                  {"tension_positive", StressConvention::TensionPositive}});
   const double sxx = s.number("sxx", 38.89e6, "Pa", Range::any());
   const double syy = s.number("syy", 42.15e6, "Pa", Range::any());
   const double sxy = s.number("sxy", 5.85e6, "Pa", Range::any());
   // Plane strain from a state with no out-of-plane strain: szz = nu (sxx + syy).
-  const double szz = s.number_or_auto("szz", "Pa", Range::any())
-                         .value_or(sc.material.poisson_ratio * (sxx + syy));
+  const double szz =
+      s.number_or_auto("szz", "Pa", Range::any()).value_or(sc.material.poisson_ratio * (sxx + syy));
   s.set_resolved("szz", szz);
   // The code is tension positive (SPEC preamble): convert once, here.
   const double sign = st.file_convention == StressConvention::CompressionPositive ? -1.0 : 1.0;
@@ -409,8 +410,7 @@ void read_tunnel(Section& s, std::size_t k, std::size_t count, Scene& sc) {
       json t_out = json::array();
       for (std::size_t i = 0; i < v.size(); ++i) {
         const std::string key = "vertices[" + std::to_string(i) + "]";
-        if (!v[i].is_array() || v[i].size() != 2 || !v[i][0].is_number() ||
-            !v[i][1].is_number())
+        if (!v[i].is_array() || v[i].size() != 2 || !v[i][0].is_number() || !v[i][1].is_number())
           s.fail(key, "expected [x, y] with two numbers, got " + type_name(v[i]));
         t.vertices.push_back({v[i][0].get<double>(), v[i][1].get<double>()});
         t_out.push_back(json::array({t.vertices.back().x, t.vertices.back().y}));
@@ -418,9 +418,9 @@ void read_tunnel(Section& s, std::size_t k, std::size_t count, Scene& sc) {
       s.record_raw("vertices", t_out, t_out, "m");
     }
   } else {
-    const char* keys = t.shape == TunnelShape::Circular ? "diameter"
-                       : t.shape == TunnelShape::UShaped  ? "span, height"
-                                                          : "span";
+    const char* keys = t.shape == TunnelShape::Circular  ? "diameter"
+                       : t.shape == TunnelShape::UShaped ? "span, height"
+                                                         : "span";
     s.hint(std::string("this shape takes: name, shape, center, ") + keys + ", rotation, segments");
     if (auto c = s.vec2_or_auto("center", "m")) {
       t.center = *c;
@@ -442,8 +442,7 @@ void read_tunnel(Section& s, std::size_t k, std::size_t count, Scene& sc) {
     t.rotation_deg = s.number("rotation", 0.0, "deg", Range::any());
     t.segments = static_cast<int>(s.integer("segments", 0, "", 0, 1000000));
     if (t.segments != 0 && t.segments < 8)
-      s.fail("segments", "must be 0 (automatic) or at least 8, got " +
-                             std::to_string(t.segments));
+      s.fail("segments", "must be 0 (automatic) or at least 8, got " + std::to_string(t.segments));
   }
   for (const auto& other : sc.tunnels)
     if (other.name == t.name) s.fail("name", "\"" + t.name + "\" is used by another tunnel");
@@ -452,9 +451,9 @@ void read_tunnel(Section& s, std::size_t k, std::size_t count, Scene& sc) {
 
 void read_fissures(Section s, Scene& sc) {
   auto& f = sc.fissures;
-  f.source = s.choice<FissureSource>("source", FissureSource::Random,
-                                     {{"random", FissureSource::Random},
-                                      {"file", FissureSource::File}});
+  f.source =
+      s.choice<FissureSource>("source", FissureSource::Random,
+                              {{"random", FissureSource::Random}, {"file", FissureSource::File}});
   if (f.source == FissureSource::File) {
     s.hint("with source \"file\" the keys are: source, file, mark_distance");
     const std::string file = s.string("file", "");
@@ -462,8 +461,9 @@ void read_fissures(Section s, Scene& sc) {
     f.file = fs::path(file).is_absolute() ? fs::path(file) : sc.base_dir / file;
     s.set_resolved("file", f.file.string());
   } else {
-    s.hint("with source \"random\" the keys are: source, count, length_mean, length_std, "
-           "dip_mean, dip_std, seed, lcg, region, mark_distance");
+    s.hint(
+        "with source \"random\" the keys are: source, count, length_mean, length_std, "
+        "dip_mean, dip_std, seed, lcg, region, mark_distance");
     f.count = static_cast<int>(s.integer("count", 20, "", 0, 1000000));
     f.length_mean = s.number("length_mean", 9.0, "m", Range::positive());
     f.length_std = s.number("length_std", 0.0, "m", Range::nonnegative());
@@ -479,8 +479,9 @@ void read_fissures(Section s, Scene& sc) {
       if (f.lcg.a == 0 || f.lcg.a >= f.lcg.m) l.fail("a", "must be in [1, m)");
       if (f.lcg.c >= f.lcg.m) l.fail("c", "must be in [0, m)");
       if (f.lcg.c == 0 && f.seed % f.lcg.m == 0)
-        s.fail("seed", "must not be a multiple of lcg.m when lcg.c = 0 (the generator would "
-                       "stay at 0)");
+        s.fail("seed",
+               "must not be a multiple of lcg.m when lcg.c = 0 (the generator would "
+               "stay at 0)");
       l.finish();
     }
     const Box dom = sc.domain.box();
@@ -493,14 +494,14 @@ void read_fissures(Section s, Scene& sc) {
                   {r[2].get<double>(), r[3].get<double>()}};
       if (!(f.region.min.x < f.region.max.x && f.region.min.y < f.region.max.y))
         s.fail("region", "needs xmin < xmax and ymin < ymax");
-      if (f.region.min.x < dom.min.x || f.region.min.y < dom.min.y ||
-          f.region.max.x > dom.max.x || f.region.max.y > dom.max.y)
+      if (f.region.min.x < dom.min.x || f.region.min.y < dom.min.y || f.region.max.x > dom.max.x ||
+          f.region.max.y > dom.max.y)
         s.fail("region", "must lie inside the domain");
       s.record_raw("region", r, r, "m");
     } else {
       f.region = dom;
-      s.record_raw("region", "auto",
-                   json::array({dom.min.x, dom.min.y, dom.max.x, dom.max.y}), "m");
+      s.record_raw("region", "auto", json::array({dom.min.x, dom.min.y, dom.max.x, dom.max.y}),
+                   "m");
     }
   }
   f.mark_distance = s.number_or_auto("mark_distance", "m", Range::nonnegative())
@@ -520,6 +521,16 @@ void read_heterogeneity(Section s, Scene& sc) {
   s.finish();
 }
 
+void read_damping(Section s, DampingSpec& d) {
+  d.kind = s.choice<DampingKind>("kind", DampingKind::Local,
+                                 {{"none", DampingKind::None},
+                                  {"local", DampingKind::Local},
+                                  {"viscous", DampingKind::Viscous}});
+  if (d.kind != DampingKind::None)
+    d.coefficient = s.number("coefficient", 0.7, "1", Range{0.0, 1.0, false, true});
+  s.finish();
+}
+
 void read_stage(Section& s, std::size_t k, Scene& sc) {
   StageSpec st;
   st.kind = s.choice<StageKind>("kind", StageKind::Balance,
@@ -527,8 +538,17 @@ void read_stage(Section& s, std::size_t k, Scene& sc) {
                                  {"excavate", StageKind::Excavate},
                                  {"run", StageKind::Run}});
   st.name = s.string("name", "stage" + std::to_string(k + 1));
-  st.steps = static_cast<int>(
-      s.integer("steps", st.kind == StageKind::Balance ? 7000 : 0, "", 0, 1000000000));
+  if (st.name.empty()) s.fail("name", "must not be empty");
+  for (const auto& other : sc.stages)
+    if (other.name == st.name) s.fail("name", "\"" + st.name + "\" is used by another stage");
+  const long long def_steps = st.kind == StageKind::Balance ? 7000
+                              : st.kind == StageKind::Run   ? 3000
+                                                            : 0;
+  st.steps = static_cast<int>(s.integer("steps", def_steps, "", 0, 1000000000));
+  if (st.kind == StageKind::Balance) {
+    st.tolerance = s.number("tolerance", 1e-4, "1", Range::positive());
+    st.window = static_cast<int>(s.integer("window", 50, "", 1, 1000000000));
+  }
   if (st.kind == StageKind::Excavate) {
     json names = json::array();
     if (s.has("tunnels")) {
@@ -545,12 +565,61 @@ void read_stage(Section& s, std::size_t k, Scene& sc) {
       }
     }
     s.record_raw("tunnels", names, names, "");
+    st.support_pressure = s.number("support_pressure", 0.0, "Pa", Range::nonnegative());
+    if (st.support_pressure > 0 && st.steps == 0)
+      s.fail("support_pressure", "needs a gradual excavation (steps > 0)");
   }
+  read_damping(s.child("damping"), st.damping);
   sc.stages.push_back(std::move(st));
+}
+
+void read_solver(Section s, Scene& sc) {
+  auto& v = sc.solver;
+  const auto& m = sc.material;
+  v.eos = s.choice<EquationOfState>(
+      "eos", EquationOfState::Linear,
+      {{"linear", EquationOfState::Linear}, {"mie_gruneisen", EquationOfState::MieGruneisen}});
+  if (v.eos == EquationOfState::MieGruneisen) {
+    v.gruneisen_gamma = s.number("gruneisen_gamma", 1.0, "1", Range::nonnegative());
+    v.hugoniot_slope = s.number("hugoniot_slope", 1.5, "1", Range::nonnegative());
+    v.bulk_sound_speed = s.number_or_auto("bulk_sound_speed", "m/s", Range::positive())
+                             .value_or(std::sqrt(m.bulk_modulus() / m.density));
+    s.set_resolved("bulk_sound_speed", v.bulk_sound_speed);
+  }
+  v.courant = s.number("courant", 0.25, "1", Range{0.0, 2.0, true, false});
+  {
+    Section a = s.child("artificial_viscosity");
+    v.viscosity_alpha = a.number("alpha", 1.0, "1", Range::nonnegative());
+    v.viscosity_beta = a.number("beta", 1.0, "1", Range::nonnegative());
+    a.finish();
+  }
+  v.kernel_correction = s.boolean("kernel_correction", false);
+  {
+    Section a = s.child("artificial_stress");
+    v.artificial_stress = a.boolean("enabled", false);
+    v.artificial_stress_epsilon = a.number("epsilon", 0.3, "1", Range::nonnegative());
+    v.artificial_stress_exponent = a.number("exponent", 4.0, "1", Range::positive());
+    a.finish();
+  }
+  {
+    Section f = s.child("fracture");
+    v.fracture = f.boolean("enabled", true);
+    v.mark = f.choice<MarkMode>("mark", MarkMode::Pair,
+                                {{"pair", MarkMode::Pair}, {"one_sided", MarkMode::OneSided}});
+    v.free_fragments = f.boolean("free_fragments", false);
+    f.finish();
+  }
+  v.neighbour_skin = s.number("neighbour_skin", 0.2, "1", Range{0.0, 2.0, false, false});
+  const double cp = std::sqrt((m.bulk_modulus() + 4.0 * m.shear_modulus() / 3.0) / m.density);
+  v.max_speed = s.number_or_auto("max_speed", "m/s", Range::positive()).value_or(cp);
+  s.set_resolved("max_speed", v.max_speed);
+  v.threads = static_cast<int>(s.integer("threads", 0, "", 0, 4096));
+  s.finish();
 }
 
 void read_output(Section s, Scene& sc) {
   sc.output.every = static_cast<int>(s.integer("every", 500, "", 1, 1000000000));
+  sc.output.history_every = static_cast<int>(s.integer("history_every", 10, "", 1, 1000000000));
   json names = json::array();
   if (s.has("fields")) {
     const json& v = s.raw("fields");
@@ -590,6 +659,7 @@ Parsed parse(const json& in, const std::string& source, const fs::path& base_dir
   if (sc.tunnels.empty()) top.fail("tunnels", "needs at least one tunnel");
   read_fissures(top.child("fissures"), sc);
   read_heterogeneity(top.child("heterogeneity"), sc);
+  read_solver(top.child("solver"), sc);
   read_array(top, "stages", default_stages(),
              [&](Section& s, std::size_t k, std::size_t) { read_stage(s, k, sc); });
   read_output(top.child("output"), sc);
@@ -618,7 +688,9 @@ void apply_override(json& doc, const std::string& assignment, const json& defaul
   for (std::size_t i = 0; i < parts.size(); ++i) {
     const std::string& part = parts[i];
     const bool last = i + 1 == parts.size();
-    const bool index = !part.empty() && std::all_of(part.begin(), part.end(), [](unsigned char c) { return std::isdigit(c) != 0; });
+    const bool index = !part.empty() && std::all_of(part.begin(), part.end(), [](unsigned char c) {
+      return std::isdigit(c) != 0;
+    });
     if (index && node->is_array()) {
       const std::size_t k = std::stoul(part);
       if (k > node->size())
@@ -670,7 +742,8 @@ Scene parse_scene(const std::string& text, const std::string& source, const fs::
     // nlohmann's message carries "line L, column C".
     std::string what = e.what();
     const auto p = what.find("parse error");
-    throw InputError(source + ": invalid JSON: " + (p == std::string::npos ? what : what.substr(p)));
+    throw InputError(source +
+                     ": invalid JSON: " + (p == std::string::npos ? what : what.substr(p)));
   }
   return parse_json(std::move(in), source, base_dir, overrides);
 }
@@ -688,6 +761,8 @@ Scene default_scene(const std::vector<std::string>& overrides) {
   return parse_json(json::object(), "<default scene>", fs::current_path(), overrides);
 }
 
-std::string default_scene_text() { return default_template().dump(2) + "\n"; }
+std::string default_scene_text() {
+  return default_template().dump(2) + "\n";
+}
 
 }  // namespace ikspes

@@ -152,9 +152,9 @@ TEST(SceneErrors, CommentsAreIgnored) {
 }
 
 TEST(SceneOverrides, DottedPathsAndArrays) {
-  const Scene s = parse("{}", {"fissures.count=30", "material.ucs=100e6",
-                               "tunnels.0.shape=horseshoe", "stages.2.steps=100",
-                               "description=hello world"});
+  const Scene s =
+      parse("{}", {"fissures.count=30", "material.ucs=100e6", "tunnels.0.shape=horseshoe",
+                   "stages.2.steps=100", "description=hello world"});
   EXPECT_EQ(s.fissures.count, 30);
   EXPECT_DOUBLE_EQ(s.material.ucs, 100e6);
   EXPECT_EQ(s.tunnels[0].shape, TunnelShape::Horseshoe);
@@ -218,8 +218,9 @@ TEST(SceneDocs, EveryKeyIsDocumented) {
       };
   walk(nlohmann::json::parse(default_scene_text()), "");
   for (const char* shape : {"u_shaped", "horseshoe"})
-    walk(nlohmann::json::parse(parse("{}", {std::string("tunnels.0.shape=") + shape}).resolved_json),
-         "");
+    walk(
+        nlohmann::json::parse(parse("{}", {std::string("tunnels.0.shape=") + shape}).resolved_json),
+        "");
   walk(nlohmann::json::parse(
            parse(R"({"tunnels": [{"shape": "polygon", "vertices": [[0,0],[1,0],[0,1]]}],
                     "fissures": {"source": "file", "file": "f"}})")

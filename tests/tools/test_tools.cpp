@@ -45,16 +45,17 @@ std::string read_file(const fs::path& p) {
   return s.str();
 }
 
-void write_file(const fs::path& p, const std::string& text) { std::ofstream(p) << text; }
+void write_file(const fs::path& p, const std::string& text) {
+  std::ofstream(p) << text;
+}
 
 class Tools : public ::testing::Test {
  protected:
   void SetUp() override {
     dir_ = fs::temp_directory_path() /
-           ("ikspes-tools-" + std::string(::testing::UnitTest::GetInstance()
-                                              ->current_test_info()
-                                              ->name()) +
-            "-" + std::to_string(::getpid()));
+           ("ikspes-tools-" +
+            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "-" +
+            std::to_string(::getpid()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
@@ -156,15 +157,16 @@ TEST_F(Tools, BadInputExitsOneNamesTheProblemAndWritesNothing) {
 
   // A self-intersecting polygon (a bow tie): the message names the edges.
   write_file(at("bowtie.txt"), "0 0\n10 10\n10 0\n0 10\n");
-  r = run("ikspes-seed",
-          example("small.json") + " --set tunnels.0.shape=polygon --set tunnels.0.file=" +
-              at("bowtie.txt") + " -o " + at("out3"));
+  r = run("ikspes-seed", example("small.json") +
+                             " '--set=tunnels=[{\"shape\": \"polygon\", \"file\": \"" +
+                             at("bowtie.txt") + "\"}]' -o " + at("out3"));
   EXPECT_EQ(r.code, 1);
   EXPECT_THAT(r.out, HasSubstr("intersect"));
   EXPECT_FALSE(fs::exists(dir_ / "out3"));
 
   // A tunnel outside the model.
-  r = run("ikspes-seed", example("small.json") + " '--set=tunnels.0.center=[30,0]' -o " + at("out4"));
+  r = run("ikspes-seed",
+          example("small.json") + " '--set=tunnels.0.center=[30,0]' -o " + at("out4"));
   EXPECT_EQ(r.code, 1);
   EXPECT_THAT(r.out, HasSubstr("outside"));
   EXPECT_FALSE(fs::exists(dir_ / "out4"));
@@ -177,8 +179,8 @@ TEST_F(Tools, BadInputExitsOneNamesTheProblemAndWritesNothing) {
 
   // A corrupt geometry file given to the seeder.
   write_file(at("junk.vtp"), "not a vtk file");
-  r = run("ikspes-seed", example("small.json") + " --geometry " + at("junk.vtp") + " -o " +
-                             at("out6"));
+  r = run("ikspes-seed",
+          example("small.json") + " --geometry " + at("junk.vtp") + " -o " + at("out6"));
   EXPECT_EQ(r.code, 1);
   EXPECT_THAT(r.out, HasSubstr("junk.vtp"));
   EXPECT_FALSE(fs::exists(dir_ / "out6"));
@@ -195,8 +197,7 @@ TEST_F(Tools, OutlineToWktAndBack) {
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_EQ(ikspes::io::read_geometry_vtp(dir_ / "four.vtp").tunnels.size(), 4u);
   // Several outlines do not fit one WKT polygon.
-  EXPECT_EQ(run("ikspes-outline", example("jinping_headrace.json") + " -o " + at("x.wkt")).code,
-            2);
+  EXPECT_EQ(run("ikspes-outline", example("jinping_headrace.json") + " -o " + at("x.wkt")).code, 2);
 }
 
 TEST_F(Tools, FissuresToFileAndBackGiveTheSameModel) {
@@ -225,8 +226,8 @@ TEST_F(Tools, SameSeedSameBytesOtherSeedOtherFissures) {
 
 TEST_F(Tools, SeedTakesGeometryFromTheOtherTools) {
   ASSERT_EQ(run("ikspes-outline", example("small.json") + " -o " + at("o.vtp")).code, 0);
-  Result r = run("ikspes-seed", example("small.json") + " --geometry " + at("o.vtp") + " -o " +
-                                    at("g"));
+  Result r =
+      run("ikspes-seed", example("small.json") + " --geometry " + at("o.vtp") + " -o " + at("g"));
   ASSERT_EQ(r.code, 0) << r.out;
   const auto p = ikspes::io::read_particles_vtu(dir_ / "g" / "particles.vtu");
   EXPECT_GT(p.count(ikspes::ParticleState::Tunnel), 0u);

@@ -180,6 +180,8 @@ int run_tool(const std::string& program, const std::function<int()>& body) {
   }
 }
 
-bool stdout_is_terminal() { return ::isatty(STDOUT_FILENO) != 0; }
+bool stdout_is_terminal() {
+  return ::isatty(STDOUT_FILENO) != 0;
+}
 
 }  // namespace ikspes::cli

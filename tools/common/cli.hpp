@@ -31,8 +31,7 @@ class Parser {
   Parser& flag(const std::string& name, char short_name, const std::string& help);
   Parser& option(const std::string& name, char short_name, const std::string& value_name,
                  const std::string& help);
-  Parser& repeated(const std::string& name, const std::string& value_name,
-                   const std::string& help);
+  Parser& repeated(const std::string& name, const std::string& value_name, const std::string& help);
   Parser& positional(const std::string& name, const std::string& help, bool required);
   Parser& example(const std::string& command, const std::string& what);
   Parser& note(const std::string& text);

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "ikspes/atomic_file.hpp"
+#include "ikspes/derived.hpp"
 #include "ikspes/error.hpp"
 #include "ikspes/geometry/fissures.hpp"
 #include "ikspes/geometry/outline.hpp"
@@ -49,6 +50,7 @@ Seeded seed(const Scene& scene, const std::optional<fs::path>& geometry_file) {
   const auto t0 = std::chrono::steady_clock::now();
   s.particles = geometry::seed_particles(scene, s.geometry, &s.counts);
   s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  compute_derived(s.particles);  // sigma1, sigma3, ... of the in-situ state, for ParaView
   return s;
 }
 
@@ -79,9 +81,9 @@ std::vector<Written> write_seeded(const fs::path& dir, const Scene& scene, const
 
 std::string describe_counts(const Seeded& s) {
   std::ostringstream o;
-  o << s.particles.size() << " particles: " << s.counts.interior << " in the model ("
-    << s.counts.nx << " x " << s.counts.ny << "), " << s.counts.boundary << " boundary, "
-    << s.counts.tunnel << " tunnel, " << s.counts.fissure << " on fissures";
+  o << s.particles.size() << " particles: " << s.counts.interior << " in the model (" << s.counts.nx
+    << " x " << s.counts.ny << "), " << s.counts.boundary << " boundary, " << s.counts.tunnel
+    << " tunnel, " << s.counts.fissure << " on fissures";
   return o.str();
 }
 

@@ -70,6 +70,15 @@ enum class Field : std::uint8_t {
   Ucs,
   TensileStrength,
   Cohesion,
+  InternalEnergy,
+  Tunnel,
+  // Derived fields: computed from the state for output (compute_derived), never read back.
+  Pressure,
+  Sigma1,
+  Sigma3,
+  Sigma1Direction,
+  VonMises,
+  MaxShear,
   kCount
 };
 inline constexpr std::size_t kFieldCount = static_cast<std::size_t>(Field::kCount);
@@ -81,6 +90,7 @@ struct FieldInfo {
   ValueType type;
   std::string_view unit;  // SI; "1" for dimensionless, "" for categorical
   bool output;            // written to particle files
+  bool derived;           // computed from the state for output; not part of the state
   std::string_view description;
 };
 

@@ -93,16 +93,53 @@ struct HeterogeneitySpec {
 };
 
 enum class StageKind { Balance, Excavate, Run };
-struct StageSpec {  // placeholder the solver fills (issue 3)
+enum class DampingKind { None, Local, Viscous };
+
+struct DampingSpec {
+  DampingKind kind = DampingKind::Local;
+  // Local (Cundall): fraction alpha of the unbalanced force removed, F - alpha |F| sign(v).
+  // Viscous: fraction of critical damping of the model's lowest mode (a = F/m - c v).
+  double coefficient = 0.7;
+};
+
+struct StageSpec {
   StageKind kind = StageKind::Balance;
   std::string name;
-  int steps = 0;
+  int steps = 0;                     // step budget; excavate: 0 = sudden, N = gradual over N
+  double tolerance = 1e-4;           // balance: max speed / v_ref below which the rock is at rest
+  int window = 50;                   // balance: steps the motion must stay below tolerance
   std::vector<std::string> tunnels;  // excavate: outlines to open (empty = all)
+  double support_pressure = 0.0;     // excavate: final pressure on the wall [Pa], compression > 0
+  DampingSpec damping;
+};
+
+enum class EquationOfState { Linear, MieGruneisen };
+enum class MarkMode { Pair, OneSided };
+
+struct SolverSpec {
+  EquationOfState eos = EquationOfState::Linear;
+  double gruneisen_gamma = 1.0;   // Gamma [1]
+  double hugoniot_slope = 1.5;    // s [1]
+  double bulk_sound_speed = 0.0;  // c0 [m/s] (resolved; default sqrt(K / rho0))
+  double courant = 0.25;          // C in dt = C h / (c_p + max|v|)
+  double viscosity_alpha = 1.0;   // Monaghan artificial viscosity (eq. 8)
+  double viscosity_beta = 1.0;
+  bool kernel_correction = false;  // Randles-Libersky / Bonet-Lok gradient correction
+  bool artificial_stress = false;  // Monaghan-Gray
+  double artificial_stress_epsilon = 0.3;
+  double artificial_stress_exponent = 4.0;
+  bool fracture = true;
+  MarkMode mark = MarkMode::Pair;  // xi_ij = xi_i xi_j, or the article's literal xi_i
+  bool free_fragments = false;     // failed particles keep moving (default: frozen)
+  double neighbour_skin = 0.2;     // Verlet skin in units of dx
+  double max_speed = 0.0;          // blow-up bound [m/s] (resolved; default c_p)
+  int threads = 0;                 // OpenMP threads; 0 = OMP_NUM_THREADS or all cores
 };
 
 struct OutputSpec {
   int every = 500;                  // frame interval [steps]
   std::vector<std::string> fields;  // registry field names written to frames
+  int history_every = 10;           // history.csv row interval [steps]
 };
 
 struct Scene {
@@ -115,6 +152,7 @@ struct Scene {
   std::vector<TunnelSpec> tunnels;
   FissureSpec fissures;
   HeterogeneitySpec heterogeneity;
+  SolverSpec solver;
   std::vector<StageSpec> stages;
   OutputSpec output;
   std::string resolved_json;  // the scene as run: every default filled in (pretty JSON)

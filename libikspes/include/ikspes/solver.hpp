@@ -1,0 +1,139 @@
+// The IKSPH-2D solver (SPEC §1-§2, §5): updated Lagrangian SPH in plane strain with the fracture
+// mark, stress balance and excavation stages. Plain C++: no VTK, no CGAL; outputs go through
+// the hooks, so a solver test runs without writing a file.
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "ikspes/error.hpp"
+#include "ikspes/particles.hpp"
+#include "ikspes/scene.hpp"
+
+namespace ikspes {
+
+// A numerical blow-up: NaN, infinity, or a speed beyond the scene's bound. A failed run.
+class BlowUpError : public InputError {
+ public:
+  BlowUpError(const std::string& what, long step, std::size_t particle)
+      : InputError(what), step_(step), particle_(particle) {}
+  long step() const { return step_; }
+  std::size_t particle() const { return particle_; }
+
+ private:
+  long step_;
+  std::size_t particle_;
+};
+
+// The fracture test of SPEC §2 with one particle's strengths, on a tension-positive stress:
+// tension first (largest principal stress >= sigma_t), else Mohr-Coulomb
+// s1 >= sigma_c + N_phi s3 (compression positive), sigma_c = 2 c cos(phi) / (1 - sin(phi)).
+struct FailureCriterion {
+  double n_phi = 1.0;     // (1 + sin phi) / (1 - sin phi)
+  double c_factor = 2.0;  // 2 cos phi / (1 - sin phi): sigma_c = c_factor * cohesion
+  explicit FailureCriterion(double friction_angle_deg);
+  FailureMode test(double sxx, double syy, double sxy, double tensile_strength,
+                   double cohesion) const {
+    const double c = 0.5 * (sxx + syy);
+    const double dx = 0.5 * (sxx - syy);
+    const double r = std::sqrt(dx * dx + sxy * sxy);
+    const double smax = c + r, smin = c - r;
+    if (smax >= tensile_strength) return FailureMode::Tensile;
+    if (-smin >= c_factor * cohesion + n_phi * (-smax)) return FailureMode::Shear;
+    return FailureMode::None;
+  }
+};
+
+struct HistoryRow {
+  long step = 0;
+  double time = 0.0, dt = 0.0;
+  double kinetic_energy = 0.0;  // J/m
+  double max_speed = 0.0;       // m/s
+  std::size_t tensile = 0, shear = 0;
+  std::string stage;
+  double support_pressure = 0.0;  // mean pressure on the wall of the opening tunnels [Pa]
+  double convergence = 0.0;       // mean inward radial wall displacement since excavation [m]
+};
+
+struct StageResult {
+  std::string name;
+  StageKind kind = StageKind::Balance;
+  long first_step = 0, steps = 0;
+  bool stopped_early = false;  // balance: at rest before the budget
+  double seconds = 0.0;
+  std::size_t tensile = 0, shear = 0;  // failures at the end of the stage
+  std::size_t excavated = 0;           // excavate: particles removed
+  double convergence = 0.0;            // wall convergence at the end [m]
+  // Gradual excavation: the ground reaction curve, (support pressure, convergence) per row.
+  std::vector<std::pair<double, double>> ground_reaction;
+};
+
+struct Progress {
+  const StageSpec* stage;
+  long stage_step, stage_steps;  // steps done in the stage, its budget
+  long step;
+  double time;
+  std::size_t tensile, shear;
+};
+
+// What the solver reports while it runs. Any hook may be empty.
+struct SolverHooks {
+  std::function<void(const std::string& stage)> frame;  // write a frame of the current state
+  std::function<void(const HistoryRow&)> history;
+  std::function<void(const StageResult&)> stage_end;
+  std::function<void(const Progress&)> progress;  // about every 1 % of a stage
+};
+
+class Solver {
+ public:
+  // Takes the seeded particles (positions, volumes, masses, states, marks, strengths, and the
+  // initial stress, usually the in-situ state). Density is set from the stress through the
+  // equation of state, so the start is at rest and self-consistent.
+  Solver(const Scene& scene, Particles particles);
+  ~Solver();
+  Solver(const Solver&) = delete;
+  Solver& operator=(const Solver&) = delete;
+
+  // Runs every stage of the scene. On a blow-up: frame hook ("blowup"), then BlowUpError.
+  std::vector<StageResult> run(const SolverHooks& hooks = {});
+  // Runs one stage (the building block of run()).
+  StageResult run_stage(const StageSpec& stage, const SolverHooks& hooks = {});
+
+  // One explicit time step (SPEC §1): the phases in order, see solver.cpp.
+  void step();
+
+  // Excavates tunnel particles at once (state excavated, mark 0): those of the named tunnels,
+  // or every tunnel particle when `tunnels` is empty. Returns the count.
+  std::size_t excavate(const std::vector<std::string>& tunnels);
+
+  const Particles& particles() const;
+  Particles& particles();
+  long step_count() const;
+  double time() const;
+  double dt() const;  // the step the next step() takes
+  std::size_t tensile_failures() const;
+  std::size_t shear_failures() const;
+  HistoryRow history_row(const std::string& stage) const;
+  double reference_speed() const;  // v_ref = |sigma_in-situ| / (rho0 c_p)
+  double p_wave_speed() const;
+  // Forces dt for the following steps (tests; 0 restores the CFL step).
+  void set_fixed_dt(double dt);
+  // Accelerations of the last step (tests).
+  std::vector<double> acceleration(int component) const;
+  // Recomputes the rates of the current state and returns the velocity gradient of particle i,
+  // {dvx/dx, dvx/dy, dvy/dx, dvy/dy} (tests).
+  std::array<double, 4> velocity_gradient(std::size_t i);
+
+  struct State;
+
+ private:
+  std::unique_ptr<State> s_;
+};
+
+}  // namespace ikspes

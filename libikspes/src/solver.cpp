@@ -1,0 +1,828 @@
+// The IKSPH-2D solver. The step (Solver::step) reads like the method: one line per phase, in the
+// order of SPEC §1-§2. The pair loops are templates instantiated once per combination of the
+// features a scene can switch (kernel, viscosity, energy equation, kernel correction, artificial
+// stress) and chosen when the solver is built, so a feature that is off costs nothing in them.
+//
+// Determinism: every loop is a per-particle gather over a neighbour list in ascending order,
+// writing only its own particle; reductions are max/min or integer sums (order-free) or serial.
+#include "ikspes/solver.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <sstream>
+
+#include "ikspes/kernel.hpp"
+#include "ikspes/neighbours.hpp"
+
+namespace ikspes {
+
+namespace {
+
+using Index = std::uint32_t;
+
+}  // namespace
+
+struct Solver::State {
+  Scene scene;
+  Particles p;
+
+  // Material and method constants.
+  double K = 0, G = 0, rho0 = 0, cp = 0, h = 0, dx = 0, support2 = 0;
+  double vref = 0, max_speed = 0;
+  double alpha = 0, beta = 0;
+  double art_eps = 0, art_n = 0, art_w_dx = 0;
+  double viscous_omega = 0;
+
+  // Views of the particle fields (stable: Particles is not resized while the solver runs).
+  std::span<double> x, y, vx, vy, ux, uy, sxx, syy, szz, sxy, rho, m, xi, e;
+  std::span<std::uint8_t> state, mode;
+  std::span<std::int32_t> fstep, tunnel;
+  std::span<const double> ucs, sigt, coh;
+
+  // Per-particle scratch of the step.
+  std::vector<double> ax, ay, drho, de, lxx, lxy, lyx, lyy;
+  std::vector<double> bxx, bxy, byx, byy;  // kernel correction matrix (SPEC §1, Bonet-Lok)
+  std::vector<double> srxx, sryy, srxy;    // sigma / rho^2, cached once per step
+  std::vector<double> rxx, ryy, rxy;       // Monaghan-Gray artificial stress
+  std::vector<double> recv, send;          // the mark split by role: xi_ij = recv_i * send_j
+  std::vector<std::uint8_t> held, failed_now;
+  std::vector<Index> active;    // particles that are integrated: not held, receive forces
+  std::vector<Index> drifting;  // free fragments: failed, still moving
+  NeighbourSearch nbr;
+  double skin = 0;
+
+  long step = 0;
+  double time = 0, dt = 0, fixed_dt = 0;
+  std::size_t tensile = 0, shear = 0;
+  DampingSpec damping{DampingKind::None, 0.0};
+
+  // Gradual excavation (a ramp of the stress the tunnel particles carry).
+  std::vector<Index> ramp;
+  std::vector<double> ramp_sxx, ramp_syy, ramp_szz, ramp_sxy;
+  double ramp_ps = 0;
+  long ramp_steps = 0, ramp_done = 0;
+  std::vector<char> opened;  // per tunnel index
+
+  // Wall of the tunnels opened last, for the convergence.
+  std::vector<Index> wall;
+  std::vector<double> wall_nx, wall_ny, wall_x0, wall_y0;
+  double wall_p0 = 0;
+
+  void (*rates)(State&) = nullptr;
+  void (*forces)(State&) = nullptr;
+
+  double pressure_eos(double density, double energy) const;
+  double density_for_pressure(double pressure, double energy) const;
+  void refresh_lists();
+  void update_neighbours();
+  void cache_stress_terms();
+  void update_stress();
+  void check_fracture();
+  void kick(double half_dt);
+  void drift();
+  void apply_ramp();
+  void check_blowup() const;
+  double next_dt() const;
+  double max_speed_now() const;
+};
+
+namespace {
+
+// ---- Pair loops (templates over the features) -------------------------------------------
+
+// Velocity gradient, density rate (eq. 5) and, with the energy equation, its pair part.
+template <typename K, bool Visc, bool Energy, bool Corr>
+void rates_loop(Solver::State& s) {
+  const KernelEval<K> kern(s.h);
+  const auto& list = s.nbr.list();
+  const auto n = static_cast<std::ptrdiff_t>(s.active.size());
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t k = 0; k < n; ++k) {
+    const Index i = s.active[k];
+    const double xi_ = s.x[i], yi = s.y[i], vxi = s.vx[i], vyi = s.vy[i];
+    const double ri = s.recv[i];
+    double bxx = 1, bxy = 0, byx = 0, byy = 1;
+    if constexpr (Corr) {
+      // L_i = [sum_j V_j gradW_ij (x) (x_j - x_i)]^-1 (Randles-Libersky / Bonet-Lok).
+      double mxx = 0, mxy = 0, myx = 0, myy = 0;
+      for (const Index j : list.of(i)) {
+        const double dxv = xi_ - s.x[j], dyv = yi - s.y[j];
+        const double r2 = dxv * dxv + dyv * dyv;
+        if (r2 >= kern.support2) continue;
+        const double w = ri * s.send[j];
+        if (w == 0.0) continue;
+        const double f = kern.grad_factor(std::sqrt(r2)) * w * s.m[j] / s.rho[j];
+        mxx -= f * dxv * dxv;
+        mxy -= f * dxv * dyv;
+        myx -= f * dyv * dxv;
+        myy -= f * dyv * dyv;
+      }
+      const double det = mxx * myy - mxy * myx;
+      if (std::abs(det) > 1e-3) {  // too few neighbours: keep the plain gradient
+        bxx = myy / det;
+        bxy = -mxy / det;
+        byx = -myx / det;
+        byy = mxx / det;
+      }
+      s.bxx[i] = bxx, s.bxy[i] = bxy, s.byx[i] = byx, s.byy[i] = byy;
+    }
+    double lxx = 0, lxy = 0, lyx = 0, lyy = 0, drho = 0, de = 0;
+    const double pi_i = Energy ? -(s.sxx[i] + s.syy[i] + s.szz[i]) / 3.0 : 0.0;
+    for (const Index j : list.of(i)) {
+      const double dxv = xi_ - s.x[j], dyv = yi - s.y[j];
+      const double r2 = dxv * dxv + dyv * dyv;
+      if (r2 >= kern.support2) continue;
+      const double w = ri * s.send[j];
+      if (w == 0.0) continue;
+      const double f = kern.grad_factor(std::sqrt(r2));
+      double gx = f * dxv, gy = f * dyv;
+      if constexpr (Corr) {
+        const double cx = bxx * gx + bxy * gy;
+        gy = byx * gx + byy * gy;
+        gx = cx;
+      }
+      const double vijx = vxi - s.vx[j], vijy = vyi - s.vy[j];
+      const double mw = s.m[j] * w;
+      const double vdotg = vijx * gx + vijy * gy;
+      drho += mw * vdotg;                // eq. 5
+      const double vol = mw / s.rho[j];  // (grad v)_i = -sum_j V_j v_ij (x) grad W_ij
+      lxx -= vol * vijx * gx;
+      lxy -= vol * vijx * gy;
+      lyx -= vol * vijy * gx;
+      lyy -= vol * vijy * gy;
+      if constexpr (Energy) {
+        const double pj = -(s.sxx[j] + s.syy[j] + s.szz[j]) / 3.0;
+        double pij = pi_i / (s.rho[i] * s.rho[i]) + pj / (s.rho[j] * s.rho[j]);
+        if constexpr (Visc) {
+          const double vdotx = vijx * dxv + vijy * dyv;
+          if (vdotx < 0) {
+            const double mu = s.h * vdotx / (r2 + 0.01 * s.h * s.h);
+            pij += (-s.alpha * s.cp * mu + s.beta * mu * mu) / (0.5 * (s.rho[i] + s.rho[j]));
+          }
+        }
+        de += 0.5 * mw * pij * vdotg;  // energy equation, pair part (SPEC §1)
+      }
+    }
+    s.lxx[i] = lxx, s.lxy[i] = lxy, s.lyx[i] = lyx, s.lyy[i] = lyy;
+    s.drho[i] = drho;
+    if constexpr (Energy) s.de[i] = de;
+  }
+}
+
+// Momentum (eq. 6): dv_i/dt = sum_j m_j xi_ij (sigma_i/rho_i^2 + sigma_j/rho_j^2 - Pi_ij I
+// [+ (R_i + R_j) f_ij^n]) . grad_i W_ij.
+template <typename K, bool Visc, bool Art>
+void forces_loop(Solver::State& s) {
+  const KernelEval<K> kern(s.h);
+  const auto& list = s.nbr.list();
+  const auto n = static_cast<std::ptrdiff_t>(s.active.size());
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t k = 0; k < n; ++k) {
+    const Index i = s.active[k];
+    const double xi_ = s.x[i], yi = s.y[i], ri = s.recv[i];
+    const double sxx_i = s.srxx[i], syy_i = s.sryy[i], sxy_i = s.srxy[i];
+    double ax = 0, ay = 0;
+    for (const Index j : list.of(i)) {
+      const double dxv = xi_ - s.x[j], dyv = yi - s.y[j];
+      const double r2 = dxv * dxv + dyv * dyv;
+      if (r2 >= kern.support2) continue;
+      const double w = ri * s.send[j];
+      if (w == 0.0) continue;
+      const double r = std::sqrt(r2);
+      const double f = kern.grad_factor(r);
+      const double gx = f * dxv, gy = f * dyv;
+      double txx = sxx_i + s.srxx[j], tyy = syy_i + s.sryy[j], txy = sxy_i + s.srxy[j];
+      if constexpr (Visc) {
+        // Monaghan viscosity (eq. 8, typo fixed); it acts as a pressure: -Pi I.
+        const double vdotx = (s.vx[i] - s.vx[j]) * dxv + (s.vy[i] - s.vy[j]) * dyv;
+        if (vdotx < 0) {
+          const double mu = s.h * vdotx / (r2 + 0.01 * s.h * s.h);
+          const double pi_ij =
+              (-s.alpha * s.cp * mu + s.beta * mu * mu) / (0.5 * (s.rho[i] + s.rho[j]));
+          txx -= pi_ij;
+          tyy -= pi_ij;
+        }
+      }
+      if constexpr (Art) {
+        const double fn = std::pow(kern.W(r) / s.art_w_dx, s.art_n);
+        txx += (s.rxx[i] + s.rxx[j]) * fn;
+        tyy += (s.ryy[i] + s.ryy[j]) * fn;
+        txy += (s.rxy[i] + s.rxy[j]) * fn;
+      }
+      const double mw = s.m[j] * w;
+      ax += mw * (txx * gx + txy * gy);
+      ay += mw * (txy * gx + tyy * gy);
+    }
+    s.ax[i] = ax;
+    s.ay[i] = ay;
+  }
+}
+
+// The one place scene features become template arguments.
+template <typename K>
+void choose_loops(Solver::State& s, bool visc, bool energy, bool corr, bool art) {
+  using Fn = void (*)(Solver::State&);
+  const Fn r[2][2][2] = {{{&rates_loop<K, false, false, false>, &rates_loop<K, false, false, true>},
+                          {&rates_loop<K, false, true, false>, &rates_loop<K, false, true, true>}},
+                         {{&rates_loop<K, true, false, false>, &rates_loop<K, true, false, true>},
+                          {&rates_loop<K, true, true, false>, &rates_loop<K, true, true, true>}}};
+  const Fn f[2][2] = {{&forces_loop<K, false, false>, &forces_loop<K, false, true>},
+                      {&forces_loop<K, true, false>, &forces_loop<K, true, true>}};
+  s.rates = r[visc][energy][corr];
+  s.forces = f[visc][art];
+}
+
+}  // namespace
+
+// ---- Equation of state (SPEC §1) -----------------------------------------------------------
+
+double Solver::State::pressure_eos(double density, double energy) const {
+  const double eta = density / rho0 - 1.0;
+  if (scene.solver.eos == EquationOfState::Linear) return K * eta;
+  // Mie-Gruneisen (article eq. 2).
+  const auto& v = scene.solver;
+  const double a0 = rho0 * v.bulk_sound_speed * v.bulk_sound_speed;
+  const double sm1 = v.hugoniot_slope - 1.0;
+  const double b0 = a0 * (1.0 + 2.0 * sm1), c0 = a0 * (2.0 * sm1 + 3.0 * sm1 * sm1);
+  const double ph = eta > 0 ? a0 * eta + b0 * eta * eta + c0 * eta * eta * eta : a0 * eta;
+  return (1.0 - 0.5 * v.gruneisen_gamma * eta) * ph + v.gruneisen_gamma * density * energy;
+}
+
+double Solver::State::density_for_pressure(double pressure, double energy) const {
+  if (scene.solver.eos == EquationOfState::Linear) return rho0 * (1.0 + pressure / K);
+  // Newton on p(rho, e) = pressure; p is smooth and monotone near rho0.
+  double rhoi = rho0 * (1.0 + pressure / K);
+  for (int it = 0; it < 50; ++it) {
+    const double f = pressure_eos(rhoi, energy) - pressure;
+    const double d =
+        (pressure_eos(rhoi * (1 + 1e-7), energy) - pressure_eos(rhoi, energy)) / (rhoi * 1e-7);
+    const double next = rhoi - f / d;
+    if (std::abs(next - rhoi) < 1e-14 * rho0) return next;
+    rhoi = next;
+  }
+  return rhoi;
+}
+
+FailureCriterion::FailureCriterion(double friction_angle_deg) {
+  const double phi = friction_angle_deg * std::numbers::pi / 180.0;
+  n_phi = (1.0 + std::sin(phi)) / (1.0 - std::sin(phi));
+  c_factor = 2.0 * std::cos(phi) / (1.0 - std::sin(phi));
+}
+
+// ---- Construction ---------------------------------------------------------------------------
+
+Solver::Solver(const Scene& scene, Particles particles) : s_(std::make_unique<State>()) {
+  State& s = *s_;
+  s.scene = scene;
+  s.p = std::move(particles);
+  const auto& mat = scene.material;
+  const auto& sol = scene.solver;
+  if (sol.threads > 0) omp_set_num_threads(sol.threads);
+  s.K = mat.bulk_modulus();
+  s.G = mat.shear_modulus();
+  s.rho0 = mat.density;
+  s.cp = std::sqrt((s.K + 4.0 * s.G / 3.0) / s.rho0);
+  s.dx = scene.discretisation.spacing;
+  s.h = scene.discretisation.smoothing_length();
+  s.support2 = std::pow(scene.discretisation.support_radius(), 2);
+  s.max_speed = sol.max_speed;
+  s.alpha = sol.viscosity_alpha;
+  s.beta = sol.viscosity_beta;
+  s.art_eps = sol.artificial_stress_epsilon;
+  s.art_n = sol.artificial_stress_exponent;
+  s.skin = sol.neighbour_skin * s.dx;
+  s.viscous_omega = std::numbers::pi * s.cp / std::max(scene.domain.size.x, scene.domain.size.y);
+  {
+    const auto& st = scene.in_situ;
+    const double c = 0.5 * (st.sxx + st.syy), r = std::hypot(0.5 * (st.sxx - st.syy), st.sxy);
+    const double mag = std::max({std::abs(c + r), std::abs(c - r), 1e-6 * mat.youngs_modulus});
+    s.vref = mag / (s.rho0 * s.cp);
+  }
+
+  Particles& p = s.p;
+  s.x = p.real(Field::Position, 0), s.y = p.real(Field::Position, 1);
+  s.vx = p.real(Field::Velocity, 0), s.vy = p.real(Field::Velocity, 1);
+  s.ux = p.real(Field::Displacement, 0), s.uy = p.real(Field::Displacement, 1);
+  s.sxx = p.real(Field::Stress, kXX), s.syy = p.real(Field::Stress, kYY);
+  s.szz = p.real(Field::Stress, kZZ), s.sxy = p.real(Field::Stress, kXY);
+  s.rho = p.real(Field::Density), s.m = p.real(Field::Mass), s.xi = p.real(Field::Mark);
+  s.e = p.real(Field::InternalEnergy);
+  s.state = p.uint8(Field::State), s.mode = p.uint8(Field::FailureMode);
+  s.fstep = p.int32(Field::FailureStep), s.tunnel = p.int32(Field::Tunnel);
+  s.ucs = p.real(Field::Ucs), s.sigt = p.real(Field::TensileStrength);
+  s.coh = p.real(Field::Cohesion);
+
+  const std::size_t n = p.size();
+  for (auto* v : {&s.ax, &s.ay, &s.drho, &s.de, &s.lxx, &s.lxy, &s.lyx, &s.lyy, &s.srxx, &s.sryy,
+                  &s.srxy, &s.recv, &s.send})
+    v->assign(n, 0.0);
+  if (sol.kernel_correction)
+    for (auto* v : {&s.bxx, &s.bxy, &s.byx, &s.byy}) v->assign(n, 0.0);
+  if (sol.artificial_stress)
+    for (auto* v : {&s.rxx, &s.ryy, &s.rxy}) v->assign(n, 0.0);
+  s.held.assign(n, 0);
+  s.failed_now.assign(n, 0);
+  s.opened.assign(scene.tunnels.size(), 0);
+
+  // The rock starts at rest at its stress: density from the equation of state (SPEC §5).
+  for (std::size_t i = 0; i < n; ++i) {
+    const double pr = -(s.sxx[i] + s.syy[i] + s.szz[i]) / 3.0;
+    if (sol.eos == EquationOfState::Linear) s.e[i] = 0.0;
+    s.rho[i] = s.density_for_pressure(pr, s.e[i]);
+    s.held[i] = s.state[i] == static_cast<std::uint8_t>(ParticleState::Boundary);
+  }
+  const bool visc = s.alpha > 0 || s.beta > 0;
+  const bool energy = sol.eos == EquationOfState::MieGruneisen;
+  if (scene.discretisation.kernel == KernelKind::CubicSpline) {
+    choose_loops<CubicSpline>(s, visc, energy, sol.kernel_correction, sol.artificial_stress);
+    s.art_w_dx = KernelEval<CubicSpline>(s.h).W(s.dx);
+  } else {
+    choose_loops<WendlandC2>(s, visc, energy, sol.kernel_correction, sol.artificial_stress);
+    s.art_w_dx = KernelEval<WendlandC2>(s.h).W(s.dx);
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    if (s.state[i] == static_cast<std::uint8_t>(ParticleState::TensileFailed)) ++s.tensile;
+    if (s.state[i] == static_cast<std::uint8_t>(ParticleState::ShearFailed)) ++s.shear;
+  }
+  s.refresh_lists();
+  s.nbr.build(s.x, s.y, std::sqrt(s.support2), s.skin);
+  // Accelerations of the initial state, for the first half kick.
+  s.cache_stress_terms();
+  s.forces(s);
+  s.dt = s.next_dt();
+}
+
+Solver::~Solver() = default;
+
+// The mark split by role, and the lists of particles each loop visits. Called when states
+// change (fracture, excavation), not every step.
+void Solver::State::refresh_lists() {
+  const std::size_t n = p.size();
+  const bool one_sided = scene.solver.mark == MarkMode::OneSided;
+  active.clear();
+  drifting.clear();
+  for (std::size_t i = 0; i < n; ++i) {
+    recv[i] = xi[i];
+    send[i] = one_sided ? 1.0 : xi[i];  // SPEC §2: pair mark xi_i xi_j, or literal xi_i
+    if (!held[i] && xi[i] != 0.0) active.push_back(static_cast<Index>(i));
+    const auto st = static_cast<ParticleState>(state[i]);
+    if (scene.solver.free_fragments && xi[i] == 0.0 &&
+        (st == ParticleState::TensileFailed || st == ParticleState::ShearFailed))
+      drifting.push_back(static_cast<Index>(i));
+  }
+}
+
+// ---- Phases of a step -----------------------------------------------------------------------
+
+void Solver::step() {
+  State& s = *s_;
+  s.kick(0.5 * s.dt);     // v(n+1/2) = v(n) + dt/2 a(n)         (kick-drift-kick leapfrog)
+  s.drift();              // x(n+1) = x(n) + dt v(n+1/2)
+  s.update_neighbours();  // cell-linked Verlet lists, rebuilt when particles moved skin/2
+  s.apply_ramp();         // gradual excavation: the stress the tunnel particles carry
+  s.rates(s);             // velocity gradient, density rate (eq. 5), energy rate
+  s.update_stress();      // continuity, Jaumann deviatoric update (eq. 3-4), EOS (eq. 2)
+  if (s.scene.solver.fracture) s.check_fracture();  // tension cut-off, then Mohr-Coulomb
+  s.cache_stress_terms();  // sigma / rho^2 and the artificial stress, once per particle
+  s.forces(s);             // momentum (eq. 6) with viscosity (eq. 8)
+  s.kick(0.5 * s.dt);      // v(n+1) = v(n+1/2) + dt/2 a(n+1)
+  s.check_blowup();
+  s.step += 1;
+  s.time += s.dt;
+  s.dt = s.next_dt();  // CFL with the P-wave speed
+}
+
+void Solver::State::kick(double half_dt) {
+  const auto n = static_cast<std::ptrdiff_t>(active.size());
+  const DampingKind kind = damping.kind;
+  const double a = damping.coefficient;
+  const double c = 2.0 * damping.coefficient * viscous_omega;
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t k = 0; k < n; ++k) {
+    const Index i = active[k];
+    double fx = ax[i], fy = ay[i];
+    if (kind == DampingKind::Local) {  // Cundall: F - alpha |F| sign(v), per component
+      fx -= a * std::abs(fx) * ((vx[i] > 0) - (vx[i] < 0));
+      fy -= a * std::abs(fy) * ((vy[i] > 0) - (vy[i] < 0));
+    } else if (kind == DampingKind::Viscous) {
+      fx -= c * vx[i];
+      fy -= c * vy[i];
+    }
+    vx[i] += half_dt * fx;
+    vy[i] += half_dt * fy;
+  }
+}
+
+void Solver::State::drift() {
+  for (const auto* list : {&active, &drifting}) {
+    const auto n = static_cast<std::ptrdiff_t>(list->size());
+#pragma omp parallel for schedule(static)
+    for (std::ptrdiff_t k = 0; k < n; ++k) {
+      const Index i = (*list)[k];
+      x[i] += dt * vx[i];
+      y[i] += dt * vy[i];
+      ux[i] += dt * vx[i];
+      uy[i] += dt * vy[i];
+    }
+  }
+}
+
+void Solver::State::update_neighbours() {
+  if (nbr.needs_rebuild(x, y)) nbr.build(x, y, std::sqrt(support2), skin);
+}
+
+void Solver::State::update_stress() {
+  const auto n = static_cast<std::ptrdiff_t>(active.size());
+  const bool energy = scene.solver.eos == EquationOfState::MieGruneisen;
+  const double g2 = 2.0 * G;
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t k = 0; k < n; ++k) {
+    const Index i = active[k];
+    rho[i] += dt * drho[i];  // continuity (eq. 5)
+    const double p_old = -(sxx[i] + syy[i] + szz[i]) / 3.0;
+    double Sxx = sxx[i] + p_old, Syy = syy[i] + p_old, Szz = szz[i] + p_old, Sxy = sxy[i];
+    const double exx = lxx[i], eyy = lyy[i], exy = 0.5 * (lxy[i] + lyx[i]);
+    const double w = 0.5 * (lxy[i] - lyx[i]);  // spin Omega_xy
+    const double tr3 = (exx + eyy) / 3.0;      // plane strain: eps_zz rate = 0
+    if (energy) e[i] += dt * (de[i] + (Sxx * exx + Syy * eyy + 2.0 * Sxy * exy) / rho[i]);
+    // Jaumann rate (eq. 3-4): dS/dt = 2G (eps - tr/3 I) + S Omega^T + Omega S.
+    const double dSxx = g2 * (exx - tr3) + 2.0 * w * Sxy;
+    const double dSyy = g2 * (eyy - tr3) - 2.0 * w * Sxy;
+    const double dSzz = g2 * (-tr3);
+    const double dSxy = g2 * exy + w * (Syy - Sxx);
+    Sxx += dt * dSxx, Syy += dt * dSyy, Szz += dt * dSzz, Sxy += dt * dSxy;
+    const double pnew = pressure_eos(rho[i], energy ? e[i] : 0.0);
+    sxx[i] = Sxx - pnew, syy[i] = Syy - pnew, szz[i] = Szz - pnew, sxy[i] = Sxy;
+  }
+}
+
+// SPEC §2: tension first (largest tension-positive principal stress >= sigma_t), else
+// Mohr-Coulomb s1 >= sigma_c + N_phi s3 (compression positive), with each particle's strengths.
+void Solver::State::check_fracture() {
+  const auto n = static_cast<std::ptrdiff_t>(active.size());
+  const FailureCriterion crit(scene.material.friction_angle_deg);
+  std::size_t failures = 0;
+#pragma omp parallel for schedule(static) reduction(+ : failures)
+  for (std::ptrdiff_t k = 0; k < n; ++k) {
+    const Index i = active[k];
+    failed_now[i] = 0;
+    if (state[i] != static_cast<std::uint8_t>(ParticleState::Intact)) continue;
+    failed_now[i] = static_cast<std::uint8_t>(crit.test(sxx[i], syy[i], sxy[i], sigt[i], coh[i]));
+    failures += failed_now[i] != 0;
+  }
+  if (failures == 0) return;
+  for (const Index i : active) {
+    if (!failed_now[i]) continue;
+    const bool in_tension = failed_now[i] == 1;
+    state[i] = static_cast<std::uint8_t>(in_tension ? ParticleState::TensileFailed
+                                                    : ParticleState::ShearFailed);
+    mode[i] = static_cast<std::uint8_t>(in_tension ? FailureMode::Tensile : FailureMode::Shear);
+    fstep[i] = static_cast<std::int32_t>(step + 1);
+    xi[i] = 0.0;
+    (in_tension ? tensile : shear) += 1;
+    if (!scene.solver.free_fragments) vx[i] = vy[i] = 0.0;  // frozen in place
+    failed_now[i] = 0;
+  }
+  refresh_lists();
+}
+
+void Solver::State::cache_stress_terms() {
+  const auto n = static_cast<std::ptrdiff_t>(p.size());
+  const bool art = scene.solver.artificial_stress;
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t i = 0; i < n; ++i) {
+    const double inv = 1.0 / (rho[i] * rho[i]);
+    srxx[i] = sxx[i] * inv, sryy[i] = syy[i] * inv, srxy[i] = sxy[i] * inv;
+    if (art) {
+      // Monaghan-Gray: R = -eps sigma'/rho^2 on the tensile principal components, rotated back.
+      const double c = 0.5 * (sxx[i] + syy[i]), r = std::hypot(0.5 * (sxx[i] - syy[i]), sxy[i]);
+      const double th = 0.5 * std::atan2(2.0 * sxy[i], sxx[i] - syy[i]);
+      const double s1 = c + r, s2 = c - r;
+      const double r1 = s1 > 0 ? -art_eps * s1 * inv : 0.0, r2 = s2 > 0 ? -art_eps * s2 * inv : 0.0;
+      const double cs = std::cos(th), sn = std::sin(th);
+      rxx[i] = r1 * cs * cs + r2 * sn * sn;
+      ryy[i] = r1 * sn * sn + r2 * cs * cs;
+      rxy[i] = (r1 - r2) * cs * sn;
+    }
+  }
+}
+
+void Solver::State::apply_ramp() {
+  if (ramp.empty() || ramp_done >= ramp_steps) return;
+  ramp_done += 1;
+  const double lam = 1.0 - double(ramp_done) / double(ramp_steps);  // 1 -> 0 over the stage
+  for (std::size_t k = 0; k < ramp.size(); ++k) {
+    const Index i = ramp[k];
+    sxx[i] = lam * ramp_sxx[k] - (1 - lam) * ramp_ps;
+    syy[i] = lam * ramp_syy[k] - (1 - lam) * ramp_ps;
+    szz[i] = lam * ramp_szz[k] - (1 - lam) * ramp_ps;
+    sxy[i] = lam * ramp_sxy[k];
+    rho[i] = density_for_pressure(-(sxx[i] + syy[i] + szz[i]) / 3.0, e[i]);
+  }
+}
+
+double Solver::State::max_speed_now() const {
+  double v2 = 0.0;
+  const auto n = static_cast<std::ptrdiff_t>(active.size());
+#pragma omp parallel for schedule(static) reduction(max : v2)
+  for (std::ptrdiff_t k = 0; k < n; ++k) {
+    const Index i = active[k];
+    v2 = std::max(v2, vx[i] * vx[i] + vy[i] * vy[i]);
+  }
+  return std::sqrt(v2);
+}
+
+double Solver::State::next_dt() const {
+  if (fixed_dt > 0) return fixed_dt;
+  return scene.solver.courant * h / (cp + max_speed_now());
+}
+
+void Solver::State::check_blowup() const {
+  const auto n = static_cast<std::ptrdiff_t>(active.size());
+  std::size_t bad = std::numeric_limits<std::size_t>::max();
+  const double vmax2 = max_speed * max_speed;
+#pragma omp parallel for schedule(static) reduction(min : bad)
+  for (std::ptrdiff_t k = 0; k < n; ++k) {
+    const Index i = active[k];
+    const double v2 = vx[i] * vx[i] + vy[i] * vy[i];
+    if (!(v2 <= vmax2) || !std::isfinite(sxx[i] + syy[i] + sxy[i] + szz[i] + rho[i]))
+      bad = std::min<std::size_t>(bad, i);
+  }
+  if (bad == std::numeric_limits<std::size_t>::max()) return;
+  std::ostringstream msg;
+  msg << "numerical blow-up at step " << step + 1 << ": particle " << bad << " at (" << x[bad]
+      << ", " << y[bad] << "): ";
+  const double v = std::hypot(vx[bad], vy[bad]);
+  if (!std::isfinite(v))
+    msg << "velocity is not finite";
+  else if (v > max_speed)
+    msg << "speed " << v << " m/s exceeds the bound " << max_speed << " m/s (solver.max_speed)";
+  else if (!std::isfinite(rho[bad]))
+    msg << "density is not finite";
+  else
+    msg << "stress is not finite";
+  msg << "; dt = " << dt << " s (solver.courant = " << scene.solver.courant << ")";
+  throw BlowUpError(msg.str(), step + 1, bad);
+}
+
+// ---- Excavation and stages ------------------------------------------------------------------
+
+namespace {
+
+std::vector<char> tunnel_selection(const Scene& scene, const std::vector<std::string>& names,
+                                   const std::vector<char>& opened) {
+  std::vector<char> sel(scene.tunnels.size(), 0);
+  for (std::size_t t = 0; t < scene.tunnels.size(); ++t) {
+    const bool named = names.empty() ||
+                       std::find(names.begin(), names.end(), scene.tunnels[t].name) != names.end();
+    sel[t] = named && !opened[t];
+  }
+  return sel;
+}
+
+bool selected(const std::vector<char>& sel, std::int32_t t) {
+  return t >= 0 && static_cast<std::size_t>(t) < sel.size() && sel[t];
+}
+
+// Rock particles next to the opening (within 1.5 dx of one of its particles), with the outward
+// normal from the centroid of the tunnel they border.
+void find_wall(Solver::State& s, const std::vector<char>& sel) {
+  const std::size_t nt = sel.size();
+  std::vector<double> cx(nt, 0.0), cy(nt, 0.0), cnt(nt, 0.0);
+  for (std::size_t i = 0; i < s.p.size(); ++i) {
+    if (s.state[i] != static_cast<std::uint8_t>(ParticleState::Tunnel) ||
+        !selected(sel, s.tunnel[i]))
+      continue;
+    cx[s.tunnel[i]] += s.x[i], cy[s.tunnel[i]] += s.y[i], cnt[s.tunnel[i]] += 1;
+  }
+  s.wall.clear(), s.wall_nx.clear(), s.wall_ny.clear(), s.wall_x0.clear(), s.wall_y0.clear();
+  const double lim2 = 2.25 * s.dx * s.dx;
+  const auto& list = s.nbr.list();
+  for (std::size_t i = 0; i < s.p.size(); ++i) {
+    const auto st = static_cast<ParticleState>(s.state[i]);
+    if (st == ParticleState::Tunnel || st == ParticleState::Boundary ||
+        st == ParticleState::Excavated)
+      continue;
+    for (const Index j : list.of(i)) {
+      if (s.state[j] != static_cast<std::uint8_t>(ParticleState::Tunnel) ||
+          !selected(sel, s.tunnel[j]))
+        continue;
+      const double ddx = s.x[i] - s.x[j], ddy = s.y[i] - s.y[j];
+      if (ddx * ddx + ddy * ddy > lim2) continue;
+      const auto t = static_cast<std::size_t>(s.tunnel[j]);
+      const double nx = s.x[i] - cx[t] / cnt[t], ny = s.y[i] - cy[t] / cnt[t];
+      const double len = std::hypot(nx, ny);
+      s.wall.push_back(static_cast<Index>(i));
+      s.wall_nx.push_back(nx / len), s.wall_ny.push_back(ny / len);
+      s.wall_x0.push_back(s.x[i]), s.wall_y0.push_back(s.y[i]);
+      break;
+    }
+  }
+}
+
+double convergence(const Solver::State& s) {
+  if (s.wall.empty()) return 0.0;
+  double sum = 0.0;
+  for (std::size_t k = 0; k < s.wall.size(); ++k) {
+    const Index i = s.wall[k];
+    sum -= (s.x[i] - s.wall_x0[k]) * s.wall_nx[k] + (s.y[i] - s.wall_y0[k]) * s.wall_ny[k];
+  }
+  return sum / double(s.wall.size());
+}
+
+}  // namespace
+
+std::size_t Solver::excavate(const std::vector<std::string>& tunnels) {
+  State& s = *s_;
+  const auto sel = tunnel_selection(s.scene, tunnels, s.opened);
+  find_wall(s, sel);
+  s.wall_p0 = 0.0;
+  std::size_t count = 0;
+  for (std::size_t i = 0; i < s.p.size(); ++i) {
+    if (s.state[i] != static_cast<std::uint8_t>(ParticleState::Tunnel) ||
+        !selected(sel, s.tunnel[i]))
+      continue;
+    s.state[i] = static_cast<std::uint8_t>(ParticleState::Excavated);
+    s.xi[i] = 0.0;
+    s.vx[i] = s.vy[i] = 0.0;
+    s.held[i] = 0;
+    ++count;
+  }
+  for (std::size_t t = 0; t < sel.size(); ++t)
+    if (sel[t]) s.opened[t] = 1;
+  s.ramp.clear();
+  s.refresh_lists();
+  return count;
+}
+
+StageResult Solver::run_stage(const StageSpec& stage, const SolverHooks& hooks) {
+  State& s = *s_;
+  const auto t0 = std::chrono::steady_clock::now();
+  StageResult res;
+  res.name = stage.name;
+  res.kind = stage.kind;
+  res.first_step = s.step;
+  s.damping = stage.damping;
+  const int every = s.scene.output.every, hist = s.scene.output.history_every;
+  const long report = std::max<long>(1, stage.steps / 100);
+
+  auto after_step = [&](long k) {
+    if (hooks.history && s.step % hist == 0) {
+      const HistoryRow row = history_row(stage.name);
+      hooks.history(row);
+      if (!s.ramp.empty()) res.ground_reaction.emplace_back(row.support_pressure, row.convergence);
+    }
+    if (hooks.frame && s.step % every == 0) hooks.frame(stage.name);
+    if (hooks.progress && (k % report == 0 || k == stage.steps))
+      hooks.progress({&stage, k, stage.steps, s.step, s.time, s.tensile, s.shear});
+  };
+
+  auto guarded = [&](auto&& body) {
+    try {
+      body();
+    } catch (const BlowUpError&) {
+      if (hooks.frame) hooks.frame("blowup");
+      throw;
+    }
+  };
+
+  if (stage.kind == StageKind::Excavate && stage.steps == 0) {
+    res.excavated = excavate(stage.tunnels);  // sudden, as in the article
+  } else if (stage.kind == StageKind::Excavate) {
+    // Gradual: the tunnel particles are held in place and their stress ramps from its value
+    // now to -support_pressure I; at the end they are removed (or stay as the support).
+    const auto sel = tunnel_selection(s.scene, stage.tunnels, s.opened);
+    find_wall(s, sel);
+    s.ramp.clear(), s.ramp_sxx.clear(), s.ramp_syy.clear(), s.ramp_szz.clear();
+    s.ramp_sxy.clear();
+    double p0 = 0.0;
+    for (std::size_t i = 0; i < s.p.size(); ++i) {
+      if (s.state[i] != static_cast<std::uint8_t>(ParticleState::Tunnel) ||
+          !selected(sel, s.tunnel[i]))
+        continue;
+      s.ramp.push_back(static_cast<Index>(i));
+      s.ramp_sxx.push_back(s.sxx[i]), s.ramp_syy.push_back(s.syy[i]);
+      s.ramp_szz.push_back(s.szz[i]), s.ramp_sxy.push_back(s.sxy[i]);
+      p0 -= 0.5 * (s.sxx[i] + s.syy[i]);
+      s.held[i] = 1, s.vx[i] = s.vy[i] = 0.0;
+    }
+    s.wall_p0 = s.ramp.empty() ? 0.0 : p0 / double(s.ramp.size());
+    s.ramp_ps = stage.support_pressure;
+    s.ramp_steps = stage.steps, s.ramp_done = 0;
+    s.refresh_lists();
+    guarded([&] {
+      for (long k = 1; k <= stage.steps; ++k) {
+        step();
+        res.steps = k;
+        after_step(k);
+      }
+    });
+    if (stage.support_pressure == 0.0) {
+      for (const Index i : s.ramp) s.held[i] = 0;
+      res.excavated = excavate(stage.tunnels);
+    } else {
+      for (std::size_t t = 0; t < sel.size(); ++t)
+        if (sel[t]) s.opened[t] = 1;
+      res.excavated = s.ramp.size();
+    }
+  } else {
+    guarded([&] {
+      int quiet = 0;
+      for (long k = 1; k <= stage.steps; ++k) {
+        step();
+        res.steps = k;
+        after_step(k);
+        if (stage.kind == StageKind::Balance) {
+          quiet = s.max_speed_now() < stage.tolerance * s.vref ? quiet + 1 : 0;
+          if (quiet >= stage.window) {
+            res.stopped_early = k < stage.steps;
+            break;
+          }
+        }
+      }
+    });
+  }
+  res.tensile = s.tensile;
+  res.shear = s.shear;
+  res.convergence = convergence(s);
+  res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (hooks.history) hooks.history(history_row(stage.name));
+  if (hooks.frame) hooks.frame(stage.name);
+  if (hooks.stage_end) hooks.stage_end(res);
+  return res;
+}
+
+std::vector<StageResult> Solver::run(const SolverHooks& hooks) {
+  if (hooks.frame) hooks.frame("initial");
+  std::vector<StageResult> out;
+  for (const auto& st : s_->scene.stages) out.push_back(run_stage(st, hooks));
+  return out;
+}
+
+// ---- Accessors ------------------------------------------------------------------------------
+
+HistoryRow Solver::history_row(const std::string& stage) const {
+  const State& s = *s_;
+  HistoryRow r;
+  r.step = s.step, r.time = s.time, r.dt = s.dt, r.stage = stage;
+  double ke = 0.0;  // serial: the same sum for any thread count
+  for (std::size_t i = 0; i < s.p.size(); ++i)
+    ke += 0.5 * s.m[i] * (s.vx[i] * s.vx[i] + s.vy[i] * s.vy[i]);
+  r.kinetic_energy = ke;
+  r.max_speed = s.max_speed_now();
+  r.tensile = s.tensile, r.shear = s.shear;
+  if (!s.ramp.empty()) {
+    const double lam = 1.0 - double(s.ramp_done) / double(s.ramp_steps);
+    r.support_pressure = lam * s.wall_p0 + (1 - lam) * s.ramp_ps;
+  } else {
+    r.support_pressure = 0.0;
+  }
+  r.convergence = convergence(s);
+  return r;
+}
+
+const Particles& Solver::particles() const {
+  return s_->p;
+}
+Particles& Solver::particles() {
+  return s_->p;
+}
+long Solver::step_count() const {
+  return s_->step;
+}
+double Solver::time() const {
+  return s_->time;
+}
+double Solver::dt() const {
+  return s_->dt;
+}
+std::size_t Solver::tensile_failures() const {
+  return s_->tensile;
+}
+std::size_t Solver::shear_failures() const {
+  return s_->shear;
+}
+double Solver::reference_speed() const {
+  return s_->vref;
+}
+double Solver::p_wave_speed() const {
+  return s_->cp;
+}
+void Solver::set_fixed_dt(double dt) {
+  s_->fixed_dt = dt;
+  s_->dt = s_->next_dt();
+}
+std::vector<double> Solver::acceleration(int component) const {
+  return component == 0 ? s_->ax : s_->ay;
+}
+std::array<double, 4> Solver::velocity_gradient(std::size_t i) {
+  s_->rates(*s_);
+  return {s_->lxx[i], s_->lxy[i], s_->lyx[i], s_->lyy[i]};
+}
+
+}  // namespace ikspes

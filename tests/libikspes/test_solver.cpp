@@ -1,0 +1,316 @@
+// Solver behaviour on hand-made particle blocks (no geometry library, no files).
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "ikspes/solver.hpp"
+
+using namespace ikspes;
+using ::testing::HasSubstr;
+
+namespace {
+
+// A square block of n x n particles (spacing dx, centred on 0) with `layers` boundary layers,
+// at a uniform tension-positive stress.
+Particles block(int n, double dx, int layers, double sxx, double syy, double sxy, double szz,
+                double rho0 = 2700.0) {
+  const int m = n + 2 * layers;
+  Particles p(static_cast<std::size_t>(m) * m);
+  std::size_t k = 0;
+  for (int j = 0; j < m; ++j) {
+    for (int i = 0; i < m; ++i, ++k) {
+      p.real(Field::Position, 0)[k] = (i - layers + 0.5) * dx - 0.5 * n * dx;
+      p.real(Field::Position, 1)[k] = (j - layers + 0.5) * dx - 0.5 * n * dx;
+      const bool inside = i >= layers && i < n + layers && j >= layers && j < n + layers;
+      p.set_state(k, inside ? ParticleState::Intact : ParticleState::Boundary);
+      p.real(Field::Volume)[k] = dx * dx;
+      p.real(Field::Mass)[k] = rho0 * dx * dx;
+      p.real(Field::Density)[k] = rho0;
+      p.real(Field::Mark)[k] = 1.0;
+      p.real(Field::Stress, kXX)[k] = sxx;
+      p.real(Field::Stress, kYY)[k] = syy;
+      p.real(Field::Stress, kXY)[k] = sxy;
+      p.real(Field::Stress, kZZ)[k] = szz;
+      p.real(Field::Ucs)[k] = 155e6;
+      p.real(Field::TensileStrength)[k] = 15.5e6;
+      p.real(Field::Cohesion)[k] = 36.1e6;
+      p.int32(Field::FailureStep)[k] = -1;
+      p.int32(Field::Tunnel)[k] = -1;
+    }
+  }
+  return p;
+}
+
+Scene scene_for(double dx, double size, const std::vector<std::string>& sets = {}) {
+  std::vector<std::string> all = {
+      "domain.size=[" + std::to_string(size) + "," + std::to_string(size) + "]",
+      "discretisation.spacing=" + std::to_string(dx),
+      "tunnels.0.diameter=" + std::to_string(size / 8)};
+  all.insert(all.end(), sets.begin(), sets.end());
+  return default_scene(all);
+}
+
+double max_abs(const std::vector<double>& v) {
+  double m = 0;
+  for (double a : v) m = std::max(m, std::abs(a));
+  return m;
+}
+
+}  // namespace
+
+TEST(SolverEquilibrium, UniformInSituStateStaysAtRest) {
+  const Scene sc = scene_for(1.0, 20.0);
+  const auto& st = sc.in_situ;
+  Solver s(sc, block(20, 1.0, 3, st.sxx, st.syy, st.sxy, st.szz));
+  // Accelerations at round-off: sigma / (rho dx) ~ 1.5e4 m/s^2 is the scale of one term.
+  const double scale = std::abs(st.syy) / (2700.0 * 1.0);
+  EXPECT_LT(max_abs(s.acceleration(0)), 1e-9 * scale);
+  EXPECT_LT(max_abs(s.acceleration(1)), 1e-9 * scale);
+  for (int k = 0; k < 2000; ++k) s.step();
+  const auto& p = s.particles();
+  double drift = 0, speed = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    drift = std::max(drift, std::abs(p.real(Field::Stress, kYY)[i] - st.syy) / std::abs(st.syy));
+    drift = std::max(drift, std::abs(p.real(Field::Stress, kXY)[i] - st.sxy) / std::abs(st.syy));
+    speed =
+        std::max(speed, std::hypot(p.real(Field::Velocity, 0)[i], p.real(Field::Velocity, 1)[i]));
+  }
+  EXPECT_LT(drift, 1e-9);
+  EXPECT_LT(speed, 1e-9 * s.reference_speed());
+}
+
+// v = A x: with the kernel gradient correction the velocity gradient is exact in the interior;
+// the plain SPH gradient carries the lattice's first-moment error (sum_j V_j x_ji (x) grad W_ij
+// = 1.0105 I on a square lattice with h = 1.3 dx).
+void check_linear_field(bool corrected, double tol) {
+  const Scene sc =
+      scene_for(1.0, 20.0,
+                {"solver.fracture.enabled=false",
+                 std::string("solver.kernel_correction=") + (corrected ? "true" : "false")});
+  Solver s(sc, block(20, 1.0, 3, 0, 0, 0, 0));
+  auto& p = s.particles();
+  const double a = 1e-3, b = -2e-3, c = 0.5e-3, d = 4e-3;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double x = p.real(Field::Position, 0)[i], y = p.real(Field::Position, 1)[i];
+    p.real(Field::Velocity, 0)[i] = a * x + b * y;
+    p.real(Field::Velocity, 1)[i] = c * x + d * y;
+  }
+  for (std::size_t i : {13u * 26u + 13u, 5u * 26u + 7u, 20u * 26u + 20u}) {
+    const auto L = s.velocity_gradient(i);
+    EXPECT_NEAR(L[0], a, tol * std::abs(a)) << i;
+    EXPECT_NEAR(L[1], b, tol * std::abs(b)) << i;
+    EXPECT_NEAR(L[2], c, tol * std::abs(c)) << i;
+    EXPECT_NEAR(L[3], d, tol * std::abs(d)) << i;
+  }
+}
+
+TEST(SolverKinematics, LinearVelocityFieldGivesTheExactGradientWithCorrection) {
+  check_linear_field(true, 1e-10);
+}
+
+TEST(SolverKinematics, LinearVelocityFieldPlainGradientWithinTheLatticeMoment) {
+  check_linear_field(false, 0.012);
+}
+
+TEST(SolverKinematics, RigidRotationKeepsStressInvariants) {
+  // A free block (no boundary layer) at a deviatoric stress, spinning rigidly: after one step the
+  // interior stress has rotated with the body and its invariants are unchanged (Jaumann).
+  const Scene sc =
+      scene_for(1.0, 20.0,
+                {"solver.fracture.enabled=false", "solver.kernel_correction=true",
+                 "solver.artificial_viscosity.alpha=0", "solver.artificial_viscosity.beta=0"});
+  Particles p0 = block(20, 1.0, 0, -30e6, -10e6, 5e6, -8e6);
+  const double omega = 50.0;  // rad/s
+  for (std::size_t i = 0; i < p0.size(); ++i) {
+    const double x = p0.real(Field::Position, 0)[i], y = p0.real(Field::Position, 1)[i];
+    p0.real(Field::Velocity, 0)[i] = -omega * y;
+    p0.real(Field::Velocity, 1)[i] = omega * x;
+  }
+  Solver s(sc, p0);
+  s.set_fixed_dt(1e-5);
+  s.step();
+  const auto& p = s.particles();
+  const std::size_t i = 10 * 20 + 10;
+  const double sxx = p.real(Field::Stress, kXX)[i], syy = p.real(Field::Stress, kYY)[i];
+  const double sxy = p.real(Field::Stress, kXY)[i];
+  const double r0 = std::hypot(0.5 * (-30e6 + 10e6), 5e6), c0 = 0.5 * (-30e6 - 10e6);
+  EXPECT_NEAR(std::hypot(0.5 * (sxx - syy), sxy), r0, 1e-6 * r0);
+  // The mean stress moves only by the leapfrog drift's centripetal dilation, O(K (omega dt)^2).
+  const double K = sc.material.bulk_modulus(), wdt = omega * 1e-5;
+  EXPECT_NEAR(0.5 * (sxx + syy), c0, 4.0 * K * wdt * wdt);
+  // The principal direction turned by omega dt (to first order).
+  const double th0 = 0.5 * std::atan2(2 * 5e6, -30e6 + 10e6);
+  const double th1 = 0.5 * std::atan2(2 * sxy, sxx - syy);
+  EXPECT_NEAR(th1 - th0, omega * 1e-5, 1e-3 * omega * 1e-5);
+}
+
+TEST(SolverFracture, CriteriaOnExactBoundaryValues) {
+  const FailureCriterion mc(40.0);
+  const double phi = 40.0 * std::numbers::pi / 180.0;
+  EXPECT_NEAR(mc.n_phi, (1 + std::sin(phi)) / (1 - std::sin(phi)), 1e-15);
+  const double st = 15.5e6, c = 36.1e6, sc = mc.c_factor * c;
+  // Tension: largest tension-positive principal stress exactly at sigma_t fails; just below not.
+  EXPECT_EQ(mc.test(st, 0, 0, st, c), FailureMode::Tensile);
+  EXPECT_EQ(mc.test(std::nextafter(st, 0.0), 0, 0, st, c), FailureMode::None);
+  EXPECT_EQ(mc.test(0, st, 0, st, c), FailureMode::Tensile);
+  // Tension wins over shear when both hold.
+  EXPECT_EQ(mc.test(st, -10 * sc, 0, st, c), FailureMode::Tensile);
+  // Shear: s1 = sigma_c + N s3 exactly (compression positive s3 = 10 MPa).
+  const double s3 = 10e6, s1 = sc + mc.n_phi * s3;
+  EXPECT_EQ(mc.test(-s3, -s1, 0, st, c), FailureMode::Shear);
+  EXPECT_EQ(mc.test(-s3, -s1 * (1 - 1e-12), 0, st, c), FailureMode::None);
+  // Rotated: the same state expressed with a shear component fails the same way.
+  const double th = 0.3, cs = std::cos(th), sn = std::sin(th);
+  const double a = -s3, b = -s1 * (1 + 1e-9);
+  EXPECT_EQ(mc.test(a * cs * cs + b * sn * sn, a * sn * sn + b * cs * cs, (a - b) * cs * sn, st, c),
+            FailureMode::Shear);
+  // Neither: the in-situ state of the article.
+  EXPECT_EQ(mc.test(-38.89e6, -42.15e6, -5.85e6, st, c), FailureMode::None);
+  // Uniaxial compression at exactly sigma_c fails in shear.
+  EXPECT_EQ(mc.test(0, -sc, 0, st, c), FailureMode::Shear);
+}
+
+TEST(SolverFracture, ABrokenParticleNeitherSendsNorReceives) {
+  const Scene sc = scene_for(1.0, 20.0);
+  // A non-uniform stress so that forces are not zero by symmetry.
+  Particles with = block(12, 1.0, 3, -20e6, -30e6, 4e6, -10e6);
+  for (std::size_t i = 0; i < with.size(); ++i)
+    with.real(Field::Stress, kXX)[i] *= 1.0 + 0.01 * with.real(Field::Position, 0)[i];
+  const std::size_t broken = 9 * 18 + 9;
+  with.real(Field::Mark)[broken] = 0.0;
+  with.set_state(broken, ParticleState::ShearFailed);
+  // The same block without that particle at all.
+  Particles without(with.size() - 1);
+  for (const auto& f : field_registry()) {
+    for (int c = 0; c < stored_components(f.shape); ++c) {
+      for (std::size_t i = 0, k = 0; i < with.size(); ++i) {
+        if (i == broken) continue;
+        if (f.type == ValueType::Float64) without.real(f.id, c)[k] = with.real(f.id, c)[i];
+        if (f.type == ValueType::Int32) without.int32(f.id)[k] = with.int32(f.id)[i];
+        if (f.type == ValueType::UInt8) without.uint8(f.id)[k] = with.uint8(f.id)[i];
+        ++k;
+      }
+    }
+  }
+  Solver a(sc, with), b(sc, without);
+  const auto ax = a.acceleration(0), ay = a.acceleration(1);
+  const auto bx = b.acceleration(0), by = b.acceleration(1);
+  EXPECT_EQ(ax[broken], 0.0);
+  EXPECT_EQ(ay[broken], 0.0);
+  double scale = max_abs(ax);
+  ASSERT_GT(scale, 0.0);
+  for (std::size_t i = 0, k = 0; i < with.size(); ++i) {
+    if (i == broken) continue;
+    EXPECT_NEAR(ax[i], bx[k], 1e-9 * scale) << i;
+    EXPECT_NEAR(ay[i], by[k], 1e-9 * scale) << i;
+    ++k;
+  }
+}
+
+TEST(SolverFracture, TensionBreaksParticlesAndCountsThem) {
+  // A block pulled in tension beyond sigma_t everywhere: every intact particle fails in
+  // tension at the first step; failures are recorded with mode and step, and they stop moving.
+  const Scene sc = scene_for(1.0, 20.0);
+  Solver s(sc, block(10, 1.0, 3, 20e6, 0, 0, 4e6));
+  s.step();
+  const auto& p = s.particles();
+  EXPECT_EQ(s.tensile_failures(), 100u);
+  EXPECT_EQ(s.shear_failures(), 0u);
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (p.state(i) == ParticleState::Boundary) continue;
+    EXPECT_EQ(p.state(i), ParticleState::TensileFailed);
+    EXPECT_EQ(p.uint8(Field::FailureMode)[i], static_cast<std::uint8_t>(FailureMode::Tensile));
+    EXPECT_EQ(p.int32(Field::FailureStep)[i], 1);
+    EXPECT_EQ(p.real(Field::Mark)[i], 0.0);
+    EXPECT_EQ(p.real(Field::Velocity, 0)[i], 0.0);
+  }
+}
+
+TEST(SolverWaves, PWaveArrivesAtThePWaveSpeed) {
+  // A plate 120 m x 40 m in boundary layers; a band of rock at the left end starts moving right.
+  // The plane front crosses the middle of the plate at the P-wave speed (the plate is wide
+  // enough that the held top and bottom layers do not reach the middle row in time).
+  const double dx = 1.0;
+  const int nx = 120, ny = 40, layers = 3;
+  Scene sc = scene_for(dx, 120.0, {"solver.fracture.enabled=false"});
+  Particles p(static_cast<std::size_t>(nx + 2 * layers) * (ny + 2 * layers));
+  std::size_t k = 0;
+  for (int j = 0; j < ny + 2 * layers; ++j) {
+    for (int i = 0; i < nx + 2 * layers; ++i, ++k) {
+      p.real(Field::Position, 0)[k] = (i - layers + 0.5) * dx;
+      p.real(Field::Position, 1)[k] = (j - layers + 0.5) * dx;
+      const bool inside = j >= layers && j < ny + layers && i >= layers && i < nx + layers;
+      p.set_state(k, inside ? ParticleState::Intact : ParticleState::Boundary);
+      p.real(Field::Mass)[k] = 2700.0 * dx * dx;
+      p.real(Field::Volume)[k] = dx * dx;
+      p.real(Field::Mark)[k] = 1.0;
+      const double x = (i - layers + 0.5) * dx;
+      // A smooth pulse, long against dx, so that the lattice's dispersion stays small.
+      if (inside) p.real(Field::Velocity, 0)[k] = 0.1 * std::exp(-std::pow((x - 12.0) / 4.0, 2));
+    }
+  }
+  Solver s(sc, p);
+  // Probes on the middle row at x = 30 m and 60 m; the arrival is the time of the peak of the
+  // right-going half of the pulse (the half reflected at the left end comes back inverted).
+  auto probe = [&](double x) {
+    return static_cast<std::size_t>(layers + ny / 2) * (nx + 2 * layers) + layers +
+           static_cast<std::size_t>(x / dx);
+  };
+  const std::size_t p1 = probe(30.0), p2 = probe(60.0);
+  std::vector<double> t, v1, v2;
+  while (s.time() < 75.0 / s.p_wave_speed()) {
+    s.step();
+    const auto& v = s.particles().real(Field::Velocity, 0);
+    t.push_back(s.time()), v1.push_back(v[p1]), v2.push_back(v[p2]);
+  }
+  auto arrival = [&](const std::vector<double>& v) {
+    return t[static_cast<std::size_t>(std::max_element(v.begin(), v.end()) - v.begin())];
+  };
+  const double t1 = arrival(v1), t2 = arrival(v2);
+  ASSERT_GT(t1, 0);
+  ASSERT_GT(t2, t1);
+  const double c = 30.0 / (t2 - t1);
+  EXPECT_NEAR(c / s.p_wave_speed(), 1.0, 0.03) << "measured " << c << " m/s";
+}
+
+TEST(SolverBlowUp, AbsurdTimeStepEndsWithAMessage) {
+  const Scene sc = scene_for(1.0, 20.0, {"solver.fracture.enabled=false"});
+  Particles p = block(10, 1.0, 3, -40e6, -40e6, 0, -16e6);
+  p.real(Field::Velocity, 0)[8 * 16 + 8] = 1.0;  // a disturbance
+  Solver s(sc, p);
+  s.set_fixed_dt(100 * s.dt());
+  try {
+    for (int k = 0; k < 1000; ++k) s.step();
+    FAIL() << "no blow-up";
+  } catch (const BlowUpError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("numerical blow-up at step"));
+    EXPECT_THAT(e.what(), HasSubstr("particle"));
+    EXPECT_LT(e.particle(), p.size());
+  }
+}
+
+TEST(SolverDeterminism, OneAndTwoThreadsGiveTheSameBits) {
+  const Scene sc = scene_for(1.0, 24.0);
+  Particles p = block(24, 1.0, 3, -38e6, -42e6, -5.8e6, -16e6);
+  // Open a hole by hand: the particles within 3 m of the centre are excavated.
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (std::hypot(p.real(Field::Position, 0)[i], p.real(Field::Position, 1)[i]) < 3.0) {
+      p.set_state(i, ParticleState::Excavated);
+      p.real(Field::Mark)[i] = 0.0;
+    }
+  auto run = [&](int threads) {
+    omp_set_num_threads(threads);
+    Solver s(sc, p);
+    for (int k = 0; k < 300; ++k) s.step();
+    return s.particles();
+  };
+  const int before = omp_get_max_threads();
+  const Particles one = run(1), two = run(2);
+  omp_set_num_threads(before);
+  EXPECT_TRUE(one == two);
+  EXPECT_GT(one.count(ParticleState::TensileFailed) + one.count(ParticleState::ShearFailed), 0u);
+}
