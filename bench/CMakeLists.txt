@@ -1,3 +1,6 @@
 # Benchmarks: standalone mains, built with -DIKSPES_BUILD_BENCH=ON, not part of the tests.
 add_executable(ikspes-bench-seed seed_bench.cpp)
 target_link_libraries(ikspes-bench-seed PRIVATE ikspes_geometry ikspes_flags)
+
+add_executable(ikspes-bench-neighbours neighbours_bench.cpp)
+target_link_libraries(ikspes-bench-neighbours PRIVATE ikspes_core ikspes_flags)

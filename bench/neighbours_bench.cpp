@@ -1,8 +1,10 @@
 // Neighbour search and kernel throughput at the solver's density (SPEC §1: h = 1.3 dx, support
-// 2h): ~100 000 particles on a jittered square lattice and uniformly at random. Prints the
-// fastest of 11 runs (the machine is shared: the minimum is the least disturbed) of the cell list, the neighbour list, a full NeighbourSearch::build (storage
-// reused, as in the solver) and needs_rebuild, for 1 thread and for all threads; then a kernel
-// pair loop (sum of grad_i W_ij over the list) in pairs per second.
+// 2h): ~100 000 particles on a jittered square lattice (the seeder's order) and uniformly at
+// random (no spatial order). For 1 thread and for all threads, the fastest of 11 runs (the
+// machine is shared: the minimum is the least disturbed) of: CellList::build,
+// build_neighbour_list, NeighbourSearch::build (storage reused, as in the solver), a one-shot
+// find_neighbours (all memory fresh), needs_rebuild, and a kernel pair loop (sum of grad_i W_ij
+// over the list) in pairs per second.
 //
 //   cmake -S . -B build-rel -G Ninja -DCMAKE_BUILD_TYPE=Release -DIKSPES_BUILD_BENCH=ON
 //   cmake --build build-rel --target ikspes-bench-neighbours &&
@@ -69,10 +71,13 @@ void run(const Cloud& c, double h, int threads) {
   const double radius = 2.0 * h;
   CellList cells;
   NeighbourList list;
+  NeighbourScratch scratch;
   NeighbourSearch search;
+  // Storage reused between runs, as in the solver (the first run pays for the memory).
   const double t_cells = best_ms([&] { cells.build(c.x, c.y, radius); });
-  const double t_list = best_ms([&] { build_neighbour_list(cells, radius, list); });
+  const double t_list = best_ms([&] { build_neighbour_list(cells, radius, list, scratch); });
   const double t_search = best_ms([&] { search.build(c.x, c.y, radius); });
+  // Everything allocated afresh: first-touch page faults included.
   const double t_fresh = best_ms([&] { list = find_neighbours(c.x, c.y, radius); });
   volatile bool sink = false;
   const double t_check = best_ms([&] { sink = search.needs_rebuild(c.x, c.y); });
@@ -100,7 +105,7 @@ void run(const Cloud& c, double h, int threads) {
   });
   std::printf(
       "%-8s n=%zu threads=%d pairs/particle=%.1f  cells %.2f ms  list %.2f ms  build %.2f ms  "
-      "fresh %.2f ms  needs_rebuild %.3f ms  gradW loop %.2f ms (%.0f Mpairs/s)\n",
+      "one-shot %.2f ms  needs_rebuild %.3f ms  gradW loop %.2f ms (%.0f Mpairs/s)\n",
       c.name, c.x.size(), threads, static_cast<double>(l.pairs()) / static_cast<double>(c.x.size()),
       t_cells, t_list, t_search, t_fresh, t_check, t_pairs,
       static_cast<double>(l.pairs()) / t_pairs * 1e-3);

@@ -22,5 +22,5 @@ ikspes_test_suite(test_io io ikspes_io VTK::CommonCore VTK::CommonDataModel VTK:
 ikspes_test_suite(test_geometry geometry ikspes_geometry)
 ikspes_test_suite(test_tools tools ikspes_io)
 if(TARGET test_tools)
-  add_dependencies(test_tools ikspes ikspes-outline ikspes-fissures ikspes-seed)
+  add_dependencies(test_tools ikspes ikspes-outline ikspes-fissures ikspes-seed ikspes-solve)
 endif()

@@ -5,10 +5,11 @@ if(NOT IKSPES_CLI_SOURCES)
 endif()
 add_library(ikspes_cli STATIC ${IKSPES_CLI_SOURCES})
 target_include_directories(ikspes_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common)
-target_link_libraries(ikspes_cli PUBLIC ikspes_core ikspes_io ikspes_geometry PRIVATE ikspes_flags)
+target_link_libraries(ikspes_cli PUBLIC ikspes_core ikspes_io ikspes_geometry PRIVATE ikspes_flags
+  nlohmann_json::nlohmann_json)
 target_compile_definitions(ikspes_cli PUBLIC IKSPES_VERSION="${PROJECT_VERSION}")
 
-foreach(tool ikspes ikspes-outline ikspes-fissures ikspes-seed)
+foreach(tool ikspes ikspes-outline ikspes-fissures ikspes-seed ikspes-solve)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${tool}.cpp)
     add_executable(${tool} ${tool}.cpp)
     target_link_libraries(${tool} PRIVATE ikspes_cli ikspes_flags)

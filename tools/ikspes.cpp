@@ -1,5 +1,4 @@
 // ikspes: the driver. `ikspes run [SCENE] -o DIR` runs the whole chain for one scene.
-// Until the solver exists (issue 3) the chain is the preprocessing: outlines, fissures, seeding.
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -9,6 +8,7 @@
 #include "ikspes/geometry/outline.hpp"
 #include "ikspes/geometry/seed.hpp"
 #include "pipeline.hpp"
+#include "solve.hpp"
 
 using namespace ikspes;
 
@@ -22,7 +22,8 @@ const char* kTop =
     "Commands:\n"
     "  run [SCENE] -o DIR    run the chain for a scene (the built-in default scene if absent)\n"
     "\n"
-    "The tools of the chain also run alone: ikspes-outline, ikspes-fissures, ikspes-seed.\n"
+    "The tools of the chain also run alone: ikspes-outline, ikspes-fissures, ikspes-seed,\n"
+    "ikspes-solve.\n"
     "'ikspes run --help' lists the options. Exit codes: 0 success, 1 bad input or failed run,\n"
     "2 bad usage.\n";
 
@@ -91,19 +92,24 @@ int run(int argc, char** argv) {
   if (a.has("dry-run")) {
     const GeometrySet g = pipeline::build_geometry(scene);
     print_plan(scene, g, geometry::estimate_particle_count(scene));
-    std::printf("Would write %s/{scene.json,geometry.vtp,particles.vtu}. Scene is valid.\n",
-                dir.string().c_str());
+    std::printf(
+        "Would write %s/{scene.json,geometry.vtp,particles.vtu,frames/,result.pvd,"
+        "history.csv,summary.json}. Scene is valid.\n",
+        dir.string().c_str());
     return cli::kExitOk;
   }
-  const pipeline::Seeded s = pipeline::seed(scene);
+  pipeline::Seeded s = pipeline::seed(scene);
   print_plan(scene, s.geometry, s.particles.size());
   std::printf("Seeded %s in %.3f s\n", pipeline::describe_counts(s).c_str(), s.seconds);
   pipeline::print_written(pipeline::write_seeded(dir, scene, s));
+  std::printf("\nSolving (%zu stages)\n", scene.stages.size());
+  const pipeline::Solved solved = pipeline::solve(scene, std::move(s.particles), dir);
+  pipeline::print_solved(solved, dir);
+  std::printf("\nOpen the run in ParaView:\n  paraview %s %s\n",
+              (dir / "result.pvd").string().c_str(), (dir / "geometry.vtp").string().c_str());
   std::printf(
-      "\nThe solver stages are not part of this build yet: this run is the "
-      "preprocessing chain.\nOpen it in ParaView:\n  paraview %s %s\n",
-      (dir / "particles.vtu").string().c_str(), (dir / "geometry.vtp").string().c_str());
-  std::printf("(colour by 'state': 0 intact, 3 fissure, 4 tunnel, 6 boundary; or by 'ucs')\n");
+      "(colour by 'state': 1 tensile, 2 shear failure, 3 fissure, 5 excavated; or by "
+      "'sigma1')\n");
   return cli::kExitOk;
 }
 

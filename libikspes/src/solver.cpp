@@ -51,8 +51,10 @@ struct Solver::State {
   std::vector<double> rxx, ryy, rxy;       // Monaghan-Gray artificial stress
   std::vector<double> recv, send;          // the mark split by role: xi_ij = recv_i * send_j
   std::vector<std::uint8_t> held, failed_now;
-  std::vector<Index> active;    // particles that are integrated: not held, receive forces
-  std::vector<Index> drifting;  // free fragments: failed, still moving
+  std::vector<std::uint8_t> isolated;    // no neighbour interacts any more: a loose fragment
+  std::vector<std::uint8_t> prescribed;  // stress set by the excavation ramp, not by the rock
+  std::vector<Index> active;             // particles that are integrated: not held, receive forces
+  std::vector<Index> drifting;           // free fragments: failed, still moving
   NeighbourSearch nbr;
   double skin = 0;
 
@@ -132,6 +134,7 @@ void rates_loop(Solver::State& s) {
       s.bxx[i] = bxx, s.bxy[i] = bxy, s.byx[i] = byx, s.byy[i] = byy;
     }
     double lxx = 0, lxy = 0, lyx = 0, lyy = 0, drho = 0, de = 0;
+    int links = 0;
     const double pi_i = Energy ? -(s.sxx[i] + s.syy[i] + s.szz[i]) / 3.0 : 0.0;
     for (const Index j : list.of(i)) {
       const double dxv = xi_ - s.x[j], dyv = yi - s.y[j];
@@ -139,6 +142,7 @@ void rates_loop(Solver::State& s) {
       if (r2 >= kern.support2) continue;
       const double w = ri * s.send[j];
       if (w == 0.0) continue;
+      ++links;
       const double f = kern.grad_factor(std::sqrt(r2));
       double gx = f * dxv, gy = f * dyv;
       if constexpr (Corr) {
@@ -171,6 +175,7 @@ void rates_loop(Solver::State& s) {
     s.lxx[i] = lxx, s.lxy[i] = lxy, s.lyx[i] = lyx, s.lyy[i] = lyy;
     s.drho[i] = drho;
     if constexpr (Energy) s.de[i] = de;
+    s.isolated[i] = links == 0;
   }
 }
 
@@ -327,6 +332,8 @@ Solver::Solver(const Scene& scene, Particles particles) : s_(std::make_unique<St
     for (auto* v : {&s.rxx, &s.ryy, &s.rxy}) v->assign(n, 0.0);
   s.held.assign(n, 0);
   s.failed_now.assign(n, 0);
+  s.isolated.assign(n, 0);
+  s.prescribed.assign(n, 0);
   s.opened.assign(scene.tunnels.size(), 0);
 
   // The rock starts at rest at its stress: density from the equation of state (SPEC §5).
@@ -402,6 +409,7 @@ void Solver::State::kick(double half_dt) {
   const DampingKind kind = damping.kind;
   const double a = damping.coefficient;
   const double c = 2.0 * damping.coefficient * viscous_omega;
+  const bool freeze = !scene.solver.free_fragments;
 #pragma omp parallel for schedule(static)
   for (std::ptrdiff_t k = 0; k < n; ++k) {
     const Index i = active[k];
@@ -415,6 +423,7 @@ void Solver::State::kick(double half_dt) {
     }
     vx[i] += half_dt * fx;
     vy[i] += half_dt * fy;
+    if (freeze && isolated[i]) vx[i] = vy[i] = 0.0;  // a fragment cut loose stays in place
   }
 }
 
@@ -443,7 +452,8 @@ void Solver::State::update_stress() {
 #pragma omp parallel for schedule(static)
   for (std::ptrdiff_t k = 0; k < n; ++k) {
     const Index i = active[k];
-    rho[i] += dt * drho[i];  // continuity (eq. 5)
+    if (prescribed[i]) continue;  // a tunnel particle of a gradual excavation (apply_ramp)
+    rho[i] += dt * drho[i];       // continuity (eq. 5)
     const double p_old = -(sxx[i] + syy[i] + szz[i]) / 3.0;
     double Sxx = sxx[i] + p_old, Syy = syy[i] + p_old, Szz = szz[i] + p_old, Sxy = sxy[i];
     const double exx = lxx[i], eyy = lyy[i], exy = 0.5 * (lxy[i] + lyx[i]);
@@ -637,11 +647,10 @@ double convergence(const Solver::State& s) {
 
 }  // namespace
 
-std::size_t Solver::excavate(const std::vector<std::string>& tunnels) {
-  State& s = *s_;
-  const auto sel = tunnel_selection(s.scene, tunnels, s.opened);
-  find_wall(s, sel);
-  s.wall_p0 = 0.0;
+namespace {
+
+// Tunnel particles of the selected tunnels become excavated (mark 0, at rest).
+std::size_t remove_tunnel_particles(Solver::State& s, const std::vector<char>& sel) {
   std::size_t count = 0;
   for (std::size_t i = 0; i < s.p.size(); ++i) {
     if (s.state[i] != static_cast<std::uint8_t>(ParticleState::Tunnel) ||
@@ -650,7 +659,7 @@ std::size_t Solver::excavate(const std::vector<std::string>& tunnels) {
     s.state[i] = static_cast<std::uint8_t>(ParticleState::Excavated);
     s.xi[i] = 0.0;
     s.vx[i] = s.vy[i] = 0.0;
-    s.held[i] = 0;
+    s.prescribed[i] = 0;
     ++count;
   }
   for (std::size_t t = 0; t < sel.size(); ++t)
@@ -658,6 +667,16 @@ std::size_t Solver::excavate(const std::vector<std::string>& tunnels) {
   s.ramp.clear();
   s.refresh_lists();
   return count;
+}
+
+}  // namespace
+
+std::size_t Solver::excavate(const std::vector<std::string>& tunnels) {
+  State& s = *s_;
+  const auto sel = tunnel_selection(s.scene, tunnels, s.opened);
+  find_wall(s, sel);
+  s.wall_p0 = 0.0;
+  return remove_tunnel_particles(s, sel);
 }
 
 StageResult Solver::run_stage(const StageSpec& stage, const SolverHooks& hooks) {
@@ -671,10 +690,16 @@ StageResult Solver::run_stage(const StageSpec& stage, const SolverHooks& hooks) 
   const int every = s.scene.output.every, hist = s.scene.output.history_every;
   const long report = std::max<long>(1, stage.steps / 100);
 
+  // Periodic rows and frames; the last step of a stage gets its row and frame below.
   auto after_step = [&](long k) {
-    if (hooks.history && s.step % hist == 0) {
+    if (k == stage.steps) {
+      if (hooks.progress)
+        hooks.progress({&stage, k, stage.steps, s.step, s.time, s.tensile, s.shear});
+      return;
+    }
+    if (s.step % hist == 0 && (hooks.history || !s.ramp.empty())) {
       const HistoryRow row = history_row(stage.name);
-      hooks.history(row);
+      if (hooks.history) hooks.history(row);
       if (!s.ramp.empty()) res.ground_reaction.emplace_back(row.support_pressure, row.convergence);
     }
     if (hooks.frame && s.step % every == 0) hooks.frame(stage.name);
@@ -694,8 +719,9 @@ StageResult Solver::run_stage(const StageSpec& stage, const SolverHooks& hooks) 
   if (stage.kind == StageKind::Excavate && stage.steps == 0) {
     res.excavated = excavate(stage.tunnels);  // sudden, as in the article
   } else if (stage.kind == StageKind::Excavate) {
-    // Gradual: the tunnel particles are held in place and their stress ramps from its value
-    // now to -support_pressure I; at the end they are removed (or stay as the support).
+    // Gradual: the tunnel particles carry a stress that ramps from its value now to
+    // -support_pressure I (a fictitious support pressure without stiffness: they move with the
+    // wall and their stress is prescribed); at the end they are removed, or stay as the support.
     const auto sel = tunnel_selection(s.scene, stage.tunnels, s.opened);
     find_wall(s, sel);
     s.ramp.clear(), s.ramp_sxx.clear(), s.ramp_syy.clear(), s.ramp_szz.clear();
@@ -709,12 +735,11 @@ StageResult Solver::run_stage(const StageSpec& stage, const SolverHooks& hooks) 
       s.ramp_sxx.push_back(s.sxx[i]), s.ramp_syy.push_back(s.syy[i]);
       s.ramp_szz.push_back(s.szz[i]), s.ramp_sxy.push_back(s.sxy[i]);
       p0 -= 0.5 * (s.sxx[i] + s.syy[i]);
-      s.held[i] = 1, s.vx[i] = s.vy[i] = 0.0;
+      s.prescribed[i] = 1;
     }
     s.wall_p0 = s.ramp.empty() ? 0.0 : p0 / double(s.ramp.size());
     s.ramp_ps = stage.support_pressure;
     s.ramp_steps = stage.steps, s.ramp_done = 0;
-    s.refresh_lists();
     guarded([&] {
       for (long k = 1; k <= stage.steps; ++k) {
         step();
@@ -722,9 +747,13 @@ StageResult Solver::run_stage(const StageSpec& stage, const SolverHooks& hooks) 
         after_step(k);
       }
     });
+    {
+      const HistoryRow row = history_row(stage.name);  // the end of the ramp
+      res.ground_reaction.emplace_back(row.support_pressure, row.convergence);
+    }
     if (stage.support_pressure == 0.0) {
-      for (const Index i : s.ramp) s.held[i] = 0;
-      res.excavated = excavate(stage.tunnels);
+      for (const Index i : s.ramp) s.prescribed[i] = 0;
+      res.excavated = remove_tunnel_particles(s, sel);
     } else {
       for (std::size_t t = 0; t < sel.size(); ++t)
         if (sel[t]) s.opened[t] = 1;

@@ -163,7 +163,7 @@ TEST_F(VtkFiles, ParticlesRoundTripThroughOurReader) {
   write_particles_vtu(path("p.vtu"), p);
   EXPECT_EQ(read_particles_vtu(path("p.vtu")), p);
 
-  write_particles_vtu(path("t.vtu"), p, {.time = 2.5e-3});
+  write_particles_vtu(path("t.vtu"), p, {.time = 2.5e-3, .fields = {}});
   EXPECT_EQ(read_particles_vtu(path("t.vtu")), p);
 }
 
@@ -175,7 +175,7 @@ TEST_F(VtkFiles, EmptyParticlesRoundTrip) {
 TEST_F(VtkFiles, ParticlesReadByVtkReader) {
   const std::size_t n = 9;
   const Particles p = sample_particles(n);
-  write_particles_vtu(path("p.vtu"), p, {.time = 0.125});
+  write_particles_vtu(path("p.vtu"), p, {.time = 0.125, .fields = {}});
   auto grid = vtk_read_vtu(path("p.vtu"));
 
   ASSERT_EQ(grid->GetNumberOfPoints(), static_cast<vtkIdType>(n));
@@ -277,12 +277,12 @@ TEST_F(VtkFiles, VtuHeaderSaysAppendedRawZlibUInt64) {
 
 TEST_F(VtkFiles, SameParticlesGiveIdenticalBytes) {
   const Particles p = sample_particles(500);
-  write_particles_vtu(path("a.vtu"), p, {.time = 1.0});
-  write_particles_vtu(path("b.vtu"), sample_particles(500), {.time = 1.0});
+  write_particles_vtu(path("a.vtu"), p, {.time = 1.0, .fields = {}});
+  write_particles_vtu(path("b.vtu"), sample_particles(500), {.time = 1.0, .fields = {}});
   const std::string a = slurp(path("a.vtu"));
   ASSERT_FALSE(a.empty());
   EXPECT_TRUE(a == slurp(path("b.vtu")));
-  write_particles_vtu(path("a.vtu"), p, {.time = 1.0});  // overwrite in place
+  write_particles_vtu(path("a.vtu"), p, {.time = 1.0, .fields = {}});  // overwrite in place
   EXPECT_TRUE(a == slurp(path("a.vtu")));
 }
 

@@ -353,8 +353,13 @@ void write_particles_vtu(const fs::path& file, const Particles& particles,
   cells->SetData(offsets, connectivity);
   grid->SetCells(VTK_VERTEX, cells);
 
-  for (const FieldInfo& f : field_registry())
-    if (is_point_array(f)) grid->GetPointData()->AddArray(to_vtk_array(particles, f));
+  for (const FieldInfo& f : field_registry()) {
+    if (!is_point_array(f)) continue;
+    if (!options.fields.empty() &&
+        std::find(options.fields.begin(), options.fields.end(), f.id) == options.fields.end())
+      continue;
+    grid->GetPointData()->AddArray(to_vtk_array(particles, f));
+  }
 
   auto state_names = vtkSmartPointer<vtkStringArray>::New();
   state_names->SetName("state_names");

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <optional>
+#include <vector>
 
 #include "ikspes/geometry_types.hpp"
 #include "ikspes/particles.hpp"
@@ -12,6 +13,9 @@ namespace ikspes::io {
 
 struct VtuOptions {
   std::optional<double> time;  // written as the TimeValue field array when set
+  // Point arrays to write (solver frames: the scene's output.fields); empty = every output
+  // field. The positions are always written (they are the points).
+  std::vector<Field> fields;
 };
 
 // Particles as an unstructured grid: points = positions (z = 0), one VTK_VERTEX cell per

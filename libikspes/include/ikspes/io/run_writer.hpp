@@ -1,0 +1,49 @@
+// The run folder's time series: frames/*.vtu, result.pvd (rewritten atomically after every
+// frame, so it always lists complete frames and a run can be watched while it goes) and
+// history.csv (one complete line per row, flushed).
+#pragma once
+
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "ikspes/particles.hpp"
+#include "ikspes/solver.hpp"
+
+namespace ikspes::io {
+
+class RunWriter {
+ public:
+  // Creates dir/frames; starts a new result.pvd and history.csv (a previous run's are replaced).
+  // `fields`: the point arrays of each frame (empty = every output field).
+  RunWriter(std::filesystem::path dir, std::vector<Field> fields);
+  ~RunWriter();
+  RunWriter(const RunWriter&) = delete;
+  RunWriter& operator=(const RunWriter&) = delete;
+
+  // Writes frames/frame_NNNNNN.vtu (derived fields computed first) and lists it in result.pvd.
+  // A frame at the same step as the previous one (a stage boundary) replaces it in the PVD;
+  // its file stays in frames/.
+  void frame(Particles& particles, long step, double time, const std::string& stage);
+  void history(const HistoryRow& row);
+
+  struct Frame {
+    std::filesystem::path file;  // relative to the run folder
+    long step;
+    double time;
+    std::string stage;
+  };
+  const std::vector<Frame>& frames() const { return frames_; }
+
+ private:
+  void write_pvd() const;
+
+  std::filesystem::path dir_;
+  std::vector<Field> fields_;
+  std::vector<Frame> frames_;
+  std::FILE* history_ = nullptr;
+  int count_ = 0;
+};
+
+}  // namespace ikspes::io

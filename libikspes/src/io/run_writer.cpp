@@ -1,0 +1,72 @@
+#include "ikspes/io/run_writer.hpp"
+
+#include <cinttypes>
+#include <cstdio>
+#include <sstream>
+
+#include "ikspes/atomic_file.hpp"
+#include "ikspes/derived.hpp"
+#include "ikspes/error.hpp"
+#include "ikspes/io/vtk_files.hpp"
+
+namespace ikspes::io {
+
+namespace fs = std::filesystem;
+
+RunWriter::RunWriter(fs::path dir, std::vector<Field> fields)
+    : dir_(std::move(dir)), fields_(std::move(fields)) {
+  std::error_code ec;
+  fs::create_directories(dir_ / "frames", ec);
+  if (ec) throw InputError((dir_ / "frames").string() + ": cannot create: " + ec.message());
+  const fs::path h = dir_ / "history.csv";
+  history_ = std::fopen(h.c_str(), "w");
+  if (!history_) throw InputError(h.string() + ": cannot open for writing");
+  std::fprintf(history_,
+               "step,time,dt,kinetic_energy,max_speed,tensile,shear,total,stage,"
+               "support_pressure,convergence\n");
+  std::fflush(history_);
+  write_pvd();
+}
+
+RunWriter::~RunWriter() {
+  if (history_) std::fclose(history_);
+}
+
+void RunWriter::frame(Particles& particles, long step, double time, const std::string& stage) {
+  compute_derived(particles);
+  char name[64];
+  std::snprintf(name, sizeof name, "frame_%06d.vtu", count_++);
+  const fs::path rel = fs::path("frames") / name;
+  VtuOptions opt;
+  opt.time = time;
+  opt.fields = fields_;
+  write_particles_vtu(dir_ / rel, particles, opt);
+  if (!frames_.empty() && frames_.back().step == step) frames_.pop_back();
+  frames_.push_back({rel, step, time, stage});
+  write_pvd();
+}
+
+void RunWriter::write_pvd() const {
+  std::ostringstream s;
+  s << "<?xml version=\"1.0\"?>\n"
+    << "<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
+    << "  <Collection>\n";
+  char t[32];
+  for (const auto& f : frames_) {
+    std::snprintf(t, sizeof t, "%.17g", f.time);
+    s << "    <DataSet timestep=\"" << t << "\" group=\"\" part=\"0\" file=\""
+      << f.file.generic_string() << "\"/>\n";
+  }
+  s << "  </Collection>\n</VTKFile>\n";
+  write_text_file(dir_ / "result.pvd", s.str());
+}
+
+void RunWriter::history(const HistoryRow& r) {
+  std::fprintf(history_, "%ld,%.10g,%.6g,%.8g,%.6g,%zu,%zu,%zu,%s,%.8g,%.8g\n", r.step, r.time,
+               r.dt, r.kinetic_energy, r.max_speed, r.tensile, r.shear, r.tensile + r.shear,
+               r.stage.c_str(), r.support_pressure, r.convergence);
+  if (std::fflush(history_) != 0)
+    throw InputError((dir_ / "history.csv").string() + ": write failed (disk full?)");
+}
+
+}  // namespace ikspes::io
