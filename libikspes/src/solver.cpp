@@ -135,7 +135,6 @@ void rates_loop(Solver::State& s) {
     }
     double lxx = 0, lxy = 0, lyx = 0, lyy = 0, drho = 0, de = 0;
     int links = 0;
-    const double pi_i = Energy ? -(s.sxx[i] + s.syy[i] + s.szz[i]) / 3.0 : 0.0;
     for (const Index j : list.of(i)) {
       const double dxv = xi_ - s.x[j], dyv = yi - s.y[j];
       const double r2 = dxv * dxv + dyv * dyv;
@@ -160,16 +159,22 @@ void rates_loop(Solver::State& s) {
       lyx -= vol * vijy * gx;
       lyy -= vol * vijy * gy;
       if constexpr (Energy) {
-        const double pj = -(s.sxx[j] + s.syy[j] + s.szz[j]) / 3.0;
-        double pij = pi_i / (s.rho[i] * s.rho[i]) + pj / (s.rho[j] * s.rho[j]);
+        // de_i/dt = -1/2 sum_j m_j (sigma_i/rho_i^2 + sigma_j/rho_j^2 - Pi_ij I) : v_ij (x) gradW:
+        // the energy equation of SPEC §1 (pressure part plus S : eps / rho) in the symmetric
+        // pair form, which balances the work of the momentum equation pair by pair.
+        double txx = s.srxx[i] + s.srxx[j], tyy = s.sryy[i] + s.sryy[j];
+        const double txy = s.srxy[i] + s.srxy[j];
         if constexpr (Visc) {
           const double vdotx = vijx * dxv + vijy * dyv;
           if (vdotx < 0) {
             const double mu = s.h * vdotx / (r2 + 0.01 * s.h * s.h);
-            pij += (-s.alpha * s.cp * mu + s.beta * mu * mu) / (0.5 * (s.rho[i] + s.rho[j]));
+            const double pi_ij =
+                (-s.alpha * s.cp * mu + s.beta * mu * mu) / (0.5 * (s.rho[i] + s.rho[j]));
+            txx -= pi_ij;
+            tyy -= pi_ij;
           }
         }
-        de += 0.5 * mw * pij * vdotg;  // energy equation, pair part (SPEC §1)
+        de -= 0.5 * mw * (txx * vijx * gx + txy * (vijx * gy + vijy * gx) + tyy * vijy * gy);
       }
     }
     s.lxx[i] = lxx, s.lxy[i] = lxy, s.lyx[i] = lyx, s.lyy[i] = lyy;
@@ -181,7 +186,7 @@ void rates_loop(Solver::State& s) {
 
 // Momentum (eq. 6): dv_i/dt = sum_j m_j xi_ij (sigma_i/rho_i^2 + sigma_j/rho_j^2 - Pi_ij I
 // [+ (R_i + R_j) f_ij^n]) . grad_i W_ij.
-template <typename K, bool Visc, bool Art>
+template <typename K, bool Visc, bool Art, bool Energy>
 void forces_loop(Solver::State& s) {
   const KernelEval<K> kern(s.h);
   const auto& list = s.nbr.list();
@@ -191,7 +196,7 @@ void forces_loop(Solver::State& s) {
     const Index i = s.active[k];
     const double xi_ = s.x[i], yi = s.y[i], ri = s.recv[i];
     const double sxx_i = s.srxx[i], syy_i = s.sryy[i], sxy_i = s.srxy[i];
-    double ax = 0, ay = 0;
+    double ax = 0, ay = 0, de = 0;
     for (const Index j : list.of(i)) {
       const double dxv = xi_ - s.x[j], dyv = yi - s.y[j];
       const double r2 = dxv * dxv + dyv * dyv;
@@ -222,9 +227,16 @@ void forces_loop(Solver::State& s) {
       const double mw = s.m[j] * w;
       ax += mw * (txx * gx + txy * gy);
       ay += mw * (txy * gx + tyy * gy);
+      if constexpr (Energy) {
+        // The same pair work as in rates_loop, with the updated stress: the internal energy
+        // is advanced with the mean of the two (second order, like the leapfrog).
+        const double vijx = s.vx[i] - s.vx[j], vijy = s.vy[i] - s.vy[j];
+        de -= 0.5 * mw * (txx * vijx * gx + txy * (vijx * gy + vijy * gx) + tyy * vijy * gy);
+      }
     }
     s.ax[i] = ax;
     s.ay[i] = ay;
+    if constexpr (Energy) s.e[i] += 0.5 * s.dt * (de - s.de[i]);
   }
 }
 
@@ -236,10 +248,13 @@ void choose_loops(Solver::State& s, bool visc, bool energy, bool corr, bool art)
                           {&rates_loop<K, false, true, false>, &rates_loop<K, false, true, true>}},
                          {{&rates_loop<K, true, false, false>, &rates_loop<K, true, false, true>},
                           {&rates_loop<K, true, true, false>, &rates_loop<K, true, true, true>}}};
-  const Fn f[2][2] = {{&forces_loop<K, false, false>, &forces_loop<K, false, true>},
-                      {&forces_loop<K, true, false>, &forces_loop<K, true, true>}};
+  const Fn f[2][2][2] = {
+      {{&forces_loop<K, false, false, false>, &forces_loop<K, false, false, true>},
+       {&forces_loop<K, false, true, false>, &forces_loop<K, false, true, true>}},
+      {{&forces_loop<K, true, false, false>, &forces_loop<K, true, false, true>},
+       {&forces_loop<K, true, true, false>, &forces_loop<K, true, true, true>}}};
   s.rates = r[visc][energy][corr];
-  s.forces = f[visc][art];
+  s.forces = f[visc][art][energy];
 }
 
 }  // namespace
@@ -459,7 +474,7 @@ void Solver::State::update_stress() {
     const double exx = lxx[i], eyy = lyy[i], exy = 0.5 * (lxy[i] + lyx[i]);
     const double w = 0.5 * (lxy[i] - lyx[i]);  // spin Omega_xy
     const double tr3 = (exx + eyy) / 3.0;      // plane strain: eps_zz rate = 0
-    if (energy) e[i] += dt * (de[i] + (Sxx * exx + Syy * eyy + 2.0 * Sxy * exy) / rho[i]);
+    if (energy) e[i] += dt * de[i];
     // Jaumann rate (eq. 3-4): dS/dt = 2G (eps - tr/3 I) + S Omega^T + Omega S.
     const double dSxx = g2 * (exx - tr3) + 2.0 * w * Sxy;
     const double dSyy = g2 * (eyy - tr3) - 2.0 * w * Sxy;

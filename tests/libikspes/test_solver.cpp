@@ -314,3 +314,62 @@ TEST(SolverDeterminism, OneAndTwoThreadsGiveTheSameBits) {
   EXPECT_TRUE(one == two);
   EXPECT_GT(one.count(ParticleState::TensileFailed) + one.count(ParticleState::ShearFailed), 0u);
 }
+
+TEST(SolverArtificialStress, PushesBackAParticleThatClumpsUnderTension) {
+  // Uniform tension (below the strength; fracture off): a particle displaced towards its
+  // neighbour is pulled further by plain SPH (the tensile instability); the Monaghan-Gray
+  // artificial stress adds a repulsion between close particles that pushes it back.
+  auto accel = [](bool art) {
+    const Scene sc =
+        scene_for(1.0, 20.0,
+                  {"solver.fracture.enabled=false",
+                   std::string("solver.artificial_stress.enabled=") + (art ? "true" : "false")});
+    Particles p = block(12, 1.0, 3, 10e6, 10e6, 0, 4e6);
+    const std::size_t i = 9 * 18 + 9;
+    p.real(Field::Position, 0)[i] += 0.3;  // towards its right-hand neighbour
+    Solver s(sc, p);
+    return s.acceleration(0)[i];
+  };
+  const double plain = accel(false), with_art = accel(true);
+  EXPECT_GT(plain, 0.0) << "plain SPH pulls the particle on towards its neighbour";
+  EXPECT_LT(with_art, plain);
+  EXPECT_LT(with_art, 0.0) << "the artificial stress pushes it back";
+}
+
+TEST(SolverEnergy, MieGruneisenRunConservesTotalEnergyWithoutViscosity) {
+  // A free block (no boundary), stress free, with a smooth velocity field: kinetic energy turns
+  // into internal energy through the energy equation and back; their sum stays constant.
+  const Scene sc =
+      scene_for(1.0, 20.0,
+                {"solver.fracture.enabled=false", "solver.eos=mie_gruneisen",
+                 "solver.artificial_viscosity.alpha=0", "solver.artificial_viscosity.beta=0"});
+  Particles p = block(16, 1.0, 0, 0, 0, 0, 0);
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double x = p.real(Field::Position, 0)[i], y = p.real(Field::Position, 1)[i];
+    p.real(Field::Velocity, 0)[i] = 0.5 * std::sin(0.3 * x) * std::cos(0.2 * y);
+    p.real(Field::Velocity, 1)[i] = -0.3 * std::cos(0.25 * x) * std::sin(0.3 * y);
+  }
+  auto total = [](const Particles& q) {
+    double e = 0;
+    for (std::size_t i = 0; i < q.size(); ++i) {
+      const double vx = q.real(Field::Velocity, 0)[i], vy = q.real(Field::Velocity, 1)[i];
+      e += q.real(Field::Mass)[i] * (0.5 * (vx * vx + vy * vy) + q.real(Field::InternalEnergy)[i]);
+    }
+    return e;
+  };
+  Solver s(sc, p);
+  const double e0 = total(s.particles());
+  double ke_min = e0;
+  for (int k = 0; k < 400; ++k) {
+    s.step();
+    double ke = 0;
+    const auto& q = s.particles();
+    for (std::size_t i = 0; i < q.size(); ++i)
+      ke +=
+          0.5 * q.real(Field::Mass)[i] *
+          (std::pow(q.real(Field::Velocity, 0)[i], 2) + std::pow(q.real(Field::Velocity, 1)[i], 2));
+    ke_min = std::min(ke_min, ke);
+  }
+  EXPECT_LT(ke_min, 0.7 * e0) << "energy must actually move between kinetic and internal";
+  EXPECT_NEAR(total(s.particles()) / e0, 1.0, 5e-3);
+}

@@ -1,0 +1,165 @@
+// The solver on seeded scenes: elastic excavation against Kirsch (a loose smoke check; the
+// accuracy issue sets the real bar), the ground reaction curve, rest detection, determinism.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <array>
+#include <cmath>
+#include <numbers>
+
+#include "ikspes/geometry/fissures.hpp"
+#include "ikspes/geometry/outline.hpp"
+#include "ikspes/geometry/seed.hpp"
+#include "ikspes/solver.hpp"
+
+using namespace ikspes;
+
+namespace {
+
+// An elastic model of 40 m x 40 m (dx = 0.5 m) around a circular tunnel of radius 3 m.
+std::vector<std::string> elastic_scene(const std::string& stages) {
+  return {"domain.size=[40,40]", "discretisation.spacing=0.5",  "tunnels.0.diameter=6",
+          "fissures.count=0",    "heterogeneity.enabled=false", "solver.fracture.enabled=false",
+          "stages=" + stages};
+}
+
+Particles seed(const Scene& sc) {
+  GeometrySet g;
+  g.tunnels = geometry::build_outlines(sc);
+  g.fissures = geometry::build_fissures(sc);
+  return geometry::seed_particles(sc, g);
+}
+
+// Least-squares fit of f(theta) = A + B cos 2theta + C sin 2theta; returns the peak value and
+// its angle in degrees within [0, 180).
+std::array<double, 2> fit_peak(const std::vector<std::array<double, 2>>& samples) {
+  double m[3][3] = {}, v[3] = {};
+  for (const auto& [th, f] : samples) {
+    const double b[3] = {1.0, std::cos(2 * th), std::sin(2 * th)};
+    for (int i = 0; i < 3; ++i) {
+      v[i] += b[i] * f;
+      for (int j = 0; j < 3; ++j) m[i][j] += b[i] * b[j];
+    }
+  }
+  // Gauss-Jordan on the 3 x 3 normal equations.
+  for (int c = 0; c < 3; ++c) {
+    for (int r = 0; r < 3; ++r) {
+      if (r == c) continue;
+      const double f = m[r][c] / m[c][c];
+      for (int k = 0; k < 3; ++k) m[r][k] -= f * m[c][k];
+      v[r] -= f * v[c];
+    }
+  }
+  const double a = v[0] / m[0][0], b = v[1] / m[1][1], c = v[2] / m[2][2];
+  double ang = 0.5 * std::atan2(c, b) * 180.0 / std::numbers::pi;
+  if (ang < 0) ang += 180.0;
+  return {a + std::hypot(b, c), ang};
+}
+
+}  // namespace
+
+TEST(SolverKirsch, ElasticExcavationHoopStressNearKirschWithThePeakAtTheRightAngle) {
+  const Scene sc = default_scene(elastic_scene(
+      R"([{"kind":"balance","name":"balance","steps":100},{"kind":"excavate","name":"exc"},)"
+      R"({"kind":"run","name":"run","steps":2500}])"));
+  Solver s(sc, seed(sc));
+  s.run();
+  const auto& p = s.particles();
+  // Kirsch (SPEC §7), compression positive, for the article's in-situ stress.
+  const double sxx = 38.89e6, syy = 42.15e6, sxy = 5.85e6, a = 3.0, dx = 0.5;
+  const double P = 0.5 * (sxx + syy), D = 0.5 * (sxx - syy), T = sxy;
+  std::vector<std::array<double, 2>> sph, exact;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (p.state(i) != ParticleState::Intact) continue;
+    const double x = p.real(Field::Position, 0)[i], y = p.real(Field::Position, 1)[i];
+    const double r = std::hypot(x, y);
+    if (r < a + dx || r >= a + 2 * dx) continue;  // the second ring: clear of the surface layer
+    const double th = std::atan2(y, x), sn = std::sin(th), cs = std::cos(th);
+    const double cxx = -p.real(Field::Stress, kXX)[i], cyy = -p.real(Field::Stress, kYY)[i];
+    const double cxy = -p.real(Field::Stress, kXY)[i];
+    sph.push_back({th, cxx * sn * sn + cyy * cs * cs - 2 * cxy * sn * cs});
+    const double q = a * a / (r * r);
+    exact.push_back(
+        {th, P * (1 + q) - (D * std::cos(2 * th) + T * std::sin(2 * th)) * (1 + 3 * q * q)});
+  }
+  ASSERT_GT(sph.size(), 30u);
+  const auto [peak, angle] = fit_peak(sph);
+  const auto [kpeak, kangle] = fit_peak(exact);
+  // The peak is perpendicular to sigma1 (52.8 deg): at 142.8 deg (SPEC §7).
+  EXPECT_NEAR(kangle, 142.8, 0.5);
+  EXPECT_NEAR(angle, kangle, 3.0);
+  EXPECT_NEAR(peak / kpeak, 1.0, 0.10) << "SPH " << peak / 1e6 << " MPa, Kirsch " << kpeak / 1e6;
+}
+
+TEST(SolverGroundReaction, ElasticHydrostaticCurveFollowsTheAnalyticLine) {
+  // Hydrostatic p0 = 40 MPa; the tunnel's stress ramps to zero over 2000 steps. Elastic plane
+  // strain: u(r) = (p0 - p) a^2 / (2 G r) at the wall particles' radius r = a + dx/2.
+  const Scene sc = default_scene([] {
+    auto v = elastic_scene(R"([{"kind":"balance","name":"balance","steps":100},)"
+                           R"({"kind":"excavate","name":"exc","steps":2000}])");
+    v.insert(v.end(), {"in_situ_stress.sxx=40e6", "in_situ_stress.syy=40e6", "in_situ_stress.sxy=0",
+                       "output.history_every=100"});
+    return v;
+  }());
+  Solver s(sc, seed(sc));
+  const auto res = s.run();
+  ASSERT_EQ(res.size(), 2u);
+  const auto& grc = res[1].ground_reaction;
+  ASSERT_GE(grc.size(), 10u);
+  const double G = sc.material.shear_modulus(), a = 3.0, r = a + 0.25, p0 = 40e6;
+  const double slope = a * a / (2 * G * r);  // m per Pa
+  // Slope of the SPH curve by least squares, and its end point.
+  double sp = 0, su = 0, spp = 0, spu = 0;
+  for (const auto& [pr, u] : grc) sp += pr, su += u, spp += pr * pr, spu += pr * u;
+  const double n = double(grc.size());
+  const double fitted = -(n * spu - sp * su) / (n * spp - sp * sp);
+  EXPECT_NEAR(fitted / slope, 1.0, 0.05) << "slope " << fitted << " m/Pa, analytic " << slope;
+  EXPECT_NEAR(grc.back().first, 0.0, 1.0);
+  EXPECT_NEAR(grc.back().second / (p0 * slope), 1.0, 0.05);
+  EXPECT_GT(grc.front().first, 0.95 * p0);  // the curve starts at the in-situ pressure
+}
+
+TEST(SolverStages, BalanceOfAnUnfissuredModelStopsEarlyAtRest) {
+  const Scene sc = default_scene(elastic_scene(R"([{"kind":"balance","name":"b","steps":7000}])"));
+  Solver s(sc, seed(sc));
+  const auto res = s.run();
+  EXPECT_TRUE(res[0].stopped_early);
+  EXPECT_EQ(res[0].steps, 50);  // the default window: a regular lattice starts in equilibrium
+}
+
+TEST(SolverStages, ExcavationSequenceOpensTheNamedTunnels) {
+  const Scene sc = default_scene(
+      {"domain.size=[60,30]", "discretisation.spacing=0.5", "fissures.count=0",
+       "heterogeneity.enabled=false", "solver.fracture.enabled=false",
+       R"(tunnels=[{"name":"west","diameter":5,"center":[-15,0]},{"name":"east","diameter":5,"center":[15,0]}])",
+       R"(stages=[{"kind":"excavate","name":"w","tunnels":["west"]},{"kind":"run","name":"r","steps":20},{"kind":"excavate","name":"rest"}])"});
+  Solver s(sc, seed(sc));
+  const auto res = s.run();
+  ASSERT_EQ(res.size(), 3u);
+  EXPECT_GT(res[0].excavated, 50u);
+  EXPECT_EQ(res[2].excavated, res[0].excavated);  // the same size, opened second
+  const auto& p = s.particles();
+  for (std::size_t i = 0; i < p.size(); ++i) EXPECT_NE(p.state(i), ParticleState::Tunnel);
+}
+
+TEST(SolverDeterminism, FissuredRunWithFractureIsIdenticalForOneAndTwoThreads) {
+  const Scene sc = default_scene(
+      {"domain.size=[30,30]", "discretisation.spacing=0.5", "tunnels.0.diameter=5",
+       "fissures.count=6", "fissures.length_mean=6",
+       R"(stages=[{"kind":"balance","name":"b","steps":150},{"kind":"excavate","name":"e"},{"kind":"run","name":"r","steps":250}])"});
+  const Particles start = seed(sc);
+  auto run = [&](int threads) {
+    omp_set_num_threads(threads);
+    Solver s(sc, start);
+    s.run();
+    return std::make_pair(s.particles(), s.tensile_failures() + s.shear_failures());
+  };
+  const int before = omp_get_max_threads();
+  const auto [one, f1] = run(1);
+  const auto [two, f2] = run(2);
+  omp_set_num_threads(before);
+  EXPECT_GT(f1, 0u);
+  EXPECT_EQ(f1, f2);
+  EXPECT_TRUE(one == two);
+}
