@@ -21,7 +21,7 @@ ikspes_test_suite(test_libikspes libikspes ikspes_core nlohmann_json::nlohmann_j
 ikspes_test_suite(test_io io ikspes_io VTK::CommonCore VTK::CommonDataModel VTK::IOXML)
 ikspes_test_suite(test_geometry geometry ikspes_geometry)
 ikspes_test_suite(test_solver solver ikspes_geometry)
-ikspes_test_suite(test_tools tools ikspes_io)
+ikspes_test_suite(test_tools tools ikspes_io nlohmann_json::nlohmann_json)
 if(TARGET test_tools)
   add_dependencies(test_tools ikspes ikspes-outline ikspes-fissures ikspes-seed ikspes-solve)
 endif()

@@ -4,11 +4,14 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+
+#include <nlohmann/json.hpp>
 
 #include "ikspes/io/vtk_files.hpp"
 #include "ikspes/scene.hpp"
@@ -105,13 +108,19 @@ TEST_F(Tools, PrintSceneIsTheFullDefaultScene) {
   EXPECT_EQ(run("ikspes", "run " + at("my.json") + " --dry-run -o " + at("x")).code, 0);
 }
 
-TEST_F(Tools, RunWritesTheSeededModelAndSaysHowToOpenIt) {
-  const Result r = run("ikspes", "run " + example("small.json") + " -o " + at("run"));
+// A short version of the small example: its stages cut to a few steps.
+const char* kShort = " --set stages.0.steps=60 --set stages.2.steps=60 --set output.every=50";
+
+TEST_F(Tools, RunWritesTheWholeChainAndSaysHowToOpenIt) {
+  const Result r = run("ikspes", "run " + example("small.json") + kShort + " -o " + at("run"));
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_THAT(r.out, HasSubstr("paraview"));
   EXPECT_THAT(r.out, HasSubstr(at("run") + "/particles.vtu"));
-  for (const char* f : {"particles.vtu", "geometry.vtp", "scene.json"})
+  for (const char* f : {"particles.vtu", "geometry.vtp", "scene.json", "result.pvd",
+                        "history.csv", "summary.json"})
     EXPECT_TRUE(fs::exists(dir_ / "run" / f)) << f;
+  EXPECT_THAT(r.out, HasSubstr("Failures at the end:"));
+  EXPECT_THAT(r.out, HasSubstr(at("run") + "/result.pvd"));
   const ikspes::Particles p = ikspes::io::read_particles_vtu(dir_ / "run" / "particles.vtu");
   EXPECT_EQ(p.size(), 80u * 80u + (86u * 86u - 80u * 80u));
   EXPECT_GT(p.count(ikspes::ParticleState::Tunnel), 0u);
@@ -232,4 +241,73 @@ TEST_F(Tools, SeedTakesGeometryFromTheOtherTools) {
   const auto p = ikspes::io::read_particles_vtu(dir_ / "g" / "particles.vtu");
   EXPECT_GT(p.count(ikspes::ParticleState::Tunnel), 0u);
   EXPECT_EQ(p.count(ikspes::ParticleState::Fissure), 0u);  // the file held no fissures
+}
+
+TEST_F(Tools, SolveWritesFramesHistoryAndSummary) {
+  ASSERT_EQ(run("ikspes-seed", example("small.json") + " -o " + at("s")).code, 0);
+  const Result r = run("ikspes-solve", "-o " + at("s") + kShort);
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_THAT(r.out, HasSubstr(at("s") + "/scene.json"));  // the folder's scene by default
+  // result.pvd lists complete frames with times; each frame reads back and carries TimeValue.
+  const std::string pvd = read_file(dir_ / "s" / "result.pvd");
+  EXPECT_THAT(pvd, HasSubstr("file=\"frames/frame_000000.vtu\""));
+  std::size_t frames = 0;
+  for (auto p = pvd.find("<DataSet"); p != std::string::npos; p = pvd.find("<DataSet", p + 1))
+    ++frames;
+  EXPECT_GE(frames, 4u);  // initial, periodic, end of balance or excavation, end
+  for (const auto& e : fs::directory_iterator(dir_ / "s" / "frames"))
+    EXPECT_NO_THROW(ikspes::io::read_particles_vtu(e.path())) << e.path();
+  // history.csv: a header and complete rows.
+  std::istringstream h(read_file(dir_ / "s" / "history.csv"));
+  std::string line;
+  std::getline(h, line);
+  EXPECT_EQ(line.substr(0, 30), "step,time,dt,kinetic_energy,ma");
+  int rows = 0;
+  while (std::getline(h, line)) {
+    ++rows;
+    EXPECT_EQ(std::count(line.begin(), line.end(), ','), 10) << line;
+  }
+  EXPECT_GE(rows, 10);
+  const auto summary = nlohmann::json::parse(read_file(dir_ / "s" / "summary.json"));
+  EXPECT_EQ(summary["particles"], 7396);
+  EXPECT_EQ(summary["stages"].size(), 3u);
+  EXPECT_GT(summary["particle_steps_per_second"].get<double>(), 0.0);
+  EXPECT_EQ(summary["failures"]["total"].get<int>(),
+            summary["failures"]["tensile"].get<int>() + summary["failures"]["shear"].get<int>());
+}
+
+TEST_F(Tools, SolveIsIdenticalForOneAndTwoThreads) {
+  ASSERT_EQ(run("ikspes-seed", example("small.json") + " -o " + at("one")).code, 0);
+  ASSERT_EQ(run("ikspes-seed", example("small.json") + " -o " + at("two")).code, 0);
+  ASSERT_EQ(run("ikspes-solve", "-o " + at("one") + kShort + " --set solver.threads=1").code, 0);
+  ASSERT_EQ(run("ikspes-solve", "-o " + at("two") + kShort + " --set solver.threads=2").code, 0);
+  EXPECT_EQ(read_file(dir_ / "one" / "history.csv"), read_file(dir_ / "two" / "history.csv"));
+  for (const auto& e : fs::directory_iterator(dir_ / "one" / "frames"))
+    EXPECT_EQ(read_file(e.path()), read_file(dir_ / "two" / "frames" / e.path().filename()))
+        << e.path().filename();
+}
+
+TEST_F(Tools, FramesHoldTheFieldsTheSceneAsksFor) {
+  ASSERT_EQ(run("ikspes-seed", example("small.json") + " -o " + at("f")).code, 0);
+  ASSERT_EQ(run("ikspes-solve", "-o " + at("f") + kShort +
+                                    " '--set=output.fields=[\"stress\",\"state\",\"sigma1\"]'")
+                .code,
+            0);
+  const std::string frame = read_file(dir_ / "f" / "frames" / "frame_000001.vtu");
+  EXPECT_THAT(frame, HasSubstr("Name=\"stress\""));
+  EXPECT_THAT(frame, HasSubstr("Name=\"sigma1\""));
+  EXPECT_THAT(frame, HasSubstr("Name=\"TimeValue\""));
+  EXPECT_EQ(frame.find("Name=\"velocity\""), std::string::npos);
+}
+
+TEST_F(Tools, BlowUpEndsWithAMessageAFrameAndNoSummary) {
+  ASSERT_EQ(run("ikspes-seed", example("small.json") + " -o " + at("b")).code, 0);
+  const Result r = run("ikspes-solve", "-o " + at("b") + " --set solver.courant=2");
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("numerical blow-up at step"));
+  EXPECT_THAT(r.out, HasSubstr("particle"));
+  EXPECT_FALSE(fs::exists(dir_ / "b" / "summary.json"));
+  // The last state is a frame, listed in the PVD, for inspection.
+  EXPECT_GE(std::distance(fs::directory_iterator(dir_ / "b" / "frames"), fs::directory_iterator{}),
+            2);
 }
