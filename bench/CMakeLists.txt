@@ -4,3 +4,6 @@ target_link_libraries(ikspes-bench-seed PRIVATE ikspes_geometry ikspes_flags)
 
 add_executable(ikspes-bench-neighbours neighbours_bench.cpp)
 target_link_libraries(ikspes-bench-neighbours PRIVATE ikspes_core ikspes_flags)
+
+add_executable(ikspes-bench-solver solver_bench.cpp)
+target_link_libraries(ikspes-bench-solver PRIVATE ikspes_geometry ikspes_flags)

@@ -1,0 +1,122 @@
+// Solver throughput: the base case (SPEC §6) at a given resolution and thread count, and the
+// cost of each optional feature (DESIGN.md "Skip what a scene does not need").
+//
+//   ikspes-bench-solver [--per-side N] [--steps S] [--repeat R] [--threads T] [--features]
+//
+// Prints particle-steps per second (min / median / max over R runs of S steps each, after a
+// warm-up step) and the peak resident memory. Not part of the tests: timings depend on the
+// machine and its load.
+#include <omp.h>
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "ikspes/geometry/fissures.hpp"
+#include "ikspes/geometry/outline.hpp"
+#include "ikspes/geometry/seed.hpp"
+#include "ikspes/solver.hpp"
+
+using namespace ikspes;
+
+namespace {
+
+struct Stats {
+  double min, median, max;
+};
+
+Stats measure(const Scene& sc, const Particles& start, int steps, int repeat) {
+  std::vector<double> rates;
+  for (int r = 0; r < repeat; ++r) {
+    Solver s(sc, start);
+    s.step();  // warm-up: first-touch page faults, neighbour storage
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int k = 0; k < steps; ++k) s.step();
+    const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    rates.push_back(double(steps) * double(start.size()) / sec);
+  }
+  std::sort(rates.begin(), rates.end());
+  return {rates.front(), rates[rates.size() / 2], rates.back()};
+}
+
+Particles seed(const Scene& sc) {
+  GeometrySet g;
+  g.tunnels = geometry::build_outlines(sc);
+  g.fissures = geometry::build_fissures(sc);
+  return geometry::seed_particles(sc, g);
+}
+
+// The base case after excavation (the state the run stage spends its steps in): fissures,
+// failures, an open tunnel.
+Particles excavated_start(const Scene& sc) {
+  Solver s(sc, seed(sc));
+  s.excavate({});
+  return s.particles();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int per_side = 200, steps = 200, repeat = 5, threads = 0;
+  bool features = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto next = [&] { return i + 1 < argc ? std::atoi(argv[++i]) : 0; };
+    if (a == "--per-side") per_side = next();
+    else if (a == "--steps") steps = next();
+    else if (a == "--repeat") repeat = next();
+    else if (a == "--threads") threads = next();
+    else if (a == "--features") features = true;
+    else {
+      std::fprintf(stderr, "usage: %s [--per-side N] [--steps S] [--repeat R] [--threads T] "
+                           "[--features]\n", argv[0]);
+      return 2;
+    }
+  }
+  if (threads > 0) omp_set_num_threads(threads);
+  const std::string n = "discretisation.particles_per_side=" + std::to_string(per_side);
+  std::printf("base case, %d x %d particles, %d steps x %d runs, %d threads\n", per_side,
+              per_side, steps, repeat, omp_get_max_threads());
+
+  struct Variant {
+    const char* name;
+    std::vector<std::string> sets;
+  };
+  std::vector<Variant> variants = {{"default (fracture, viscosity)", {}}};
+  if (features) {
+    variants.push_back({"fracture off", {"solver.fracture.enabled=false"}});
+    variants.push_back({"viscosity off", {"solver.artificial_viscosity.alpha=0",
+                                          "solver.artificial_viscosity.beta=0"}});
+    variants.push_back({"fracture and viscosity off",
+                        {"solver.fracture.enabled=false", "solver.artificial_viscosity.alpha=0",
+                         "solver.artificial_viscosity.beta=0"}});
+    variants.push_back({"+ energy equation (Mie-Gruneisen)", {"solver.eos=mie_gruneisen"}});
+    variants.push_back({"+ kernel correction", {"solver.kernel_correction=true"}});
+    variants.push_back({"+ artificial stress", {"solver.artificial_stress.enabled=true"}});
+    variants.push_back({"Wendland C2 kernel", {"discretisation.kernel=wendland_c2"}});
+  }
+  const Particles* base_start = nullptr;
+  Particles base;
+  for (const auto& v : variants) {
+    std::vector<std::string> sets = {n};
+    sets.insert(sets.end(), v.sets.begin(), v.sets.end());
+    const Scene sc = default_scene(sets);
+    if (!base_start) {
+      base = excavated_start(sc);
+      base_start = &base;
+    }
+    const Stats st = measure(sc, *base_start, steps, repeat);
+    std::printf("  %-36s %zu particles  %.3g / %.3g / %.3g particle-steps/s (min/median/max)\n",
+                v.name, base_start->size(), st.min, st.median, st.max);
+  }
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  std::printf("peak resident memory %.1f MB (%.0f bytes per particle, all runs' state freed "
+              "between runs)\n",
+              double(ru.ru_maxrss) / 1024.0, double(ru.ru_maxrss) * 1024.0 / double(base.size()));
+  return 0;
+}
