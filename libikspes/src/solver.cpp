@@ -97,33 +97,79 @@ namespace {
 
 // ---- Pair loops (templates over the features) -------------------------------------------
 
+// Calls f(j, dx, dy, r2, w) for each neighbour j of i inside the support whose pair mark
+// w = xi_ij = recv_i send_j is not zero (SPEC §2: a broken pair neither sends nor receives).
+template <typename K, typename F>
+inline void for_each_pair(const Solver::State& s, const KernelEval<K>& kern, Index i, F&& f) {
+  const double xi = s.x[i], yi = s.y[i], ri = s.recv[i];
+  for (const Index j : s.nbr.list().of(i)) {
+    const double dx = xi - s.x[j], dy = yi - s.y[j];
+    const double r2 = dx * dx + dy * dy;
+    if (r2 >= kern.support2) continue;
+    const double w = ri * s.send[j];
+    if (w == 0.0) continue;
+    f(j, dx, dy, r2, w);
+  }
+}
+
+struct PairTensor {
+  double xx, yy, xy;
+};
+
+// sigma_i/rho_i^2 + sigma_j/rho_j^2 - Pi_ij I [+ (R_i + R_j) f_ij^n]: the tensor of the momentum
+// equation (eq. 6) and of the energy equation's pair work.
+template <typename K, bool Visc, bool Art>
+inline PairTensor pair_tensor(const Solver::State& s, const KernelEval<K>& kern, Index i, Index j,
+                              double dx, double dy, double r2, double vijx, double vijy) {
+  PairTensor t{s.srxx[i] + s.srxx[j], s.sryy[i] + s.sryy[j], s.srxy[i] + s.srxy[j]};
+  if constexpr (Visc) {
+    // Monaghan viscosity (eq. 8, typo fixed); it acts as a pressure: -Pi I.
+    const double vdotx = vijx * dx + vijy * dy;
+    if (vdotx < 0) {
+      const double mu = s.h * vdotx / (r2 + 0.01 * s.h * s.h);
+      const double pi_ij =
+          (-s.alpha * s.cp * mu + s.beta * mu * mu) / (0.5 * (s.rho[i] + s.rho[j]));
+      t.xx -= pi_ij;
+      t.yy -= pi_ij;
+    }
+  }
+  if constexpr (Art) {
+    // Monaghan-Gray artificial stress, f_ij = W(r) / W(dx).
+    const double fn = std::pow(kern.W(std::sqrt(r2)) / s.art_w_dx, s.art_n);
+    t.xx += (s.rxx[i] + s.rxx[j]) * fn;
+    t.yy += (s.ryy[i] + s.ryy[j]) * fn;
+    t.xy += (s.rxy[i] + s.rxy[j]) * fn;
+  }
+  return t;
+}
+
+// The pair's work: -1/2 m_j w T : (v_ij (x) gradW), the energy equation of SPEC §1 (pressure
+// part plus S : eps / rho) in the symmetric form that balances the momentum equation's work
+// pair by pair.
+inline double pair_work(const PairTensor& t, double mw, double vijx, double vijy, double gx,
+                        double gy) {
+  return -0.5 * mw * (t.xx * vijx * gx + t.xy * (vijx * gy + vijy * gx) + t.yy * vijy * gy);
+}
+
 // Velocity gradient, density rate (eq. 5) and, with the energy equation, its pair part.
-template <typename K, bool Visc, bool Energy, bool Corr>
+template <typename K, bool Visc, bool Energy, bool Corr, bool Art>
 void rates_loop(Solver::State& s) {
   const KernelEval<K> kern(s.h);
-  const auto& list = s.nbr.list();
   const auto n = static_cast<std::ptrdiff_t>(s.active.size());
 #pragma omp parallel for schedule(static)
   for (std::ptrdiff_t k = 0; k < n; ++k) {
     const Index i = s.active[k];
-    const double xi_ = s.x[i], yi = s.y[i], vxi = s.vx[i], vyi = s.vy[i];
-    const double ri = s.recv[i];
     double bxx = 1, bxy = 0, byx = 0, byy = 1;
     if constexpr (Corr) {
       // L_i = [sum_j V_j gradW_ij (x) (x_j - x_i)]^-1 (Randles-Libersky / Bonet-Lok).
       double mxx = 0, mxy = 0, myx = 0, myy = 0;
-      for (const Index j : list.of(i)) {
-        const double dxv = xi_ - s.x[j], dyv = yi - s.y[j];
-        const double r2 = dxv * dxv + dyv * dyv;
-        if (r2 >= kern.support2) continue;
-        const double w = ri * s.send[j];
-        if (w == 0.0) continue;
+      for_each_pair(s, kern, i, [&](Index j, double dx, double dy, double r2, double w) {
         const double f = kern.grad_factor(std::sqrt(r2)) * w * s.m[j] / s.rho[j];
-        mxx -= f * dxv * dxv;
-        mxy -= f * dxv * dyv;
-        myx -= f * dyv * dxv;
-        myy -= f * dyv * dyv;
-      }
+        mxx -= f * dx * dx;
+        mxy -= f * dx * dy;
+        myx -= f * dy * dx;
+        myy -= f * dy * dy;
+      });
       const double det = mxx * myy - mxy * myx;
       if (std::abs(det) > 1e-3) {  // too few neighbours: keep the plain gradient
         bxx = myy / det;
@@ -133,17 +179,13 @@ void rates_loop(Solver::State& s) {
       }
       s.bxx[i] = bxx, s.bxy[i] = bxy, s.byx[i] = byx, s.byy[i] = byy;
     }
+    const double vxi = s.vx[i], vyi = s.vy[i];
     double lxx = 0, lxy = 0, lyx = 0, lyy = 0, drho = 0, de = 0;
     int links = 0;
-    for (const Index j : list.of(i)) {
-      const double dxv = xi_ - s.x[j], dyv = yi - s.y[j];
-      const double r2 = dxv * dxv + dyv * dyv;
-      if (r2 >= kern.support2) continue;
-      const double w = ri * s.send[j];
-      if (w == 0.0) continue;
+    for_each_pair(s, kern, i, [&](Index j, double dx, double dy, double r2, double w) {
       ++links;
       const double f = kern.grad_factor(std::sqrt(r2));
-      double gx = f * dxv, gy = f * dyv;
+      double gx = f * dx, gy = f * dy;
       if constexpr (Corr) {
         const double cx = bxx * gx + bxy * gy;
         gy = byx * gx + byy * gy;
@@ -151,32 +193,16 @@ void rates_loop(Solver::State& s) {
       }
       const double vijx = vxi - s.vx[j], vijy = vyi - s.vy[j];
       const double mw = s.m[j] * w;
-      const double vdotg = vijx * gx + vijy * gy;
-      drho += mw * vdotg;                // eq. 5
-      const double vol = mw / s.rho[j];  // (grad v)_i = -sum_j V_j v_ij (x) grad W_ij
+      drho += mw * (vijx * gx + vijy * gy);  // eq. 5
+      const double vol = mw / s.rho[j];      // (grad v)_i = -sum_j V_j v_ij (x) grad W_ij
       lxx -= vol * vijx * gx;
       lxy -= vol * vijx * gy;
       lyx -= vol * vijy * gx;
       lyy -= vol * vijy * gy;
-      if constexpr (Energy) {
-        // de_i/dt = -1/2 sum_j m_j (sigma_i/rho_i^2 + sigma_j/rho_j^2 - Pi_ij I) : v_ij (x) gradW:
-        // the energy equation of SPEC §1 (pressure part plus S : eps / rho) in the symmetric
-        // pair form, which balances the work of the momentum equation pair by pair.
-        double txx = s.srxx[i] + s.srxx[j], tyy = s.sryy[i] + s.sryy[j];
-        const double txy = s.srxy[i] + s.srxy[j];
-        if constexpr (Visc) {
-          const double vdotx = vijx * dxv + vijy * dyv;
-          if (vdotx < 0) {
-            const double mu = s.h * vdotx / (r2 + 0.01 * s.h * s.h);
-            const double pi_ij =
-                (-s.alpha * s.cp * mu + s.beta * mu * mu) / (0.5 * (s.rho[i] + s.rho[j]));
-            txx -= pi_ij;
-            tyy -= pi_ij;
-          }
-        }
-        de -= 0.5 * mw * (txx * vijx * gx + txy * (vijx * gy + vijy * gx) + tyy * vijy * gy);
-      }
-    }
+      if constexpr (Energy)
+        de += pair_work(pair_tensor<K, Visc, Art>(s, kern, i, j, dx, dy, r2, vijx, vijy), mw, vijx,
+                        vijy, gx, gy);
+    });
     s.lxx[i] = lxx, s.lxy[i] = lxy, s.lyx[i] = lyx, s.lyy[i] = lyy;
     s.drho[i] = drho;
     if constexpr (Energy) s.de[i] = de;
@@ -189,51 +215,24 @@ void rates_loop(Solver::State& s) {
 template <typename K, bool Visc, bool Art, bool Energy>
 void forces_loop(Solver::State& s) {
   const KernelEval<K> kern(s.h);
-  const auto& list = s.nbr.list();
   const auto n = static_cast<std::ptrdiff_t>(s.active.size());
 #pragma omp parallel for schedule(static)
   for (std::ptrdiff_t k = 0; k < n; ++k) {
     const Index i = s.active[k];
-    const double xi_ = s.x[i], yi = s.y[i], ri = s.recv[i];
-    const double sxx_i = s.srxx[i], syy_i = s.sryy[i], sxy_i = s.srxy[i];
+    const double vxi = s.vx[i], vyi = s.vy[i];
     double ax = 0, ay = 0, de = 0;
-    for (const Index j : list.of(i)) {
-      const double dxv = xi_ - s.x[j], dyv = yi - s.y[j];
-      const double r2 = dxv * dxv + dyv * dyv;
-      if (r2 >= kern.support2) continue;
-      const double w = ri * s.send[j];
-      if (w == 0.0) continue;
-      const double r = std::sqrt(r2);
-      const double f = kern.grad_factor(r);
-      const double gx = f * dxv, gy = f * dyv;
-      double txx = sxx_i + s.srxx[j], tyy = syy_i + s.sryy[j], txy = sxy_i + s.srxy[j];
-      if constexpr (Visc) {
-        // Monaghan viscosity (eq. 8, typo fixed); it acts as a pressure: -Pi I.
-        const double vdotx = (s.vx[i] - s.vx[j]) * dxv + (s.vy[i] - s.vy[j]) * dyv;
-        if (vdotx < 0) {
-          const double mu = s.h * vdotx / (r2 + 0.01 * s.h * s.h);
-          const double pi_ij =
-              (-s.alpha * s.cp * mu + s.beta * mu * mu) / (0.5 * (s.rho[i] + s.rho[j]));
-          txx -= pi_ij;
-          tyy -= pi_ij;
-        }
-      }
-      if constexpr (Art) {
-        const double fn = std::pow(kern.W(r) / s.art_w_dx, s.art_n);
-        txx += (s.rxx[i] + s.rxx[j]) * fn;
-        tyy += (s.ryy[i] + s.ryy[j]) * fn;
-        txy += (s.rxy[i] + s.rxy[j]) * fn;
-      }
+    for_each_pair(s, kern, i, [&](Index j, double dx, double dy, double r2, double w) {
+      const double f = kern.grad_factor(std::sqrt(r2));
+      const double gx = f * dx, gy = f * dy;
+      const double vijx = vxi - s.vx[j], vijy = vyi - s.vy[j];
+      const PairTensor t = pair_tensor<K, Visc, Art>(s, kern, i, j, dx, dy, r2, vijx, vijy);
       const double mw = s.m[j] * w;
-      ax += mw * (txx * gx + txy * gy);
-      ay += mw * (txy * gx + tyy * gy);
-      if constexpr (Energy) {
-        // The same pair work as in rates_loop, with the updated stress: the internal energy
-        // is advanced with the mean of the two (second order, like the leapfrog).
-        const double vijx = s.vx[i] - s.vx[j], vijy = s.vy[i] - s.vy[j];
-        de -= 0.5 * mw * (txx * vijx * gx + txy * (vijx * gy + vijy * gx) + tyy * vijy * gy);
-      }
-    }
+      ax += mw * (t.xx * gx + t.xy * gy);
+      ay += mw * (t.xy * gx + t.yy * gy);
+      // The same pair work as in rates_loop, with the updated stress: the internal energy is
+      // advanced with the mean of the two (second order, like the leapfrog).
+      if constexpr (Energy) de += pair_work(t, mw, vijx, vijy, gx, gy);
+    });
     s.ax[i] = ax;
     s.ay[i] = ay;
     if constexpr (Energy) s.e[i] += 0.5 * s.dt * (de - s.de[i]);
@@ -241,20 +240,26 @@ void forces_loop(Solver::State& s) {
 }
 
 // The one place scene features become template arguments.
+template <typename K, bool Visc, bool Energy, bool Corr, bool Art>
+void set_loops(Solver::State& s) {
+  s.rates = &rates_loop<K, Visc, Energy, Corr, Art>;
+  s.forces = &forces_loop<K, Visc, Art, Energy>;
+}
+
+// Turns the runtime flags into template arguments, one at a time.
+template <typename K, bool... Fixed, typename... Rest>
+void dispatch(Solver::State& s, bool flag, Rest... rest) {
+  if constexpr (sizeof...(Rest) == 0) {
+    flag ? set_loops<K, Fixed..., true>(s) : set_loops<K, Fixed..., false>(s);
+  } else {
+    flag ? dispatch<K, Fixed..., true>(s, rest...) : dispatch<K, Fixed..., false>(s, rest...);
+  }
+}
+
+// The one place scene features become template arguments.
 template <typename K>
 void choose_loops(Solver::State& s, bool visc, bool energy, bool corr, bool art) {
-  using Fn = void (*)(Solver::State&);
-  const Fn r[2][2][2] = {{{&rates_loop<K, false, false, false>, &rates_loop<K, false, false, true>},
-                          {&rates_loop<K, false, true, false>, &rates_loop<K, false, true, true>}},
-                         {{&rates_loop<K, true, false, false>, &rates_loop<K, true, false, true>},
-                          {&rates_loop<K, true, true, false>, &rates_loop<K, true, true, true>}}};
-  const Fn f[2][2][2] = {
-      {{&forces_loop<K, false, false, false>, &forces_loop<K, false, false, true>},
-       {&forces_loop<K, false, true, false>, &forces_loop<K, false, true, true>}},
-      {{&forces_loop<K, true, false, false>, &forces_loop<K, true, false, true>},
-       {&forces_loop<K, true, true, false>, &forces_loop<K, true, true, true>}}};
-  s.rates = r[visc][energy][corr];
-  s.forces = f[visc][art][energy];
+  dispatch<K>(s, visc, energy, corr, art);
 }
 
 }  // namespace
