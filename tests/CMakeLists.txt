@@ -22,6 +22,11 @@ ikspes_test_suite(test_io io ikspes_io VTK::CommonCore VTK::CommonDataModel VTK:
 ikspes_test_suite(test_geometry geometry ikspes_geometry)
 ikspes_test_suite(test_solver solver ikspes_geometry)
 ikspes_test_suite(test_tools tools ikspes_io nlohmann_json::nlohmann_json)
+ikspes_test_suite(test_report report ikspes_cli)
+# ParaView checks (pvbatch on generated state files), when present.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/paraview/CMakeLists.txt)
+  add_subdirectory(paraview)
+endif()
 if(TARGET test_tools)
   add_dependencies(test_tools ikspes ikspes-outline ikspes-fissures ikspes-seed ikspes-solve)
 endif()

@@ -9,7 +9,8 @@ target_link_libraries(ikspes_cli PUBLIC ikspes_core ikspes_io ikspes_geometry PR
   nlohmann_json::nlohmann_json)
 target_compile_definitions(ikspes_cli PUBLIC IKSPES_VERSION="${PROJECT_VERSION}")
 
-foreach(tool ikspes ikspes-outline ikspes-fissures ikspes-seed ikspes-solve)
+foreach(tool ikspes ikspes-outline ikspes-fissures ikspes-seed ikspes-solve ikspes-pvstate
+    ikspes-report)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${tool}.cpp)
     add_executable(${tool} ${tool}.cpp)
     target_link_libraries(${tool} PRIVATE ikspes_cli ikspes_flags)
