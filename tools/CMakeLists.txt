@@ -10,9 +10,10 @@ target_link_libraries(ikspes_cli PUBLIC ikspes_core ikspes_io ikspes_geometry PR
 target_compile_definitions(ikspes_cli PUBLIC IKSPES_VERSION="${PROJECT_VERSION}")
 
 foreach(tool ikspes ikspes-outline ikspes-fissures ikspes-seed ikspes-solve ikspes-pvstate
+    ikspes-kirsch
     ikspes-report)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${tool}.cpp)
     add_executable(${tool} ${tool}.cpp)
-    target_link_libraries(${tool} PRIVATE ikspes_cli ikspes_flags)
+    target_link_libraries(${tool} PRIVATE ikspes_cli ikspes_flags nlohmann_json::nlohmann_json)
   endif()
 endforeach()

@@ -1,5 +1,6 @@
 #include "ikspes/io/run_writer.hpp"
 
+#include <algorithm>
 #include <cinttypes>
 #include <cstdio>
 #include <sstream>
@@ -41,9 +42,27 @@ void RunWriter::frame(Particles& particles, long step, double time, const std::s
   opt.time = time;
   opt.fields = fields_;
   write_particles_vtu(dir_ / rel, particles, opt);
+  all_.push_back({rel, step, time, stage});
   if (!frames_.empty() && frames_.back().step == step) frames_.pop_back();
   frames_.push_back({rel, step, time, stage});
   write_pvd();
+  write_index();
+}
+
+// frames.csv: every frame written, with its stage (result.pvd cannot say), so that tools can
+// find e.g. the state just after an excavation.
+void RunWriter::write_index() const {
+  std::ostringstream s;
+  s << "file,step,time,stage,in_pvd\n";
+  char t[32];
+  for (const auto& f : all_) {
+    std::snprintf(t, sizeof t, "%.17g", f.time);
+    const bool listed = std::any_of(frames_.begin(), frames_.end(),
+                                    [&](const Frame& g) { return g.file == f.file; });
+    s << f.file.generic_string() << "," << f.step << "," << t << "," << f.stage << ","
+      << (listed ? 1 : 0) << "\n";
+  }
+  write_text_file(dir_ / "frames.csv", s.str());
 }
 
 void RunWriter::write_pvd() const {

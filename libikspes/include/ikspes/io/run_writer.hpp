@@ -1,6 +1,7 @@
 // The run folder's time series: frames/*.vtu, result.pvd (rewritten atomically after every
-// frame, so it always lists complete frames and a run can be watched while it goes) and
-// history.csv (one complete line per row, flushed).
+// frame, so it always lists complete frames and a run can be watched while it goes),
+// frames.csv (every frame with its step, time and stage) and history.csv (one complete line
+// per row, flushed).
 #pragma once
 
 #include <cstdio>
@@ -38,10 +39,12 @@ class RunWriter {
 
  private:
   void write_pvd() const;
+  void write_index() const;
 
   std::filesystem::path dir_;
   std::vector<Field> fields_;
-  std::vector<Frame> frames_;
+  std::vector<Frame> frames_;  // those listed in result.pvd
+  std::vector<Frame> all_;     // every frame written (frames.csv)
   std::FILE* history_ = nullptr;
   int count_ = 0;
 };

@@ -1,0 +1,71 @@
+// The analytic Kirsch solution (SPEC §7) and the comparison of an elastic excavation with it.
+#pragma once
+
+#include <array>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "ikspes/particles.hpp"
+
+namespace ikspes::kirsch {
+
+// Far-field stress, compression positive (rock mechanics), and the elastic constants.
+struct FarField {
+  double sxx = 0, syy = 0, sxy = 0, szz = 0;
+  double shear_modulus = 1, poisson_ratio = 0.25;
+};
+
+struct Polar {
+  double rr, tt, rt, zz;  // stresses, compression positive
+  double ur, ut;          // excavation-induced displacement, outward / counter-clockwise
+};
+
+// SPEC §7 at (r, theta) around a hole of radius a (r >= a).
+Polar exact(const FarField& f, double a, double r, double theta);
+
+// In-plane principal stresses of the far field (compression positive), s1 >= s3, and the angle
+// of s1 from +x (radians).
+std::array<double, 3> principal(const FarField& f);
+
+struct RingError {
+  double r0, r1;  // in units of a
+  std::size_t particles = 0;
+  double rr = 0, tt = 0, rt = 0, zz = 0;  // rms error / |s1 far field|
+  double ur = 0, ut = 0;                  // rms error / max |u_r| at the wall (exact)
+};
+
+struct Comparison {
+  double a = 0, dx = 0;
+  std::vector<RingError> rings;  // [1, 1.5], [1.5, 3], [3, 5]
+  double tt_l2_1_3 = 0;          // sigma_theta: rms error / |s1| on r in [a, 3a]
+  // Wall hoop stress: A + B cos 2t + C sin 2t fitted over the first particle ring
+  // (r < a + 1.5 dx), its peak and angle, for SPH and for the exact field at the same
+  // particles (the verdict compares these two: the ring lies about dx/2 off the wall, where
+  // the exact hoop stress is already lower); and the exact peak at the wall itself, 2P + 4R.
+  double peak_sph = 0, peak_angle_sph = 0, peak_exact = 0, peak_angle_exact = 0;
+  double peak_wall = 0, peak_angle_wall = 0;
+  std::size_t wall_particles = 0;
+  // Mean outward radial displacement of the first ring since excavation, SPH and exact.
+  double convergence_sph = 0, convergence_exact = 0;
+};
+
+// Compares particles after an excavation (`result`) with SPEC §7: stresses of `result`,
+// displacement `result` minus `reference` (the state just after the excavation), positions of
+// the reference. Only intact particles with a <= r <= 5a count. The tunnel is centred at c.
+Comparison compare(const Particles& result, const Particles& reference, const FarField& f, double a,
+                   double cx, double cy, double dx);
+
+// One line per particle with r <= 5a: r, theta and the SPH and exact fields.
+std::string particle_csv(const Particles& result, const Particles& reference, const FarField& f,
+                         double a, double cx, double cy);
+
+struct Thresholds {
+  double max_l2 = 0.03;          // sigma_theta on [a, 3a]
+  double max_peak_error = 0.05;  // relative
+  double max_angle_error = 5.0;  // degrees
+};
+// "PASS ..." or "FAIL: ..." with the figures.
+std::string verdict(const Comparison& c, const Thresholds& t, bool* pass);
+
+}  // namespace ikspes::kirsch
