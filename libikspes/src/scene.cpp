@@ -569,6 +569,7 @@ void read_stage(Section& s, std::size_t k, Scene& sc) {
     if (st.support_pressure > 0 && st.steps == 0)
       s.fail("support_pressure", "needs a gradual excavation (steps > 0)");
   }
+  st.fracture = s.boolean("fracture", true);
   read_damping(s.child("damping"), st.damping);
   sc.stages.push_back(std::move(st));
 }

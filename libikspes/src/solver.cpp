@@ -62,6 +62,7 @@ struct Solver::State {
   double time = 0, dt = 0, fixed_dt = 0;
   std::size_t tensile = 0, shear = 0;
   DampingSpec damping{DampingKind::None, 0.0};
+  bool fracture = false;  // this stage checks fracture
 
   // Gradual excavation (a ramp of the stress the tunnel particles carry).
   std::vector<Index> ramp;
@@ -376,6 +377,7 @@ Solver::Solver(const Scene& scene, Particles particles) : s_(std::make_unique<St
     if (s.state[i] == static_cast<std::uint8_t>(ParticleState::TensileFailed)) ++s.tensile;
     if (s.state[i] == static_cast<std::uint8_t>(ParticleState::ShearFailed)) ++s.shear;
   }
+  s.fracture = sol.fracture;  // for step() outside of stages; each stage sets its own
   s.refresh_lists();
   s.nbr.build(s.x, s.y, std::sqrt(s.support2), s.skin);
   // Accelerations of the initial state, for the first half kick.
@@ -414,10 +416,10 @@ void Solver::step() {
   s.apply_ramp();         // gradual excavation: the stress the tunnel particles carry
   s.rates(s);             // velocity gradient, density rate (eq. 5), energy rate
   s.update_stress();      // continuity, Jaumann deviatoric update (eq. 3-4), EOS (eq. 2)
-  if (s.scene.solver.fracture) s.check_fracture();  // tension cut-off, then Mohr-Coulomb
-  s.cache_stress_terms();  // sigma / rho^2 and the artificial stress, once per particle
-  s.forces(s);             // momentum (eq. 6) with viscosity (eq. 8)
-  s.kick(0.5 * s.dt);      // v(n+1) = v(n+1/2) + dt/2 a(n+1)
+  if (s.fracture) s.check_fracture();  // tension cut-off, then Mohr-Coulomb
+  s.cache_stress_terms();              // sigma / rho^2 and the artificial stress, once per particle
+  s.forces(s);                         // momentum (eq. 6) with viscosity (eq. 8)
+  s.kick(0.5 * s.dt);                  // v(n+1) = v(n+1/2) + dt/2 a(n+1)
   s.check_blowup();
   s.step += 1;
   s.time += s.dt;
@@ -707,6 +709,7 @@ StageResult Solver::run_stage(const StageSpec& stage, const SolverHooks& hooks) 
   res.kind = stage.kind;
   res.first_step = s.step;
   s.damping = stage.damping;
+  s.fracture = s.scene.solver.fracture && stage.fracture;
   const int every = s.scene.output.every, hist = s.scene.output.history_every;
   const long report = std::max<long>(1, stage.steps / 100);
 

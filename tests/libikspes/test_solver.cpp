@@ -373,3 +373,17 @@ TEST(SolverEnergy, MieGruneisenRunConservesTotalEnergyWithoutViscosity) {
   EXPECT_LT(ke_min, 0.7 * e0) << "energy must actually move between kinetic and internal";
   EXPECT_NEAR(total(s.particles()) / e0, 1.0, 5e-3);
 }
+
+TEST(SolverFracture, AStageCanRunElastically) {
+  const Scene sc = scene_for(1.0, 20.0);
+  Solver s(sc, block(10, 1.0, 3, 20e6, 0, 0, 4e6));  // beyond sigma_t everywhere
+  StageSpec elastic;
+  elastic.kind = StageKind::Run, elastic.name = "elastic", elastic.steps = 3;
+  elastic.fracture = false;
+  s.run_stage(elastic);
+  EXPECT_EQ(s.tensile_failures() + s.shear_failures(), 0u);
+  StageSpec breaking = elastic;
+  breaking.name = "breaking", breaking.fracture = true;
+  s.run_stage(breaking);
+  EXPECT_GT(s.tensile_failures(), 0u);
+}

@@ -110,6 +110,7 @@ struct StageSpec {
   int window = 50;                   // balance: steps the motion must stay below tolerance
   std::vector<std::string> tunnels;  // excavate: outlines to open (empty = all)
   double support_pressure = 0.0;     // excavate: final pressure on the wall [Pa], compression > 0
+  bool fracture = true;              // fracture checks during this stage (if solver.fracture)
   DampingSpec damping;
 };
 
