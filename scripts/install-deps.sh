@@ -8,6 +8,8 @@ packages=(
   libvtk9-dev libcgal-dev libeigen3-dev libgmp-dev libmpfr-dev libboost-dev
   nlohmann-json3-dev zlib1g-dev libgtest-dev libomp-dev
   clang-format
+  # ParaView checks (tests/paraview) and report plots
+  paraview xvfb xauth python3-matplotlib
 )
 
 missing=()
@@ -17,21 +19,50 @@ for p in "${packages[@]}"; do
   fi
 done
 
+# Debian's python3-paraview conflicts with python3-vtk9 (which libvtk9-dev needs), so ParaView's
+# Python modules are unpacked (dpkg -x, not installed) into a private folder that the ParaView
+# tools put on PYTHONPATH when they run pvbatch (docs/PARAVIEW.md).
+pv_python_root=${IKSPES_PARAVIEW_PYTHON_ROOT:-/opt/ikspes/paraview-python}
+pv_python_ok() { [ -f "$pv_python_root/usr/lib/python3/dist-packages/paraview/simple.py" ]; }
+
+need_root() {
+  if [ "$(id -u)" -ne 0 ]; then
+    if command -v sudo >/dev/null 2>&1; then SUDO=sudo; else
+      echo "install-deps: missing $1 and not root; rerun as root" >&2
+      exit 1
+    fi
+  else
+    SUDO=
+  fi
+}
+
+install_pv_python() {
+  pv_python_ok && return 0
+  need_root "ParaView's Python modules ($pv_python_root)"
+  echo "install-deps: unpacking python3-paraview into $pv_python_root"
+  local tmp
+  tmp=$(mktemp -d)
+  chmod 755 "$tmp"
+  if id _apt >/dev/null 2>&1; then $SUDO chown _apt "$tmp"; fi  # apt downloads as _apt
+  # A fresh machine may have no package lists yet: update once and retry.
+  (cd "$tmp" && { $SUDO apt-get download -qq python3-paraview 2>/dev/null ||
+    { $SUDO apt-get update -qq && $SUDO apt-get download -qq python3-paraview; }; })
+  $SUDO mkdir -p "$pv_python_root"
+  $SUDO dpkg -x "$tmp"/python3-paraview_*.deb "$pv_python_root"
+  rm -rf "$tmp"
+  pv_python_ok || { echo "install-deps: $pv_python_root: no paraview/simple.py after unpacking" >&2; exit 1; }
+}
+
 if [ ${#missing[@]} -eq 0 ]; then
+  install_pv_python
   echo "install-deps: all ${#packages[@]} packages present"
   exit 0
 fi
 
-if [ "$(id -u)" -ne 0 ]; then
-  if command -v sudo >/dev/null 2>&1; then SUDO=sudo; else
-    echo "install-deps: missing packages (${missing[*]}) and not root; rerun as root" >&2
-    exit 1
-  fi
-else
-  SUDO=
-fi
+need_root "packages (${missing[*]})"
 
 echo "install-deps: installing ${missing[*]}"
 export DEBIAN_FRONTEND=noninteractive
 $SUDO apt-get update -qq
 $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+install_pv_python

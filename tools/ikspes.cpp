@@ -8,6 +8,7 @@
 #include "ikspes/geometry/outline.hpp"
 #include "ikspes/geometry/seed.hpp"
 #include "pipeline.hpp"
+#include "report.hpp"
 #include "solve.hpp"
 
 using namespace ikspes;
@@ -105,6 +106,14 @@ int run(int argc, char** argv) {
   std::printf("\nSolving (%zu stages)\n", scene.stages.size());
   const pipeline::Solved solved = pipeline::solve(scene, std::move(s.particles), dir);
   pipeline::print_solved(solved, dir);
+  {
+    // The run report (counts, damage depth per clock direction, plots); without matplotlib it
+    // is written without plots and says so.
+    report::Options ro;
+    ro.plots = report::Plots::IfAvailable;
+    std::printf("\n");
+    report::report_run(dir, dir, ro);
+  }
   std::printf("\nOpen the run in ParaView:\n  paraview %s %s\n",
               (dir / "result.pvd").string().c_str(), (dir / "geometry.vtp").string().c_str());
   std::printf(

@@ -811,6 +811,7 @@ StageResult Solver::run_stage(const StageSpec& stage, const SolverHooks& hooks) 
 
 std::vector<StageResult> Solver::run(const SolverHooks& hooks) {
   if (hooks.frame) hooks.frame("initial");
+  if (hooks.history) hooks.history(history_row("initial"));
   std::vector<StageResult> out;
   for (const auto& st : s_->scene.stages) out.push_back(run_stage(st, hooks));
   return out;

@@ -1,0 +1,546 @@
+// The run report on a run folder built by hand, whose answer is known: particles placed at known
+// depths in known clock sectors, a damaged cluster beside a distant fissure that must not count,
+// a fissure crossing a chain of damage, and bad input refused. Plus an end-to-end run of the
+// tools on a small real run.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <numbers>
+#include <set>
+#include <sstream>
+#include <string>
+
+#include "ikspes/error.hpp"
+#include "ikspes/geometry/fissures.hpp"
+#include "ikspes/io/vtk_files.hpp"
+#include "ikspes/particles.hpp"
+#include "ikspes/scene.hpp"
+#include "report.hpp"
+
+namespace fs = std::filesystem;
+using namespace ikspes;
+
+namespace {
+
+constexpr double kDx = 0.5;
+constexpr double kRadius = 3.1;  // tunnel outline; lattice rows at 3.0 (inside) and 3.5
+constexpr double kDeg = 180.0 / std::numbers::pi;
+
+void write(const fs::path& file, const std::string& text) {
+  std::ofstream o(file, std::ios::binary);
+  o << text;
+  ASSERT_TRUE(o.good()) << file;
+}
+std::string slurp(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// A run folder made by hand: an 81 x 81 square lattice (dx = 0.5 m, 0 on the lattice) around a
+// circular opening of radius 3.1 m at the origin, two fissures, and damage placed by hand.
+class ConstructedRun : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir = fs::temp_directory_path() /
+          ("ikspes-report-" + std::string(info->name()) + "-" + std::to_string(::getpid()));
+    fs::remove_all(dir);
+    fs::create_directories(dir / "frames");
+    build();
+  }
+  void TearDown() override { fs::remove_all(dir); }
+
+  std::size_t at(double x, double y) const {
+    const long i = std::lround((x + 20.0) / kDx), j = std::lround((y + 20.0) / kDx);
+    return static_cast<std::size_t>(j * 81 + i);
+  }
+  void fail(double x, double y, FailureMode m) {
+    const std::size_t k = at(x, y);
+    ASSERT_EQ(p.state(k), ParticleState::Intact) << x << " " << y;
+    p.set_state(
+        k, m == FailureMode::Tensile ? ParticleState::TensileFailed : ParticleState::ShearFailed);
+    p.uint8(Field::FailureMode)[k] = static_cast<std::uint8_t>(m);
+    p.int32(Field::FailureStep)[k] = 70;
+  }
+
+  void build() {
+    p.resize(81 * 81);
+    auto x = p.real(Field::Position, 0), y = p.real(Field::Position, 1);
+    for (std::size_t j = 0; j < 81; ++j)
+      for (std::size_t i = 0; i < 81; ++i) {
+        const std::size_t k = j * 81 + i;
+        x[k] = -20.0 + kDx * static_cast<double>(i);
+        y[k] = -20.0 + kDx * static_cast<double>(j);
+        p.int32(Field::Tunnel)[k] = -1;
+        p.int32(Field::FailureStep)[k] = -1;
+        p.real(Field::Mark)[k] = 1.0;
+      }
+    Outline circle{"tunnel", {}};
+    for (int v = 0; v < 128; ++v) {
+      const double a = 2.0 * std::numbers::pi * v / 128.0;
+      circle.vertices.push_back({kRadius * std::cos(a), kRadius * std::sin(a)});
+    }
+    geometry.tunnels = {circle};
+    geometry.fissures = {{{10.0, -12.0}, {16.0, -6.0}},  // 0: distant, with its own damage
+                         {{-1.5, 4.5}, {1.5, 4.5}}};     // 1: across the 12 o'clock chain
+    for (std::size_t k = 0; k < p.size(); ++k) {
+      if (std::hypot(x[k], y[k]) < kRadius) {
+        p.set_state(k, ParticleState::Excavated);
+        p.int32(Field::Tunnel)[k] = 0;
+        p.real(Field::Mark)[k] = 0.0;
+        continue;
+      }
+      for (const auto& f : geometry.fissures)
+        if (geometry::squared_distance({x[k], y[k]}, f) <= 0.25 * 0.25 + 1e-12)
+          p.set_state(k, ParticleState::Fissure);
+    }
+    seeded = p;
+    for (std::size_t k = 0; k < p.size(); ++k)
+      if (p.state(k) == ParticleState::Excavated) seeded.set_state(k, ParticleState::Tunnel);
+
+    // One particle that failed inside the opening (during the balance): not damage.
+    p.set_state(at(0, 0), ParticleState::TensileFailed);
+    p.uint8(Field::FailureMode)[at(0, 0)] = 1;
+    // 12 o'clock: a radial chain through fissure 1 at y = 4.5, deepest at 5.5 (depth 2.4).
+    for (double yy : {3.5, 4.0, 5.0, 5.5}) fail(0.0, yy, FailureMode::Tensile);
+    // 3 o'clock: shear, depth 1.4; then a gap and a lone failure at 6.0 (isolated).
+    for (double xx : {3.5, 4.0, 4.5}) fail(xx, 0.0, FailureMode::Shear);
+    fail(6.0, 0.0, FailureMode::Tensile);
+    // 6 o'clock: one wall particle, depth 0.4.
+    fail(0.0, -3.5, FailureMode::Tensile);
+    // 10 o'clock: a digital line along (-0.8, 0.6) to (-6, 4.5), 7.5 m from the centre.
+    // Tensile and shear alternate along it; the deepest, (-6, 4.5), is tensile.
+    std::vector<std::pair<double, double>> stair;
+    std::set<std::size_t> seen;
+    for (double t = 3.5; t <= 7.5 + 1e-9; t += 0.05) {
+      const double sx = std::round(-0.8 * t / kDx) * kDx, sy = std::round(0.6 * t / kDx) * kDx;
+      if (seen.insert(at(sx, sy)).second) stair.emplace_back(sx, sy);
+    }
+    for (std::size_t k = 0; k < stair.size(); ++k) {
+      const bool tens = (stair.size() - 1 - k) % 2 == 0;
+      fail(stair[k].first, stair[k].second, tens ? FailureMode::Tensile : FailureMode::Shear);
+      ++(tens ? stair_tensile : stair_shear);
+    }
+    ASSERT_EQ(p.state(at(-6.0, 4.5)), ParticleState::TensileFailed);  // the deepest
+    // Beyond fissure 1's end: reached only along three fissure particles.
+    fail(2.0, 4.5, FailureMode::Shear);
+    // Beside the distant fissure 0 (y = x - 22): five particles at 0.35 m from it.
+    for (double xx : {11.0, 11.5, 12.0}) fail(xx, xx - 21.5, FailureMode::Tensile);
+    for (double xx : {12.5, 13.0}) fail(xx, xx - 21.5, FailureMode::Shear);
+
+    tensile = static_cast<long>(p.count(ParticleState::TensileFailed));
+    shear = static_cast<long>(p.count(ParticleState::ShearFailed));
+    write_files();
+  }
+
+  void write_files() {
+    const Scene scene = default_scene();
+    write(dir / "scene.json", scene.resolved_json);
+    io::write_geometry_vtp(dir / "geometry.vtp", geometry);
+    io::write_particles_vtu(dir / "particles.vtu", seeded);
+    io::write_particles_vtu(dir / "frames/frame_000000.vtu", seeded, {0.0, {}});
+    io::write_particles_vtu(dir / "frames/frame_000001.vtu", p, {0.0125, {}});
+    write(dir / "result.pvd",
+          "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n"
+          "  <Collection>\n"
+          "    <DataSet timestep=\"0\" group=\"\" part=\"0\" file=\"frames/frame_000000.vtu\"/>\n"
+          "    <DataSet timestep=\"0.0125\" group=\"\" part=\"0\" "
+          "file=\"frames/frame_000001.vtu\"/>\n"
+          "  </Collection>\n</VTKFile>\n");
+    std::ostringstream h;
+    h << "step,time,dt,kinetic_energy,max_speed,tensile,shear,total,stage,support_pressure,"
+         "convergence\n";
+    for (long s = 10; s <= 100; s += 10) {
+      const long t = s <= 50 ? 1 : 1 + (tensile - 1) * (s - 50) / 50;
+      const long sh = s <= 50 ? 0 : shear * (s - 50) / 50;
+      const char* stage = s < 50 ? "balance" : (s == 50 ? "balance" : "run");
+      h << s << "," << 1.25e-4 * static_cast<double>(s) << ",1.25e-4,1,1," << t << "," << sh << ","
+        << t + sh << "," << stage << ",0," << (s > 50 ? 2.46e-4 * static_cast<double>(s - 50) : 0.0)
+        << "\n";
+      history.push_back({s, t, sh});
+      if (s == 50) {
+        h << "50,0.00625,1.25e-4,1,1,1,0,1,excavation,0,0\n";
+        history.push_back({50, 1, 0});
+      }
+    }
+    write(dir / "history.csv", h.str());
+    nlohmann::json sj = {
+        {"scene", "constructed"},
+        {"particles", p.size()},
+        {"steps", 100},
+        {"wall_time_s", 2.0},
+        {"steps_per_second", 50.0},
+        {"particle_steps_per_second", 50.0 * static_cast<double>(p.size())},
+        {"threads", 2},
+        {"failures", {{"tensile", tensile}, {"shear", shear}, {"total", tensile + shear}}},
+        {"stages",
+         {{{"name", "balance"},
+           {"kind", "balance"},
+           {"first_step", 0},
+           {"steps", 50},
+           {"stopped_early", true},
+           {"failures", {{"tensile", 1}, {"shear", 0}}},
+           {"wall_convergence_m", 0.0}},
+          {{"name", "excavation"},
+           {"kind", "excavate"},
+           {"first_step", 50},
+           {"steps", 0},
+           {"excavated_particles", 120},
+           {"failures", {{"tensile", 1}, {"shear", 0}}},
+           {"wall_convergence_m", 0.0}},
+          {{"name", "run"},
+           {"kind", "run"},
+           {"first_step", 50},
+           {"steps", 50},
+           {"failures", {{"tensile", tensile}, {"shear", shear}}},
+           {"wall_convergence_m", 0.0123}}}}};
+    write(dir / "summary.json", sj.dump(2));
+  }
+
+  struct Row {
+    long step, tensile, shear;
+  };
+  fs::path dir;
+  Particles p, seeded;
+  GeometrySet geometry;
+  long tensile = 0, shear = 0;
+  std::size_t stair_tensile = 0, stair_shear = 0;
+  std::vector<Row> history;
+};
+
+const report::Sector& sector(const report::TunnelDamage& t, int hour) {
+  return t.sectors[static_cast<std::size_t>(hour % 12)];
+}
+
+double sigma1_deg_of_default_scene() {
+  // SPEC §5, compression positive: sxx 38.89, syy 42.15, txy 5.85 MPa.
+  double a = 0.5 * std::atan2(2.0 * 5.85, 38.89 - 42.15) * kDeg;
+  return a < 0 ? a + 180.0 : a;
+}
+
+bool is_png(const fs::path& file) {
+  const std::string s = slurp(file);
+  return s.size() > 8 && s.compare(0, 8, "\x89PNG\r\n\x1a\n") == 0;
+}
+
+bool have_matplotlib() {
+  return std::system("/usr/bin/python3 -c 'import matplotlib' >/dev/null 2>&1") == 0;
+}
+
+}  // namespace
+
+TEST(ReportClock, HoursAndAngles) {
+  EXPECT_DOUBLE_EQ(report::clock_angle_deg({0, 1}), 0.0);
+  EXPECT_DOUBLE_EQ(report::clock_angle_deg({1, 0}), 90.0);
+  EXPECT_DOUBLE_EQ(report::clock_angle_deg({0, -1}), 180.0);
+  EXPECT_DOUBLE_EQ(report::clock_angle_deg({-1, 0}), 270.0);
+  EXPECT_EQ(report::clock_hour(0.0), 12);
+  EXPECT_EQ(report::clock_hour(14.9), 12);
+  EXPECT_EQ(report::clock_hour(15.0), 1);
+  EXPECT_EQ(report::clock_hour(90.0), 3);
+  EXPECT_EQ(report::clock_hour(344.9), 11);
+  EXPECT_EQ(report::clock_hour(345.0), 12);
+  EXPECT_EQ(report::clock_hour(-30.0), 11);
+}
+
+TEST_F(ConstructedRun, DepthPerSectorAndCounts) {
+  const report::Report r = report::analyse_run(dir);
+  EXPECT_EQ(r.tensile, tensile);
+  EXPECT_EQ(r.shear, shear);
+  EXPECT_EQ(r.total, tensile + shear);
+  EXPECT_TRUE(r.notes.empty()) << r.notes.front();
+  EXPECT_DOUBLE_EQ(r.link_distance, 0.75);
+  ASSERT_EQ(r.tunnels.size(), 1u);
+  const auto& t = r.tunnels[0];
+  EXPECT_TRUE(t.excavated);
+  EXPECT_NEAR(t.centre.x, 0.0, 1e-9);
+  EXPECT_NEAR(t.centre.y, 0.0, 1e-9);
+
+  EXPECT_NEAR(sector(t, 12).depth, 2.4, 1e-9);  // through the fissure at y = 4.5
+  EXPECT_EQ(sector(t, 12).tensile, 4u);
+  EXPECT_NEAR(sector(t, 3).depth, 1.4, 1e-9);  // the lone particle at 6.0 does not count
+  EXPECT_EQ(sector(t, 3).shear, 3u);
+  EXPECT_EQ(sector(t, 3).tensile, 0u);
+  EXPECT_NEAR(sector(t, 6).depth, 0.4, 1e-9);
+  EXPECT_NEAR(sector(t, 10).depth, 7.5 - kRadius, 2e-3);  // chord sagitta of the polygon
+  EXPECT_EQ(sector(t, 10).tensile, stair_tensile);
+  EXPECT_EQ(sector(t, 10).shear, stair_shear);
+  for (int h : {1, 2, 4, 5, 7, 8, 9, 11}) {
+    EXPECT_EQ(sector(t, h).depth, 0.0) << h;
+    EXPECT_EQ(sector(t, h).tensile + sector(t, h).shear, 0u) << h;
+  }
+  EXPECT_EQ(t.tensile, 4u + 1u + stair_tensile);
+  EXPECT_EQ(t.shear, 3u + stair_shear);
+  EXPECT_EQ(r.wall_connected, t.tensile + t.shear);
+
+  // The rest: the cluster by fissure 0, the particle past fissure 1's end, the lone one at 3.
+  EXPECT_EQ(r.failed_inside, 1u);
+  EXPECT_EQ(r.near_fissures, 6u);
+  EXPECT_EQ(r.isolated, 1u);
+  ASSERT_EQ(r.clusters.size(), 3u);
+  const auto& c = r.clusters[0];
+  EXPECT_EQ(c.size(), 5u);
+  EXPECT_EQ(c.tensile, 3u);
+  EXPECT_EQ(c.shear, 2u);
+  EXPECT_EQ(c.fissure, 0);
+  EXPECT_NEAR(c.fissure_distance, 0.5 / std::sqrt(2.0), 1e-9);
+  EXPECT_NEAR(c.extent, 2.0 * std::sqrt(2.0), 1e-9);
+  EXPECT_NEAR(c.centroid.x, 12.0, 1e-9);
+  EXPECT_NEAR(c.centroid.y, -9.5, 1e-9);
+  int by_fissure1 = 0, isolated = 0;
+  for (std::size_t k = 1; k < 3; ++k) {
+    EXPECT_EQ(r.clusters[k].size(), 1u);
+    if (r.clusters[k].fissure == 1) {
+      ++by_fissure1;
+      EXPECT_NEAR(r.clusters[k].centroid.x, 2.0, 1e-12);
+      EXPECT_NEAR(r.clusters[k].fissure_distance, 0.5, 1e-12);
+    }
+    if (r.clusters[k].fissure == -1) {
+      ++isolated;
+      EXPECT_NEAR(r.clusters[k].centroid.x, 6.0, 1e-12);
+      EXPECT_NEAR(r.clusters[k].wall_distance, 6.0 - kRadius, 1e-9);
+    }
+  }
+  EXPECT_EQ(by_fissure1, 1);
+  EXPECT_EQ(isolated, 1);
+}
+
+TEST_F(ConstructedRun, DeepestAgainstPrincipalStresses) {
+  const report::Report r = report::analyse_run(dir);
+  const double s1 = sigma1_deg_of_default_scene();  // about 52.8 deg from +x
+  EXPECT_NEAR(r.stress.sigma1_deg, s1, 1e-9);
+  EXPECT_NEAR(r.stress.sigma3_deg, s1 + 90.0, 1e-9);
+  const double mean = 0.5 * (38.89 + 42.15), q = std::hypot(0.5 * (38.89 - 42.15), 5.85);
+  EXPECT_NEAR(r.stress.sigma1 * 1e-6, mean + q, 1e-9);
+  EXPECT_NEAR(r.stress.sigma3 * 1e-6, mean - q, 1e-9);
+  EXPECT_NEAR(r.stress.hoop_max * 1e-6, 3 * (mean + q) - (mean - q), 1e-9);
+  // sigma1 axis at clock 37.2 and 217.2 deg: 1 and 7 o'clock; sigma3 (hoop peak): 4 and 10.
+  EXPECT_EQ(r.stress.sigma1_hours, (std::array<int, 2>{1, 7}));
+  EXPECT_EQ(r.stress.hoop_peak_hours, (std::array<int, 2>{10, 4}));
+
+  const auto& d = r.tunnels[0].deepest;
+  ASSERT_TRUE(d.any);
+  EXPECT_EQ(d.hour, 10);
+  EXPECT_DOUBLE_EQ(d.position.x, -6.0);
+  EXPECT_DOUBLE_EQ(d.position.y, 4.5);
+  EXPECT_EQ(d.mode, "tensile");
+  const double angle = std::atan2(0.6, -0.8) * kDeg;  // 143.13 deg
+  EXPECT_NEAR(d.angle_deg, angle, 1e-9);
+  EXPECT_NEAR(d.clock_deg, 360.0 + std::atan2(-0.8, 0.6) * kDeg, 1e-9);
+  EXPECT_NEAR(d.to_sigma1_deg, 180.0 - (angle - s1), 1e-9);  // 89.7: on the sigma3 axis
+  EXPECT_NEAR(d.to_sigma3_deg, std::abs(angle - s1 - 90.0), 1e-9);
+  EXPECT_NEAR(d.to_sigma1_deg + d.to_sigma3_deg, 90.0, 1e-9);
+}
+
+TEST_F(ConstructedRun, FailuresAgainstStep) {
+  const report::Report r = report::analyse_run(dir);
+  ASSERT_EQ(r.history.size(), history.size());
+  for (std::size_t k = 0; k < history.size(); ++k) {
+    EXPECT_EQ(r.history[k].step, history[k].step) << k;
+    EXPECT_EQ(r.history[k].tensile, history[k].tensile) << k;
+    EXPECT_EQ(r.history[k].shear, history[k].shear) << k;
+    EXPECT_EQ(r.history[k].total, history[k].tensile + history[k].shear) << k;
+  }
+  EXPECT_EQ(r.history.back().tensile, tensile);
+  EXPECT_EQ(r.history[5].stage, "excavation");
+  EXPECT_NEAR(r.wall_convergence_m, 0.0123, 1e-15);
+  EXPECT_EQ(r.stats.particles, 81 * 81);
+  EXPECT_EQ(r.stats.steps, 100);
+  EXPECT_EQ(r.stats.frames, 2u);
+  EXPECT_EQ(r.stats.frame, fs::path("frames/frame_000001.vtu"));
+  EXPECT_DOUBLE_EQ(r.stats.final_time, 0.0125);
+  ASSERT_EQ(r.stats.stages.size(), 3u);
+  EXPECT_TRUE(r.stats.stages[0].stopped_early);
+  EXPECT_EQ(r.stats.stages[1].excavated_particles, 120);
+}
+
+TEST_F(ConstructedRun, FissureHops) {
+  report::Options o;
+  o.fissure_hops = 0;  // fissures block: the 12 o'clock chain stops below y = 4.5
+  report::Report r = report::analyse_run(dir, o);
+  EXPECT_NEAR(sector(r.tunnels[0], 12).depth, 0.9, 1e-9);
+  EXPECT_EQ(sector(r.tunnels[0], 12).tensile, 2u);
+  EXPECT_EQ(sector(r.tunnels[0], 1).depth, 0.0);
+  o.fissure_hops = 3;  // now (2.0, 4.5) is reached along three fissure particles
+  r = report::analyse_run(dir, o);
+  EXPECT_NEAR(sector(r.tunnels[0], 12).depth, 2.4, 1e-9);
+  EXPECT_NEAR(sector(r.tunnels[0], 1).depth, std::hypot(2.0, 4.5) - kRadius, 2e-3);
+  EXPECT_EQ(sector(r.tunnels[0], 1).shear, 1u);
+  EXPECT_EQ(r.near_fissures, 5u);
+}
+
+TEST_F(ConstructedRun, LinkFactor) {
+  report::Options o;
+  o.link_factor = 3.5;  // bridges the 1.5 m gap to the lone failure at (6, 0)
+  const report::Report r = report::analyse_run(dir, o);
+  EXPECT_NEAR(sector(r.tunnels[0], 3).depth, 6.0 - kRadius, 1e-9);
+  EXPECT_EQ(sector(r.tunnels[0], 3).tensile, 1u);
+  EXPECT_EQ(r.isolated, 0u);
+}
+
+TEST_F(ConstructedRun, WritesMarkdownJsonAndPlots) {
+  // The test command installs matplotlib (scripts/install-deps.sh): its absence is a failure.
+  ASSERT_TRUE(have_matplotlib()) << "python3-matplotlib is not installed";
+  const fs::path out = dir / "out";
+  report::Report r = report::analyse_run(dir);
+  const auto files = report::write_report(r, out);
+  EXPECT_EQ(files.size(), 4u);
+  for (const char* png : {"failures.png", "damage_rose.png"}) {
+    EXPECT_TRUE(is_png(out / png)) << png;
+    EXPECT_GT(fs::file_size(out / png), 20000u) << png;
+  }
+  const auto j = nlohmann::json::parse(slurp(out / "report.json"));
+  EXPECT_EQ(j["failures"]["tensile"].get<long>(), tensile);
+  EXPECT_NEAR(j["tunnels"][0]["sectors"][0]["depth_m"].get<double>(), 2.4, 1e-9);
+  EXPECT_EQ(j["tunnels"][0]["sectors"][0]["hour"].get<int>(), 12);
+  EXPECT_EQ(j["tunnels"][0]["deepest"]["hour"].get<int>(), 10);
+  EXPECT_EQ(j["clusters"][0]["fissure"].get<int>(), 0);
+  EXPECT_EQ(j["failures_vs_step"].size(), history.size());
+  EXPECT_EQ(j["plots"].size(), 2u);
+  const std::string md = slurp(out / "report.md");
+  EXPECT_NE(md.find("| 12 o'clock | 2.40 | 4 | 0 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| 3 o'clock | 1.40 | 0 | 3 |"), std::string::npos);
+  EXPECT_NE(md.find("![damage depth per clock sector](damage_rose.png)"), std::string::npos);
+  EXPECT_NE(md.find("| tensile | " + std::to_string(tensile) + " |"), std::string::npos);
+  // Nothing left behind under a temporary name.
+  for (const auto& e : fs::directory_iterator(out))
+    EXPECT_TRUE(e.path().filename().string().find(".tmp") == std::string::npos) << e.path();
+}
+
+TEST_F(ConstructedRun, NoPlotsAndMissingMatplotlib) {
+  report::Options o;
+  o.plots = report::Plots::None;
+  report::Report r = report::analyse_run(dir, o);
+  report::write_report(r, dir / "a", o);
+  EXPECT_TRUE(fs::exists(dir / "a/report.md"));
+  EXPECT_TRUE(fs::exists(dir / "a/report.json"));
+  EXPECT_FALSE(fs::exists(dir / "a/failures.png"));
+
+  ::setenv("IKSPES_PYTHON", "/nonexistent/python3", 1);
+  o.plots = report::Plots::Required;
+  try {
+    report::write_report(r, dir / "b", o);
+    ADD_FAILURE() << "no error without matplotlib";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("matplotlib"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("--no-plots"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(dir / "b"));
+  o.plots = report::Plots::IfAvailable;  // the driver's choice: a note, no plots
+  report::write_report(r, dir / "c", o);
+  ::unsetenv("IKSPES_PYTHON");
+  EXPECT_TRUE(fs::exists(dir / "c/report.md"));
+  EXPECT_FALSE(fs::exists(dir / "c/damage_rose.png"));
+  EXPECT_NE(slurp(dir / "c/report.md").find("plots skipped"), std::string::npos);
+}
+
+// Each bad input is refused with a message naming the file.
+TEST_F(ConstructedRun, BadInputRefused) {
+  auto expect_error = [&](const std::string& file_in_message) {
+    try {
+      report::analyse_run(dir);
+      ADD_FAILURE() << "accepted; expected an error naming " << file_in_message;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(file_in_message), std::string::npos) << e.what();
+    }
+  };
+  const std::string history_csv = slurp(dir / "history.csv");
+  write(dir / "history.csv", history_csv + "110,0.1,1e-4,1,1,abc,0,0,run,0,0\n");
+  expect_error("history.csv");
+  write(dir / "history.csv", history_csv);
+
+  const std::string summary = slurp(dir / "summary.json");
+  write(dir / "summary.json", "{\"particles\": 3");
+  expect_error("summary.json");
+  write(dir / "summary.json", "{\"particles\": 3, \"steps\": 1, \"wall_time_s\": 1}");
+  expect_error("summary.json: missing 'failures.tensile'");
+  fs::remove(dir / "summary.json");
+  expect_error("summary.json");
+  write(dir / "summary.json", summary);
+
+  const std::string pvd = slurp(dir / "result.pvd");
+  fs::rename(dir / "frames/frame_000001.vtu", dir / "frames/x.vtu");
+  expect_error("frame_000001.vtu");
+  fs::rename(dir / "frames/x.vtu", dir / "frames/frame_000001.vtu");
+  write(dir / "result.pvd", "<VTKFile type=\"Collection\"><Collection></Collection></VTKFile>");
+  expect_error("result.pvd");
+  write(dir / "result.pvd", pvd);
+
+  const std::string frame = slurp(dir / "frames/frame_000001.vtu");
+  write(dir / "frames/frame_000001.vtu", frame.substr(0, frame.size() / 2));
+  expect_error("frame_000001.vtu");
+  write(dir / "frames/frame_000001.vtu", frame);
+
+  const std::string scene = slurp(dir / "scene.json");
+  write(dir / "scene.json", "{\"domain\": ");
+  expect_error("scene.json");
+  write(dir / "scene.json", scene);
+
+  write(dir / "geometry.vtp", "not xml");
+  expect_error("geometry.vtp");
+  io::write_geometry_vtp(dir / "geometry.vtp", geometry);
+
+  EXPECT_NO_THROW(report::analyse_run(dir));  // restored
+  EXPECT_THROW(report::analyse_run(dir / "frames/frame_000001.vtu"), InputError);
+  EXPECT_THROW(report::analyse_run(dir / "nonexistent"), InputError);
+}
+
+#ifdef IKSPES_TOOLS_DIR
+namespace {
+int run(const std::string& command) {
+  const int rc = std::system((command + " >/dev/null 2>&1").c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+}  // namespace
+
+TEST_F(ConstructedRun, ToolRefusesBadInputWritingNothing) {
+  const fs::path tool = fs::path(IKSPES_TOOLS_DIR) / "ikspes-report";
+  ASSERT_TRUE(fs::exists(tool)) << tool << " not built";
+  fs::remove(dir / "summary.json");
+  EXPECT_EQ(run(tool.string() + " '" + dir.string() + "' --no-plots"), 1);
+  EXPECT_FALSE(fs::exists(dir / "report.md"));
+  EXPECT_FALSE(fs::exists(dir / "report.json"));
+  EXPECT_EQ(run(tool.string()), 2);  // no RUN_DIR
+  EXPECT_EQ(run(tool.string() + " '" + dir.string() + "' --fissure-hops x"), 2);
+}
+
+TEST(ReportEndToEnd, SmallRealRun) {
+  const fs::path tools = IKSPES_TOOLS_DIR;
+  ASSERT_TRUE(fs::exists(tools / "ikspes") && fs::exists(tools / "ikspes-report"))
+      << "tools not built in " << tools;
+  const fs::path dir =
+      fs::temp_directory_path() / ("ikspes-report-e2e-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const std::string scene = std::string(IKSPES_SOURCE_DIR) + "/examples/small.json";
+  ASSERT_EQ(run((tools / "ikspes").string() + " run '" + scene + "' -o '" + dir.string() +
+                "' --set stages.0.steps=60 --set stages.2.steps=60 --set output.every=50"),
+            0);
+  const bool plots = have_matplotlib();
+  ASSERT_EQ(run((tools / "ikspes-report").string() + " '" + dir.string() + "' -o '" +
+                (dir / "report").string() + "'" + (plots ? "" : " --no-plots")),
+            0);
+  const auto j = nlohmann::json::parse(slurp(dir / "report/report.json"));
+  const auto s = nlohmann::json::parse(slurp(dir / "summary.json"));
+  EXPECT_EQ(j["failures"]["total"], s["failures"]["total"]);
+  EXPECT_EQ(j["run"]["particles"], s["particles"]);
+  EXPECT_EQ(j["tunnels"].size(), 1u);
+  EXPECT_EQ(j["tunnels"][0]["sectors"].size(), 12u);
+  EXPECT_TRUE(j["notes"].empty()) << j["notes"].dump();
+  const auto d = j["damage"];
+  EXPECT_EQ(d["wall_connected"].get<long>() + d["near_fissures"].get<long>() +
+                d["isolated"].get<long>() + d["inside_openings"].get<long>(),
+            s["failures"]["total"].get<long>());
+  EXPECT_TRUE(fs::exists(dir / "report/report.md"));
+  if (plots) {
+    EXPECT_TRUE(is_png(dir / "report/failures.png"));
+    EXPECT_TRUE(is_png(dir / "report/damage_rose.png"));
+  }
+  fs::remove_all(dir);
+}
+#endif

@@ -1,0 +1,176 @@
+// The run report (issue 4, "Report tool (one run)"; docs/REPORT.md defines every number):
+// failure counts by mode at the end and against the step, the damage zone depth around each
+// tunnel per clock direction, damage around distant fissures kept apart, the deepest damage
+// against the in-situ principal stress directions, wall convergence and run statistics.
+//
+// analyse_run() reads and checks the whole run folder in memory (nothing is written; bad input
+// throws InputError naming the file); write_report() then writes report.md, report.json and the
+// PNG plots (matplotlib, through tools/common/report_plots.py), each atomically.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "ikspes/geometry_types.hpp"
+#include "pipeline.hpp"
+
+namespace ikspes::report {
+
+// Whether to draw the PNG plots.
+enum class Plots {
+  Required,     // matplotlib missing: InputError (ikspes-report without --no-plots)
+  IfAvailable,  // matplotlib missing: skip the plots with a note (the driver `ikspes run`)
+  None,         // --no-plots
+};
+
+struct Options {
+  // Damage is linked when two particles are closer than link_factor * dx (strictly): on a square
+  // lattice the 8 nearest neighbours (1 and 1.41 dx), on a hexagonal one the 6 (1 dx).
+  double link_factor = 1.5;
+  // A chain of damage may cross a pre-existing fissure, passing through at most this many
+  // consecutive fissure particles (a fissure band is 1 to 2 particles wide), but may not run
+  // along one. 0: fissures block chains.
+  int fissure_hops = 2;
+  Plots plots = Plots::Required;
+  // The interpreter running the plot script: $IKSPES_PYTHON if set, else this.
+  std::string python = "/usr/bin/python3";
+};
+
+struct HistoryPoint {
+  long step = 0;
+  double time = 0.0;
+  long tensile = 0, shear = 0, total = 0;
+  std::string stage;
+  double convergence = 0.0;  // mean inward wall displacement [m]
+};
+
+struct StageStats {
+  std::string name, kind;
+  long first_step = 0, steps = 0;
+  bool stopped_early = false;
+  long excavated_particles = 0;
+  long tensile = 0, shear = 0;  // cumulative at the stage end
+  double wall_convergence_m = 0.0;
+  double wall_time_s = 0.0;
+};
+
+struct RunStats {
+  long particles = 0, steps = 0, threads = 0;
+  double wall_time_s = 0.0, steps_per_second = 0.0, particle_steps_per_second = 0.0;
+  std::string scene;            // summary.json "scene"
+  std::filesystem::path frame;  // the final frame read (relative to the run folder)
+  std::size_t frames = 0;       // frames listed in result.pvd
+  double final_time = 0.0;      // its PVD time [s]
+  std::vector<StageStats> stages;
+};
+
+// In-situ stress, compression positive [Pa]; angles in degrees counter-clockwise from +x in
+// [0, 180) (principal directions are axes); clock angles in degrees clockwise from +y.
+struct StressDirections {
+  double sxx = 0.0, syy = 0.0, sxy = 0.0;
+  double sigma1 = 0.0, sigma3 = 0.0;  // most and least compressive in-plane
+  double sigma1_deg = 0.0, sigma3_deg = 0.0;
+  // Kirsch (SPEC §7) at the wall of a circular opening: the compressive hoop stress peaks
+  // (3 sigma1 - sigma3) on the sigma3 axis, perpendicular to sigma1, and is lowest
+  // (3 sigma3 - sigma1, tensile when sigma1 > 3 sigma3) on the sigma1 axis.
+  double hoop_max = 0.0, hoop_min = 0.0;
+  std::array<int, 2> hoop_peak_hours{};  // the two clock sectors of the peak (opposite)
+  std::array<int, 2> sigma1_hours{};     // the two clock sectors of the sigma1 axis
+};
+
+struct Sector {
+  int hour = 12;            // 12, 1, 2, ..., 11
+  double depth = 0.0;       // deepest damage in the sector [m], 0 if none
+  std::size_t tensile = 0;  // damaged particles in the sector
+  std::size_t shear = 0;
+};
+
+struct Deepest {
+  bool any = false;
+  double depth = 0.0;  // [m] from the outline
+  Vec2 position;
+  int hour = 12;
+  double clock_deg = 0.0;                           // clockwise from 12 o'clock, [0, 360)
+  double angle_deg = 0.0;                           // counter-clockwise from +x, [0, 360)
+  double to_sigma1_deg = 0.0, to_sigma3_deg = 0.0;  // angle to the axis, [0, 90]
+  std::string mode;                                 // "tensile" or "shear"
+};
+
+struct TunnelDamage {
+  std::string name;
+  int index = 0;  // outline index (the `tunnel` array's value)
+  Vec2 centre;    // area centroid of the outline
+  double area = 0.0;
+  bool excavated = false;              // some particle of it is in state excavated
+  std::size_t tensile = 0, shear = 0;  // damage connected to this tunnel's wall
+  std::array<Sector, 12> sectors{};    // index = hour % 12 (12 o'clock first)
+  Deepest deepest;
+  // Axial mean direction of the damage, weighted by depth (counter-clockwise from +x in
+  // [0, 180)), its angle to sigma1, and the concentration in [0, 1] (0: no preferred axis).
+  double axis_deg = 0.0, axis_to_sigma1_deg = 0.0, axis_concentration = 0.0;
+};
+
+// Damage not connected to any tunnel wall: one connected cluster.
+struct Cluster {
+  std::size_t tensile = 0, shear = 0;
+  Vec2 centroid;
+  Box bounds;
+  double extent = 0.0;            // largest distance between two of its particles [m]
+  int fissure = -1;               // nearest fissure (geometry order) within reach, -1: isolated
+  double fissure_distance = 0.0;  // from the nearest member to that fissure [m]
+  double wall_distance = 0.0;     // from the nearest member to the nearest tunnel outline [m]
+  std::size_t size() const { return tensile + shear; }
+};
+
+struct Report {
+  std::filesystem::path run_dir;
+  double spacing = 0.0;
+  double link_distance = 0.0;
+  int fissure_hops = 0;
+  long tensile = 0, shear = 0, total = 0;  // at the end (summary.json)
+  std::array<std::size_t, 7> states{};     // particle counts by state in the final frame
+  std::size_t failed_inside = 0;           // failed particles inside an outline (excavated with it)
+  std::size_t wall_connected = 0;          // failed particles connected to some tunnel wall
+  std::size_t near_fissures = 0;           // in clusters around fissures
+  std::size_t isolated = 0;                // in clusters far from any fissure
+  std::vector<HistoryPoint> history;
+  std::vector<TunnelDamage> tunnels;
+  std::vector<Cluster> clusters;  // largest first
+  StressDirections stress;
+  double wall_convergence_m = 0.0;  // the last stage's
+  RunStats stats;
+  std::vector<std::string> notes;  // consistency remarks
+  std::vector<std::string> plots;  // file names of the plots written (set by write_report)
+};
+
+// Reads run_dir (scene.json, geometry.vtp, result.pvd and its last frame, history.csv,
+// summary.json) and computes the report. Throws InputError naming the file at fault.
+Report analyse_run(const std::filesystem::path& run_dir, const Options& options = {});
+
+std::string to_markdown(const Report& report);
+std::string to_json(const Report& report);
+// A few lines for a terminal: counts, depth per tunnel, deepest damage.
+std::string brief(const Report& report);
+
+// Writes report.md, report.json and (per options.plots) failures.png and damage_rose.png into
+// out_dir (created if needed). Checks for matplotlib before writing anything. Throws InputError.
+std::vector<pipeline::Written> write_report(Report& report, const std::filesystem::path& out_dir,
+                                            const Options& options = {});
+
+// analyse_run + write_report, printing brief() and the files written (the driver's last step).
+Report report_run(const std::filesystem::path& run_dir, const std::filesystem::path& out_dir,
+                  const Options& options = {});
+
+// The plot script: $IKSPES_REPORT_PLOTS if set, else report_plots.py beside the executable, in
+// ../share/ikspes/ beside it, or in the source folder this file was compiled from.
+std::filesystem::path plot_script();
+
+// Clock helpers (exposed for tests): clock angle of a direction (degrees clockwise from +y,
+// [0, 360)) and its sector's hour (sectors of 30 degrees centred on the hours).
+double clock_angle_deg(Vec2 d);
+int clock_hour(double clock_deg);
+
+}  // namespace ikspes::report

@@ -1,0 +1,115 @@
+#!/usr/bin/python3
+"""Plots of an ikspes run report (docs/REPORT.md), drawn with matplotlib (Agg, no display).
+
+Usage: report_plots.py REPORT.json FAILURES.png ROSE.png
+
+REPORT.json is the report ikspes-report computes (report.json); the two PNGs are written where
+named (ikspes-report passes temporary names and renames them into place). Exit codes: 0 done,
+1 bad input, 3 matplotlib missing.
+"""
+import json
+import math
+import sys
+
+
+def main(argv):
+    if len(argv) != 4:
+        print(__doc__, file=sys.stderr)
+        return 1
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError as e:
+        print(f"report_plots.py: matplotlib not available ({e}); "
+              "Debian: apt-get install python3-matplotlib", file=sys.stderr)
+        return 3
+    with open(argv[1], encoding="utf-8") as f:
+        report = json.load(f)
+    failures_plot(plt, report, argv[2])
+    rose_plot(plt, report, argv[3])
+    return 0
+
+
+def failures_plot(plt, report, out):
+    rows = report["failures_vs_step"]
+    steps = [r["step"] for r in rows]
+    fig, ax = plt.subplots(figsize=(7.5, 4.5), dpi=120)
+    ax.plot(steps, [r["tensile"] for r in rows], color="tab:blue", label="tensile")
+    ax.plot(steps, [r["shear"] for r in rows], color="tab:red", label="shear")
+    ax.plot(steps, [r["total"] for r in rows], color="black", linestyle="--", label="total")
+    # Stage boundaries: where the stage name changes.
+    # Stages that start at the same step (a sudden excavation then a run) share one label.
+    boundaries = {}
+    for prev, cur in zip(rows, rows[1:]):
+        if cur["stage"] != prev["stage"]:
+            names = boundaries.setdefault(prev["step"], [])
+            if cur["stage"] not in names:
+                names.append(cur["stage"])
+    for step, names in boundaries.items():
+        ax.axvline(step, color="grey", linewidth=0.8, linestyle=":")
+        ax.annotate(" / ".join(names), (step, 1.0), xycoords=("data", "axes fraction"),
+                    xytext=(3, -12), textcoords="offset points", fontsize=8, color="grey")
+    ax.set_xlabel("step")
+    ax.set_ylabel("failed particles")
+    ax.set_title("Failures against the step")
+    ax.set_ylim(bottom=0)
+    if steps:
+        ax.set_xlim(left=min(0, steps[0]), right=max(steps[-1], 1))
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="upper left")
+    fig.tight_layout()
+    fig.savefig(out, format="png")
+    plt.close(fig)
+
+
+def rose_plot(plt, report, out):
+    tunnels = report["tunnels"][:4]
+    n = max(len(tunnels), 1)
+    cols = min(n, 2)
+    rows = math.ceil(n / cols)
+    fig = plt.figure(figsize=(5.2 * cols, 5.2 * rows), dpi=120)
+    stress = report["in_situ_stress"]
+    for k, t in enumerate(tunnels):
+        ax = fig.add_subplot(rows, cols, k + 1, projection="polar")
+        ax.set_theta_zero_location("N")  # 12 o'clock up
+        ax.set_theta_direction(-1)  # clockwise, 3 o'clock right
+        sectors = t["sectors"]
+        theta = [math.radians(s["clock_deg"]) for s in sectors]
+        depth = [s["depth_m"] for s in sectors]
+        tensile = [s["tensile"] for s in sectors]
+        shear = [s["shear"] for s in sectors]
+        colours = ["tab:red" if sh > te else "tab:blue" if te > 0 else "lightgrey"
+                   for te, sh in zip(tensile, shear)]
+        ax.bar(theta, depth, width=math.radians(30) * 0.92, color=colours, edgecolor="black",
+               linewidth=0.6, alpha=0.85)
+        rmax = max(max(depth), 0.5) * 1.15
+        # Principal axes of the in-situ stress (angles from +x counter-clockwise -> clock).
+        for name, angle, style in (("σ1", stress["sigma1_deg"], "-"),
+                                   ("σ3", stress["sigma3_deg"], "--")):
+            for end in (0.0, 180.0):
+                clock = math.radians((90.0 - angle - end) % 360.0)
+                ax.plot([clock, clock], [0, rmax], color="darkgreen", linestyle=style,
+                        linewidth=1.2)
+            clock = math.radians((90.0 - angle) % 360.0)
+            ax.annotate(name, (clock, rmax), color="darkgreen", fontsize=10,
+                        ha="center", va="center")
+        ax.set_ylim(0, rmax * 1.08)
+        ax.set_xticks([math.radians(30 * h) for h in range(12)])
+        ax.set_xticklabels(["12"] + [str(h) for h in range(1, 12)])
+        ax.set_rlabel_position(105)
+        deepest = t.get("deepest")
+        title = f"{t['name']}: damage depth (m) per clock sector"
+        if deepest:
+            title += (f"\ndeepest {deepest['depth_m']:.2f} m at {deepest['hour']} o'clock, "
+                      f"{deepest['to_sigma1_deg']:.0f}° from σ1")
+        ax.set_title(title, fontsize=10, pad=18)
+    fig.text(0.01, 0.01, "blue: mostly tensile, red: mostly shear; green: in-situ σ1 (solid), "
+             "σ3 (dashed) axes", fontsize=8)
+    fig.tight_layout(rect=(0, 0.03, 1, 1))
+    fig.savefig(out, format="png")
+    plt.close(fig)
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))
