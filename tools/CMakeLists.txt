@@ -7,7 +7,8 @@ add_library(ikspes_cli STATIC ${IKSPES_CLI_SOURCES})
 target_include_directories(ikspes_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common)
 target_link_libraries(ikspes_cli PUBLIC ikspes_core ikspes_io ikspes_geometry PRIVATE ikspes_flags
   nlohmann_json::nlohmann_json)
-target_compile_definitions(ikspes_cli PUBLIC IKSPES_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(ikspes_cli PUBLIC IKSPES_VERSION="${PROJECT_VERSION}"
+  PRIVATE IKSPES_PARAVIEW_DIR="${PROJECT_SOURCE_DIR}/paraview")
 
 foreach(tool ikspes ikspes-outline ikspes-fissures ikspes-seed ikspes-solve ikspes-pvstate
     ikspes-kirsch

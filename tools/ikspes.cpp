@@ -8,6 +8,7 @@
 #include "ikspes/geometry/outline.hpp"
 #include "ikspes/geometry/seed.hpp"
 #include "pipeline.hpp"
+#include "pvstate.hpp"
 #include "report.hpp"
 #include "solve.hpp"
 
@@ -114,11 +115,14 @@ int run(int argc, char** argv) {
     std::printf("\n");
     report::report_run(dir, dir, ro);
   }
-  std::printf("\nOpen the run in ParaView:\n  paraview %s %s\n",
-              (dir / "result.pvd").string().c_str(), (dir / "geometry.vtp").string().c_str());
-  std::printf(
-      "(colour by 'state': 1 tensile, 2 shear failure, 3 fissure, 5 excavated; or by "
-      "'sigma1')\n");
+  std::printf("\nParaView states\n");
+  const pvstate::Result pv = pvstate::write_paraview_states(dir, {});
+  pipeline::print_written(pv.written);
+  if (!pv.missing.empty()) std::printf("Note: %s\n", pv.missing.c_str());
+  std::printf("\nOpen the run in ParaView:\n  paraview --state=%s\n",
+              (dir / "ikspes.pvsm").string().c_str());
+  std::printf("(or: paraview %s %s)\n", (dir / "result.pvd").string().c_str(),
+              (dir / "geometry.vtp").string().c_str());
   return cli::kExitOk;
 }
 

@@ -1,0 +1,260 @@
+#include "pvstate.hpp"
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "ikspes/atomic_file.hpp"
+#include "ikspes/error.hpp"
+#include "ikspes/io/vtk_files.hpp"
+#include "ikspes/scene.hpp"
+
+namespace fs = std::filesystem;
+
+namespace ikspes::pvstate {
+
+namespace {
+
+constexpr const char* kTemplate = "ikspes_state.py.in";
+constexpr const char* kPlaceholder = "@IKSPES_CONFIG@";
+constexpr const char* kDefaultPythonRoot =
+    "/opt/ikspes/paraview-python/usr/lib/python3/dist-packages";
+
+std::string read_text(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw InputError(file.string() + ": cannot be read");
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::optional<std::string> env(const char* name) {
+  const char* v = std::getenv(name);
+  if (v == nullptr || *v == '\0') return std::nullopt;
+  return std::string(v);
+}
+
+// A program on PATH (or the path itself when it holds a slash).
+std::optional<fs::path> find_program(const std::string& name) {
+  if (name.find('/') != std::string::npos) {
+    if (fs::exists(name)) return fs::path(name);
+    return std::nullopt;
+  }
+  const std::string path = env("PATH").value_or("/usr/bin:/bin");
+  std::stringstream ss(path);
+  std::string dir;
+  while (std::getline(ss, dir, ':')) {
+    if (dir.empty()) continue;
+    const fs::path p = fs::path(dir) / name;
+    std::error_code ec;
+    if (fs::is_regular_file(p, ec) && ::access(p.c_str(), X_OK) == 0) return p;
+  }
+  return std::nullopt;
+}
+
+fs::path template_dir(const Options& o) {
+  if (o.templates) return *o.templates;
+  if (auto e = env("IKSPES_PARAVIEW_DIR")) return *e;
+#ifdef IKSPES_PARAVIEW_DIR
+  return IKSPES_PARAVIEW_DIR;
+#else
+  // tools/common/pvstate.cpp -> <source>/paraview
+  return fs::path(__FILE__).parent_path().parent_path().parent_path() / "paraview";
+#endif
+}
+
+std::string shell_quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+struct Ran {
+  int status = -1;
+  std::string output;
+};
+Ran run_command(const std::string& command) {
+  Ran r;
+  FILE* p = ::popen((command + " 2>&1").c_str(), "r");
+  if (p == nullptr) throw InputError("cannot run: " + command);
+  char buf[4096];
+  std::size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) r.output.append(buf, n);
+  const int st = ::pclose(p);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + (WIFSIGNALED(st) ? WTERMSIG(st) : 0);
+  return r;
+}
+
+// The frames result.pvd lists, each checked to exist.
+int count_frames(const fs::path& pvd) {
+  const std::string text = read_text(pvd);
+  int frames = 0;
+  const std::string key = "file=\"";
+  for (std::size_t at = text.find("<DataSet"); at != std::string::npos;
+       at = text.find("<DataSet", at + 1)) {
+    const std::size_t f = text.find(key, at);
+    if (f == std::string::npos) throw InputError(pvd.string() + ": a DataSet without file=");
+    const std::size_t end = text.find('"', f + key.size());
+    const fs::path frame = pvd.parent_path() / text.substr(f + key.size(), end - f - key.size());
+    if (!fs::exists(frame))
+      throw InputError(pvd.string() + ": lists " + frame.string() + ", which does not exist");
+    ++frames;
+  }
+  if (frames == 0) throw InputError(pvd.string() + ": lists no frame");
+  return frames;
+}
+
+void require(const fs::path& file, const std::string& what) {
+  if (!fs::exists(file))
+    throw InputError(file.string() + ": not found (" + what +
+                     "); is this a finished run folder? 'ikspes run' or 'ikspes-solve' makes one");
+}
+
+std::string tail(const std::string& s, std::size_t lines) {
+  std::size_t at = s.size();
+  for (std::size_t k = 0; k <= lines && at != std::string::npos && at > 0; ++k)
+    at = s.rfind('\n', at - 1);
+  return at == std::string::npos ? s : s.substr(at + 1);
+}
+
+}  // namespace
+
+std::optional<fs::path> paraview_pythonpath() {
+  if (auto e = env("IKSPES_PARAVIEW_PYTHONPATH")) return fs::path(*e);
+  const fs::path d = kDefaultPythonRoot;
+  if (fs::exists(d / "paraview" / "simple.py")) return d;
+  return std::nullopt;  // a system-wide python3-paraview, if any
+}
+
+Result write_paraview_states(const fs::path& run_dir_in, const Options& options) {
+  if (!fs::is_directory(run_dir_in))
+    throw InputError(run_dir_in.string() + ": not a run folder (no such directory)");
+  const fs::path run_dir = fs::canonical(run_dir_in);
+  const fs::path pvd = run_dir / "result.pvd", geometry_file = run_dir / "geometry.vtp",
+                 scene_file = run_dir / "scene.json";
+  require(scene_file, "the scene as run");
+  require(geometry_file, "tunnel outlines and fissures");
+  require(pvd, "the frames");
+  const int frames = count_frames(pvd);
+  const Scene scene = load_scene(scene_file);
+  const GeometrySet geometry = io::read_geometry_vtp(geometry_file);
+
+  nlohmann::json config = {
+      {"run_dir", run_dir.string()},
+      {"run_name", run_dir.filename().string()},
+      {"domain_origin", {scene.domain.origin.x, scene.domain.origin.y}},
+      {"domain_size", {scene.domain.size.x, scene.domain.size.y}},
+      {"spacing", scene.discretisation.spacing},
+      {"boundary_layers", scene.discretisation.boundary_layers},
+      {"tunnels", geometry.tunnels.size()},
+      {"fissures", geometry.fissures.size()},
+      {"fracture", scene.solver.fracture},
+      {"frames", frames},
+      {"fields", scene.output.fields},
+      {"generator", std::string("ikspes-pvstate ") + IKSPES_VERSION},
+  };
+
+  const fs::path tpl = template_dir(options) / kTemplate;
+  std::string text = read_text(tpl);
+  const std::size_t at = text.find(kPlaceholder);
+  if (at == std::string::npos || text.find(kPlaceholder, at + 1) != std::string::npos)
+    throw InputError(tpl.string() + ": must hold " + kPlaceholder + " exactly once");
+  text.replace(at, std::string(kPlaceholder).size(), config.dump());
+
+  Result result;
+  const fs::path script = run_dir / "ikspes_state.py";
+  write_text_file(script, text);
+  result.written.push_back(
+      {script, "ParaView Python state (pvbatch ikspes_state.py --screenshots DIR; or Load State)"});
+
+  // The XML state and the screenshots need ParaView itself.
+  const std::string wanted =
+      options.screenshots ? "ikspes.pvsm and the screenshots" : "ikspes.pvsm";
+  std::optional<fs::path> pvbatch;
+  if (options.pvbatch)
+    pvbatch = find_program(options.pvbatch->string());
+  else if (auto e = env("IKSPES_PVBATCH"))
+    pvbatch = find_program(*e);
+  else
+    pvbatch = find_program("pvbatch");
+  if (!pvbatch) {
+    result.missing = wanted + " not written: that needs ParaView's pvbatch, not found" +
+                     (options.pvbatch ? " at " + options.pvbatch->string() : " on PATH") +
+                     " (install it with scripts/install-deps.sh, or pass --pvbatch PATH)";
+    return result;
+  }
+  const auto xvfb = find_program("xvfb-run");
+  if (!xvfb && !env("DISPLAY")) {
+    result.missing = wanted +
+                     " not written: pvbatch needs an X server: install xvfb (xvfb-run), or "
+                     "set DISPLAY";
+    return result;
+  }
+
+  const fs::path pvsm = run_dir / "ikspes.pvsm";
+  const fs::path pvsm_tmp = temporary_path_for(pvsm);
+  const fs::path shots = run_dir / "screenshots";
+  const fs::path shots_tmp = temporary_path_for(shots);
+  // xvfb-run -a searches for a free display from -n on; two searches started together from the
+  // same number race for it (one pvbatch then aborts), so each process starts from its own.
+  std::string cmd =
+      xvfb ? shell_quote(xvfb->string()) + " -a -n " + std::to_string(100 + ::getpid() % 2000) + " "
+           : std::string();
+  cmd += "env";
+  if (auto py = paraview_pythonpath()) {
+    std::string pp = py->string();
+    if (auto old = env("PYTHONPATH")) pp += ":" + *old;
+    cmd += " PYTHONPATH=" + shell_quote(pp);
+  }
+  cmd += " " + shell_quote(pvbatch->string()) + " " + shell_quote(script.string()) +
+         " --save-state " + shell_quote(pvsm_tmp.string());
+  if (options.screenshots) cmd += " --screenshots " + shell_quote(shots_tmp.string());
+
+  // Xvfb under xvfb-run now and then is not ready when pvbatch connects ("bad X server
+  // connection", then SIGABRT): that, and only that, is retried.
+  Ran ran = run_command(cmd);
+  for (int retry = 0; retry < 3 && ran.status != 0 &&
+                      ran.output.find("bad X server connection") != std::string::npos;
+       ++retry)
+    ran = run_command(cmd);
+  auto cleanup = [&] {
+    std::error_code ec;
+    fs::remove(pvsm_tmp, ec);
+    fs::remove_all(shots_tmp, ec);
+  };
+  // ParaView exits 0 after many errors: its log lines marked ERR| count as failures too.
+  if (ran.status != 0 || ran.output.find("ERR|") != std::string::npos ||
+      ran.output.find("Traceback") != std::string::npos || !fs::exists(pvsm_tmp)) {
+    cleanup();
+    throw InputError(script.string() + ": pvbatch failed (exit " + std::to_string(ran.status) +
+                     "):\n" + tail(ran.output, 30) + "command: " + cmd);
+  }
+  std::error_code ec;
+  fs::rename(pvsm_tmp, pvsm, ec);
+  if (ec) {
+    cleanup();
+    throw InputError(pvsm.string() + ": cannot be written: " + ec.message());
+  }
+  result.written.push_back(
+      {pvsm, "ParaView XML state: stress | fracture, displacement, failures (File > Load State)"});
+  if (options.screenshots) {
+    fs::remove_all(shots, ec);
+    fs::rename(shots_tmp, shots, ec);
+    if (ec) {
+      cleanup();
+      throw InputError(shots.string() + ": cannot be written: " + ec.message());
+    }
+    for (const char* name : {"stress", "fracture", "displacement", "failures", "stress_fracture"}) {
+      const fs::path png = shots / (std::string(name) + ".png");
+      if (fs::exists(png)) result.written.push_back({png, std::string(name) + " view (PNG)"});
+    }
+  }
+  return result;
+}
+
+}  // namespace ikspes::pvstate
