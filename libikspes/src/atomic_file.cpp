@@ -4,6 +4,7 @@
 
 #include <atomic>
 #include <fstream>
+#include <sstream>
 #include <system_error>
 
 #include "ikspes/error.hpp"
@@ -45,6 +46,14 @@ void write_text_file(const fs::path& target, const std::string& text) {
     out.flush();
     if (!out) throw InputError(target.string() + ": write failed (disk full?)");
   });
+}
+
+std::string read_text_file(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw InputError(file.string() + ": cannot be read");
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
 }
 
 }  // namespace ikspes

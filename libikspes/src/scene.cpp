@@ -16,6 +16,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "ikspes/atomic_file.hpp"
 #include "ikspes/error.hpp"
 #include "ikspes/particles.hpp"
 
@@ -750,12 +751,13 @@ Scene parse_scene(const std::string& text, const std::string& source, const fs::
 }
 
 Scene load_scene(const fs::path& file, const std::vector<std::string>& overrides) {
-  std::ifstream f(file, std::ios::binary);
-  if (!f) throw InputError(file.string() + ": cannot open scene file");
-  std::stringstream buf;
-  buf << f.rdbuf();
-  const fs::path dir = fs::absolute(file).parent_path();
-  return parse_scene(buf.str(), file.string(), dir, overrides);
+  std::string text;
+  try {
+    text = read_text_file(file);
+  } catch (const InputError&) {
+    throw InputError(file.string() + ": cannot open scene file");
+  }
+  return parse_scene(text, file.string(), fs::absolute(file).parent_path(), overrides);
 }
 
 Scene default_scene(const std::vector<std::string>& overrides) {

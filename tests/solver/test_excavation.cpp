@@ -12,6 +12,7 @@
 #include "ikspes/geometry/outline.hpp"
 #include "ikspes/geometry/seed.hpp"
 #include "ikspes/solver.hpp"
+#include "kirsch.hpp"
 
 using namespace ikspes;
 
@@ -31,27 +32,10 @@ Particles seed(const Scene& sc) {
   return geometry::seed_particles(sc, g);
 }
 
-// Least-squares fit of f(theta) = A + B cos 2theta + C sin 2theta; returns the peak value and
-// its angle in degrees within [0, 180).
+// The peak value of A + B cos 2theta + C sin 2theta fitted to the samples, and its angle in
+// degrees within [0, 180).
 std::array<double, 2> fit_peak(const std::vector<std::array<double, 2>>& samples) {
-  double m[3][3] = {}, v[3] = {};
-  for (const auto& [th, f] : samples) {
-    const double b[3] = {1.0, std::cos(2 * th), std::sin(2 * th)};
-    for (int i = 0; i < 3; ++i) {
-      v[i] += b[i] * f;
-      for (int j = 0; j < 3; ++j) m[i][j] += b[i] * b[j];
-    }
-  }
-  // Gauss-Jordan on the 3 x 3 normal equations.
-  for (int c = 0; c < 3; ++c) {
-    for (int r = 0; r < 3; ++r) {
-      if (r == c) continue;
-      const double f = m[r][c] / m[c][c];
-      for (int k = 0; k < 3; ++k) m[r][k] -= f * m[c][k];
-      v[r] -= f * v[c];
-    }
-  }
-  const double a = v[0] / m[0][0], b = v[1] / m[1][1], c = v[2] / m[2][2];
+  const auto [a, b, c] = kirsch::fit_cos2(samples);
   double ang = 0.5 * std::atan2(c, b) * 180.0 / std::numbers::pi;
   if (ang < 0) ang += 180.0;
   return {a + std::hypot(b, c), ang};

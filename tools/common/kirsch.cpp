@@ -12,26 +12,6 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-// Least-squares A + B cos 2t + C sin 2t; returns {A, B, C}.
-std::array<double, 3> fit_cos2(const std::vector<std::array<double, 2>>& s) {
-  double m[3][3] = {}, v[3] = {};
-  for (const auto& [t, f] : s) {
-    const double b[3] = {1.0, std::cos(2 * t), std::sin(2 * t)};
-    for (int i = 0; i < 3; ++i) {
-      v[i] += b[i] * f;
-      for (int j = 0; j < 3; ++j) m[i][j] += b[i] * b[j];
-    }
-  }
-  for (int c = 0; c < 3; ++c)
-    for (int r = 0; r < 3; ++r) {
-      if (r == c || m[c][c] == 0) continue;
-      const double q = m[r][c] / m[c][c];
-      for (int k = 0; k < 3; ++k) m[r][k] -= q * m[c][k];
-      v[r] -= q * v[c];
-    }
-  return {v[0] / m[0][0], v[1] / m[1][1], v[2] / m[2][2]};
-}
-
 double degrees_mod180(double rad) {
   double d = rad * 180.0 / kPi;
   d = std::fmod(d, 180.0);
@@ -70,6 +50,25 @@ std::vector<Sample> samples(const Particles& res, const Particles& ref, const Fa
 }
 
 }  // namespace
+
+std::array<double, 3> fit_cos2(const std::vector<std::array<double, 2>>& s) {
+  double m[3][3] = {}, v[3] = {};
+  for (const auto& [t, f] : s) {
+    const double b[3] = {1.0, std::cos(2 * t), std::sin(2 * t)};
+    for (int i = 0; i < 3; ++i) {
+      v[i] += b[i] * f;
+      for (int j = 0; j < 3; ++j) m[i][j] += b[i] * b[j];
+    }
+  }
+  for (int c = 0; c < 3; ++c)
+    for (int r = 0; r < 3; ++r) {
+      if (r == c || m[c][c] == 0) continue;
+      const double q = m[r][c] / m[c][c];
+      for (int k = 0; k < 3; ++k) m[r][k] -= q * m[c][k];
+      v[r] -= q * v[c];
+    }
+  return {v[0] / m[0][0], v[1] / m[1][1], v[2] / m[2][2]};
+}
 
 Polar exact(const FarField& f, double a, double r, double t) {
   const double q = a * a / (r * r);

@@ -25,14 +25,6 @@ constexpr const char* kPlaceholder = "@IKSPES_CONFIG@";
 constexpr const char* kDefaultPythonRoot =
     "/opt/ikspes/paraview-python/usr/lib/python3/dist-packages";
 
-std::string read_text(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw InputError(file.string() + ": cannot be read");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 std::optional<std::string> env(const char* name) {
   const char* v = std::getenv(name);
   if (v == nullptr || *v == '\0') return std::nullopt;
@@ -92,7 +84,7 @@ Ran run_command(const std::string& command) {
 
 // The frames result.pvd lists, each checked to exist.
 int count_frames(const fs::path& pvd) {
-  const std::string text = read_text(pvd);
+  const std::string text = read_text_file(pvd);
   int frames = 0;
   const std::string key = "file=\"";
   for (std::size_t at = text.find("<DataSet"); at != std::string::npos;
@@ -160,7 +152,7 @@ Result write_paraview_states(const fs::path& run_dir_in, const Options& options)
   };
 
   const fs::path tpl = template_dir(options) / kTemplate;
-  std::string text = read_text(tpl);
+  std::string text = read_text_file(tpl);
   const std::size_t at = text.find(kPlaceholder);
   if (at == std::string::npos || text.find(kPlaceholder, at + 1) != std::string::npos)
     throw InputError(tpl.string() + ": must hold " + kPlaceholder + " exactly once");

@@ -44,14 +44,6 @@ constexpr double kDeg = 180.0 / kPi;
 // ---------------------------------------------------------------------------------------------
 // Reading the run folder
 
-std::string read_text(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw InputError(file.string() + ": cannot be read");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 struct PvdEntry {
   double time = 0.0;
   std::string file;
@@ -59,7 +51,7 @@ struct PvdEntry {
 
 // The DataSet entries of a PVD written by the project (or by ParaView): attributes in any order.
 std::vector<PvdEntry> read_pvd(const fs::path& file) {
-  const std::string text = read_text(file);
+  const std::string text = read_text_file(file);
   if (text.find("<VTKFile") == std::string::npos || text.find("Collection") == std::string::npos)
     throw InputError(file.string() + ": not a VTK collection (PVD) file");
   std::vector<PvdEntry> out;
@@ -190,7 +182,7 @@ RunStats read_summary(const fs::path& file, long& tensile, long& shear, long& to
   const std::string f = file.string();
   json j;
   try {
-    j = json::parse(read_text(file));
+    j = json::parse(read_text_file(file));
   } catch (const json::parse_error& e) {
     throw InputError(f + ": not valid JSON: " + e.what());
   }

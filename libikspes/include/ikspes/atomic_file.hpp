@@ -19,4 +19,7 @@ void write_atomically(const std::filesystem::path& target,
 // Writes text to target atomically.
 void write_text_file(const std::filesystem::path& target, const std::string& text);
 
+// The whole content of a file; InputError "<file>: cannot be read" if it cannot be opened.
+std::string read_text_file(const std::filesystem::path& file);
+
 }  // namespace ikspes
