@@ -136,7 +136,8 @@ inline PairTensor pair_tensor(const Solver::State& s, const KernelEval<K>& kern,
   }
   if constexpr (Art) {
     // Monaghan-Gray artificial stress, f_ij = W(r) / W(dx).
-    const double fn = std::pow(kern.W(std::sqrt(r2)) / s.art_w_dx, s.art_n);
+    const double q = kern.W(std::sqrt(r2)) / s.art_w_dx;
+    const double fn = s.art_n == 4.0 ? (q * q) * (q * q) : std::pow(q, s.art_n);  // n = 4 default
     t.xx += (s.rxx[i] + s.rxx[j]) * fn;
     t.yy += (s.ryy[i] + s.ryy[j]) * fn;
     t.xy += (s.rxy[i] + s.rxy[j]) * fn;
