@@ -66,21 +66,28 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&] { return i + 1 < argc ? std::atoi(argv[++i]) : 0; };
-    if (a == "--per-side") per_side = next();
-    else if (a == "--steps") steps = next();
-    else if (a == "--repeat") repeat = next();
-    else if (a == "--threads") threads = next();
-    else if (a == "--features") features = true;
+    if (a == "--per-side")
+      per_side = next();
+    else if (a == "--steps")
+      steps = next();
+    else if (a == "--repeat")
+      repeat = next();
+    else if (a == "--threads")
+      threads = next();
+    else if (a == "--features")
+      features = true;
     else {
-      std::fprintf(stderr, "usage: %s [--per-side N] [--steps S] [--repeat R] [--threads T] "
-                           "[--features]\n", argv[0]);
+      std::fprintf(stderr,
+                   "usage: %s [--per-side N] [--steps S] [--repeat R] [--threads T] "
+                   "[--features]\n",
+                   argv[0]);
       return 2;
     }
   }
   if (threads > 0) omp_set_num_threads(threads);
   const std::string n = "discretisation.particles_per_side=" + std::to_string(per_side);
-  std::printf("base case, %d x %d particles, %d steps x %d runs, %d threads\n", per_side,
-              per_side, steps, repeat, omp_get_max_threads());
+  std::printf("base case, %d x %d particles, %d steps x %d runs, %d threads\n", per_side, per_side,
+              steps, repeat, omp_get_max_threads());
 
   struct Variant {
     const char* name;
@@ -89,8 +96,9 @@ int main(int argc, char** argv) {
   std::vector<Variant> variants = {{"default (fracture, viscosity)", {}}};
   if (features) {
     variants.push_back({"fracture off", {"solver.fracture.enabled=false"}});
-    variants.push_back({"viscosity off", {"solver.artificial_viscosity.alpha=0",
-                                          "solver.artificial_viscosity.beta=0"}});
+    variants.push_back(
+        {"viscosity off",
+         {"solver.artificial_viscosity.alpha=0", "solver.artificial_viscosity.beta=0"}});
     variants.push_back({"fracture and viscosity off",
                         {"solver.fracture.enabled=false", "solver.artificial_viscosity.alpha=0",
                          "solver.artificial_viscosity.beta=0"}});
@@ -115,8 +123,9 @@ int main(int argc, char** argv) {
   }
   rusage ru{};
   getrusage(RUSAGE_SELF, &ru);
-  std::printf("peak resident memory %.1f MB (%.0f bytes per particle, all runs' state freed "
-              "between runs)\n",
-              double(ru.ru_maxrss) / 1024.0, double(ru.ru_maxrss) * 1024.0 / double(base.size()));
+  std::printf(
+      "peak resident memory %.1f MB (%.0f bytes per particle, all runs' state freed "
+      "between runs)\n",
+      double(ru.ru_maxrss) / 1024.0, double(ru.ru_maxrss) * 1024.0 / double(base.size()));
   return 0;
 }

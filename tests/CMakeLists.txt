@@ -8,6 +8,7 @@ function(ikspes_test_suite name dir)
   endif()
   add_executable(${name} ${sources})
   target_link_libraries(${name} PRIVATE ${ARGN} ikspes_flags GTest::gtest GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/common)
   target_compile_definitions(${name} PRIVATE
     IKSPES_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     IKSPES_TOOLS_DIR="${PROJECT_BINARY_DIR}/tools")

@@ -12,11 +12,14 @@
 #include "ikspes/error.hpp"
 #include "ikspes/geometry/fissures.hpp"
 #include "ikspes/geometry/random.hpp"
+#include "input_error.hpp"
 
 using namespace ikspes;
 using namespace ikspes::geometry;
 
 namespace {
+
+using ikspes::testing::input_error;
 
 const Box kDomain{{-50, -50}, {50, 50}};
 
@@ -30,18 +33,6 @@ double length(const Segment& s) {
 
 bool inside(Vec2 p, const Box& b) {
   return p.x >= b.min.x && p.x <= b.max.x && p.y >= b.min.y && p.y <= b.max.y;
-}
-
-// The error message of f(), which must throw InputError.
-template <class F>
-std::string input_error(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "no InputError";
-  return {};
 }
 
 FissureSpec spec_in(const Box& region) {

@@ -14,9 +14,12 @@
 
 #include "ikspes/error.hpp"
 #include "ikspes/geometry/outline.hpp"
+#include "input_error.hpp"
 
 namespace ikspes::geometry {
 namespace {
+
+using ikspes::testing::input_error;
 
 using ::testing::HasSubstr;
 using ::testing::StartsWith;
@@ -27,18 +30,6 @@ constexpr double kSpacing = 0.5;
 
 std::filesystem::path data(const std::string& name) {
   return std::filesystem::path(IKSPES_SOURCE_DIR) / "tests" / "data" / "polygons" / name;
-}
-
-// The InputError message of f(), or a test failure if it does not throw one.
-template <class F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "expected an InputError";
-  return {};
 }
 
 double rel_err(double got, double want) {
@@ -70,7 +61,7 @@ Outline validated(std::vector<Vec2> v, const std::string& context = "test") {
 }
 
 std::string validation_error(std::vector<Vec2> v) {
-  return error_of([&] { validated(std::move(v), "scene.json: tunnels[0] (\"left\")"); });
+  return input_error([&] { validated(std::move(v), "scene.json: tunnels[0] (\"left\")"); });
 }
 
 // Exact areas, derived independently of the construction.
@@ -139,11 +130,11 @@ TEST(OutlineShapes, CircleUsesGivenSegments) {
   ASSERT_EQ(o.vertices.size(), 8u);
   EXPECT_NEAR(area(o), 4.0 * std::sin(2.0 * kPi / 8.0), 1e-12);  // n/2 r^2 sin(2 pi / n)
   t.segments = 2;
-  EXPECT_THAT(error_of([&] { make_outline(t, kSpacing, kDomain, "test"); }),
+  EXPECT_THAT(input_error([&] { make_outline(t, kSpacing, kDomain, "test"); }),
               HasSubstr("segments: must be 0 (automatic) or at least 3, got 2"));
   t.segments = 0;
   t.diameter = -1.0;
-  EXPECT_THAT(error_of([&] { make_outline(t, kSpacing, kDomain, "test"); }),
+  EXPECT_THAT(input_error([&] { make_outline(t, kSpacing, kDomain, "test"); }),
               HasSubstr("test: diameter: must be > 0"));
 }
 
@@ -196,7 +187,7 @@ TEST(OutlineShapes, UShapeLowerThanHalfSpanRejected) {
   TunnelSpec t = shape(TunnelShape::UShaped);
   t.span = 12.4;
   t.height = 5.0;
-  const std::string msg = error_of([&] { make_outline(t, kSpacing, kDomain, "scene.json: x"); });
+  const std::string msg = input_error([&] { make_outline(t, kSpacing, kDomain, "scene.json: x"); });
   EXPECT_THAT(msg, StartsWith("scene.json: x: height"));
   EXPECT_THAT(msg, HasSubstr("5 is less than span/2 = 6.2"));
 }
@@ -258,7 +249,7 @@ TEST(OutlineShapes, HorseshoeRotatedAndOffset) {
 TEST(OutlineShapes, ShapeOutsideTheModelRejected) {
   TunnelSpec t = shape(TunnelShape::Circular, {45.0, 0.0});
   t.diameter = 12.4;
-  EXPECT_THAT(error_of([&] { make_outline(t, kSpacing, kDomain, "test"); }),
+  EXPECT_THAT(input_error([&] { make_outline(t, kSpacing, kDomain, "test"); }),
               HasSubstr("is outside the model [-50, 50] x [-50, 50]"));
 }
 
@@ -275,12 +266,13 @@ TEST(OutlineShapes, PolygonFromInlineVerticesOrFile) {
   EXPECT_DOUBLE_EQ(area(sq), 100.0);
 
   t.file = data("holes.wkt");
-  const std::string msg = error_of([&] { make_outline(t, kSpacing, kDomain, "scene.json: tp"); });
+  const std::string msg =
+      input_error([&] { make_outline(t, kSpacing, kDomain, "scene.json: tp"); });
   EXPECT_THAT(msg, StartsWith("scene.json: tp: "));
   EXPECT_THAT(msg, HasSubstr("holes.wkt:2: "));
 
   t.file.clear();
-  EXPECT_THAT(error_of([&] { make_outline(t, kSpacing, kDomain, "test"); }),
+  EXPECT_THAT(input_error([&] { make_outline(t, kSpacing, kDomain, "test"); }),
               HasSubstr("test: polygon: needs \"vertices\" or a \"file\""));
 }
 
@@ -389,12 +381,12 @@ TEST(OutlineScene, TunnelErrorsNameTheTunnel) {
   s.tunnels[1].shape = TunnelShape::UShaped;
   s.tunnels[1].span = 10.0;
   s.tunnels[1].height = 4.0;
-  EXPECT_THAT(error_of([&] { build_outlines(s); }),
+  EXPECT_THAT(input_error([&] { build_outlines(s); }),
               StartsWith("scene.json: tunnels[1] (\"right\"): height: 4 is less than span/2"));
 }
 
 TEST(OutlineScene, OverlappingOutlinesRejected) {
-  const std::string msg = error_of([&] { build_outlines(two_tunnel_scene({0.0, 0.0}, 12.4)); });
+  const std::string msg = input_error([&] { build_outlines(two_tunnel_scene({0.0, 0.0}, 12.4)); });
   EXPECT_THAT(msg, StartsWith("scene.json: tunnels[0] (\"left\") and tunnels[1] (\"right\"): "
                               "overlap: edge "));
   EXPECT_THAT(msg, HasSubstr(" of tunnels[1] (\"right\") intersect at ("));
@@ -407,17 +399,17 @@ TEST(OutlineScene, TouchingOutlinesRejected) {
     t.vertices = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
   }
   for (Vec2& p : s.tunnels[1].vertices) p.x += 1.0;  // shares the edge x = 1
-  EXPECT_THAT(error_of([&] { build_outlines(s); }), HasSubstr("overlap"));
+  EXPECT_THAT(input_error([&] { build_outlines(s); }), HasSubstr("overlap"));
 }
 
 TEST(OutlineScene, OutlineInsideAnotherRejected) {
-  EXPECT_THAT(error_of([&] {
+  EXPECT_THAT(input_error([&] {
                 build_outlines(two_tunnel_scene({-10.0, 1.0}, 4.0));
               }),
               HasSubstr("scene.json: tunnels[0] (\"left\") and tunnels[1] (\"right\"): "
                         "tunnels[1] (\"right\") lies inside tunnels[0] (\"left\")"));
   Scene s = two_tunnel_scene({-10.0, 0.0}, 30.0);  // the second one around the first
-  EXPECT_THAT(error_of([&] { build_outlines(s); }),
+  EXPECT_THAT(input_error([&] { build_outlines(s); }),
               HasSubstr("tunnels[0] (\"left\") lies inside tunnels[1] (\"right\")"));
 }
 
@@ -470,31 +462,31 @@ TEST(PolygonFile, ReadsVertexList) {
 
 TEST(PolygonFile, MissingOrEmptyRejected) {
   const std::string missing = data("no_such_file.wkt").string();
-  EXPECT_EQ(error_of([&] { read_polygon_file(missing); }), missing + ": cannot open");
-  EXPECT_THAT(error_of([&] { read_polygon_file(data("empty.txt")); }),
+  EXPECT_EQ(input_error([&] { read_polygon_file(missing); }), missing + ": cannot open");
+  EXPECT_THAT(input_error([&] { read_polygon_file(data("empty.txt")); }),
               HasSubstr("empty.txt: the file is empty"));
-  EXPECT_THAT(error_of([&] { read_polygon_file(data("comments_only.txt")); }),
+  EXPECT_THAT(input_error([&] { read_polygon_file(data("comments_only.txt")); }),
               HasSubstr("comments_only.txt: no vertices"));
 }
 
 TEST(PolygonFile, HolesRejected) {
-  EXPECT_THAT(error_of([&] { read_polygon_file(data("holes.wkt")); }),
+  EXPECT_THAT(input_error([&] { read_polygon_file(data("holes.wkt")); }),
               HasSubstr("holes.wkt:2: the polygon has holes"));
 }
 
 TEST(PolygonFile, MultiPolygonRejected) {
-  EXPECT_THAT(error_of([&] { read_polygon_file(data("multipolygon.wkt")); }),
+  EXPECT_THAT(input_error([&] { read_polygon_file(data("multipolygon.wkt")); }),
               HasSubstr("multipolygon.wkt:1: only POLYGON is supported, found MULTIPOLYGON"));
 }
 
 TEST(PolygonFile, BadNumbersNameFileAndLine) {
-  EXPECT_THAT(error_of([&] { read_polygon_file(data("bad_number.wkt")); }),
+  EXPECT_THAT(input_error([&] { read_polygon_file(data("bad_number.wkt")); }),
               HasSubstr("bad_number.wkt:3: expected a number, found 'abc'"));
-  EXPECT_THAT(error_of([&] { read_polygon_file(data("bad_number.txt")); }),
+  EXPECT_THAT(input_error([&] { read_polygon_file(data("bad_number.txt")); }),
               HasSubstr("bad_number.txt:4: expected a number, found '1.0.0'"));
-  EXPECT_THAT(error_of([&] { read_polygon_file(data("three_numbers.txt")); }),
+  EXPECT_THAT(input_error([&] { read_polygon_file(data("three_numbers.txt")); }),
               HasSubstr("three_numbers.txt:2: expected \"x y\" or \"x,y\", found 3 numbers"));
-  EXPECT_THAT(error_of([&] { read_polygon_file(data("unclosed.wkt")); }),
+  EXPECT_THAT(input_error([&] { read_polygon_file(data("unclosed.wkt")); }),
               HasSubstr("unclosed.wkt:1: expected ',' or ')' after vertex 3, found the end of "
                         "the file"));
 }

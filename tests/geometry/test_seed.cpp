@@ -14,11 +14,14 @@
 #include "ikspes/geometry/outline.hpp"
 #include "ikspes/geometry/random.hpp"
 #include "ikspes/geometry/seed.hpp"
+#include "input_error.hpp"
 
 using namespace ikspes;
 using namespace ikspes::geometry;
 
 namespace {
+
+using ikspes::testing::input_error;
 
 // The article's model (SPEC §5), built by hand.
 Scene model_scene() {
@@ -67,17 +70,6 @@ double perimeter_of(const Outline& o) {
 
 Vec2 pos(const Particles& p, std::size_t k) {
   return {p.real(Field::Position, 0)[k], p.real(Field::Position, 1)[k]};
-}
-
-template <class F>
-std::string input_error(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "no InputError";
-  return {};
 }
 
 bool has(const std::string& s, const std::string& part) {

@@ -116,8 +116,8 @@ TEST_F(Tools, RunWritesTheWholeChainAndSaysHowToOpenIt) {
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_THAT(r.out, HasSubstr("paraview"));
   EXPECT_THAT(r.out, HasSubstr(at("run") + "/particles.vtu"));
-  for (const char* f : {"particles.vtu", "geometry.vtp", "scene.json", "result.pvd",
-                        "history.csv", "summary.json"})
+  for (const char* f :
+       {"particles.vtu", "geometry.vtp", "scene.json", "result.pvd", "history.csv", "summary.json"})
     EXPECT_TRUE(fs::exists(dir_ / "run" / f)) << f;
   EXPECT_THAT(r.out, HasSubstr("Failures at the end:"));
   EXPECT_THAT(r.out, HasSubstr(at("run") + "/result.pvd"));
