@@ -13,6 +13,7 @@
 #include "ikspes/scene.hpp"
 #include "kirsch.hpp"
 #include "pipeline.hpp"
+#include "python.hpp"
 
 using namespace ikspes;
 namespace fs = std::filesystem;
@@ -61,7 +62,8 @@ int main(int argc, char** argv) {
       .option("output", 'o', "DIR", "where kirsch.csv and kirsch.json go (default RUN_DIR)")
       .option("max-l2", 0, "F", "largest L2 error of sigma_theta on [a, 3a] / |s1| (0.03)")
       .option("max-peak-error", 0, "F", "largest relative error of the wall hoop peak (0.05)")
-      .option("max-angle-error", 0, "DEG", "largest error of the peak's angle (5)");
+      .option("max-angle-error", 0, "DEG", "largest error of the peak's angle (5)")
+      .flag("no-plots", 0, "no PNG plots (they need Debian's python3-matplotlib)");
   p.example("ikspes run examples/kirsch.json -o k && ikspes-kirsch k --max-l2 0.1",
             "run the elastic validation scene, then compare; exit 0 if within the thresholds")
       .note(
@@ -132,6 +134,11 @@ int main(int argc, char** argv) {
                  {"exact_wall_peak_angle_deg", cmp.peak_angle_wall},
                  {"convergence_m", cmp.convergence_sph},
                  {"exact_convergence_m", cmp.convergence_exact}};
+    const auto pr = kirsch::principal(f);
+    j["far_field_pa"] = {{"sxx", f.sxx}, {"syy", f.syy}, {"sxy", f.sxy}, {"szz", f.szz}};
+    j["far_field_principal"] = {{"sigma1_pa", pr[0]},
+                                {"sigma3_pa", pr[1]},
+                                {"sigma1_angle_deg", pr[2] * 180.0 / 3.141592653589793}};
     j["verdict"] = line;
     j["pass"] = pass;
     std::error_code ec;
@@ -149,8 +156,28 @@ int main(int argc, char** argv) {
                   100 * r.ur, 100 * r.ut);
     std::printf("  wall convergence (first ring, outward): SPH %.4g mm, exact %.4g mm\n",
                 1e3 * cmp.convergence_sph, 1e3 * cmp.convergence_exact);
-    std::printf("Wrote %s and %s\n%s\n", (out / "kirsch.csv").c_str(),
-                (out / "kirsch.json").c_str(), line.c_str());
+    std::printf("Wrote %s and %s\n", (out / "kirsch.csv").c_str(), (out / "kirsch.json").c_str());
+    if (!a.has("no-plots")) {
+      const std::string py = python::interpreter();
+      if (!python::have_matplotlib(py))
+        throw InputError("matplotlib not found by " + py +
+                         " (Debian: apt-get install python3-matplotlib); pass --no-plots");
+      const fs::path script = python::find_script("kirsch_plots.py", "IKSPES_KIRSCH_PLOTS");
+      const fs::path wall = out / "kirsch_wall.png", radial = out / "kirsch_radial.png";
+      const fs::path wt = temporary_path_for(wall), rt = temporary_path_for(radial);
+      const int rc = python::run({py, script.string(), (out / "kirsch.csv").string(),
+                                  (out / "kirsch.json").string(), wt.string(), rt.string()},
+                                 false);
+      if (rc != 0) {
+        fs::remove(wt, ec), fs::remove(rt, ec);
+        throw InputError(script.string() + ": the plot script failed (exit " + std::to_string(rc) +
+                         ")");
+      }
+      fs::rename(wt, wall);
+      fs::rename(rt, radial);
+      std::printf("Wrote %s and %s\n", wall.c_str(), radial.c_str());
+    }
+    std::printf("%s\n", line.c_str());
     return pass ? cli::kExitOk : cli::kExitFailure;
   });
 }

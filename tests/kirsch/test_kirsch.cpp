@@ -148,6 +148,8 @@ TEST(KirschTool, ComparesARunAndSetsTheExitCode) {
   EXPECT_EQ(run(tools + "/ikspes-kirsch " + run_dir + " --max-l2 0.001"), 1);
   EXPECT_TRUE(std::filesystem::exists(dir / "run" / "kirsch.csv"));
   EXPECT_TRUE(std::filesystem::exists(dir / "run" / "kirsch.json"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "run" / "kirsch_wall.png"));  // matplotlib plots
+  EXPECT_TRUE(std::filesystem::exists(dir / "run" / "kirsch_radial.png"));
   EXPECT_EQ(run(tools + "/ikspes-kirsch " + (dir / "nothing").string()), 1);
   EXPECT_EQ(run(tools + "/ikspes-kirsch " + run_dir + " --max-l2 lots"), 2);
   std::filesystem::remove_all(dir);

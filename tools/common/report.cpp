@@ -1,9 +1,6 @@
 #include "report.hpp"
 
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
+#include "python.hpp"
 
 #include <algorithm>
 #include <cerrno>
@@ -28,8 +25,6 @@
 #include "ikspes/neighbours.hpp"
 #include "ikspes/particles.hpp"
 #include "ikspes/scene.hpp"
-
-extern char** environ;
 
 namespace ikspes::report {
 
@@ -898,80 +893,18 @@ std::string brief(const Report& r) {
 // ---------------------------------------------------------------------------------------------
 // Plots
 
-namespace {
-
-std::string python_of(const Options& o) {
-  if (const char* e = std::getenv("IKSPES_PYTHON"); e != nullptr && *e != '\0') return e;
-  return o.python;
-}
-
-// Runs argv with MPLBACKEND=Agg; output to the terminal unless `quiet`. Returns the exit code
-// (127 if it could not start).
-int run_process(const std::vector<std::string>& args, bool quiet) {
-  std::vector<char*> argv;
-  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  std::vector<std::string> env_store;
-  for (char** e = environ; e != nullptr && *e != nullptr; ++e)
-    if (std::strncmp(*e, "MPLBACKEND=", 11) != 0) env_store.emplace_back(*e);
-  env_store.emplace_back("MPLBACKEND=Agg");
-  std::vector<char*> envp;
-  for (auto& e : env_store) envp.push_back(e.data());
-  envp.push_back(nullptr);
-
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  if (quiet) {
-    posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
-    posix_spawn_file_actions_addopen(&actions, 2, "/dev/null", O_WRONLY, 0);
-  }
-  std::fflush(stdout);
-  pid_t pid = 0;
-  const int rc = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), envp.data());
-  posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0) return 127;
-  int status = 0;
-  while (waitpid(pid, &status, 0) < 0)
-    if (errno != EINTR) return 127;
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128;
-}
-
-bool have_matplotlib(const std::string& python) {
-  return run_process({python, "-c", "import matplotlib"}, true) == 0;
-}
-
-}  // namespace
-
 fs::path plot_script() {
-  if (const char* e = std::getenv("IKSPES_REPORT_PLOTS"); e != nullptr && *e != '\0') {
-    if (!fs::is_regular_file(e))
-      throw InputError(std::string(e) + ": IKSPES_REPORT_PLOTS names no file");
-    return e;
-  }
-  std::vector<fs::path> candidates;
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec) {
-    candidates.push_back(exe.parent_path() / "report_plots.py");
-    candidates.push_back(exe.parent_path() / ".." / "share" / "ikspes" / "report_plots.py");
-  }
-  candidates.push_back(fs::path(__FILE__).parent_path() / "report_plots.py");
-  for (const auto& c : candidates)
-    if (fs::is_regular_file(c)) return c;
-  std::string where;
-  for (const auto& c : candidates) where += " " + c.string();
-  throw InputError("report_plots.py not found (looked at:" + where +
-                   "); set IKSPES_REPORT_PLOTS or pass --no-plots");
+  return python::find_script("report_plots.py", "IKSPES_REPORT_PLOTS");
 }
 
 std::vector<pipeline::Written> write_report(Report& r, const fs::path& out_dir,
                                             const Options& options) {
   pipeline::check_output_dir(out_dir);
-  const std::string python = python_of(options);
+  const std::string python = python::interpreter(options.python);
   bool plots = options.plots != Plots::None;
   fs::path script;
   if (plots) {
-    if (!have_matplotlib(python)) {
+    if (!python::have_matplotlib(python)) {
       const std::string why =
           "matplotlib not found by " + python + " (Debian: apt-get install python3-matplotlib)";
       if (options.plots == Plots::Required)
@@ -1005,7 +938,7 @@ std::vector<pipeline::Written> write_report(Report& r, const fs::path& out_dir,
         o << js;
         if (!o.flush()) throw InputError((out_dir / "report.json").string() + ": write failed");
       }
-      const int rc = run_process(
+      const int rc = python::run(
           {python, script.string(), json_tmp.string(), fail_tmp.string(), rose_tmp.string()},
           false);
       if (rc != 0 || !fs::is_regular_file(fail_tmp) || !fs::is_regular_file(rose_tmp))
