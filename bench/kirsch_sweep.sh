@@ -20,9 +20,13 @@ echo "dx,particles,steps,wall_s,particle_steps_per_s,peak_mb,l2_stt_1_3,l2_stt_r
 for dx in "${dxs[@]}"; do
   steps=$(python3 -c "print(round(3000 / $dx))")
   run="$work/run-$dx"
-  /usr/bin/time -f "%e %M" -o "$work/time" "$build/tools/ikspes" run "$root/examples/kirsch.json" \
-    -o "$run" --set "discretisation.spacing=$dx" --set "stages.2.steps=$steps" \
-    --set output.every=100000 "${extra[@]}" > "$work/log" 2>&1 || { cat "$work/log"; exit 1; }
+  sets=(--set "discretisation.spacing=$dx" --set "stages.2.steps=$steps" --set output.every=100000
+        "${extra[@]}")
+  # Seed, then solve (time and memory of the solver alone; no report, no ParaView state).
+  "$build/tools/ikspes-seed" "$root/examples/kirsch.json" -o "$run" "${sets[@]}" > "$work/log" 2>&1 ||
+    { cat "$work/log"; exit 1; }
+  /usr/bin/time -f "%e %M" -o "$work/time" "$build/tools/ikspes-solve" -o "$run" \
+    > "$work/log" 2>&1 || { cat "$work/log"; exit 1; }
   "$build/tools/ikspes-kirsch" "$run" --no-plots > /dev/null || true
   read -r wall mem < "$work/time"
   /usr/bin/python3 - "$run" "$dx" "$wall" "$mem" "${extra[*]:-default}" >> "$out" <<'PY'
