@@ -1,4 +1,5 @@
 // ikspes-kirsch: an elastic circular excavation (a run folder) against Kirsch (SPEC §7).
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -68,7 +69,7 @@ int main(int argc, char** argv) {
             "run the elastic validation scene, then compare; exit 0 if within the thresholds")
       .note(
           "Stresses are compared at the last frame, displacements since the frame written "
-          "just after the last excavation. Exit 0: within the thresholds; 1: not, or bad "
+          "just before the last excavation began. Exit 0: within the thresholds; 1: not, or bad "
           "input.");
 
   return cli::run_tool("ikspes-kirsch", [&] {
@@ -89,12 +90,25 @@ int main(int argc, char** argv) {
                    "ikspes-kirsch: warning: fracture was on in this run; Kirsch is "
                    "elastic\n");
     const auto frames = read_frames(run / "frames.csv");
-    std::string ref_file;
-    for (const auto& f : frames)
-      for (const auto& st : sc.stages)
-        if (st.kind == StageKind::Excavate && st.name == f.stage) ref_file = f.file;
-    if (ref_file.empty())
-      throw InputError((run / "frames.csv").string() + ": no frame of an excavate stage");
+    // The reference for displacements is the state just before the (last) excavation began:
+    // the frame before that stage's first frame (for a sudden excavation the same positions as
+    // its own frame; for a gradual one the start of the ramp).
+    auto is_excavation = [&](const std::string& stage) {
+      return std::any_of(sc.stages.begin(), sc.stages.end(), [&](const StageSpec& st) {
+        return st.kind == StageKind::Excavate && st.name == stage;
+      });
+    };
+    std::size_t first = frames.size();
+    for (std::size_t k = frames.size(); k-- > 0;) {
+      if (!is_excavation(frames[k].stage)) continue;
+      first = k;
+      while (first > 0 && frames[first - 1].stage == frames[k].stage) --first;
+      break;
+    }
+    if (first == frames.size() || first == 0)
+      throw InputError((run / "frames.csv").string() +
+                       ": no frame before an excavate stage's frames");
+    const std::string ref_file = frames[first - 1].file;
     const Particles ref = io::read_particles_vtu(run / ref_file);
     const Particles res = io::read_particles_vtu(run / frames.back().file);
     if (ref.size() != res.size())

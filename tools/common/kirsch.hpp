@@ -55,7 +55,7 @@ struct Comparison {
 };
 
 // Compares particles after an excavation (`result`) with SPEC §7: stresses of `result`,
-// displacement `result` minus `reference` (the state just after the excavation), positions of
+// displacement `result` minus `reference` (the state just before the excavation), positions of
 // the reference. Only intact particles with a <= r <= 5a count. The tunnel is centred at c.
 Comparison compare(const Particles& result, const Particles& reference, const FarField& f, double a,
                    double cx, double cy, double dx);
