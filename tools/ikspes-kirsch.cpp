@@ -5,6 +5,7 @@
 #include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <numbers>
 #include <sstream>
 
 #include "cli.hpp"
@@ -152,7 +153,7 @@ int main(int argc, char** argv) {
     j["far_field_pa"] = {{"sxx", f.sxx}, {"syy", f.syy}, {"sxy", f.sxy}, {"szz", f.szz}};
     j["far_field_principal"] = {{"sigma1_pa", pr[0]},
                                 {"sigma3_pa", pr[1]},
-                                {"sigma1_angle_deg", pr[2] * 180.0 / 3.141592653589793}};
+                                {"sigma1_angle_deg", pr[2] * 180.0 / std::numbers::pi}};
     j["verdict"] = line;
     j["pass"] = pass;
     std::error_code ec;

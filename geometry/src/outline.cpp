@@ -368,26 +368,15 @@ void validate_outline(Outline& outline, const Box& domain, const std::string& co
   if (a < 0.0) std::reverse(v.begin() + 1, v.end());
 }
 
-std::vector<Outline> build_outlines(const Scene& scene) {
-  const Box domain = scene.domain.box();
-  auto label = [&](std::size_t k) {
-    const std::string& name = scene.tunnels[k].name;
-    return "tunnels[" + std::to_string(k) + "]" + (name.empty() ? "" : " (\"" + name + "\")");
-  };
-  std::vector<Outline> outlines;
-  outlines.reserve(scene.tunnels.size());
-  for (std::size_t k = 0; k < scene.tunnels.size(); ++k) {
-    outlines.push_back(make_outline(scene.tunnels[k], scene.discretisation.spacing, domain,
-                                    scene.source + ": " + label(k)));
-  }
-
+void check_disjoint(const std::vector<Outline>& outlines, const std::string& source,
+                    const std::vector<std::string>& labels) {
   // Pairwise (SPEC §5: each outline is its own excavation): touching, crossing or nesting
   // outlines would make one particle belong to two tunnels.
   for (std::size_t p = 0; p < outlines.size(); ++p) {
     for (std::size_t q = p + 1; q < outlines.size(); ++q) {
       const std::vector<Vec2>& a = outlines[p].vertices;
       const std::vector<Vec2>& b = outlines[q].vertices;
-      const std::string both = scene.source + ": " + label(p) + " and " + label(q);
+      const std::string both = source + ": " + labels[p] + " and " + labels[q];
       std::vector<EdgeBox> edges;
       edges.reserve(a.size() + b.size());
       add_edges(a, 0, edges);
@@ -401,16 +390,31 @@ std::vector<Outline> build_outlines(const Scene& scene) {
         if (CGAL::do_intersect(edge_segment(a, ij.first), edge_segment(b, ij.second))) best = ij;
       });
       if (best) {
-        fail(both, "overlap: edge " + edge_name(best->first, a.size()) + " of " + label(p) +
-                       " and edge " + edge_name(best->second, b.size()) + " of " + label(q) + " " +
+        fail(both, "overlap: edge " + edge_name(best->first, a.size()) + " of " + labels[p] +
+                       " and edge " + edge_name(best->second, b.size()) + " of " + labels[q] + " " +
                        describe_intersection(edge_segment(a, best->first),
                                              edge_segment(b, best->second)));
       }
       // No edges meet, so one is inside the other iff any one vertex of it is.
-      if (contains(outlines[p], b.front())) fail(both, label(q) + " lies inside " + label(p));
-      if (contains(outlines[q], a.front())) fail(both, label(p) + " lies inside " + label(q));
+      if (contains(outlines[p], b.front())) fail(both, labels[q] + " lies inside " + labels[p]);
+      if (contains(outlines[q], a.front())) fail(both, labels[p] + " lies inside " + labels[q]);
     }
   }
+}
+
+std::vector<Outline> build_outlines(const Scene& scene) {
+  const Box domain = scene.domain.box();
+  std::vector<std::string> labels;
+  std::vector<Outline> outlines;
+  outlines.reserve(scene.tunnels.size());
+  for (std::size_t k = 0; k < scene.tunnels.size(); ++k) {
+    const std::string& name = scene.tunnels[k].name;
+    labels.push_back("tunnels[" + std::to_string(k) + "]" +
+                     (name.empty() ? "" : " (\"" + name + "\")"));
+    outlines.push_back(make_outline(scene.tunnels[k], scene.discretisation.spacing, domain,
+                                    scene.source + ": " + labels.back()));
+  }
+  check_disjoint(outlines, scene.source, labels);
   return outlines;
 }
 

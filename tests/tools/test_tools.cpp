@@ -311,3 +311,14 @@ TEST_F(Tools, BlowUpEndsWithAMessageAFrameAndNoSummary) {
   EXPECT_GE(std::distance(fs::directory_iterator(dir_ / "b" / "frames"), fs::directory_iterator{}),
             2);
 }
+
+TEST_F(Tools, SeedRefusesOverlappingOutlinesFromAGeometryFile) {
+  const ikspes::Outline a{"a", {{-5, -5}, {5, -5}, {5, 5}, {-5, 5}}};
+  const ikspes::Outline b{"b", {{0, 0}, {8, 0}, {8, 8}, {0, 8}}};
+  ikspes::io::write_geometry_vtp(dir_ / "two.vtp", ikspes::GeometrySet{{a, b}, {}});
+  const Result r =
+      run("ikspes-seed", example("small.json") + " --geometry " + at("two.vtp") + " -o " + at("o"));
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.out, HasSubstr("overlap"));
+  EXPECT_FALSE(fs::exists(dir_ / "o"));
+}

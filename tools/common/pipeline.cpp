@@ -31,12 +31,15 @@ GeometrySet build_geometry(const Scene& scene, const std::optional<fs::path>& ge
   GeometrySet g;
   if (geometry_file) {
     g = io::read_geometry_vtp(*geometry_file);
-    for (std::size_t k = 0; k < g.tunnels.size(); ++k)
+    std::vector<std::string> labels;
+    for (std::size_t k = 0; k < g.tunnels.size(); ++k) {
+      labels.push_back("tunnel " + std::to_string(k) + " (\"" + g.tunnels[k].name + "\")");
       geometry::validate_outline(g.tunnels[k], scene.domain.box(),
-                                 geometry_file->string() + ": tunnel " + std::to_string(k) +
-                                     " (\"" + g.tunnels[k].name + "\")");
+                                 geometry_file->string() + ": " + labels.back());
+    }
     if (g.tunnels.empty())
       throw InputError(geometry_file->string() + ": holds no tunnel outline (kind 0 cell)");
+    geometry::check_disjoint(g.tunnels, geometry_file->string(), labels);
     return g;
   }
   g.tunnels = geometry::build_outlines(scene);

@@ -32,6 +32,11 @@ Outline make_outline(const TunnelSpec& spec, double spacing, const Box& domain,
 // crossing edges, or one inside the other, is an error naming both outlines).
 std::vector<Outline> build_outlines(const Scene& scene);
 
+// Outlines may not cross, touch or nest: InputError "<source>: <label p> and <label q>: ..."
+// naming the edges (or which lies inside which). `labels` names each outline in messages.
+void check_disjoint(const std::vector<Outline>& outlines, const std::string& source,
+                    const std::vector<std::string>& labels);
+
 // Checks an outline and normalises it in place: drops a repeated closing vertex, requires at
 // least 3 vertices, finite coordinates, no repeated consecutive vertices, a simple polygon (no
 // two edges intersect: the message names both edges by their vertex indices and the point),
