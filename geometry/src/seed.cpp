@@ -5,13 +5,17 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <sstream>
 #include <string>
+#include <unordered_map>
+#include <vector>
 
 #include "ikspes/error.hpp"
 #include "ikspes/geometry/fissures.hpp"
 #include "ikspes/geometry/outline.hpp"
 #include "ikspes/geometry/random.hpp"
+#include "ikspes/kernel.hpp"
 
 namespace ikspes::geometry {
 
@@ -137,9 +141,15 @@ void node_range(double a, double b, double base, double off, double step, long k
   hi = std::min(kmax, static_cast<long>(std::ceil((b - base) / step - off)) + 1);
 }
 
+// Interior lattice node (j nx + i) -> particle index, kNoParticle where a wall layer took its
+// place.
+using NodeIndex = std::vector<std::size_t>;
+constexpr std::size_t kNoParticle = std::numeric_limits<std::size_t>::max();
+
 // Tunnel: interior particles inside an outline get state tunnel and the outline's index (the
 // first outline wins); tested only within each outline's bounding box.
-void mark_tunnels(const Plan& p, const std::vector<Outline>& tunnels, Particles& parts) {
+void mark_tunnels(const Plan& p, const std::vector<Outline>& tunnels, const NodeIndex& node,
+                  Particles& parts) {
   const auto px = parts.real(Field::Position, 0), py = parts.real(Field::Position, 1);
   const auto index = parts.int32(Field::Tunnel);
   for (std::size_t t = 0; t < tunnels.size(); ++t) {
@@ -156,7 +166,8 @@ void mark_tunnels(const Plan& p, const std::vector<Outline>& tunnels, Particles&
       long i0 = 0, i1 = 0;
       node_range(bb.min.x, bb.max.x, p.origin.x, 0.5 + p.row_shift(j), p.dx, 0, p.nx - 1, i0, i1);
       for (long i = i0; i <= i1; ++i) {
-        const auto k = static_cast<std::size_t>(j * p.nx + i);
+        const std::size_t k = node[static_cast<std::size_t>(j * p.nx + i)];
+        if (k == kNoParticle) continue;  // gave way to a wall layer
         if (parts.state(k) == ParticleState::Intact && contains(o, {px[k], py[k]})) {
           parts.set_state(k, ParticleState::Tunnel);
           index[k] = static_cast<std::int32_t>(t);
@@ -170,7 +181,7 @@ void mark_tunnels(const Plan& p, const std::vector<Outline>& tunnels, Particles&
 // fissure and mark 0. Per lattice row, only the nodes near the part of the segment within r of
 // that row are tested, so the cost follows the band's area, not the segment's bounding box.
 void mark_fissures(const Plan& p, const std::vector<Segment>& fissures, double r,
-                   Particles& parts) {
+                   const NodeIndex& node, Particles& parts) {
   const auto px = parts.real(Field::Position, 0), py = parts.real(Field::Position, 1);
   const auto mark = parts.real(Field::Mark);
   const double r2 = r * r;
@@ -196,7 +207,8 @@ void mark_fissures(const Plan& p, const std::vector<Segment>& fissures, double r
       node_range(std::min(xa, xb) - r, std::max(xa, xb) + r, p.origin.x, 0.5 + p.row_shift(j), p.dx,
                  0, p.nx - 1, i0, i1);
       for (long i = i0; i <= i1; ++i) {
-        const auto k = static_cast<std::size_t>(j * p.nx + i);
+        const std::size_t k = node[static_cast<std::size_t>(j * p.nx + i)];
+        if (k == kNoParticle) continue;                         // gave way to a wall layer
         if (parts.state(k) != ParticleState::Intact) continue;  // tunnel takes precedence
         if (squared_distance({px[k], py[k]}, s) <= r2) {
           parts.set_state(k, ParticleState::Fissure);
@@ -232,6 +244,272 @@ void assign_strengths(const Scene& scene, Particles& parts) {
   }
 }
 
+
+// ---- Wall layers (discretisation.wall_layers) ------------------------------------------------
+
+// Distance from p to the closed outline (its edges).
+double outline_distance(const Outline& o, Vec2 p) {
+  double d2 = std::numeric_limits<double>::infinity();
+  const std::size_t n = o.vertices.size();
+  for (std::size_t i = 0; i < n; ++i)
+    d2 = std::min(d2, squared_distance(p, Segment{o.vertices[i], o.vertices[(i + 1) % n]}));
+  return std::sqrt(d2);
+}
+
+// The outline offset by d (> 0 outwards, into the rock; < 0 into the tunnel): each vertex moved
+// along its bisector by d / cos(half the turn), the miter capped at 2 |d|. Valid where |d| is
+// below the outline's local feature size; the caller checks every point it keeps.
+std::vector<Vec2> offset_ring(const std::vector<Vec2>& v, double d) {
+  const std::size_t n = v.size();
+  std::vector<Vec2> out(n);
+  auto unit_normal = [&](Vec2 a, Vec2 b) {  // outward for a counter-clockwise ring
+    const double tx = b.x - a.x, ty = b.y - a.y, l = std::hypot(tx, ty);
+    return Vec2{ty / l, -tx / l};
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec2 n1 = unit_normal(v[(i + n - 1) % n], v[i]), n2 = unit_normal(v[i], v[(i + 1) % n]);
+    Vec2 m{n1.x + n2.x, n1.y + n2.y};
+    const double l = std::hypot(m.x, m.y);
+    m = l > 1e-12 ? Vec2{m.x / l, m.y / l} : n1;
+    const double c = std::max(m.x * n1.x + m.y * n1.y, 0.5);
+    out[i] = {v[i].x + m.x * d / c, v[i].y + m.y * d / c};
+  }
+  return out;
+}
+
+// `count` points at equal arc length along the closed polyline, the first on vertex 0.
+std::vector<Vec2> resample_ring(const std::vector<Vec2>& v, std::size_t count, double length) {
+  std::vector<Vec2> out;
+  out.reserve(count);
+  const double step = length / static_cast<double>(count);
+  double along = 0.0;  // arc length at the start of edge i
+  std::size_t i = 0;
+  const std::size_t n = v.size();
+  for (std::size_t k = 0; k < count; ++k) {
+    const double s = static_cast<double>(k) * step;
+    for (;;) {
+      const Vec2 a = v[i % n], b = v[(i + 1) % n];
+      const double l = std::hypot(b.x - a.x, b.y - a.y);
+      if (s <= along + l || i + 1 >= n) {
+        const double t = l > 0 ? std::clamp((s - along) / l, 0.0, 1.0) : 0.0;
+        out.push_back({a.x + t * (b.x - a.x), a.y + t * (b.y - a.y)});
+        break;
+      }
+      along += l;
+      ++i;
+    }
+  }
+  return out;
+}
+
+double ring_length(const std::vector<Vec2>& v) {
+  double l = 0.0;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    const Vec2 a = v[i], b = v[(i + 1) % v.size()];
+    l += std::hypot(b.x - a.x, b.y - a.y);
+  }
+  return l;
+}
+
+struct WallPoint {
+  Vec2 pos;
+  double volume;
+  int outline;  // the outline it follows
+  bool first;   // on the first layer, (1/2) dx off the outline: stays on that curve
+};
+
+// L layers of particles on each side of every outline, on the offset curves at (k + 1/2) dx,
+// k = 0..L-1, each resampled to the spacing closest to dx; volume = arc spacing x dx, so a layer
+// holds the area of its band. A point is kept only if it lies in the model at least dx/2 from
+// its edges, on the right side of its own outline, (k + 1/2) dx from it (to dx/4: where an offset
+// folds over at a concave corner it is not) and nearer to it than to any other outline, and at
+// least 0.6 dx from every point kept before it.
+std::vector<WallPoint> wall_points(const Plan& p, const Scene& scene,
+                                   const std::vector<Outline>& tunnels, int layers) {
+  std::vector<WallPoint> out;
+  const double dx = p.dx;
+  const Box model{scene.domain.origin,
+                  {scene.domain.origin.x + scene.domain.size.x,
+                   scene.domain.origin.y + scene.domain.size.y}};
+  // Accepted points in cells of size dx, for the spacing check.
+  std::unordered_map<std::int64_t, std::vector<Vec2>> grid;
+  auto cell = [&](double c) { return static_cast<std::int64_t>(std::floor(c / dx)); };
+  auto key = [](std::int64_t cx, std::int64_t cy) { return cx * 73856093LL ^ cy * 19349663LL; };
+  auto crowded = [&](Vec2 q) {
+    const std::int64_t cx = cell(q.x), cy = cell(q.y);
+    for (std::int64_t a = cx - 1; a <= cx + 1; ++a)
+      for (std::int64_t b = cy - 1; b <= cy + 1; ++b) {
+        const auto it = grid.find(key(a, b));
+        if (it == grid.end()) continue;
+        for (const Vec2& o : it->second)
+          if (std::hypot(o.x - q.x, o.y - q.y) < 0.6 * dx) return true;
+      }
+    return false;
+  };
+  for (std::size_t t = 0; t < tunnels.size(); ++t) {
+    const Outline& o = tunnels[t];
+    for (int k = 0; k < layers; ++k)
+      for (const int side : {+1, -1}) {
+        const double d = side * (k + 0.5) * dx;
+        const std::vector<Vec2> ring = offset_ring(o.vertices, d);
+        const double length = ring_length(ring);
+        const auto count = static_cast<std::size_t>(std::llround(length / dx));
+        if (count < 3) continue;
+        const double volume = length / static_cast<double>(count) * dx;
+        for (const Vec2 q : resample_ring(ring, count, length)) {
+          if (q.x < model.min.x + 0.5 * dx || q.x > model.max.x - 0.5 * dx ||
+              q.y < model.min.y + 0.5 * dx || q.y > model.max.y - 0.5 * dx)
+            continue;
+          if (contains(o, q) != (side < 0)) continue;
+          const double dist = outline_distance(o, q);
+          if (std::abs(dist - std::abs(d)) > 0.25 * dx) continue;
+          bool other = false;
+          for (std::size_t u = 0; u < tunnels.size() && !other; ++u)
+            other = u != t && (contains(tunnels[u], q) || outline_distance(tunnels[u], q) < dist);
+          if (other || crowded(q)) continue;
+          grid[key(cell(q.x), cell(q.y))].push_back(q);
+          out.push_back({q, volume, static_cast<int>(t), k == 0});
+        }
+      }
+  }
+  return out;
+}
+
+
+// The nearest point of the closed outline to p.
+Vec2 nearest_on(const Outline& o, Vec2 p) {
+  const std::size_t n = o.vertices.size();
+  Vec2 best = o.vertices.front();
+  double best2 = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec2 a = o.vertices[i], b = o.vertices[(i + 1) % n];
+    const double ex = b.x - a.x, ey = b.y - a.y, l2 = ex * ex + ey * ey;
+    const double t = l2 > 0 ? std::clamp(((p.x - a.x) * ex + (p.y - a.y) * ey) / l2, 0.0, 1.0) : 0.0;
+    const Vec2 c{a.x + t * ex, a.y + t * ey};
+    const double d2 = (p.x - c.x) * (p.x - c.x) + (p.y - c.y) * (p.y - c.y);
+    if (d2 < best2) best2 = d2, best = c;
+  }
+  return best;
+}
+
+// What relax_wall_zone may do with a particle.
+struct Movable {
+  std::size_t index;
+  int outline = -1;  // >= 0: a first-layer particle, kept `offset` from this outline
+  double offset = 0.0;
+};
+
+// Particle relaxation (as body-fitted SPH seeders do): the layers meet the lattice, and the
+// rings of different radii meet each other, irregularly, and an irregular arrangement under the
+// in-situ stress makes spurious forces that the balance stage can only answer with spurious
+// stresses. So the particles near the outlines are shifted, before any physics, against the
+// kernel's zeroth-moment gradient g_i = sum_j V_j grad W_ij (zero on a regular lattice), by
+// -0.1 h^2 g_i per iteration (at most 0.05 dx), 300 Jacobi iterations in index order
+// (deterministic); the first layer slides along its curve, everything farther out stays where
+// it is. Returns max |g| h before and after.
+template <typename K>
+std::pair<double, double> relax_wall_zone(const Scene& scene, const std::vector<Outline>& tunnels,
+                                          std::span<double> px, std::span<double> py,
+                                          std::span<const double> vol,
+                                          const std::vector<Movable>& movable) {
+  const double dx = scene.discretisation.spacing, h = scene.discretisation.smoothing_length();
+  const KernelEval<K> kern(h);
+  const double reach = kern.support + 0.5 * dx;  // candidate lists, rebuilt every 20 iterations
+  const std::size_t n = px.size();
+  // Cells of size `reach` over every particle (the fixed ones are neighbours too).
+  const double x0 = *std::min_element(px.begin(), px.end()) - reach;
+  const double y0 = *std::min_element(py.begin(), py.end()) - reach;
+  auto cx = [&](double v) { return static_cast<std::int64_t>(std::floor((v - x0) / reach)); };
+  auto cy = [&](double v) { return static_cast<std::int64_t>(std::floor((v - y0) / reach)); };
+  std::unordered_map<std::int64_t, std::vector<std::size_t>> cells;
+  auto key = [](std::int64_t a, std::int64_t b) { return (a << 32) ^ b; };
+  std::vector<std::vector<std::size_t>> cand(movable.size());
+  auto rebuild = [&] {
+    cells.clear();
+    for (std::size_t i = 0; i < n; ++i) cells[key(cx(px[i]), cy(py[i]))].push_back(i);
+    for (std::size_t m = 0; m < movable.size(); ++m) {
+      const std::size_t i = movable[m].index;
+      cand[m].clear();
+      const std::int64_t a = cx(px[i]), b = cy(py[i]);
+      for (std::int64_t u = a - 1; u <= a + 1; ++u)
+        for (std::int64_t v = b - 1; v <= b + 1; ++v) {
+          const auto it = cells.find(key(u, v));
+          if (it == cells.end()) continue;
+          for (const std::size_t j : it->second)
+            if (j != i && std::hypot(px[i] - px[j], py[i] - py[j]) < reach) cand[m].push_back(j);
+        }
+      std::sort(cand[m].begin(), cand[m].end());
+    }
+  };
+  std::vector<Vec2> g(movable.size());
+  auto gradients = [&] {
+    double worst = 0.0;
+    for (std::size_t m = 0; m < movable.size(); ++m) {
+      const std::size_t i = movable[m].index;
+      Vec2 s{0.0, 0.0};
+      for (const std::size_t j : cand[m]) {
+        const double ddx = px[i] - px[j], ddy = py[i] - py[j];
+        const double r2 = ddx * ddx + ddy * ddy;
+        if (r2 >= kern.support2) continue;
+        const double f = kern.grad_factor(std::sqrt(r2)) * vol[j];
+        s.x += f * ddx, s.y += f * ddy;
+      }
+      g[m] = s;
+      worst = std::max(worst, std::hypot(s.x, s.y) * h);
+    }
+    return worst;
+  };
+  rebuild();
+  const double before = gradients();
+  double after = before;
+  constexpr int kIterations = 300;
+  for (int it = 0; it < kIterations; ++it) {
+    if (it > 0 && it % 20 == 0) rebuild();
+    if (it > 0) after = gradients();
+    for (std::size_t m = 0; m < movable.size(); ++m) {
+      const std::size_t i = movable[m].index;
+      double sx = -0.1 * h * h * g[m].x, sy = -0.1 * h * h * g[m].y;
+      const double l = std::hypot(sx, sy), cap = 0.05 * dx;
+      if (l > cap) sx *= cap / l, sy *= cap / l;
+      px[i] += sx, py[i] += sy;
+      if (movable[m].outline >= 0) {  // back onto its curve
+        const Outline& o = tunnels[static_cast<std::size_t>(movable[m].outline)];
+        const Vec2 c = nearest_on(o, {px[i], py[i]});
+        const double ux = px[i] - c.x, uy = py[i] - c.y, ul = std::hypot(ux, uy);
+        if (ul > 0) px[i] = c.x + ux / ul * movable[m].offset, py[i] = c.y + uy / ul * movable[m].offset;
+      }
+    }
+  }
+  after = gradients();
+  return {before, after};
+}
+
+// Interior lattice nodes within layers * dx of an outline give way to the wall layers.
+std::vector<char> nodes_in_wall_band(const Plan& p, const std::vector<Outline>& tunnels,
+                                     int layers) {
+  std::vector<char> drop(p.interior(), 0);
+  const double band = layers * p.dx;
+  for (const Outline& o : tunnels) {
+    Box bb{o.vertices.front(), o.vertices.front()};
+    for (const Vec2& v : o.vertices) {
+      bb.min = {std::min(bb.min.x, v.x), std::min(bb.min.y, v.y)};
+      bb.max = {std::max(bb.max.x, v.x), std::max(bb.max.y, v.y)};
+    }
+    long j0 = 0, j1 = 0;
+    node_range(bb.min.y - band, bb.max.y + band, p.y_first, 0.0, p.dy, 0, p.ny - 1, j0, j1);
+    for (long j = j0; j <= j1; ++j) {
+      long i0 = 0, i1 = 0;
+      node_range(bb.min.x - band, bb.max.x + band, p.origin.x, 0.5 + p.row_shift(j), p.dx, 0,
+                 p.nx - 1, i0, i1);
+      for (long i = i0; i <= i1; ++i) {
+        const auto k = static_cast<std::size_t>(j * p.nx + i);
+        if (!drop[k] && outline_distance(o, {p.x(i, j), p.y(j)}) < band) drop[k] = 1;
+      }
+    }
+  }
+  return drop;
+}
+
 }  // namespace
 
 std::size_t estimate_particle_count(const Scene& scene) {
@@ -240,15 +518,35 @@ std::size_t estimate_particle_count(const Scene& scene) {
 
 Particles seed_particles(const Scene& scene, const GeometrySet& geometry, SeedCounts* counts) {
   const Plan p = plan_lattice(scene);
-  const std::size_t n = p.total();
-  check_size(scene, n);
+  check_size(scene, p.total());
   check_inputs(scene);
+
+  // Wall layers replace the lattice nodes near the outlines (discretisation.wall_layers).
+  const int layers = scene.discretisation.wall_layers;
+  const bool walls = layers > 0 && !geometry.tunnels.empty();
+  const std::vector<char> dropped =
+      walls ? nodes_in_wall_band(p, geometry.tunnels, layers) : std::vector<char>(p.interior(), 0);
+  const std::vector<WallPoint> wall =
+      walls ? wall_points(p, scene, geometry.tunnels, layers) : std::vector<WallPoint>{};
+  const auto kept = static_cast<std::size_t>(std::count(dropped.begin(), dropped.end(), 0));
+  const std::size_t n = kept + wall.size() + (p.total() - p.interior());
+  check_size(scene, n);
 
   Particles parts(n);  // zero-filled: velocity, displacement, energy, mode none, state intact
   const auto px = parts.real(Field::Position, 0), py = parts.real(Field::Position, 1);
+  NodeIndex node(p.interior(), kNoParticle);
   std::size_t k = 0;
   for (long j = 0; j < p.ny; ++j)
-    for (long i = 0; i < p.nx; ++i, ++k) px[k] = p.x(i, j), py[k] = p.y(j);
+    for (long i = 0; i < p.nx; ++i) {
+      const auto q = static_cast<std::size_t>(j * p.nx + i);
+      if (dropped[q]) continue;
+      node[q] = k;
+      px[k] = p.x(i, j), py[k] = p.y(j);
+      ++k;
+    }
+  const std::size_t first_wall = k;
+  for (const WallPoint& w : wall) px[k] = w.pos.x, py[k] = w.pos.y, ++k;
+  const std::size_t interior = k;
   for (long j = -p.layers; j < p.ny + p.layers; ++j)
     for (long i = -p.layers; i < p.nx + p.layers; ++i) {
       if (j >= 0 && j < p.ny && i >= 0 && i < p.nx) continue;
@@ -258,9 +556,11 @@ Particles seed_particles(const Scene& scene, const GeometrySet& geometry, SeedCo
 
   const double volume = p.cell_area();
   const auto& mat = scene.material;
-  std::fill_n(parts.real(Field::Volume).begin(), n, volume);
+  const auto vol = parts.real(Field::Volume), mass = parts.real(Field::Mass);
+  std::fill_n(vol.begin(), n, volume);
+  for (std::size_t w = 0; w < wall.size(); ++w) vol[first_wall + w] = wall[w].volume;
+  for (std::size_t q = 0; q < n; ++q) mass[q] = mat.density * vol[q];
   std::fill_n(parts.real(Field::Density).begin(), n, mat.density);
-  std::fill_n(parts.real(Field::Mass).begin(), n, mat.density * volume);
   std::fill_n(parts.real(Field::Mark).begin(), n, 1.0);
   std::fill_n(parts.int32(Field::FailureStep).begin(), n, -1);
   std::fill_n(parts.int32(Field::Tunnel).begin(), n, -1);  // outside every tunnel
@@ -270,15 +570,59 @@ Particles seed_particles(const Scene& scene, const GeometrySet& geometry, SeedCo
   std::fill_n(parts.real(Field::Stress, kZZ).begin(), n, scene.in_situ.szz);
   std::fill_n(parts.real(Field::Stress, kXY).begin(), n, scene.in_situ.sxy);
 
-  mark_tunnels(p, geometry.tunnels, parts);
-  mark_fissures(p, geometry.fissures, scene.fissures.mark_distance, parts);
+  std::pair<double, double> relaxed{0.0, 0.0};
+  if (walls) {
+    // Relax everything within (L + 3) dx of an outline but the first layers' positions across
+    // their curves (relax_wall_zone).
+    std::vector<Movable> movable;
+    const double zone = (layers + 3) * p.dx;
+    for (std::size_t q = 0; q < interior; ++q) {
+      if (q >= first_wall && wall[q - first_wall].first) {
+        const WallPoint& w = wall[q - first_wall];
+        movable.push_back({q, w.outline, 0.5 * p.dx});
+        continue;
+      }
+      for (const Outline& o : geometry.tunnels)
+        if (outline_distance(o, {px[q], py[q]}) < zone) {
+          movable.push_back({q});
+          break;
+        }
+    }
+    relaxed = with_kernel(scene.discretisation.kernel, [&](auto kernel) {
+      return relax_wall_zone<decltype(kernel)>(scene, geometry.tunnels, px, py, vol, movable);
+    });
+  }
+  mark_tunnels(p, geometry.tunnels, node, parts);
+  const auto tunnel = parts.int32(Field::Tunnel);
+  for (std::size_t q = first_wall; q < interior; ++q)  // (the relaxation moved them)
+    for (std::size_t t = 0; t < geometry.tunnels.size(); ++t)
+      if (contains(geometry.tunnels[t], {px[q], py[q]})) {
+        parts.set_state(q, ParticleState::Tunnel);
+        tunnel[q] = static_cast<std::int32_t>(t);
+        break;
+      }
+  mark_fissures(p, geometry.fissures, scene.fissures.mark_distance, node, parts);
+  const double r2 = scene.fissures.mark_distance * scene.fissures.mark_distance;
+  const auto mark = parts.real(Field::Mark);
+  for (std::size_t q = first_wall; q < interior; ++q) {
+    if (parts.state(q) != ParticleState::Intact) continue;
+    for (const Segment& f : geometry.fissures)
+      if (squared_distance({px[q], py[q]}, f) <= r2) {
+        parts.set_state(q, ParticleState::Fissure);
+        mark[q] = 0.0;
+        break;
+      }
+  }
   assign_strengths(scene, parts);
 
   if (counts) {
-    counts->interior = p.interior();
-    counts->boundary = n - p.interior();
+    counts->interior = interior;
+    counts->boundary = n - interior;
     counts->tunnel = parts.count(ParticleState::Tunnel);
     counts->fissure = parts.count(ParticleState::Fissure);
+    counts->wall = wall.size();
+    counts->relax_before = relaxed.first;
+    counts->relax_after = relaxed.second;
     counts->nx = static_cast<std::size_t>(p.nx);
     counts->ny = static_cast<std::size_t>(p.ny);
   }

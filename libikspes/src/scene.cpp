@@ -338,6 +338,7 @@ void read_discretisation(Section s, Scene& sc) {
     d.boundary_layers = needed;
   }
   s.set_resolved("boundary_layers", d.boundary_layers);
+  d.wall_layers = static_cast<int>(s.integer("wall_layers", 0, "", 0, 100));
   s.finish();
 }
 

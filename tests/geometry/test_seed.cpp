@@ -469,3 +469,124 @@ TEST(SeedInvalid, TooManyParticles) {
   s.discretisation.spacing = 1e-12;
   EXPECT_TRUE(has(input_error([&] { seed_particles(s, {}); }), "too small"));
 }
+
+// ---- Wall layers (discretisation.wall_layers) ------------------------------------------------
+
+namespace {
+
+double distance_to(const Outline& o, Vec2 p) {
+  double d2 = 1e300;
+  for (std::size_t k = 0; k < o.vertices.size(); ++k)
+    d2 = std::min(d2, squared_distance(p, {o.vertices[k], o.vertices[(k + 1) % o.vertices.size()]}));
+  return std::sqrt(d2);
+}
+
+struct WallCase {
+  Scene scene;
+  GeometrySet geometry;
+  Particles parts;
+};
+
+WallCase wall_case(int layers, std::vector<Outline> tunnels, std::vector<Segment> fissures = {}) {
+  WallCase c{model_scene(), {std::move(tunnels), std::move(fissures)}, Particles(0)};
+  c.scene.discretisation.wall_layers = layers;
+  c.parts = seed_particles(c.scene, c.geometry);
+  return c;
+}
+
+}  // namespace
+
+TEST(SeedWallLayers, FirstLayersFollowTheCircle) {
+  const Outline o = circle({0, 0}, 6.2, 512);
+  const WallCase c = wall_case(3, {o});
+  const auto x = c.parts.real(Field::Position, 0), y = c.parts.real(Field::Position, 1);
+  std::size_t first_rock = 0, first_tunnel = 0;
+  double closest_rock = 1e9;
+  for (std::size_t k = 0; k < c.parts.size(); ++k) {
+    if (c.parts.state(k) == ParticleState::Boundary) continue;
+    const double d = distance_to(o, {x[k], y[k]});
+    const bool in = contains(o, {x[k], y[k]});
+    EXPECT_EQ(c.parts.state(k) == ParticleState::Tunnel, in) << k;
+    if (!in) closest_rock = std::min(closest_rock, d);
+    if (std::abs(d - 0.25) < 1e-3) ++(in ? first_tunnel : first_rock);
+  }
+  // The nearest rock particles are half a spacing off the wall, all the way round: one ring of
+  // 2 pi (a + dx/2) / dx particles on each side.
+  EXPECT_NEAR(closest_rock, 0.25, 1e-3);
+  EXPECT_EQ(first_rock, static_cast<std::size_t>(std::llround(2 * std::numbers::pi * 6.45 / 0.5)));
+  EXPECT_EQ(first_tunnel, static_cast<std::size_t>(std::llround(2 * std::numbers::pi * 5.95 / 0.5)));
+}
+
+TEST(SeedWallLayers, VolumeIsConservedAndSpacingKept) {
+  const Outline o = circle({3, -4}, 6.2, 512);
+  const WallCase c = wall_case(4, {o});
+  const auto x = c.parts.real(Field::Position, 0), y = c.parts.real(Field::Position, 1);
+  const auto vol = c.parts.real(Field::Volume);
+  const double lattice_volume = 0.25;  // dx^2
+  double total = 0, tunnel_layers = 0, tunnel_lattice = 0;
+  std::vector<std::size_t> interior;
+  for (std::size_t k = 0; k < c.parts.size(); ++k) {
+    if (c.parts.state(k) == ParticleState::Boundary) continue;
+    interior.push_back(k);
+    total += vol[k];
+    if (c.parts.state(k) != ParticleState::Tunnel) continue;
+    (vol[k] == lattice_volume ? tunnel_lattice : tunnel_layers) += vol[k];
+  }
+  EXPECT_NEAR(total / (100.0 * 100.0), 1.0, 2e-4);
+  // The 4 inner layers hold the band between the wall and 2 m inside it (the 512-gon's area
+  // differs from the circle's by 2.5e-5)...
+  const double inner = 6.2 - 4 * 0.5;
+  EXPECT_NEAR(tunnel_layers / (shoelace_area(o) - std::numbers::pi * inner * inner), 1.0, 1e-3);
+  // ...and the lattice the disc inside that: a lattice count of a disc errs by at most the
+  // cells within dx / sqrt(2) of its edge.
+  EXPECT_NEAR(tunnel_lattice, std::numbers::pi * inner * inner,
+              2 * std::numbers::pi * inner * 0.5 * std::sqrt(0.5));
+  // No two particles closer than 0.45 dx (lattice meets layers at least half a spacing apart).
+  double dmin = 1e9;
+  for (const std::size_t a : interior) {
+    if (std::hypot(x[a] - 3, y[a] + 4) > 9.0) continue;
+    for (const std::size_t b : interior)
+      if (b != a && std::hypot(x[b] - 3, y[b] + 4) < 9.5)
+        dmin = std::min(dmin, std::hypot(x[a] - x[b], y[a] - y[b]));
+  }
+  EXPECT_GT(dmin, 0.45 * 0.5);
+}
+
+TEST(SeedWallLayers, CornersAndTwoTunnelsStayApart) {
+  // A square tunnel (sharp corners: the inner offsets fold there) beside a circle 2 m away.
+  Outline sq;
+  sq.name = "square";
+  sq.vertices = {{-20, -5}, {-10, -5}, {-10, 5}, {-20, 5}};
+  const Outline ci = circle({-2.0 + 6.0, 0}, 6.0, 256);  // 2 m gap to the square's right side
+  const WallCase c = wall_case(3, {sq, ci}, {{{-30, 20}, {30, 20}}});
+  const auto x = c.parts.real(Field::Position, 0), y = c.parts.real(Field::Position, 1);
+  const auto idx = c.parts.int32(Field::Tunnel);
+  std::vector<std::size_t> near;
+  for (std::size_t k = 0; k < c.parts.size(); ++k) {
+    if (c.parts.state(k) == ParticleState::Boundary) continue;
+    const Vec2 q{x[k], y[k]};
+    const int expect = contains(sq, q) ? 0 : contains(ci, q) ? 1 : -1;
+    ASSERT_EQ(idx[k], expect) << "particle " << k << " at " << q.x << ", " << q.y;
+    if (std::abs(q.y) < 8 && q.x > -24 && q.x < 12) near.push_back(k);
+  }
+  double dmin = 1e9;
+  for (const std::size_t a : near)
+    for (const std::size_t b : near)
+      if (a < b) dmin = std::min(dmin, std::hypot(x[a] - x[b], y[a] - y[b]));
+  EXPECT_GT(dmin, 0.45 * 0.5);
+  // The fissure still marks the particles along it.
+  std::size_t marked = 0;
+  for (std::size_t k = 0; k < c.parts.size(); ++k)
+    marked += c.parts.state(k) == ParticleState::Fissure;
+  EXPECT_EQ(marked, 240u);  // the lattice rows y = 19.75 and 20.25 (0.25 away: marked), 120 each
+}
+
+TEST(SeedWallLayers, ZeroLayersIsThePlainLattice) {
+  const Outline o = circle({0, 0}, 6.2, 512);
+  const WallCase a = wall_case(0, {o});
+  Scene s = model_scene();
+  const Particles b = seed_particles(s, {{o}, {}});
+  ASSERT_EQ(a.parts.size(), b.size());
+  EXPECT_TRUE(std::equal(a.parts.real(Field::Position, 0).begin(),
+                         a.parts.real(Field::Position, 0).end(), b.real(Field::Position, 0).begin()));
+}

@@ -104,7 +104,7 @@ TEST(KirschCompare, TheExactFieldPassesAndAWrongOneFails) {
   const auto f = article();
   const double a = 6.2;
   auto [res, ref] = exact_particles(f, a, 1.0);
-  const auto c = kirsch::compare(res, ref, f, a, 0, 0, 0.5);
+  const auto c = kirsch::compare(res, ref, f, a, 0, 0, 0.5, 0.65);
   ASSERT_EQ(c.rings.size(), 3u);
   for (const auto& r : c.rings) {
     EXPECT_GT(r.particles, 0u);
@@ -112,6 +112,12 @@ TEST(KirschCompare, TheExactFieldPassesAndAWrongOneFails) {
     EXPECT_LT(r.rr, 1e-9);
     EXPECT_LT(r.ur, 1e-9);
   }
+  ASSERT_EQ(c.bands.size(), 3u);  // the surface band [a, a + 2h), [a + 2h, 3a), [3a, 5a)
+  EXPECT_DOUBLE_EQ(c.bands[0].r1, 1.0 + 1.3 / a);
+  EXPECT_DOUBLE_EQ(c.bands[1].r0, c.bands[0].r1);
+  EXPECT_EQ(c.bands[0].particles + c.bands[1].particles,
+            c.rings[0].particles + c.rings[1].particles);
+  for (const auto& r : c.bands) EXPECT_LT(r.tt, 1e-9);
   EXPECT_NEAR(c.peak_angle_sph, 142.8, 1.0);
   bool pass = false;
   EXPECT_THAT(kirsch::verdict(c, {}, &pass), HasSubstr("PASS"));
@@ -119,7 +125,7 @@ TEST(KirschCompare, TheExactFieldPassesAndAWrongOneFails) {
   EXPECT_NEAR(c.convergence_sph, c.convergence_exact, 1e-12);
 
   auto [res2, ref2] = exact_particles(f, a, 1.1);  // 10 % too stiff a response everywhere
-  const auto w = kirsch::compare(res2, ref2, f, a, 0, 0, 0.5);
+  const auto w = kirsch::compare(res2, ref2, f, a, 0, 0, 0.5, 0.65);
   const std::string v = kirsch::verdict(w, {}, &pass);
   EXPECT_FALSE(pass);
   EXPECT_THAT(v, HasSubstr("FAIL"));

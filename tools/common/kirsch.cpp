@@ -94,7 +94,7 @@ std::array<double, 3> principal(const FarField& f) {
 }
 
 Comparison compare(const Particles& res, const Particles& ref, const FarField& f, double a,
-                   double cx, double cy, double dx) {
+                   double cx, double cy, double dx, double h) {
   Comparison c;
   c.a = a, c.dx = dx;
   const auto all = samples(res, ref, f, a, cx, cy);
@@ -103,7 +103,7 @@ Comparison compare(const Particles& res, const Particles& ref, const FarField& f
   double umax = 0;
   for (int k = 0; k < 360; ++k) umax = std::max(umax, std::abs(exact(f, a, a, k * kPi / 180).ur));
   if (umax == 0) umax = 1;
-  for (const auto& [r0, r1] : {std::pair{1.0, 1.5}, {1.5, 3.0}, {3.0, 5.0}}) {
+  auto ring_error = [&](double r0, double r1) {
     RingError e{r0, r1};
     for (const auto& s : all) {
       if (s.r < r0 * a || s.r >= r1 * a) continue;
@@ -116,8 +116,13 @@ Comparison compare(const Particles& res, const Particles& ref, const FarField& f
     e.rr = std::sqrt(e.rr / n) / smag, e.tt = std::sqrt(e.tt / n) / smag;
     e.rt = std::sqrt(e.rt / n) / smag, e.zz = std::sqrt(e.zz / n) / smag;
     e.ur = std::sqrt(e.ur / n) / umax, e.ut = std::sqrt(e.ut / n) / umax;
-    c.rings.push_back(e);
-  }
+    return e;
+  };
+  for (const auto& [r0, r1] : {std::pair{1.0, 1.5}, {1.5, 3.0}, {3.0, 5.0}})
+    c.rings.push_back(ring_error(r0, r1));
+  const double surface = std::min(1.0 + 2.0 * h / a, 3.0);
+  for (const auto& [r0, r1] : {std::pair{1.0, surface}, {surface, 3.0}, {3.0, 5.0}})
+    c.bands.push_back(ring_error(r0, r1));
   double sum = 0;
   std::size_t n13 = 0;
   std::vector<std::array<double, 2>> wall, wall_exact;

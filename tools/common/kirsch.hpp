@@ -42,6 +42,9 @@ struct RingError {
 struct Comparison {
   double a = 0, dx = 0;
   std::vector<RingError> rings;  // [1, 1.5], [1.5, 3], [3, 5]
+  // By distance from the wall: the surface band [a, a + 2h) (particles whose kernel reaches into
+  // the hole), [a + 2h, 3a), [3a, 5a); r0, r1 in units of a.
+  std::vector<RingError> bands;
   double tt_l2_1_3 = 0;          // sigma_theta: rms error / |s1| on r in [a, 3a]
   // Wall hoop stress: A + B cos 2t + C sin 2t fitted over the first particle ring
   // (r < a + 1.5 dx), its peak and angle, for SPH and for the exact field at the same
@@ -57,8 +60,9 @@ struct Comparison {
 // Compares particles after an excavation (`result`) with SPEC §7: stresses of `result`,
 // displacement `result` minus `reference` (the state just before the excavation), positions of
 // the reference. Only intact particles with a <= r <= 5a count. The tunnel is centred at c.
+// h is the smoothing length (for the surface band).
 Comparison compare(const Particles& result, const Particles& reference, const FarField& f, double a,
-                   double cx, double cy, double dx);
+                   double cx, double cy, double dx, double h);
 
 // One line per particle with r <= 5a: r, theta and the SPH and exact fields.
 std::string particle_csv(const Particles& result, const Particles& reference, const FarField& f,

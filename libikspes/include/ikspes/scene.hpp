@@ -34,6 +34,7 @@ struct DiscretisationSpec {
   KernelKind kernel = KernelKind::CubicSpline;
   double smoothing_ratio = 1.3;  // h / dx
   int boundary_layers = 3;       // layers outside the model; >= kernel support 2h / dx
+  int wall_layers = 0;           // layers of particles that follow each tunnel outline, each side
   double smoothing_length() const { return smoothing_ratio * spacing; }
   double support_radius() const { return 2.0 * smoothing_length(); }
 };

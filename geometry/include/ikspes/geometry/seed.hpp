@@ -15,6 +15,10 @@ struct SeedCounts {
   std::size_t boundary = 0;
   std::size_t tunnel = 0;
   std::size_t fissure = 0;
+  std::size_t wall = 0;        // particles of the wall layers (discretisation.wall_layers)
+  // max |sum_j V_j grad W_ij| h over the relaxed particles near the outlines, before and after
+  // the relaxation (0 on a regular lattice).
+  double relax_before = 0.0, relax_after = 0.0;
   std::size_t nx = 0, ny = 0;  // interior lattice columns and rows
 };
 
@@ -24,6 +28,10 @@ struct SeedCounts {
 //   an odd row's last particle sits on the right edge, the rows centred in the height); then
 //   `boundary_layers` layers of the same lattice outside the model on all sides, corners
 //   included (state boundary);
+// - with discretisation.wall_layers = L > 0: the lattice nodes within L dx of an outline give
+//   way to L layers of particles on each side of it that follow its offset curves at
+//   (k + 1/2) dx, and the particles within (L + 3) dx of an outline are relaxed towards a
+//   regular arrangement (the first layers slide along their curves); seed.cpp says how;
 // - particles inside a tunnel outline: state tunnel, field tunnel = the outline's index in
 //   geometry.tunnels (-1 for every other particle); else within fissures.mark_distance of a
 //   fissure: state fissure, mark 0; every other particle mark 1 (boundary ones are never marked);
