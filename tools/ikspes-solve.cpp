@@ -22,10 +22,15 @@ int main(int argc, char** argv) {
                "default scene",
                false)
       .option("output", 'o', "DIR", "run folder: frames/, result.pvd, history.csv, summary.json")
-      .option("particles", 'p', "FILE.vtu", "the seeded particles (default DIR/particles.vtu)");
+      .option("particles", 'p', "FILE.vtu", "the seeded particles (default DIR/particles.vtu)")
+      .flag("resume", 0,
+            "continue the run in DIR from DIR/checkpoint.bin (same scene and --set options; "
+            "the particles come from the checkpoint)");
   pipeline::add_scene_options(p);
   p.example("ikspes-seed examples/small.json -o run && ikspes-solve -o run",
-            "seed a small scene, then solve it in the same folder; open run/result.pvd");
+            "seed a small scene, then solve it in the same folder; open run/result.pvd")
+      .example("ikspes-solve -o run --resume",
+               "continue a run that was killed or stopped (Ctrl-C) from its last checkpoint");
 
   return cli::run_tool("ikspes-solve", [&] {
     cli::Args a = p.parse(argc, argv);
@@ -36,11 +41,17 @@ int main(int argc, char** argv) {
     if (a.positional.empty() && fs::exists(dir / "scene.json"))
       a.positional.push_back((dir / "scene.json").string());
     const Scene scene = pipeline::scene_from_args(a);
+    const std::string hint = pipeline::resume_command("ikspes-solve", a, dir);
+    if (a.has("resume")) {
+      std::printf("Scene %s\n", scene.source.c_str());
+      pipeline::print_solved(pipeline::resume(scene, dir, hint), dir);
+      return cli::kExitOk;
+    }
     const fs::path particles = a.get("particles").value_or((dir / "particles.vtu").string());
     Particles parts = io::read_particles_vtu(particles);
     std::printf("Scene %s, particles %s (%zu)\n", scene.source.c_str(), particles.c_str(),
                 parts.size());
-    const pipeline::Solved s = pipeline::solve(scene, std::move(parts), dir);
+    const pipeline::Solved s = pipeline::solve(scene, std::move(parts), dir, hint);
     pipeline::print_solved(s, dir);
     return cli::kExitOk;
   });

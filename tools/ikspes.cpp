@@ -27,7 +27,7 @@ const char* kTop =
     "The tools of the chain also run alone: ikspes-outline, ikspes-fissures, ikspes-seed,\n"
     "ikspes-solve.\n"
     "'ikspes run --help' lists the options. Exit codes: 0 success, 1 bad input or failed run,\n"
-    "2 bad usage.\n";
+    "2 bad usage, 130 / 143 stopped by SIGINT / SIGTERM (resume with --resume).\n";
 
 const char* stage_name(StageKind k) {
   switch (k) {
@@ -66,6 +66,9 @@ int run(int argc, char** argv) {
   p.positional("SCENE", "scene file (JSON); the built-in default scene if absent", false)
       .option("output", 'o', "DIR", "run folder (created; default ./ikspes-run)")
       .flag("dry-run", 0, "validate the scene and print what would run; write nothing")
+      .flag("resume", 0,
+            "continue the run in DIR from DIR/checkpoint.bin (SCENE defaults to DIR/scene.json; "
+            "same --set options), then write the report")
       .flag("print-scene", 0,
             "print the full scene as JSON (the default scene, or SCENE with its defaults "
             "filled in) and exit");
@@ -76,11 +79,13 @@ int run(int argc, char** argv) {
           "ikspes run --print-scene > my.json && ikspes run my.json --set fissures.count=40 -o "
           "out40",
           "start a scene of your own from the full default")
+      .example("ikspes run -o out --resume",
+               "continue a run that was killed or stopped (Ctrl-C) from its last checkpoint")
       .note(
           "The chain now: tunnel outlines -> fissures -> particle seeding. The solver stages "
           "(balance, excavation, run) are listed in the scene and come with the solver.");
 
-  const cli::Args a = p.parse(argc, argv, 2);
+  cli::Args a = p.parse(argc, argv, 2);
   if (a.has("print-scene")) {
     if (a.positional.empty() && a.all("set").empty())
       std::cout << default_scene_text();
@@ -88,9 +93,14 @@ int run(int argc, char** argv) {
       std::cout << pipeline::scene_from_args(a).resolved_json;
     return cli::kExitOk;
   }
-  const Scene scene = pipeline::scene_from_args(a);
   const std::filesystem::path dir = a.get("output").value_or("ikspes-run");
+  if (a.has("resume") && a.has("dry-run"))
+    throw UsageError("--resume and --dry-run exclude each other");
+  if (a.has("resume") && a.positional.empty() && std::filesystem::exists(dir / "scene.json"))
+    a.positional.push_back((dir / "scene.json").string());
+  const Scene scene = pipeline::scene_from_args(a);
   pipeline::check_output_dir(dir);
+  const std::string hint = pipeline::resume_command("ikspes run", a, dir);
   if (a.has("dry-run")) {
     const GeometrySet g = pipeline::build_geometry(scene);
     print_plan(scene, g, geometry::estimate_particle_count(scene));
@@ -100,12 +110,18 @@ int run(int argc, char** argv) {
         dir.string().c_str());
     return cli::kExitOk;
   }
-  pipeline::Seeded s = pipeline::seed(scene);
-  print_plan(scene, s.geometry, s.particles.size());
-  std::printf("Seeded %s in %.3f s\n", pipeline::describe_counts(s).c_str(), s.seconds);
-  pipeline::print_written(pipeline::write_seeded(dir, scene, s));
-  std::printf("\nSolving (%zu stages)\n", scene.stages.size());
-  const pipeline::Solved solved = pipeline::solve(scene, std::move(s.particles), dir);
+  pipeline::Solved solved;
+  if (a.has("resume")) {
+    std::printf("Scene %s\n", scene.source.c_str());
+    solved = pipeline::resume(scene, dir, hint);
+  } else {
+    pipeline::Seeded s = pipeline::seed(scene);
+    print_plan(scene, s.geometry, s.particles.size());
+    std::printf("Seeded %s in %.3f s\n", pipeline::describe_counts(s).c_str(), s.seconds);
+    pipeline::print_written(pipeline::write_seeded(dir, scene, s));
+    std::printf("\nSolving (%zu stages)\n", scene.stages.size());
+    solved = pipeline::solve(scene, std::move(s.particles), dir, hint);
+  }
   pipeline::print_solved(solved, dir);
   {
     // The run report (counts, damage depth per clock direction, plots); without matplotlib it

@@ -622,6 +622,8 @@ void read_solver(Section s, Scene& sc) {
 void read_output(Section s, Scene& sc) {
   sc.output.every = static_cast<int>(s.integer("every", 500, "", 1, 1000000000));
   sc.output.history_every = static_cast<int>(s.integer("history_every", 10, "", 1, 1000000000));
+  sc.output.checkpoint_every =
+      static_cast<int>(s.integer("checkpoint_every", 1000, "", 0, 1000000000));
   json names = json::array();
   if (s.has("fields")) {
     const json& v = s.raw("fields");

@@ -16,6 +16,7 @@
 #include <numbers>
 #include <sstream>
 
+#include "ikspes/checkpoint.hpp"
 #include "ikspes/kernel.hpp"
 #include "ikspes/neighbours.hpp"
 
@@ -75,6 +76,15 @@ struct Solver::State {
   std::vector<Index> wall;
   std::vector<double> wall_nx, wall_ny, wall_x0, wall_y0;
   double wall_p0 = 0;
+
+  // Where run() is (checkpoint.hpp): the stage, the steps done in it, a balance stage's quiet
+  // steps, the stage's result so far and the finished stages; resumed: restored from a snapshot.
+  std::size_t stage_index = 0;
+  long stage_k = 0;
+  bool in_stage = false, resumed = false;
+  int quiet = 0;
+  StageResult partial;
+  std::vector<StageResult> done;
 
   void (*rates)(State&) = nullptr;
   void (*forces)(State&) = nullptr;
@@ -705,10 +715,15 @@ std::size_t Solver::excavate(const std::vector<std::string>& tunnels) {
 StageResult Solver::run_stage(const StageSpec& stage, const SolverHooks& hooks) {
   State& s = *s_;
   const auto t0 = std::chrono::steady_clock::now();
-  StageResult res;
-  res.name = stage.name;
-  res.kind = stage.kind;
-  res.first_step = s.step;
+  // A run resumed inside this stage continues it: set-up done, result so far from the snapshot.
+  const bool resuming = s.in_stage;
+  s.in_stage = false;
+  const long k0 = resuming ? s.stage_k + 1 : 1;
+  StageResult res = resuming ? s.partial : StageResult{};
+  if (!resuming) res.name = stage.name, res.kind = stage.kind, res.first_step = s.step;
+  auto elapsed = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
   s.damping = stage.damping;
   s.fracture = s.scene.solver.fracture && stage.fracture;
   const int every = s.scene.output.every, hist = s.scene.output.history_every;
@@ -731,6 +746,23 @@ StageResult Solver::run_stage(const StageSpec& stage, const SolverHooks& hooks) 
       hooks.progress({&stage, k, stage.steps, s.step, s.time, s.tensile, s.shear});
   };
 
+  // Every output.checkpoint_every steps, or when a stop is requested: checkpoint (and stop).
+  auto resume_point = [&](long k, int quiet) {
+    if (k == stage.steps) return;  // the end of the stage is one (run())
+    const long every_ck = s.scene.output.checkpoint_every;
+    const int sig = hooks.stop ? hooks.stop() : 0;
+    if (sig == 0 && (every_ck <= 0 || s.step % every_ck != 0)) return;
+    s.in_stage = true, s.stage_k = k, s.quiet = quiet, s.partial = res;
+    s.partial.seconds = res.seconds + elapsed();
+    if (hooks.checkpoint) hooks.checkpoint();
+    s.in_stage = false;
+    if (sig == 0) return;
+    if (hooks.frame) hooks.frame("interrupted");
+    throw Interrupted("interrupted by signal " + std::to_string(sig) + " at step " +
+                          std::to_string(s.step) + " (stage " + stage.name + ")",
+                      sig, s.step);
+  };
+
   auto guarded = [&](auto&& body) {
     try {
       body();
@@ -747,28 +779,31 @@ StageResult Solver::run_stage(const StageSpec& stage, const SolverHooks& hooks) 
     // -support_pressure I (a fictitious support pressure without stiffness: they move with the
     // wall and their stress is prescribed); at the end they are removed, or stay as the support.
     const auto sel = tunnel_selection(s.scene, stage.tunnels, s.opened);
-    find_wall(s, sel);
-    s.ramp.clear(), s.ramp_sxx.clear(), s.ramp_syy.clear(), s.ramp_szz.clear();
-    s.ramp_sxy.clear();
-    double p0 = 0.0;
-    for (std::size_t i = 0; i < s.p.size(); ++i) {
-      if (s.state[i] != static_cast<std::uint8_t>(ParticleState::Tunnel) ||
-          !selected(sel, s.tunnel[i]))
-        continue;
-      s.ramp.push_back(static_cast<Index>(i));
-      s.ramp_sxx.push_back(s.sxx[i]), s.ramp_syy.push_back(s.syy[i]);
-      s.ramp_szz.push_back(s.szz[i]), s.ramp_sxy.push_back(s.sxy[i]);
-      p0 -= 0.5 * (s.sxx[i] + s.syy[i]);
-      s.prescribed[i] = 1;
+    if (!resuming) {
+      find_wall(s, sel);
+      s.ramp.clear(), s.ramp_sxx.clear(), s.ramp_syy.clear(), s.ramp_szz.clear();
+      s.ramp_sxy.clear();
+      double p0 = 0.0;
+      for (std::size_t i = 0; i < s.p.size(); ++i) {
+        if (s.state[i] != static_cast<std::uint8_t>(ParticleState::Tunnel) ||
+            !selected(sel, s.tunnel[i]))
+          continue;
+        s.ramp.push_back(static_cast<Index>(i));
+        s.ramp_sxx.push_back(s.sxx[i]), s.ramp_syy.push_back(s.syy[i]);
+        s.ramp_szz.push_back(s.szz[i]), s.ramp_sxy.push_back(s.sxy[i]);
+        p0 -= 0.5 * (s.sxx[i] + s.syy[i]);
+        s.prescribed[i] = 1;
+      }
+      s.wall_p0 = s.ramp.empty() ? 0.0 : p0 / double(s.ramp.size());
+      s.ramp_ps = stage.support_pressure;
+      s.ramp_steps = stage.steps, s.ramp_done = 0;
     }
-    s.wall_p0 = s.ramp.empty() ? 0.0 : p0 / double(s.ramp.size());
-    s.ramp_ps = stage.support_pressure;
-    s.ramp_steps = stage.steps, s.ramp_done = 0;
     guarded([&] {
-      for (long k = 1; k <= stage.steps; ++k) {
+      for (long k = k0; k <= stage.steps; ++k) {
         step();
         res.steps = k;
         after_step(k);
+        resume_point(k, 0);
       }
     });
     {
@@ -785,8 +820,8 @@ StageResult Solver::run_stage(const StageSpec& stage, const SolverHooks& hooks) 
     }
   } else {
     guarded([&] {
-      int quiet = 0;
-      for (long k = 1; k <= stage.steps; ++k) {
+      int quiet = resuming ? s.quiet : 0;
+      for (long k = k0; k <= stage.steps; ++k) {
         step();
         res.steps = k;
         after_step(k);
@@ -797,13 +832,14 @@ StageResult Solver::run_stage(const StageSpec& stage, const SolverHooks& hooks) 
             break;
           }
         }
+        resume_point(k, quiet);
       }
     });
   }
   res.tensile = s.tensile;
   res.shear = s.shear;
   res.convergence = convergence(s);
-  res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  res.seconds += elapsed();
   if (hooks.history) hooks.history(history_row(stage.name));
   if (hooks.frame) hooks.frame(stage.name);
   if (hooks.stage_end) hooks.stage_end(res);
@@ -811,11 +847,22 @@ StageResult Solver::run_stage(const StageSpec& stage, const SolverHooks& hooks) 
 }
 
 std::vector<StageResult> Solver::run(const SolverHooks& hooks) {
-  if (hooks.frame) hooks.frame("initial");
-  if (hooks.history) hooks.history(history_row("initial"));
-  std::vector<StageResult> out;
-  for (const auto& st : s_->scene.stages) out.push_back(run_stage(st, hooks));
-  return out;
+  State& s = *s_;
+  if (!s.resumed) {
+    if (hooks.frame) hooks.frame("initial");
+    if (hooks.history) hooks.history(history_row("initial"));
+  }
+  const auto& stages = s.scene.stages;
+  while (s.stage_index < stages.size()) {
+    s.done.push_back(run_stage(stages[s.stage_index], hooks));
+    s.stage_index += 1;
+    if (hooks.checkpoint) hooks.checkpoint();  // the end of every stage is a resume point
+    if (const int sig = hooks.stop ? hooks.stop() : 0; sig != 0)
+      throw Interrupted("interrupted by signal " + std::to_string(sig) + " at step " +
+                            std::to_string(s.step) + " (end of stage " + s.done.back().name + ")",
+                        sig, s.step);
+  }
+  return s.done;
 }
 
 // ---- Accessors ------------------------------------------------------------------------------
@@ -877,6 +924,81 @@ std::vector<double> Solver::acceleration(int component) const {
 std::array<double, 4> Solver::velocity_gradient(std::size_t i) {
   s_->rates(*s_);
   return {s_->lxx[i], s_->lxy[i], s_->lyx[i], s_->lyy[i]};
+}
+
+// ---- Checkpoints (checkpoint.hpp) -----------------------------------------------------------
+
+SolverSnapshot Solver::snapshot() const {
+  const State& s = *s_;
+  SolverSnapshot c;
+  c.particles = s.p;
+  c.ax = s.ax, c.ay = s.ay, c.isolated = s.isolated, c.prescribed = s.prescribed;
+  const auto bx = s.nbr.built_x(), by = s.nbr.built_y();
+  c.neighbour_x.assign(bx.begin(), bx.end()), c.neighbour_y.assign(by.begin(), by.end());
+  c.step = s.step, c.time = s.time, c.dt = s.dt, c.fixed_dt = s.fixed_dt;
+  c.tensile = s.tensile, c.shear = s.shear;
+  c.ramp = s.ramp, c.ramp_sxx = s.ramp_sxx, c.ramp_syy = s.ramp_syy, c.ramp_szz = s.ramp_szz;
+  c.ramp_sxy = s.ramp_sxy, c.ramp_ps = s.ramp_ps;
+  c.ramp_steps = s.ramp_steps, c.ramp_done = s.ramp_done;
+  c.opened.assign(s.opened.begin(), s.opened.end());
+  c.wall = s.wall, c.wall_nx = s.wall_nx, c.wall_ny = s.wall_ny;
+  c.wall_x0 = s.wall_x0, c.wall_y0 = s.wall_y0, c.wall_p0 = s.wall_p0;
+  c.stage_index = s.stage_index, c.stage_step = s.stage_k, c.in_stage = s.in_stage;
+  c.quiet = s.quiet, c.partial = s.partial, c.done = s.done;
+  return c;
+}
+
+void Solver::restore(const SolverSnapshot& c) {
+  State& s = *s_;
+  const std::size_t n = s.p.size();
+  auto need = [&](bool ok, const std::string& what) {
+    if (!ok) throw InputError("checkpoint does not fit the scene: " + what);
+  };
+  need(c.particles.size() == n, "particle count " + std::to_string(c.particles.size()) +
+                                    ", the solver has " + std::to_string(n));
+  need(c.ax.size() == n && c.ay.size() == n && c.isolated.size() == n &&
+           c.prescribed.size() == n && c.neighbour_x.size() == n && c.neighbour_y.size() == n,
+       "per-particle arrays of the wrong length");
+  need(c.ramp_sxx.size() == c.ramp.size() && c.ramp_syy.size() == c.ramp.size() &&
+           c.ramp_szz.size() == c.ramp.size() && c.ramp_sxy.size() == c.ramp.size(),
+       "excavation ramp arrays of different lengths");
+  need(c.wall_nx.size() == c.wall.size() && c.wall_ny.size() == c.wall.size() &&
+           c.wall_x0.size() == c.wall.size() && c.wall_y0.size() == c.wall.size(),
+       "wall arrays of different lengths");
+  for (const auto i : c.ramp) need(i < n, "excavation ramp particle out of range");
+  for (const auto i : c.wall) need(i < n, "wall particle out of range");
+  need(c.opened.size() == s.opened.size(), "tunnel count");
+  need(c.stage_index <= s.scene.stages.size(), "stage index");
+  // Copy into the existing arrays: the solver's views point at them.
+  for (const auto& f : field_registry()) {
+    if (f.type == ValueType::Float64) {
+      for (int k = 0; k < stored_components(f.shape); ++k) {
+        const auto from = c.particles.real(f.id, k);
+        std::copy(from.begin(), from.end(), s.p.real(f.id, k).begin());
+      }
+    } else if (f.type == ValueType::Int32) {
+      const auto from = c.particles.int32(f.id);
+      std::copy(from.begin(), from.end(), s.p.int32(f.id).begin());
+    } else {
+      const auto from = c.particles.uint8(f.id);
+      std::copy(from.begin(), from.end(), s.p.uint8(f.id).begin());
+    }
+  }
+  s.ax = c.ax, s.ay = c.ay, s.isolated = c.isolated, s.prescribed = c.prescribed;
+  s.nbr.build(c.neighbour_x, c.neighbour_y, std::sqrt(s.support2), s.skin);
+  s.step = c.step, s.time = c.time, s.dt = c.dt, s.fixed_dt = c.fixed_dt;
+  s.tensile = c.tensile, s.shear = c.shear;
+  s.ramp = c.ramp, s.ramp_sxx = c.ramp_sxx, s.ramp_syy = c.ramp_syy, s.ramp_szz = c.ramp_szz;
+  s.ramp_sxy = c.ramp_sxy, s.ramp_ps = c.ramp_ps;
+  s.ramp_steps = c.ramp_steps, s.ramp_done = c.ramp_done;
+  s.opened.assign(c.opened.begin(), c.opened.end());
+  s.wall = c.wall, s.wall_nx = c.wall_nx, s.wall_ny = c.wall_ny;
+  s.wall_x0 = c.wall_x0, s.wall_y0 = c.wall_y0, s.wall_p0 = c.wall_p0;
+  s.stage_index = c.stage_index, s.stage_k = c.stage_step, s.in_stage = c.in_stage;
+  s.quiet = c.quiet, s.partial = c.partial, s.done = c.done;
+  s.resumed = true;
+  s.refresh_lists();       // active and drifting particles, mark roles
+  s.cache_stress_terms();  // sigma / rho^2 as the last step left them
 }
 
 }  // namespace ikspes

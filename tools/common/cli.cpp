@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "ikspes/error.hpp"
+#include "ikspes/solver.hpp"
 
 #ifndef IKSPES_VERSION
 #define IKSPES_VERSION "0.1.0"
@@ -96,7 +97,8 @@ std::string Parser::help() const {
     s << "\nExample" << (examples_.size() > 1 ? "s" : "") << ":\n";
     for (const auto& [cmd, what] : examples_) s << "  " << cmd << "\n      " << what << "\n";
   }
-  s << "\nExit codes: 0 success, 1 bad input or failed run, 2 bad usage.\n";
+  s << "\nExit codes: 0 success, 1 bad input or failed run, 2 bad usage, 130 / 143 stopped by "
+       "SIGINT / SIGTERM.\n";
   return s.str();
 }
 
@@ -168,6 +170,9 @@ int run_tool(const std::string& program, const std::function<int()>& body) {
   } catch (const UsageError& e) {
     std::cerr << program << ": " << e.what() << "\nTry '" << program << " --help'.\n";
     return kExitUsage;
+  } catch (const Interrupted& e) {
+    std::cerr << program << ": " << e.what() << "\n";
+    return 128 + e.signal();  // the shell's convention: 130 for SIGINT, 143 for SIGTERM
   } catch (const InputError& e) {
     std::cerr << program << ": error: " << e.what() << "\n";
     return kExitFailure;

@@ -3,11 +3,13 @@
 #include <omp.h>
 
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
 #include "cli.hpp"
 #include "ikspes/atomic_file.hpp"
+#include "ikspes/checkpoint.hpp"
 #include "ikspes/io/run_writer.hpp"
 
 namespace ikspes::pipeline {
@@ -53,14 +55,96 @@ std::string summary_json(const Scene& scene, const Solved& s) {
   return j.dump(2) + "\n";
 }
 
-}  // namespace
+volatile std::sig_atomic_t g_signal = 0;
 
-Solved solve(const Scene& scene, Particles particles, const fs::path& dir) {
+extern "C" void on_stop_signal(int sig) {
+  g_signal = sig;
+  std::signal(sig, SIG_DFL);  // a second signal ends the process at once
+}
+
+// SIGINT and SIGTERM request a stop at the next step while the solver runs.
+class StopSignals {
+ public:
+  StopSignals() {
+    g_signal = 0;
+    struct sigaction sa {};
+    sa.sa_handler = on_stop_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, &old_int_);
+    sigaction(SIGTERM, &sa, &old_term_);
+  }
+  ~StopSignals() {
+    sigaction(SIGINT, &old_int_, nullptr);
+    sigaction(SIGTERM, &old_term_, nullptr);
+  }
+  StopSignals(const StopSignals&) = delete;
+  StopSignals& operator=(const StopSignals&) = delete;
+
+ private:
+  struct sigaction old_int_ {
+  }, old_term_{};
+};
+
+std::vector<Field> frame_fields(const Scene& scene) {
   std::vector<Field> fields;
   for (const auto& name : scene.output.fields)
     if (auto f = find_field(name)) fields.push_back(*f);
-  io::RunWriter writer(dir, fields);
+  return fields;
+}
+
+Solved run_solver(const Scene& scene, Solver& solver, io::RunWriter& writer, const fs::path& dir,
+                  const std::string& resume_hint);
+
+}  // namespace
+
+std::string resume_command(const std::string& program, const cli::Args& args, const fs::path& dir) {
+  auto quote = [](const std::string& t) {
+    if (t.find_first_of(" '\"$\\`*?[]{}()<>|&;!#~") == std::string::npos) return t;
+    std::string q = "'";
+    for (const char c : t) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    return q + "'";
+  };
+  std::string cmd = program;
+  for (const auto& p : args.positional) cmd += " " + quote(p);
+  cmd += " -o " + quote(dir.string());
+  for (const auto& v : args.all("set")) cmd += " --set " + quote(v);
+  return cmd + " --resume";
+}
+
+fs::path checkpoint_file(const fs::path& dir) {
+  return dir / "checkpoint.bin";
+}
+
+Solved solve(const Scene& scene, Particles particles, const fs::path& dir,
+             const std::string& resume_hint) {
+  io::RunWriter writer(dir, frame_fields(scene));
+  // A new run: the previous run's checkpoint and summary no longer describe this folder.
+  std::error_code ec;
+  fs::remove(checkpoint_file(dir), ec);
+  fs::remove(dir / "summary.json", ec);
   Solver solver(scene, std::move(particles));
+  return run_solver(scene, solver, writer, dir, resume_hint);
+}
+
+Solved resume(const Scene& scene, const fs::path& dir, const std::string& resume_hint) {
+  Checkpoint ck = read_checkpoint(checkpoint_file(dir), scene);
+  Solver solver(scene, ck.solver.particles);
+  solver.restore(ck.solver);
+  const auto stages_done = ck.solver.done.size();
+  ck.solver = {};  // the solver holds the state now
+  io::RunWriter writer(dir, frame_fields(scene), ck.history_rows, ck.frames);
+  std::error_code ec;
+  fs::remove(dir / "summary.json", ec);
+  std::printf("Resuming from %s at step %ld (%zu of %zu stages done)\n",
+              checkpoint_file(dir).string().c_str(), solver.step_count(), stages_done,
+              scene.stages.size());
+  return run_solver(scene, solver, writer, dir, resume_hint);
+}
+
+namespace {
+
+Solved run_solver(const Scene& scene, Solver& solver, io::RunWriter& writer, const fs::path& dir,
+                  const std::string& resume_hint) {
   Solved out;
   out.particles = solver.particles().size();
   out.threads = omp_get_max_threads();
@@ -72,6 +156,18 @@ Solved solve(const Scene& scene, Particles particles, const fs::path& dir) {
     writer.frame(solver.particles(), solver.step_count(), solver.time(), stage);
   };
   hooks.history = [&](const HistoryRow& r) { writer.history(r); };
+  const std::uint64_t hash = scene_hash(scene);
+  hooks.checkpoint = [&] {
+    Checkpoint ck;
+    ck.version = ikspes_version();
+    ck.scene_hash = hash;
+    ck.solver = solver.snapshot();
+    ck.history_rows = writer.history_rows();
+    ck.frames = writer.records();
+    write_checkpoint(checkpoint_file(dir), ck);
+  };
+  hooks.stop = [] { return static_cast<int>(g_signal); };
+  const StopSignals signals;
   if (tty) {
     auto stage_t0 = std::chrono::steady_clock::now();
     const StageSpec* current = nullptr;
@@ -89,7 +185,14 @@ Solved solve(const Scene& scene, Particles particles, const fs::path& dir) {
     };
     hooks.stage_end = [](const StageResult&) { std::printf("\n"); };
   }
-  out.stages = solver.run(hooks);
+  try {
+    out.stages = solver.run(hooks);
+  } catch (const Interrupted& e) {
+    if (tty) std::printf("\n");
+    throw Interrupted(std::string(e.what()) + "; wrote " + checkpoint_file(dir).string() +
+                          " and a frame. Continue with: " + resume_hint,
+                      e.signal(), e.step());
+  }
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   out.steps = solver.step_count();
   out.tensile = solver.tensile_failures();
@@ -97,6 +200,8 @@ Solved solve(const Scene& scene, Particles particles, const fs::path& dir) {
   write_text_file(dir / "summary.json", summary_json(scene, out));
   return out;
 }
+
+}  // namespace
 
 void print_solved(const Solved& s, const fs::path& dir) {
   std::printf("Solved %zu particles, %ld steps in %.1f s (%.3g particle-steps/s, %d threads)\n",

@@ -3,8 +3,10 @@
 #pragma once
 
 #include <filesystem>
+#include <string>
 #include <vector>
 
+#include "cli.hpp"
 #include "ikspes/particles.hpp"
 #include "ikspes/scene.hpp"
 #include "ikspes/solver.hpp"
@@ -21,7 +23,22 @@ struct Solved {
 
 // Runs every stage of the scene from `particles`, writing into dir. Progress goes to stdout
 // when it is a terminal. On a blow-up the last state is written as a frame, then BlowUpError.
-Solved solve(const Scene& scene, Particles particles, const std::filesystem::path& dir);
+//
+// Checkpoints go to dir/checkpoint.bin (every output.checkpoint_every steps, at the end of every
+// stage). SIGINT and SIGTERM finish the current step, write a checkpoint and a frame, and throw
+// Interrupted (exit 130 / 143) with a message that ends with `resume_hint`.
+Solved solve(const Scene& scene, Particles particles, const std::filesystem::path& dir,
+             const std::string& resume_hint = "--resume");
+// Continues the run in dir from dir/checkpoint.bin (InputError if there is none, or it is
+// corrupt, or it belongs to another scene or version): history.csv and the frames continue
+// without duplicates.
+Solved resume(const Scene& scene, const std::filesystem::path& dir,
+              const std::string& resume_hint = "--resume");
+// The command that resumes a run: `program [SCENE] -o DIR [--set ...] --resume`.
+std::string resume_command(const std::string& program, const cli::Args& args,
+                           const std::filesystem::path& dir);
+// The checkpoint of a run folder.
+std::filesystem::path checkpoint_file(const std::filesystem::path& dir);
 
 void print_solved(const Solved& s, const std::filesystem::path& dir);
 

@@ -105,6 +105,9 @@ class NeighbourSearch {
   const CellList& cells() const { return cells_; }
   double radius() const { return radius_; }
   double skin() const { return skin_; }
+  // Positions at the last build (checkpoints rebuild the list from them).
+  std::span<const double> built_x() const { return x_built_; }
+  std::span<const double> built_y() const { return y_built_; }
 
  private:
   CellList cells_;

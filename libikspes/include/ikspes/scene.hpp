@@ -141,6 +141,7 @@ struct OutputSpec {
   int every = 500;                  // frame interval [steps]
   std::vector<std::string> fields;  // registry field names written to frames
   int history_every = 10;           // history.csv row interval [steps]
+  int checkpoint_every = 1000;      // checkpoint.bin interval [steps]; 0: only at stage ends
 };
 
 struct Scene {

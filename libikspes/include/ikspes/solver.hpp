@@ -88,7 +88,28 @@ struct SolverHooks {
   std::function<void(const HistoryRow&)> history;
   std::function<void(const StageResult&)> stage_end;
   std::function<void(const Progress&)> progress;  // about every 1 % of a stage
+  // Resume points (checkpoint.hpp): every output.checkpoint_every steps inside a stage and at
+  // the end of every stage, with Solver::snapshot() describing the state to continue from.
+  std::function<void()> checkpoint;
+  // Polled after every step; when it returns a signal number (not 0) the run stops at the next
+  // resume point: checkpoint hook, frame hook ("interrupted"), then Interrupted.
+  std::function<int()> stop;
 };
+
+// A run stopped on request (SIGINT, SIGTERM) after a checkpoint: exit code 128 + signal.
+class Interrupted : public std::runtime_error {
+ public:
+  Interrupted(const std::string& what, int signal, long step)
+      : std::runtime_error(what), signal_(signal), step_(step) {}
+  int signal() const { return signal_; }
+  long step() const { return step_; }
+
+ private:
+  int signal_;
+  long step_;
+};
+
+struct SolverSnapshot;  // checkpoint.hpp
 
 class Solver {
  public:
@@ -129,6 +150,12 @@ class Solver {
   // Recomputes the rates of the current state and returns the velocity gradient of particle i,
   // {dvx/dx, dvx/dy, dvy/dx, dvy/dy} (tests).
   std::array<double, 4> velocity_gradient(std::size_t i);
+
+  // Everything needed to continue bit for bit (checkpoint.hpp), and back. restore() takes a
+  // snapshot of a solver built from the same scene and the snapshot's particles; run() then
+  // continues from the snapshot's stage and step.
+  SolverSnapshot snapshot() const;
+  void restore(const SolverSnapshot& snap);
 
   struct State;
 

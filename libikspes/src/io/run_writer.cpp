@@ -29,6 +29,68 @@ RunWriter::RunWriter(fs::path dir, std::vector<Field> fields)
   write_pvd();
 }
 
+RunWriter::RunWriter(fs::path dir, std::vector<Field> fields, std::uint64_t history_rows,
+                     const std::vector<FrameRecord>& frames)
+    : dir_(std::move(dir)), fields_(std::move(fields)) {
+  const fs::path h = dir_ / "history.csv";
+  {
+    // Keep the header and the first history_rows complete lines.
+    const std::string text = read_text_file(h);
+    std::size_t end = 0;
+    for (std::uint64_t line = 0; line <= history_rows; ++line) {
+      const auto nl = text.find('\n', end);
+      if (nl == std::string::npos)
+        throw InputError(h.string() + ": holds " + std::to_string(line == 0 ? 0 : line - 1) +
+                         " complete rows, the checkpoint counts " + std::to_string(history_rows) +
+                         ": the run folder does not match its checkpoint");
+      end = nl + 1;
+    }
+    std::error_code ec;
+    fs::resize_file(h, end, ec);
+    if (ec)
+      throw InputError(h.string() + ": cannot be cut back to the checkpoint: " + ec.message());
+  }
+  history_ = std::fopen(h.c_str(), "a");
+  if (!history_) throw InputError(h.string() + ": cannot open for writing");
+  history_rows_ = history_rows;
+  for (const auto& r : frames) {
+    if (!fs::exists(dir_ / r.file))
+      throw InputError((dir_ / r.file).string() +
+                       ": missing, but listed in the checkpoint: the run folder does not match "
+                       "its checkpoint");
+    list({r.file, r.step, r.time, r.stage});
+  }
+  count_ = static_cast<int>(frames.size());
+  // Frames written after the checkpoint, and temporary files of a killed run, go.
+  std::error_code ec;
+  for (const auto& folder : {dir_ / "frames", dir_}) {
+    std::vector<fs::path> drop;
+    for (const auto& e : fs::directory_iterator(folder, ec)) {
+      const std::string n = e.path().filename().string();
+      int k = -1;
+      if (n.find(".tmp-") != std::string::npos)
+        drop.push_back(e.path());
+      else if (folder != dir_ && std::sscanf(n.c_str(), "frame_%d.vtu", &k) == 1 && k >= count_)
+        drop.push_back(e.path());
+    }
+    for (const auto& p : drop) fs::remove(p, ec);
+  }
+  write_pvd();
+  write_index();
+}
+
+std::vector<FrameRecord> RunWriter::records() const {
+  std::vector<FrameRecord> out;
+  for (const auto& f : all_) out.push_back({f.file.generic_string(), f.step, f.time, f.stage});
+  return out;
+}
+
+void RunWriter::list(const Frame& f) {
+  all_.push_back(f);
+  if (!frames_.empty() && frames_.back().step == f.step) frames_.pop_back();
+  frames_.push_back(f);
+}
+
 RunWriter::~RunWriter() {
   if (history_) std::fclose(history_);
 }
@@ -42,9 +104,7 @@ void RunWriter::frame(Particles& particles, long step, double time, const std::s
   opt.time = time;
   opt.fields = fields_;
   write_particles_vtu(dir_ / rel, particles, opt);
-  all_.push_back({rel, step, time, stage});
-  if (!frames_.empty() && frames_.back().step == step) frames_.pop_back();
-  frames_.push_back({rel, step, time, stage});
+  list({rel, step, time, stage});
   write_pvd();
   write_index();
 }
@@ -86,6 +146,7 @@ void RunWriter::history(const HistoryRow& r) {
                r.stage.c_str(), r.support_pressure, r.convergence);
   if (std::fflush(history_) != 0)
     throw InputError((dir_ / "history.csv").string() + ": write failed (disk full?)");
+  history_rows_ += 1;
 }
 
 }  // namespace ikspes::io

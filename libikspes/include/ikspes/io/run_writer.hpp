@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "ikspes/checkpoint.hpp"
 #include "ikspes/particles.hpp"
 #include "ikspes/solver.hpp"
 
@@ -19,6 +20,11 @@ class RunWriter {
   // Creates dir/frames; starts a new result.pvd and history.csv (a previous run's are replaced).
   // `fields`: the point arrays of each frame (empty = every output field).
   RunWriter(std::filesystem::path dir, std::vector<Field> fields);
+  // Continues a run folder from a checkpoint: history.csv is cut back to its first
+  // `history_rows` rows, frames written after the checkpoint are deleted, result.pvd and
+  // frames.csv list the checkpoint's frames. InputError if the folder holds less than that.
+  RunWriter(std::filesystem::path dir, std::vector<Field> fields, std::uint64_t history_rows,
+            const std::vector<FrameRecord>& frames);
   ~RunWriter();
   RunWriter(const RunWriter&) = delete;
   RunWriter& operator=(const RunWriter&) = delete;
@@ -36,10 +42,14 @@ class RunWriter {
     std::string stage;
   };
   const std::vector<Frame>& frames() const { return frames_; }
+  // For checkpoints: history rows written, every frame written.
+  std::uint64_t history_rows() const { return history_rows_; }
+  std::vector<FrameRecord> records() const;
 
  private:
   void write_pvd() const;
   void write_index() const;
+  void list(const Frame& f);
 
   std::filesystem::path dir_;
   std::vector<Field> fields_;
@@ -47,6 +57,7 @@ class RunWriter {
   std::vector<Frame> all_;     // every frame written (frames.csv)
   std::FILE* history_ = nullptr;
   int count_ = 0;
+  std::uint64_t history_rows_ = 0;
 };
 
 }  // namespace ikspes::io
