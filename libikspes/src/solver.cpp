@@ -956,8 +956,8 @@ void Solver::restore(const SolverSnapshot& c) {
   };
   need(c.particles.size() == n, "particle count " + std::to_string(c.particles.size()) +
                                     ", the solver has " + std::to_string(n));
-  need(c.ax.size() == n && c.ay.size() == n && c.isolated.size() == n &&
-           c.prescribed.size() == n && c.neighbour_x.size() == n && c.neighbour_y.size() == n,
+  need(c.ax.size() == n && c.ay.size() == n && c.isolated.size() == n && c.prescribed.size() == n &&
+           c.neighbour_x.size() == n && c.neighbour_y.size() == n,
        "per-particle arrays of the wrong length");
   need(c.ramp_sxx.size() == c.ramp.size() && c.ramp_syy.size() == c.ramp.size() &&
            c.ramp_szz.size() == c.ramp.size() && c.ramp_sxy.size() == c.ramp.size(),
