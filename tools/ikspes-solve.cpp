@@ -38,10 +38,10 @@ int main(int argc, char** argv) {
     if (!out) throw UsageError("missing --output DIR");
     const fs::path dir = *out;
     pipeline::check_output_dir(dir);
+    const std::string hint = pipeline::resume_command("ikspes-solve", a, dir);
     if (a.positional.empty() && fs::exists(dir / "scene.json"))
       a.positional.push_back((dir / "scene.json").string());
     const Scene scene = pipeline::scene_from_args(a);
-    const std::string hint = pipeline::resume_command("ikspes-solve", a, dir);
     if (a.has("resume")) {
       std::printf("Scene %s\n", scene.source.c_str());
       pipeline::print_solved(pipeline::resume(scene, dir, hint), dir);

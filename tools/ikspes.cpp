@@ -96,11 +96,11 @@ int run(int argc, char** argv) {
   const std::filesystem::path dir = a.get("output").value_or("ikspes-run");
   if (a.has("resume") && a.has("dry-run"))
     throw UsageError("--resume and --dry-run exclude each other");
+  const std::string hint = pipeline::resume_command("ikspes run", a, dir);
   if (a.has("resume") && a.positional.empty() && std::filesystem::exists(dir / "scene.json"))
     a.positional.push_back((dir / "scene.json").string());
   const Scene scene = pipeline::scene_from_args(a);
   pipeline::check_output_dir(dir);
-  const std::string hint = pipeline::resume_command("ikspes run", a, dir);
   if (a.has("dry-run")) {
     const GeometrySet g = pipeline::build_geometry(scene);
     print_plan(scene, g, geometry::estimate_particle_count(scene));
