@@ -368,6 +368,8 @@ TEST_F(Reliability, KilledMidStageResumesToTheSameOutputsWithOtherThreadCounts) 
   EXPECT_GT(at, 0);
   EXPECT_LT(at, 200);  // inside the balance stage
   EXPECT_FALSE(fs::exists(k / "summary.json"));
+  // The killed run's folder lists complete frames only.
+  for (const auto& f : listed_frames(k)) EXPECT_NO_THROW(io::read_particles_vtu(k / f)) << f;
   const Result r = run("ikspes-solve", {"-o", k.string(), "--resume"}, dir_ / "resume.log");
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_THAT(r.out, HasSubstr("Resuming from " + (k / "checkpoint.bin").string() + " at step"));
