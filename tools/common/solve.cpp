@@ -2,6 +2,7 @@
 
 #include <omp.h>
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -27,10 +28,11 @@ std::string summary_json(const Scene& scene, const Solved& s) {
   j["scene"] = scene.source;
   j["particles"] = s.particles;
   j["steps"] = s.steps;
+  if (s.resumed_at >= 0) j["resumed_at_step"] = s.resumed_at;  // the figures below: since then
+  const double run = double(s.steps - std::max(0L, s.resumed_at));
   j["wall_time_s"] = s.seconds;
-  j["steps_per_second"] = s.seconds > 0 ? double(s.steps) / s.seconds : 0.0;
-  j["particle_steps_per_second"] =
-      s.seconds > 0 ? double(s.steps) * double(s.particles) / s.seconds : 0.0;
+  j["steps_per_second"] = s.seconds > 0 ? run / s.seconds : 0.0;
+  j["particle_steps_per_second"] = s.seconds > 0 ? run * double(s.particles) / s.seconds : 0.0;
   j["threads"] = s.threads;
   j["failures"] = {{"tensile", s.tensile}, {"shear", s.shear}, {"total", s.tensile + s.shear}};
   auto& stages = j["stages"] = nlohmann::ordered_json::array();
@@ -93,7 +95,7 @@ std::vector<Field> frame_fields(const Scene& scene) {
 }
 
 Solved run_solver(const Scene& scene, Solver& solver, io::RunWriter& writer, const fs::path& dir,
-                  const std::string& resume_hint);
+                  const std::string& resume_hint, long resumed_at);
 
 }  // namespace
 
@@ -123,7 +125,7 @@ Solved solve(const Scene& scene, Particles particles, const fs::path& dir,
   fs::remove(checkpoint_file(dir), ec);
   fs::remove(dir / "summary.json", ec);
   Solver solver(scene, std::move(particles));
-  return run_solver(scene, solver, writer, dir, resume_hint);
+  return run_solver(scene, solver, writer, dir, resume_hint, -1);
 }
 
 Solved resume(const Scene& scene, const fs::path& dir, const std::string& resume_hint) {
@@ -138,14 +140,15 @@ Solved resume(const Scene& scene, const fs::path& dir, const std::string& resume
   std::printf("Resuming from %s at step %ld (%zu of %zu stages done)\n",
               checkpoint_file(dir).string().c_str(), solver.step_count(), stages_done,
               scene.stages.size());
-  return run_solver(scene, solver, writer, dir, resume_hint);
+  return run_solver(scene, solver, writer, dir, resume_hint, solver.step_count());
 }
 
 namespace {
 
 Solved run_solver(const Scene& scene, Solver& solver, io::RunWriter& writer, const fs::path& dir,
-                  const std::string& resume_hint) {
+                  const std::string& resume_hint, long resumed_at) {
   Solved out;
+  out.resumed_at = resumed_at;
   out.particles = solver.particles().size();
   out.threads = omp_get_max_threads();
   const bool tty = cli::stdout_is_terminal();
@@ -204,9 +207,12 @@ Solved run_solver(const Scene& scene, Solver& solver, io::RunWriter& writer, con
 }  // namespace
 
 void print_solved(const Solved& s, const fs::path& dir) {
-  std::printf("Solved %zu particles, %ld steps in %.1f s (%.3g particle-steps/s, %d threads)\n",
-              s.particles, s.steps, s.seconds,
-              s.seconds > 0 ? double(s.steps) * double(s.particles) / s.seconds : 0.0, s.threads);
+  const long run = s.steps - std::max(0L, s.resumed_at);
+  std::printf(
+      "Solved %zu particles, %ld steps%s in %.1f s (%.3g particle-steps/s, %d threads)\n",
+      s.particles, s.steps,
+      s.resumed_at >= 0 ? (", " + std::to_string(run) + " since the checkpoint").c_str() : "",
+      s.seconds, s.seconds > 0 ? double(run) * double(s.particles) / s.seconds : 0.0, s.threads);
   for (const auto& r : s.stages) {
     std::printf("  %-12s %-8s %7ld steps%s  failures: %zu tensile, %zu shear", r.name.c_str(),
                 kind_name(r.kind), r.steps,

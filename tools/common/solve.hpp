@@ -17,6 +17,7 @@ struct Solved {
   std::vector<StageResult> stages;
   double seconds = 0.0;
   long steps = 0;
+  long resumed_at = -1;  // the checkpoint's step of a resumed run; seconds and rates: since it
   std::size_t particles = 0, tensile = 0, shear = 0;
   int threads = 1;
 };
