@@ -106,7 +106,7 @@ int run(int argc, char** argv) {
     print_plan(scene, g, geometry::estimate_particle_count(scene));
     std::printf(
         "Would write %s/{scene.json,geometry.vtp,particles.vtu,frames/,result.pvd,"
-        "history.csv,summary.json}. Scene is valid.\n",
+        "history.csv,checkpoint.bin,summary.json}. Scene is valid.\n",
         dir.string().c_str());
     return cli::kExitOk;
   }

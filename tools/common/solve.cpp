@@ -71,6 +71,7 @@ class StopSignals {
     g_signal = 0;
     struct sigaction sa {};
     sa.sa_handler = on_stop_signal;
+    sa.sa_flags = SA_RESTART;  // writes in progress are not cut short
     sigemptyset(&sa.sa_mask);
     sigaction(SIGINT, &sa, &old_int_);
     sigaction(SIGTERM, &sa, &old_term_);
@@ -119,11 +120,11 @@ fs::path checkpoint_file(const fs::path& dir) {
 
 Solved solve(const Scene& scene, Particles particles, const fs::path& dir,
              const std::string& resume_hint) {
-  io::RunWriter writer(dir, frame_fields(scene));
   // A new run: the previous run's checkpoint and summary no longer describe this folder.
   std::error_code ec;
   fs::remove(checkpoint_file(dir), ec);
   fs::remove(dir / "summary.json", ec);
+  io::RunWriter writer(dir, frame_fields(scene));
   Solver solver(scene, std::move(particles));
   return run_solver(scene, solver, writer, dir, resume_hint, -1);
 }
