@@ -10,6 +10,8 @@ packages=(
   clang-format
   # ParaView checks (tests/paraview) and report plots
   paraview xvfb xauth python3-matplotlib
+  # the Slurm test of ikspes-sweep (tests/slurm: a private single-node cluster)
+  slurm-wlm munge
 )
 
 missing=()

@@ -31,6 +31,17 @@ ikspes_test_suite(test_kirsch kirsch ikspes_cli)
 if(TARGET test_kirsch)
   add_dependencies(test_kirsch ikspes ikspes-kirsch)
 endif()
+ikspes_test_suite(test_sweep sweep ikspes_cli nlohmann_json::nlohmann_json)
+if(TARGET test_sweep)
+  add_dependencies(test_sweep ikspes ikspes-sweep)
+endif()
+# The Slurm path of ikspes-sweep on a private single-node cluster (tests/slurm/slurm_sweep.sh):
+# in the default run; skipped (exit 77, with the reason) where Slurm cannot start, unless
+# IKSPES_REQUIRE_SLURM=1 (CI), which makes a skip a failure.
+add_test(NAME slurm_sweep
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_sweep.sh ${PROJECT_BINARY_DIR}/tools
+    ${PROJECT_SOURCE_DIR})
+set_tests_properties(slurm_sweep PROPERTIES SKIP_RETURN_CODE 77 LABELS slurm TIMEOUT 900)
 # ParaView checks (pvbatch on generated state files), when present.
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/paraview/CMakeLists.txt)
   add_subdirectory(paraview)

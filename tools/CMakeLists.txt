@@ -12,7 +12,7 @@ target_compile_definitions(ikspes_cli PUBLIC IKSPES_VERSION="${PROJECT_VERSION}"
 
 foreach(tool ikspes ikspes-outline ikspes-fissures ikspes-seed ikspes-solve ikspes-pvstate
     ikspes-kirsch
-    ikspes-report)
+    ikspes-report ikspes-sweep)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${tool}.cpp)
     add_executable(${tool} ${tool}.cpp)
     target_link_libraries(${tool} PRIVATE ikspes_cli ikspes_flags nlohmann_json::nlohmann_json)

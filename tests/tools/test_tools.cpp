@@ -145,11 +145,20 @@ TEST_F(Tools, DryRunWritesNothing) {
 }
 
 TEST_F(Tools, EveryExampleSceneValidates) {
-  for (const auto& e : fs::directory_iterator(std::string(IKSPES_SOURCE_DIR) + "/examples")) {
-    if (e.path().extension() != ".json") continue;
+  // Every scene under examples/, recursively (the article's cases in examples/article/ too);
+  // sweep files (*.sweep.json) are not scenes: tests/sweep validates them.
+  std::size_t scenes = 0, article = 0;
+  for (const auto& e :
+       fs::recursive_directory_iterator(std::string(IKSPES_SOURCE_DIR) + "/examples")) {
+    if (e.path().extension() != ".json" || e.path().string().ends_with(".sweep.json")) continue;
     const Result r = run("ikspes", "run " + e.path().string() + " --dry-run -o " + at("x"));
     EXPECT_EQ(r.code, 0) << e.path() << "\n" << r.out;
+    EXPECT_THAT(r.out, HasSubstr("Scene is valid")) << e.path();
+    ++scenes;
+    article += e.path().parent_path().filename() == "article" ? 1 : 0;
   }
+  EXPECT_GE(scenes, 25u);
+  EXPECT_EQ(article, 18u);  // A1-A3, B1-B4, C1-C4, D1-D4, the three resolutions
 }
 
 TEST_F(Tools, BadInputExitsOneNamesTheProblemAndWritesNothing) {

@@ -51,6 +51,10 @@ Parser& Parser::positional(const std::string& name, const std::string& help, boo
   pos_.push_back({name, help, required});
   return *this;
 }
+Parser& Parser::positionals(const std::string& name, const std::string& help, bool required) {
+  pos_.push_back({name + "...", help, required, true});
+  return *this;
+}
 Parser& Parser::example(const std::string& command, const std::string& what) {
   examples_.emplace_back(command, what);
   return *this;
@@ -157,7 +161,8 @@ Args Parser::parse(int argc, const char* const* argv, int first) const {
   for (const auto& p : pos_) required += p.required ? 1 : 0;
   if (a.positional.size() < required)
     throw UsageError("missing argument " + pos_[a.positional.size()].name);
-  if (a.positional.size() > pos_.size())
+  const bool variadic = !pos_.empty() && pos_.back().variadic;
+  if (!variadic && a.positional.size() > pos_.size())
     throw UsageError("unexpected argument '" + a.positional[pos_.size()] + "'");
   return a;
 }

@@ -33,6 +33,8 @@ class Parser {
                  const std::string& help);
   Parser& repeated(const std::string& name, const std::string& value_name, const std::string& help);
   Parser& positional(const std::string& name, const std::string& help, bool required);
+  // The last positional takes any number of arguments (at least one if `required`).
+  Parser& positionals(const std::string& name, const std::string& help, bool required);
   Parser& example(const std::string& command, const std::string& what);
   Parser& note(const std::string& text);
 
@@ -52,6 +54,7 @@ class Parser {
   struct Pos {
     std::string name, help;
     bool required;
+    bool variadic = false;
   };
   const Opt* find_long(const std::string& name) const;
   const Opt* find_short(char c) const;

@@ -1,0 +1,301 @@
+// ikspes-sweep: the statistics against known values, the plan (sweep files, shared runs, bad
+// input), and a tiny sweep of 2 scenes x 2 realisations end to end (runs, aggregate, resume).
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "ikspes/error.hpp"
+#include "sweep.hpp"
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+using namespace ikspes;
+
+namespace {
+
+struct Result {
+  int code;
+  std::string out;
+};
+
+Result run(const std::string& cmd) {
+  FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
+  if (!p) return {-1, "popen failed"};
+  std::string out;
+  std::array<char, 4096> buf{};
+  while (std::fgets(buf.data(), buf.size(), p)) out += buf.data();
+  const int status = ::pclose(p);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+std::string tool() { return std::string(IKSPES_TOOLS_DIR) + "/ikspes-sweep"; }
+std::string src(const std::string& rel) { return std::string(IKSPES_SOURCE_DIR) + "/" + rel; }
+
+nlohmann::json read_json(const fs::path& p) {
+  std::ifstream f(p);
+  return nlohmann::json::parse(f);
+}
+
+class SweepDir : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("ikspes-sweep-" +
+            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "-" +
+            std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path dir_;
+};
+
+}  // namespace
+
+// ---- statistics -------------------------------------------------------------------------------
+
+TEST(SweepStats, IncompleteBetaSpecialCases) {
+  EXPECT_NEAR(sweep::incomplete_beta(3.5, 3.5, 0.5), 0.5, 1e-13);
+  EXPECT_NEAR(sweep::incomplete_beta(1.0, 1.0, 0.3), 0.3, 1e-13);
+  EXPECT_NEAR(sweep::incomplete_beta(2.5, 1.0, 0.7), std::pow(0.7, 2.5), 1e-12);
+  EXPECT_EQ(sweep::incomplete_beta(2.0, 3.0, 0.0), 0.0);
+  EXPECT_EQ(sweep::incomplete_beta(2.0, 3.0, 1.0), 1.0);
+}
+
+TEST(SweepStats, StudentTQuantilesMatchTables) {
+  // Two-sided 95 % critical values (any statistics table; R qt(0.975, df)).
+  EXPECT_NEAR(sweep::student_t_quantile(0.975, 1), 12.706204736, 1e-7);
+  EXPECT_NEAR(sweep::student_t_quantile(0.975, 2), 4.302652730, 1e-8);
+  EXPECT_NEAR(sweep::student_t_quantile(0.975, 4), 2.776445105, 1e-8);
+  EXPECT_NEAR(sweep::student_t_quantile(0.975, 10), 2.228138852, 1e-8);
+  EXPECT_NEAR(sweep::student_t_quantile(0.975, 30), 2.042272456, 1e-8);
+  EXPECT_NEAR(sweep::student_t_quantile(0.025, 4), -2.776445105, 1e-8);
+  EXPECT_NEAR(sweep::student_t_cdf(0.0, 7), 0.5, 1e-15);
+  EXPECT_NEAR(sweep::student_t_cdf(2.776445105, 4), 0.975, 1e-9);
+}
+
+TEST(SweepStats, ConfidenceIntervalOfAKnownSample) {
+  // 1..5: mean 3, s = sqrt(2.5); 95 % t interval 3 -+ 2.776445 * sqrt(2.5 / 5)
+  // = [1.036757, 4.963243] (R: t.test(1:5)$conf.int).
+  const sweep::Summary s = sweep::summarise({1, 2, 3, 4, 5});
+  EXPECT_EQ(s.n, 5u);
+  EXPECT_DOUBLE_EQ(s.mean, 3.0);
+  EXPECT_NEAR(s.sd, std::sqrt(2.5), 1e-14);
+  ASSERT_TRUE(s.has_ci);
+  EXPECT_NEAR(s.ci_low, 1.036757, 1e-6);
+  EXPECT_NEAR(s.ci_high, 4.963243, 1e-6);
+  EXPECT_EQ(s.min, 1.0);
+  EXPECT_EQ(s.max, 5.0);
+  // One value: a mean, no interval.
+  const sweep::Summary one = sweep::summarise({7});
+  EXPECT_EQ(one.mean, 7.0);
+  EXPECT_FALSE(one.has_ci);
+}
+
+TEST(SweepStats, WelchTestOfAKnownPair) {
+  // R: t.test(1:5, c(2, 4, 6, 8, 10)): t = -1.8974, df = 5.8824, p-value = 0.1075.
+  const sweep::Welch w = sweep::welch_test({1, 2, 3, 4, 5}, {2, 4, 6, 8, 10});
+  EXPECT_NEAR(w.t, -1.8973666, 1e-6);
+  EXPECT_NEAR(w.df, 5.8823529, 1e-6);
+  EXPECT_NEAR(w.p, 0.1075312, 1e-6);
+  EXPECT_FALSE(w.degenerate);
+  // Clearly separated samples.
+  EXPECT_LT(sweep::welch_test({10, 11, 12, 10.5}, {20, 21, 19, 20.5}).p, 1e-4);
+  // No spread: decided by the means.
+  EXPECT_TRUE(sweep::welch_test({3, 3}, {3, 3}).degenerate);
+  EXPECT_EQ(sweep::welch_test({3, 3}, {3, 3}).p, 1.0);
+  EXPECT_EQ(sweep::welch_test({3, 3}, {4, 4}).p, 0.0);
+  EXPECT_THROW(sweep::welch_test({1}, {1, 2}), std::invalid_argument);
+}
+
+TEST(SweepStats, HolmAdjustment) {
+  const auto adj = sweep::holm_adjust({0.01, 0.04, 0.03, 0.005});
+  ASSERT_EQ(adj.size(), 4u);
+  EXPECT_NEAR(adj[0], 0.03, 1e-15);   // 3 * 0.01
+  EXPECT_NEAR(adj[1], 0.06, 1e-15);   // max(1 * 0.04, 0.06)
+  EXPECT_NEAR(adj[2], 0.06, 1e-15);   // 2 * 0.03
+  EXPECT_NEAR(adj[3], 0.02, 1e-15);   // 4 * 0.005
+  EXPECT_EQ(sweep::holm_adjust({0.6, 0.7})[0], 1.0);
+}
+
+TEST(SweepStats, RealisationSeedsAreDistinctAndInRange) {
+  std::set<std::uint64_t> f, h;
+  for (int k = 1; k <= 200; ++k) {
+    const auto s = sweep::realisation_seeds(k);
+    EXPECT_GE(s.fissures, 1u);
+    EXPECT_LT(s.fissures, 2147483647u);
+    f.insert(s.fissures);
+    h.insert(s.heterogeneity);
+    EXPECT_EQ(s.fissures, sweep::realisation_seeds(k).fissures);
+  }
+  EXPECT_EQ(f.size(), 200u);
+  EXPECT_EQ(h.size(), 200u);
+  EXPECT_LT(sweep::realisation_seeds(3, 7).fissures, 7u);
+}
+
+// ---- the plan ---------------------------------------------------------------------------------
+
+TEST(SweepPlan, TheArticleSweepFileListsEveryCaseAndSharesTheBaseCase) {
+  const sweep::Plan p = sweep::make_plan({src("examples/article/article.sweep.json")}, 0, {});
+  EXPECT_EQ(p.seeds, 5);
+  ASSERT_EQ(p.sets.size(), 5u);
+  EXPECT_EQ(p.cases.size(), 18u);
+  std::set<std::string> shared;
+  for (const auto& c : p.cases)
+    if (!c.shares_runs_with.empty()) {
+      EXPECT_EQ(c.shares_runs_with, "A1") << c.name;
+      shared.insert(c.name);
+    }
+  EXPECT_EQ(shared, (std::set<std::string>{"B2", "C2", "D3", "res-40000"}));
+  EXPECT_EQ(p.runs.size(), (18u - 4u) * 5u);
+  // Realisation k has the same seeds in every case.
+  EXPECT_EQ(p.runs[0].seeds.fissures, p.runs[5].seeds.fissures);
+  EXPECT_NE(p.runs[0].seeds.fissures, p.runs[1].seeds.fissures);
+}
+
+TEST_F(SweepDir, BadSweepFilesNameTheFileAndKey) {
+  const fs::path f = dir_ / "bad.sweep.json";
+  std::ofstream(f) << R"({"sets": [{"name": "A", "scenes": ["nope.json"]}]})";
+  try {
+    sweep::make_plan({f}, 2, {});
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr(f.string() + ": sets.0.scenes: "));
+    EXPECT_THAT(e.what(), HasSubstr("nope.json: no such scene file"));
+  }
+  std::ofstream(f, std::ios::trunc) << R"({"seed": 3, "sets": []})";
+  EXPECT_THROW(sweep::make_plan({f}, 2, {}), InputError);
+  // A bad override is an error in the scene it breaks, before anything runs.
+  try {
+    sweep::make_plan({src("tests/data/sweep/tiny_circle.json")}, 2, {"material.poisson_ratio=0.7"});
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("material.poisson_ratio"));
+  }
+}
+
+// ---- a tiny sweep end to end --------------------------------------------------------------------
+
+TEST_F(SweepDir, TinySweepRunsAggregatesAndResumes) {
+  const std::string scenes =
+      src("tests/data/sweep/tiny_circle.json") + " " + src("tests/data/sweep/tiny_fissures.json");
+  // The runs' ParaView states and report plots are not what is tested here (and cost seconds
+  // per run): a pvbatch and a Python that do not exist skip them. The sweep's own plots are
+  // checked below, with the real Python.
+  const std::string env = "IKSPES_PVBATCH=" + (dir_ / "no-pvbatch").string() +
+                          " IKSPES_PYTHON=" + (dir_ / "no-python").string() + " ";
+  const fs::path out = dir_ / "sw";
+
+  Result r = run(env + tool() + " " + scenes + " -n 2 -o " + out.string() + " --dry-run");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("would run 4"));
+  EXPECT_FALSE(fs::exists(out));
+
+  r = run(env + tool() + " " + scenes + " -n 2 -j 2 -o " + out.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("4 to run"));
+  for (const char* f : {"sweep.md", "sweep.json", "sweep.csv", "plan.json"})
+    EXPECT_TRUE(fs::is_regular_file(out / f)) << f;
+  const auto j = read_json(out / "sweep.json");
+  ASSERT_EQ(j["cases"].size(), 2u);
+  EXPECT_EQ(j["finished_runs"], 4);
+  for (const auto& c : j["cases"]) {
+    EXPECT_EQ(c["n"], 2);
+    const auto& t = c["failures"]["total"];
+    // Each case's numbers are those of its two runs' reports.
+    std::vector<double> totals;
+    for (int k = 1; k <= 2; ++k) {
+      const auto rep = read_json(out / c["name"].get<std::string>() /
+                                 ("seed-" + std::to_string(k)) / "report.json");
+      totals.push_back(rep["failures"]["total"].get<double>());
+      EXPECT_EQ(c["realisations"][k - 1]["total"], rep["failures"]["total"]);
+    }
+    const auto s = sweep::summarise(totals);
+    EXPECT_DOUBLE_EQ(t["mean"].get<double>(), s.mean);
+    ASSERT_FALSE(t["ci95"].is_null());
+    EXPECT_DOUBLE_EQ(t["ci95"][0].get<double>(), s.ci_low);
+    EXPECT_EQ(c["tunnels"][0]["sectors"].size(), 12u);
+    EXPECT_FALSE(c["failures_vs_step"]["step_since_excavation"].empty());
+    // The two realisations differ (different fissures and strengths).
+    const auto s1 = read_json(out / c["name"].get<std::string>() / "seed-1" / "scene.json");
+    const auto s2 = read_json(out / c["name"].get<std::string>() / "seed-2" / "scene.json");
+    EXPECT_NE(s1["fissures"]["seed"], s2["fissures"]["seed"]);
+    EXPECT_NE(s1["heterogeneity"]["seed"], s2["heterogeneity"]["seed"]);
+  }
+  // One comparison per quantity between the two cases of the set "all".
+  EXPECT_EQ(j["comparisons"].size(), 4u);
+  const std::string md = [&] {
+    std::ifstream f(out / "sweep.md");
+    std::stringstream s;
+    s << f.rdbuf();
+    return s.str();
+  }();
+  EXPECT_THAT(md, HasSubstr("Welch"));
+  EXPECT_THAT(md, HasSubstr("| tiny_circle |"));
+
+  // Resume: nothing runs again, the run folders are untouched.
+  const auto stamp = fs::last_write_time(out / "tiny_circle" / "seed-1" / "summary.json");
+  r = run(env + tool() + " " + scenes + " -n 2 -o " + out.string() + " --no-plots");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("4 finished before, 0 to run"));
+  EXPECT_EQ(fs::last_write_time(out / "tiny_circle" / "seed-1" / "summary.json"), stamp);
+  r = run(env + tool() + " -o " + out.string() + " --no-plots");  // no scenes: the plan on disk
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("0 to run"));
+  EXPECT_EQ(read_json(out / "sweep.json")["cases"], j["cases"]);
+
+  // A killed run (no summary.json) is run again, alone.
+  fs::remove(out / "tiny_fissures" / "seed-2" / "summary.json");
+  r = run(env + tool() + " -o " + out.string() + " --no-plots");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("3 finished before, 1 to run"));
+  EXPECT_EQ(read_json(out / "sweep.json")["cases"], j["cases"]);  // deterministic
+
+  // The plots of the aggregate (matplotlib, as installed by scripts/install-deps.sh).
+  r = run(tool() + " -o " + out.string() + " --aggregate-only");
+  ASSERT_EQ(r.code, 0) << r.out;
+  for (const char* f : {"plots/failures_all.png", "plots/counts_all.png", "plots/rose_all.png"}) {
+    EXPECT_TRUE(fs::is_regular_file(out / f)) << f << "\n" << r.out;
+    EXPECT_GT(fs::file_size(out / f), 10000u) << f;
+  }
+
+  // Another sweep into the same folder is refused, naming plan.json.
+  r = run(env + tool() + " " + src("tests/data/sweep/tiny_circle.json") + " -n 2 -o " + out.string());
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("plan.json: this folder holds another sweep"));
+}
+
+TEST(SweepTool, HelpAndUsage) {
+  Result r = run(tool() + " --help");
+  EXPECT_EQ(r.code, 0);
+  EXPECT_THAT(r.out, HasSubstr("Example"));
+  EXPECT_THAT(r.out, HasSubstr("Exit codes"));
+  r = run(tool() + " " + src("tests/data/sweep/tiny_circle.json"));
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("-o SWEEP_DIR"));
+  r = run(tool() + " -o /tmp/ikspes-sweep-does-not-exist-" + std::to_string(::getpid()));
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("plan.json: no such file"));
+  r = run(tool() + " " + src("tests/data/sweep/tiny_circle.json") + " -o /tmp/x --jobs 0");
+  EXPECT_EQ(r.code, 2) << r.out;
+}
+
+TEST(SweepTool, TheArticleSweepFileValidates) {
+  const Result r = run(tool() + " " + src("examples/article/article.sweep.json") +
+                       " -o /tmp/ikspes-sweep-dry-" + std::to_string(::getpid()) + " --dry-run");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("18 case(s), 5 realisation(s) each, 70 run(s)"));
+  EXPECT_THAT(r.out, HasSubstr("B2 has the same scene as A1"));
+  EXPECT_THAT(r.out, HasSubstr("Every scene is valid"));
+}
