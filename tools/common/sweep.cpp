@@ -720,6 +720,7 @@ struct RunData {
   std::vector<double> h_tensile, h_shear, h_total;
   double wall_time_s = 0.0;
   long particles = 0, steps = 0;
+  json in_situ;  // the report's in_situ_stress (principal directions, Kirsch hoop peak hours)
 };
 
 RunData read_run(const fs::path& dir, const Run& run) {
@@ -752,6 +753,7 @@ RunData read_run(const fs::path& dir, const Run& run) {
       d.h_shear.push_back(h.at("shear").get<double>());
       d.h_total.push_back(h.at("total").get<double>());
     }
+    d.in_situ = j.at("in_situ_stress");
     d.wall_time_s = j.at("run").at("wall_time_s").get<double>();
     d.particles = j.at("run").at("particles").get<long>();
     d.steps = j.at("run").at("steps").get<long>();
@@ -849,8 +851,9 @@ std::string to_markdown(const json& j, const std::vector<std::string>& plots,
     const std::string sn = set["name"].get<std::string>();
     m << "\n## Set " << sn;
     if (!set["varies"].get<std::string>().empty()) m << ": " << set["varies"].get<std::string>();
-    m << "\n\n| case | scene | n | tensile | shear | total | wall-connected | max depth (m) |\n"
-         "|---|---|---|---|---|---|---|---|\n";
+    m << "\n\n| case | scene | n | tensile | shear | total | wall-connected | max depth (m) | "
+         "deepest sector (mean) |\n"
+         "|---|---|---|---|---|---|---|---|---|\n";
     for (const auto& n : set["cases"]) {
       const json& c = find_case(n.get<std::string>());
       m << "| " << c["name"].get<std::string>() << " | " << c["description"].get<std::string>();
@@ -859,8 +862,30 @@ std::string to_markdown(const json& j, const std::vector<std::string>& plots,
       m << " | " << c["n"] << " | " << mean_ci(c["failures"]["tensile"]) << " | "
         << mean_ci(c["failures"]["shear"]) << " | " << mean_ci(c["failures"]["total"]) << " | "
         << mean_ci(c["wall_connected"]) << " | ";
-      if (!c["tunnels"].empty()) m << mean_ci(c["tunnels"][0]["max_depth_m"], "%.2f");
+      if (!c["tunnels"].empty()) {
+        m << mean_ci(c["tunnels"][0]["max_depth_m"], "%.2f") << " | ";
+        int best = -1;
+        double deepest = 0.0;
+        for (int h = 0; h < 12; ++h) {
+          const double d = c["tunnels"][0]["sectors"][std::size_t(h)]["depth_m"]["mean"].get<double>();
+          if (d > deepest) {
+            deepest = d;
+            best = h;
+          }
+        }
+        if (best >= 0) m << kHours[best] << " o'clock (" << fmt("%.2f", deepest) << " m)";
+        else m << "none";
+      } else {
+        m << " | ";
+      }
       m << " |\n";
+    }
+    {
+      const json& st = find_case(set["cases"][0].get<std::string>())["in_situ_stress"];
+      m << "\nIn-situ stress: σ1 axis at " << fmt("%.1f", st["sigma1_deg"].get<double>())
+        << "° from +x (clock sectors " << st["sigma1_hours"][0] << " and " << st["sigma1_hours"][1]
+        << "); Kirsch's hoop stress peaks on the σ3 axis (sectors " << st["kirsch_hoop_peak_hours"][0]
+        << " and " << st["kirsch_hoop_peak_hours"][1] << ").\n";
     }
     m << "\nDamage depth (m) per clock hour, first tunnel: mean ± sd over the realisations\n\n| case |";
     for (const char* h : kHours) m << " " << h << " |";
@@ -993,6 +1018,7 @@ std::vector<fs::path> aggregate(const fs::path& sweep_dir, const Plan& plan,
            {"sectors", sectors}});
     }
     cj["tunnels"] = tunnels;
+    cj["in_situ_stress"] = runs.front().in_situ;
     cj["failures_vs_step"] = history_json(runs);
     json per = json::array();
     for (const auto& r : runs) {

@@ -132,13 +132,27 @@ def rose_plot(plt, members, title, sweep):
                    edgecolor="black", linewidth=0.6)
             ax.errorbar(theta, mean, yerr=sd, fmt="none", ecolor="black", capsize=2,
                         linewidth=0.8)
+        stress = c.get("in_situ_stress")
+        if stress:
+            # Principal axes of the in-situ stress (angles from +x counter-clockwise -> clock),
+            # as in the run report's rose (report_plots.py).
+            for name, angle, style in (("σ1", stress["sigma1_deg"], "-"),
+                                       ("σ3", stress["sigma3_deg"], "--")):
+                for end in (0.0, 180.0):
+                    clock = math.radians((90.0 - angle - end) % 360.0)
+                    ax.plot([clock, clock], [0, rmax], color="darkgreen", linestyle=style,
+                            linewidth=1.0)
+                clock = math.radians((90.0 - angle) % 360.0)
+                ax.annotate(name, (clock, rmax * 0.97), color="darkgreen", fontsize=9,
+                            ha="center", va="center")
         ax.set_ylim(0, rmax)
         ax.set_xticks([math.radians(30 * h) for h in range(12)])
         ax.set_xticklabels(["12"] + [str(h) for h in range(1, 12)])
         ax.set_rlabel_position(105)
         ax.set_title(f"{c['name']} (n = {c['n']})", fontsize=10, pad=14)
-    fig.suptitle(f"{title}: damage depth (m) per clock sector, mean ± sd", fontsize=10)
-    fig.tight_layout(rect=(0, 0, 1, 0.95))
+    fig.suptitle(f"{title}\ndamage depth (m) per clock sector, mean ± sd; "
+                 "green: in-situ σ1 (solid), σ3 (dashed) axes", fontsize=10)
+    fig.tight_layout(rect=(0, 0, 1, 0.92))
     return fig
 
 
