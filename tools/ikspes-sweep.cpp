@@ -32,7 +32,8 @@ void print_plan(const sweep::Plan& plan, const fs::path& dir) {
   std::printf("  %zu case(s), %d realisation(s) each, %zu run(s)\n", plan.cases.size(), plan.seeds,
               plan.runs.size());
   for (const auto& s : plan.sets) {
-    std::printf("  set %s%s:", s.name.c_str(), s.varies.empty() ? "" : (" (" + s.varies + ")").c_str());
+    std::printf("  set %s%s:", s.name.c_str(),
+                s.varies.empty() ? "" : (" (" + s.varies + ")").c_str());
     for (const auto& c : s.cases) std::printf(" %s", c.c_str());
     std::printf("\n");
   }
@@ -55,7 +56,8 @@ int main(int argc, char** argv) {
                 "scene files (one set, \"all\") and/or sweep files (*.sweep.json: sets of "
                 "scenes, seeds, overrides); none: resume the sweep in SWEEP_DIR",
                 false)
-      .option("output", 'o', "DIR", "the sweep folder (required): plan.json, CASE/seed-K/, sweep.md")
+      .option("output", 'o', "DIR",
+              "the sweep folder (required): plan.json, CASE/seed-K/, sweep.md")
       .option("seeds", 'n', "N", "realisations per case (default: the sweep file's, else 3)")
       .option("jobs", 'j', "N", "concurrent runs on this machine (default: the cores available)")
       .option("threads", 0, "T", "OpenMP threads per run (OMP_NUM_THREADS, default 1)")
@@ -65,12 +67,16 @@ int main(int argc, char** argv) {
       .flag("screenshots", 0,
             "also render each case's final fracture field with ParaView (first realisation; "
             "takes a while)")
-      .option("driver", 0, "PATH", "the ikspes driver to run (default: $IKSPES_BIN, else beside this tool)")
-      .flag("slurm", 0, "submit to Slurm instead: a job array (one task per run) and the aggregation "
-                        "as a job depending on it (afterok)")
-      .repeated("sbatch", "ARG", "an extra sbatch option for both jobs, e.g. --sbatch=--partition=short")
+      .option("driver", 0, "PATH",
+              "the ikspes driver to run (default: $IKSPES_BIN, else beside this tool)")
+      .flag("slurm", 0,
+            "submit to Slurm instead: a job array (one task per run) and the aggregation "
+            "as a job depending on it (afterok)")
+      .repeated("sbatch", "ARG",
+                "an extra sbatch option for both jobs, e.g. --sbatch=--partition=short")
       .flag("wait", 0, "with --slurm: wait for the aggregation job to end (sbatch --wait)")
-      .option("task", 0, "K", "run only run K of SWEEP_DIR/plan.json (what each Slurm array task does)");
+      .option("task", 0, "K",
+              "run only run K of SWEEP_DIR/plan.json (what each Slurm array task does)");
   pipeline::add_scene_options(p);
   p.note(
       "Each run is `ikspes run SCENE -o SWEEP_DIR/CASE/seed-K --set fissures.seed=... --set "
@@ -82,11 +88,14 @@ int main(int argc, char** argv) {
       "(docs/ARTICLE.md).");
   p.example("ikspes-sweep examples/article/article.sweep.json -o study -n 5",
             "the article's study: sets A-D and the resolution study, 5 realisations per case")
-      .example("ikspes-sweep examples/article/A1.json examples/article/A2.json -o shapes -n 3 "
-               "--set discretisation.particles_per_side=100",
-               "two scenes at reduced resolution, 3 realisations each, on every core")
-      .example("ikspes-sweep examples/article/article.sweep.json -o study --slurm --sbatch=--time=01:00:00",
-               "the same on a Slurm cluster: a job array and a dependent aggregation job");
+      .example(
+          "ikspes-sweep examples/article/A1.json examples/article/A2.json -o shapes -n 3 "
+          "--set discretisation.particles_per_side=100",
+          "two scenes at reduced resolution, 3 realisations each, on every core")
+      .example(
+          "ikspes-sweep examples/article/article.sweep.json -o study --slurm "
+          "--sbatch=--time=01:00:00",
+          "the same on a Slurm cluster: a job array and a dependent aggregation job");
 
   return cli::run_tool("ikspes-sweep", [&] {
     const cli::Args a = p.parse(argc, argv);
@@ -100,11 +109,13 @@ int main(int argc, char** argv) {
 
     sweep::Plan plan;
     if (a.positional.empty()) {
-      if (a.has("set")) throw UsageError("--set applies when starting a sweep; give the scenes too");
+      if (a.has("set"))
+        throw UsageError("--set applies when starting a sweep; give the scenes too");
       plan = sweep::read_plan(dir);
       if (seeds > 0 && seeds != plan.seeds) {
-        throw UsageError("--seeds with no scenes: give the scenes or sweep file again to change "
-                         "the number of realisations");
+        throw UsageError(
+            "--seeds with no scenes: give the scenes or sweep file again to change "
+            "the number of realisations");
       }
     } else {
       std::vector<fs::path> inputs(a.positional.begin(), a.positional.end());

@@ -39,8 +39,12 @@ Result run(const std::string& cmd) {
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
 }
 
-std::string tool() { return std::string(IKSPES_TOOLS_DIR) + "/ikspes-sweep"; }
-std::string src(const std::string& rel) { return std::string(IKSPES_SOURCE_DIR) + "/" + rel; }
+std::string tool() {
+  return std::string(IKSPES_TOOLS_DIR) + "/ikspes-sweep";
+}
+std::string src(const std::string& rel) {
+  return std::string(IKSPES_SOURCE_DIR) + "/" + rel;
+}
 
 nlohmann::json read_json(const fs::path& p) {
   std::ifstream f(p);
@@ -122,10 +126,10 @@ TEST(SweepStats, WelchTestOfAKnownPair) {
 TEST(SweepStats, HolmAdjustment) {
   const auto adj = sweep::holm_adjust({0.01, 0.04, 0.03, 0.005});
   ASSERT_EQ(adj.size(), 4u);
-  EXPECT_NEAR(adj[0], 0.03, 1e-15);   // 3 * 0.01
-  EXPECT_NEAR(adj[1], 0.06, 1e-15);   // max(1 * 0.04, 0.06)
-  EXPECT_NEAR(adj[2], 0.06, 1e-15);   // 2 * 0.03
-  EXPECT_NEAR(adj[3], 0.02, 1e-15);   // 4 * 0.005
+  EXPECT_NEAR(adj[0], 0.03, 1e-15);  // 3 * 0.01
+  EXPECT_NEAR(adj[1], 0.06, 1e-15);  // max(1 * 0.04, 0.06)
+  EXPECT_NEAR(adj[2], 0.06, 1e-15);  // 2 * 0.03
+  EXPECT_NEAR(adj[3], 0.02, 1e-15);  // 4 * 0.005
   EXPECT_EQ(sweep::holm_adjust({0.6, 0.7})[0], 1.0);
 }
 
@@ -271,7 +275,8 @@ TEST_F(SweepDir, TinySweepRunsAggregatesAndResumes) {
   }
 
   // Another sweep into the same folder is refused, naming plan.json.
-  r = run(env + tool() + " " + src("tests/data/sweep/tiny_circle.json") + " -n 2 -o " + out.string());
+  r = run(env + tool() + " " + src("tests/data/sweep/tiny_circle.json") + " -n 2 -o " +
+          out.string());
   EXPECT_EQ(r.code, 1) << r.out;
   EXPECT_THAT(r.out, HasSubstr("plan.json: this folder holds another sweep"));
 }

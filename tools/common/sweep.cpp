@@ -79,8 +79,8 @@ double incomplete_beta(double a, double b, double x) {
   if (!(a > 0.0) || !(b > 0.0)) throw std::invalid_argument("incomplete_beta: a, b must be > 0");
   if (x <= 0.0) return 0.0;
   if (x >= 1.0) return 1.0;
-  const double ln_front = std::lgamma(a + b) - std::lgamma(a) - std::lgamma(b) +
-                          a * std::log(x) + b * std::log1p(-x);
+  const double ln_front =
+      std::lgamma(a + b) - std::lgamma(a) - std::lgamma(b) + a * std::log(x) + b * std::log1p(-x);
   const double front = std::exp(ln_front);
   if (x < (a + 1.0) / (a + b + 2.0)) return front * beta_continued_fraction(a, b, x) / a;
   return 1.0 - front * beta_continued_fraction(b, a, 1.0 - x) / b;
@@ -143,8 +143,7 @@ Welch welch_test(const std::vector<double>& a, const std::vector<double>& b) {
     return w;
   }
   w.t = (sa.mean - sb.mean) / std::sqrt(va + vb);
-  w.df = (va + vb) * (va + vb) /
-         (va * va / double(a.size() - 1) + vb * vb / double(b.size() - 1));
+  w.df = (va + vb) * (va + vb) / (va * va / double(a.size() - 1) + vb * vb / double(b.size() - 1));
   w.p = incomplete_beta(0.5 * w.df, 0.5, w.df / (w.df + w.t * w.t));
   return w;
 }
@@ -276,7 +275,8 @@ void read_sweep_file(const fs::path& file, std::vector<Input>& inputs, std::stri
     if (!s.is_object()) throw InputError(src + ": " + key + ": expected an object");
     for (const auto& [k, v] : s.items())
       if (!k.starts_with("_") && k != "name" && k != "varies" && k != "scenes")
-        throw InputError(src + ": " + key + "." + k + ": unknown key (expected name, varies, scenes)");
+        throw InputError(src + ": " + key + "." + k +
+                         ": unknown key (expected name, varies, scenes)");
     if (!s.contains("name") || !s["name"].is_string() || s["name"].get<std::string>().empty())
       throw InputError(src + ": " + key + ".name: expected a non-empty string");
     Set set;
@@ -285,7 +285,8 @@ void read_sweep_file(const fs::path& file, std::vector<Input>& inputs, std::stri
       if (other.name == set.name)
         throw InputError(src + ": " + key + ".name: set \"" + set.name + "\" given twice");
     if (s.contains("varies")) {
-      if (!s["varies"].is_string()) throw InputError(src + ": " + key + ".varies: expected a string");
+      if (!s["varies"].is_string())
+        throw InputError(src + ": " + key + ".varies: expected a string");
       set.varies = s["varies"].get<std::string>();
     }
     if (!s.contains("scenes") || !s["scenes"].is_array() || s["scenes"].empty())
@@ -327,8 +328,10 @@ Plan make_plan(const std::vector<fs::path>& in, int seeds,
     all.name = "all";
     all.varies = "the scenes given on the command line";
     for (const auto& s : plan.sets)
-      if (s.name == "all") throw InputError("a sweep file defines a set \"all\", the name of the "
-                                            "set of scenes given directly; rename it");
+      if (s.name == "all")
+        throw InputError(
+            "a sweep file defines a set \"all\", the name of the "
+            "set of scenes given directly; rename it");
     plan.sets.push_back(all);
   }
   plan.seeds = seeds > 0 ? seeds : file_seeds.value_or(3);
@@ -343,10 +346,9 @@ Plan make_plan(const std::vector<fs::path>& in, int seeds,
                              [&](const Set& s) { return s.name == input.set; });
     if (auto it = by_name.find(name); it != by_name.end()) {
       if (plan.cases[it->second].scene != input.scene)
-        throw InputError(input.scene.string() + ": case name \"" + name +
-                         "\" (the file name) is also that of " +
-                         plan.cases[it->second].scene.string() +
-                         "; case names must be unique in a sweep");
+        throw InputError(
+            input.scene.string() + ": case name \"" + name + "\" (the file name) is also that of " +
+            plan.cases[it->second].scene.string() + "; case names must be unique in a sweep");
       if (std::find(set.cases.begin(), set.cases.end(), name) == set.cases.end())
         set.cases.push_back(name);
       continue;
@@ -470,7 +472,8 @@ Plan plan_from_json(const json& j, const std::string& src) {
 Plan read_plan(const fs::path& sweep_dir) {
   const fs::path f = sweep_dir / "plan.json";
   if (!fs::is_regular_file(f))
-    throw InputError(f.string() + ": no such file (not a sweep folder; give the scenes to start one)");
+    throw InputError(f.string() +
+                     ": no such file (not a sweep folder; give the scenes to start one)");
   json j;
   try {
     j = json::parse(read_text_file(f));
@@ -555,8 +558,8 @@ pid_t spawn_run(const fs::path& sweep_dir, const Plan& plan, const Run& run, con
   fs::remove_all(dir, ec);  // what a killed run left
   fs::create_directories(dir, ec);
   if (ec) throw InputError(dir.string() + ": cannot create the run folder: " + ec.message());
-  std::vector<std::string> args = {driver.string(), "run", plan.cases[run.case_index].scene.string(),
-                                   "-o", dir.string()};
+  std::vector<std::string> args = {driver.string(), "run",
+                                   plan.cases[run.case_index].scene.string(), "-o", dir.string()};
   for (auto& a : plan.run_arguments(run)) args.push_back(a);
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
@@ -578,8 +581,7 @@ pid_t spawn_run(const fs::path& sweep_dir, const Plan& plan, const Run& run, con
   pid_t pid = 0;
   const int rc = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), envp.data());
   posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0)
-    throw InputError(driver.string() + ": cannot start: " + std::strerror(rc));
+  if (rc != 0) throw InputError(driver.string() + ": cannot start: " + std::strerror(rc));
   return pid;
 }
 
@@ -738,7 +740,8 @@ RunData read_run(const fs::path& dir, const Run& run) {
       d.tunnel_names.push_back(t.at("name").get<std::string>());
       d.max_depth.push_back(t.at("max_depth_m").get<double>());
       std::array<double, 12> s{};
-      for (const auto& sec : t.at("sectors")) s[sec.at("hour").get<int>() % 12] = sec.at("depth_m").get<double>();
+      for (const auto& sec : t.at("sectors"))
+        s[sec.at("hour").get<int>() % 12] = sec.at("depth_m").get<double>();
       d.sectors.push_back(s);
     }
     long excavation = 0;
@@ -816,7 +819,8 @@ std::string fmt(const char* f, double v) {
 std::string mean_ci(const json& s, const char* f = "%.1f") {
   std::string out = fmt(f, s["mean"].get<double>());
   if (!s["ci95"].is_null())
-    out += " [" + fmt(f, s["ci95"][0].get<double>()) + ", " + fmt(f, s["ci95"][1].get<double>()) + "]";
+    out +=
+        " [" + fmt(f, s["ci95"][0].get<double>()) + ", " + fmt(f, s["ci95"][1].get<double>()) + "]";
   return out;
 }
 
@@ -825,7 +829,9 @@ const char* kHours[12] = {"12", "1", "2", "3", "4", "5", "6", "7", "8", "9", "10
 std::string to_markdown(const json& j, const std::vector<std::string>& plots,
                         const std::vector<std::string>& shots) {
   std::ostringstream m;
-  m << "# Sweep" << (j["description"].get<std::string>().empty() ? "" : ": " + j["description"].get<std::string>())
+  m << "# Sweep"
+    << (j["description"].get<std::string>().empty() ? ""
+                                                    : ": " + j["description"].get<std::string>())
     << "\n\n";
   m << "Realisations per case: " << j["seeds"] << " (fissure and strength seeds per realisation in "
     << "`sweep.json`; realisation k uses the same seeds in every case).";
@@ -867,14 +873,17 @@ std::string to_markdown(const json& j, const std::vector<std::string>& plots,
         int best = -1;
         double deepest = 0.0;
         for (int h = 0; h < 12; ++h) {
-          const double d = c["tunnels"][0]["sectors"][std::size_t(h)]["depth_m"]["mean"].get<double>();
+          const double d =
+              c["tunnels"][0]["sectors"][std::size_t(h)]["depth_m"]["mean"].get<double>();
           if (d > deepest) {
             deepest = d;
             best = h;
           }
         }
-        if (best >= 0) m << kHours[best] << " o'clock (" << fmt("%.2f", deepest) << " m)";
-        else m << "none";
+        if (best >= 0)
+          m << kHours[best] << " o'clock (" << fmt("%.2f", deepest) << " m)";
+        else
+          m << "none";
       } else {
         m << " | ";
       }
@@ -884,10 +893,11 @@ std::string to_markdown(const json& j, const std::vector<std::string>& plots,
       const json& st = find_case(set["cases"][0].get<std::string>())["in_situ_stress"];
       m << "\nIn-situ stress: σ1 axis at " << fmt("%.1f", st["sigma1_deg"].get<double>())
         << "° from +x (clock sectors " << st["sigma1_hours"][0] << " and " << st["sigma1_hours"][1]
-        << "); Kirsch's hoop stress peaks on the σ3 axis (sectors " << st["kirsch_hoop_peak_hours"][0]
-        << " and " << st["kirsch_hoop_peak_hours"][1] << ").\n";
+        << "); Kirsch's hoop stress peaks on the σ3 axis (sectors "
+        << st["kirsch_hoop_peak_hours"][0] << " and " << st["kirsch_hoop_peak_hours"][1] << ").\n";
     }
-    m << "\nDamage depth (m) per clock hour, first tunnel: mean ± sd over the realisations\n\n| case |";
+    m << "\nDamage depth (m) per clock hour, first tunnel: mean ± sd over the realisations\n\n| "
+         "case |";
     for (const char* h : kHours) m << " " << h << " |";
     m << "\n|---|";
     for (int h = 0; h < 12; ++h) m << "---|";
@@ -925,15 +935,15 @@ std::string to_markdown(const json& j, const std::vector<std::string>& plots,
     if (!any && set["cases"].size() > 1)
       m << "\nNo tests: they need at least two finished realisations per case.\n";
     for (const auto& p : plots)
-      if (p.find("_" + sn + ".png") != std::string::npos)
-        m << "\n![" << p << "](" << p << ")\n";
+      if (p.find("_" + sn + ".png") != std::string::npos) m << "\n![" << p << "](" << p << ")\n";
   }
   if (!shots.empty()) {
     m << "\n## Final fracture fields (ParaView, first realisation)\n";
     for (const auto& s : shots) m << "\n![" << s << "](" << s << ")\n";
   }
-  m << "\n## Runs\n\n" << j["finished_runs"] << " of " << j["planned_runs"]
-    << " runs finished; total run time " << fmt("%.0f", j["cost"]["run_seconds"].get<double>())
+  m << "\n## Runs\n\n"
+    << j["finished_runs"] << " of " << j["planned_runs"] << " runs finished; total run time "
+    << fmt("%.0f", j["cost"]["run_seconds"].get<double>())
     << " s (sum over runs, as reported by the solver).\n";
   if (!j["missing"].empty()) {
     m << "\nMissing (not finished, left out of the statistics):";
@@ -1086,8 +1096,9 @@ std::vector<fs::path> aggregate(const fs::path& sweep_dir, const Plan& plan,
   j["seeds"] = plan.seeds;
   j["overrides"] = plan.overrides;
   j["alpha"] = options.alpha;
-  j["tests"] = "Welch two-sided t-test between each pair of cases of a set, Holm-Bonferroni "
-               "adjusted over the pairs of the set for each quantity; CI: Student t, 95 %";
+  j["tests"] =
+      "Welch two-sided t-test between each pair of cases of a set, Holm-Bonferroni "
+      "adjusted over the pairs of the set for each quantity; CI: Student t, 95 %";
   json sets = json::array();
   for (const auto& s : plan.sets)
     sets.push_back({{"name", s.name}, {"varies", s.varies}, {"cases", s.cases}});
@@ -1143,15 +1154,16 @@ std::vector<fs::path> aggregate(const fs::path& sweep_dir, const Plan& plan,
   if (options.plots) {
     const std::string py = python::interpreter();
     if (!python::have_matplotlib(py)) {
-      std::printf("note: no plots: %s cannot import matplotlib (apt-get install "
-                  "python3-matplotlib), or pass --no-plots\n",
-                  py.c_str());
+      std::printf(
+          "note: no plots: %s cannot import matplotlib (apt-get install "
+          "python3-matplotlib), or pass --no-plots\n",
+          py.c_str());
     } else {
       const fs::path script = python::find_script("sweep_plots.py", "IKSPES_SWEEP_PLOTS");
       fs::create_directories(sweep_dir / "plots");
-      const int rc = python::run(
-          {py, script.string(), (sweep_dir / "sweep.json").string(), (sweep_dir / "plots").string()},
-          false);
+      const int rc = python::run({py, script.string(), (sweep_dir / "sweep.json").string(),
+                                  (sweep_dir / "plots").string()},
+                                 false);
       if (rc != 0)
         throw InputError(script.string() + ": plotting failed (exit code " + std::to_string(rc) +
                          "); pass --no-plots to aggregate without plots");
@@ -1232,7 +1244,8 @@ std::string job_id_of(const std::string& parsable) {
   while (std::getline(in, line))
     if (!line.empty()) last = line;
   const std::string id = last.substr(0, last.find(';'));
-  if (id.empty() || !std::all_of(id.begin(), id.end(), [](unsigned char c) { return std::isdigit(c); }))
+  if (id.empty() ||
+      !std::all_of(id.begin(), id.end(), [](unsigned char c) { return std::isdigit(c); }))
     return "";
   return id;
 }
@@ -1263,28 +1276,38 @@ SlurmJobs submit_slurm(const fs::path& sweep_dir_in, const Plan& plan, const Slu
   jobs.aggregate_script = dir / "aggregate.sh";
   const std::string self = shell_quote(o.self.string()), out = shell_quote(sweep_dir.string()),
                     driver = shell_quote(o.driver.string());
-  write_text_file(jobs.array_script,
-                  "#!/bin/bash\n"
-                  "# One task per run of the sweep (written by ikspes-sweep --slurm): task K is run K\n"
-                  "# of " + (sweep_dir / "plan.json").string() + ".\n"
-                  "#SBATCH --job-name=ikspes-sweep\n"
-                  "#SBATCH --ntasks=1\n#SBATCH --cpus-per-task=1\n"
-                  "#SBATCH --output=" + (dir / "task-%A_%a.log").string() + "\n"
-                  "set -euo pipefail\n"
-                  "export OMP_NUM_THREADS=1\n"
-                  "exec " + self + " -o " + out + " --driver " + driver +
-                  " --task \"$SLURM_ARRAY_TASK_ID\"\n");
-  write_text_file(jobs.aggregate_script,
-                  "#!/bin/bash\n"
-                  "# Aggregation of the sweep once every task succeeded (written by ikspes-sweep --slurm).\n"
-                  "#SBATCH --job-name=ikspes-sweep-aggregate\n"
-                  "#SBATCH --ntasks=1\n#SBATCH --cpus-per-task=1\n"
-                  "#SBATCH --output=" + (dir / "aggregate-%j.log").string() + "\n"
-                  "set -euo pipefail\n"
-                  "exec " + self + " -o " + out + " --aggregate-only" +
-                  (o.plots ? "" : " --no-plots") + "\n");
-  fs::permissions(jobs.array_script, fs::perms::owner_exec | fs::perms::group_exec, fs::perm_options::add);
-  fs::permissions(jobs.aggregate_script, fs::perms::owner_exec | fs::perms::group_exec, fs::perm_options::add);
+  write_text_file(
+      jobs.array_script,
+      "#!/bin/bash\n"
+      "# One task per run of the sweep (written by ikspes-sweep --slurm): task K is run K\n"
+      "# of " +
+          (sweep_dir / "plan.json").string() +
+          ".\n"
+          "#SBATCH --job-name=ikspes-sweep\n"
+          "#SBATCH --ntasks=1\n#SBATCH --cpus-per-task=1\n"
+          "#SBATCH --output=" +
+          (dir / "task-%A_%a.log").string() +
+          "\n"
+          "set -euo pipefail\n"
+          "export OMP_NUM_THREADS=1\n"
+          "exec " +
+          self + " -o " + out + " --driver " + driver + " --task \"$SLURM_ARRAY_TASK_ID\"\n");
+  write_text_file(
+      jobs.aggregate_script,
+      "#!/bin/bash\n"
+      "# Aggregation of the sweep once every task succeeded (written by ikspes-sweep --slurm).\n"
+      "#SBATCH --job-name=ikspes-sweep-aggregate\n"
+      "#SBATCH --ntasks=1\n#SBATCH --cpus-per-task=1\n"
+      "#SBATCH --output=" +
+          (dir / "aggregate-%j.log").string() +
+          "\n"
+          "set -euo pipefail\n"
+          "exec " +
+          self + " -o " + out + " --aggregate-only" + (o.plots ? "" : " --no-plots") + "\n");
+  fs::permissions(jobs.array_script, fs::perms::owner_exec | fs::perms::group_exec,
+                  fs::perm_options::add);
+  fs::permissions(jobs.aggregate_script, fs::perms::owner_exec | fs::perms::group_exec,
+                  fs::perm_options::add);
 
   const std::string sbatch = std::getenv("IKSPES_SBATCH") ? std::getenv("IKSPES_SBATCH") : "sbatch";
   std::vector<std::string> dep;
@@ -1297,7 +1320,8 @@ SlurmJobs submit_slurm(const fs::path& sweep_dir_in, const Plan& plan, const Slu
     const Captured c = capture(a);
     jobs.array_job = job_id_of(c.out);
     if (c.status != 0 || jobs.array_job.empty())
-      throw InputError(sbatch + " (array) failed (exit code " + std::to_string(c.status) + "): " + c.out);
+      throw InputError(sbatch + " (array) failed (exit code " + std::to_string(c.status) +
+                       "): " + c.out);
     dep.push_back("--dependency=afterok:" + jobs.array_job);
   }
   std::vector<std::string> a = {sbatch, "--parsable", "--chdir=" + sweep_dir.string()};
@@ -1311,9 +1335,11 @@ SlurmJobs submit_slurm(const fs::path& sweep_dir_in, const Plan& plan, const Slu
     throw InputError(sbatch + " (aggregation) failed (exit code " + std::to_string(c.status) +
                      "): " + c.out);
   if (c.status != 0)
-    throw InputError("the aggregation job " + jobs.aggregate_job + " did not succeed (sbatch --wait "
-                     "exit code " + std::to_string(c.status) + "); see " + dir.string() +
-                     "/aggregate-" + jobs.aggregate_job + ".log and the task logs there");
+    throw InputError("the aggregation job " + jobs.aggregate_job +
+                     " did not succeed (sbatch --wait "
+                     "exit code " +
+                     std::to_string(c.status) + "); see " + dir.string() + "/aggregate-" +
+                     jobs.aggregate_job + ".log and the task logs there");
   return jobs;
 }
 

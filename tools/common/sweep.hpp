@@ -61,8 +61,8 @@ Seeds realisation_seeds(int k, std::uint64_t lcg_m = 2147483647ULL);
 // ---- the plan ---------------------------------------------------------------------------------
 
 struct Case {
-  std::string name;   // file stem, unique in the sweep: the run folder's name
-  std::string set;    // the set it belongs to (compared within)
+  std::string name;             // file stem, unique in the sweep: the run folder's name
+  std::string set;              // the set it belongs to (compared within)
   std::filesystem::path scene;  // absolute path of the scene file
   std::string description;
   std::string shares_runs_with;  // another case with the identical scene (its runs are used)
@@ -137,9 +137,9 @@ int available_cores();
 // ---- aggregation ------------------------------------------------------------------------------
 
 struct AggregateOptions {
-  bool plots = true;        // PNGs through tools/common/sweep_plots.py (matplotlib)
-  bool screenshots = false; // ParaView screenshot of each case's first realisation
-  double alpha = 0.05;      // significance level of the (Holm-adjusted) Welch tests
+  bool plots = true;         // PNGs through tools/common/sweep_plots.py (matplotlib)
+  bool screenshots = false;  // ParaView screenshot of each case's first realisation
+  double alpha = 0.05;       // significance level of the (Holm-adjusted) Welch tests
 };
 
 // Reads every run's report.json and writes sweep.md, sweep.json, sweep.csv (and the PNGs) into
