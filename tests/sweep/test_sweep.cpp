@@ -296,11 +296,21 @@ TEST(SweepTool, HelpAndUsage) {
   EXPECT_EQ(r.code, 2) << r.out;
 }
 
-TEST(SweepTool, TheArticleSweepFileValidates) {
+TEST(SweepTool, EveryExampleSweepFileValidates) {
+  std::size_t files = 0;
+  for (const auto& e : fs::recursive_directory_iterator(src("examples"))) {
+    if (!e.path().string().ends_with(".sweep.json")) continue;
+    const Result r = run(tool() + " " + e.path().string() + " -o /tmp/ikspes-sweep-dry-" +
+                         std::to_string(::getpid()) + " --dry-run");
+    EXPECT_EQ(r.code, 0) << e.path() << "\n" << r.out;
+    EXPECT_THAT(r.out, HasSubstr("Every scene is valid")) << e.path();
+    ++files;
+  }
+  EXPECT_GE(files, 2u);
   const Result r = run(tool() + " " + src("examples/article/article.sweep.json") +
                        " -o /tmp/ikspes-sweep-dry-" + std::to_string(::getpid()) + " --dry-run");
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_THAT(r.out, HasSubstr("18 case(s), 5 realisation(s) each, 70 run(s)"));
   EXPECT_THAT(r.out, HasSubstr("B2 has the same scene as A1"));
-  EXPECT_THAT(r.out, HasSubstr("Every scene is valid"));
+  EXPECT_FALSE(fs::exists("/tmp/ikspes-sweep-dry-" + std::to_string(::getpid())));
 }

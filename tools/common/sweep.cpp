@@ -10,6 +10,7 @@
 #include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -585,6 +586,30 @@ pid_t spawn_run(const fs::path& sweep_dir, const Plan& plan, const Run& run, con
   return pid;
 }
 
+// SIGINT / SIGTERM while runs are going: stop the children, leave their folders unfinished (a
+// later invocation runs them again) and exit.
+volatile std::sig_atomic_t g_stop = 0;
+extern "C" void on_stop_signal(int sig) {
+  g_stop = sig;
+}
+
+struct StopSignals {
+  struct sigaction old_int {
+  }, old_term{};
+  StopSignals() {
+    struct sigaction sa {};
+    sa.sa_handler = on_stop_signal;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = 0;  // no SA_RESTART: waitpid returns EINTR
+    sigaction(SIGINT, &sa, &old_int);
+    sigaction(SIGTERM, &sa, &old_term);
+  }
+  ~StopSignals() {
+    sigaction(SIGINT, &old_int, nullptr);
+    sigaction(SIGTERM, &old_term, nullptr);
+  }
+};
+
 int exit_code_of(int status) {
   if (WIFEXITED(status)) return WEXITSTATUS(status);
   if (WIFSIGNALED(status)) return 128 + WTERMSIG(status);
@@ -661,15 +686,38 @@ std::vector<RunOutcome> run_local(const fs::path& sweep_dir, const Plan& plan, i
   };
   std::map<pid_t, Active> active;
   std::size_t next = 0, done = 0;
+  g_stop = 0;
+  const StopSignals signals;
+  auto stop_children = [&] {
+    for (const auto& [pid, a] : active) ::kill(pid, SIGTERM);
+    for (const auto& [pid, a] : active) {
+      int st = 0;
+      while (waitpid(pid, &st, 0) < 0 && errno == EINTR) {
+      }
+    }
+    active.clear();
+  };
   while (next < todo.size() || !active.empty()) {
-    while (next < todo.size() && int(active.size()) < std::max(1, jobs)) {
+    if (g_stop != 0) {
+      const std::size_t stopped = active.size();
+      stop_children();
+      throw InputError(std::string("interrupted (signal ") + std::to_string(int(g_stop)) + "): " +
+                       std::to_string(stopped) + " run(s) stopped; run again to resume the sweep");
+    }
+    while (g_stop == 0 && next < todo.size() && int(active.size()) < std::max(1, jobs)) {
       const std::size_t i = todo[next++];
       if (verbose) {
         std::printf("start %s\n", plan.runs[i].dir.c_str());
         std::fflush(stdout);
       }
-      active[spawn_run(sweep_dir, plan, plan.runs[i], driver, threads)] = {
-          i, std::chrono::steady_clock::now()};
+      pid_t pid = 0;
+      try {
+        pid = spawn_run(sweep_dir, plan, plan.runs[i], driver, threads);
+      } catch (...) {
+        stop_children();  // no orphans writing into the sweep folder
+        throw;
+      }
+      active[pid] = {i, std::chrono::steady_clock::now()};
     }
     int status = 0;
     const pid_t pid = waitpid(-1, &status, 0);
