@@ -130,8 +130,9 @@ def rose_plot(plt, members, title, sweep):
             sd = [s["depth_m"]["sd"] for s in sectors]
             ax.bar(theta, mean, width=math.radians(30) * 0.9, color="tab:purple", alpha=0.6,
                    edgecolor="black", linewidth=0.6)
-            ax.errorbar(theta, mean, yerr=sd, fmt="none", ecolor="black", capsize=2,
-                        linewidth=0.8)
+            for t, m, e in zip(theta, mean, sd):  # radial whiskers: mean - sd to mean + sd
+                if e > 0:
+                    ax.plot([t, t], [max(m - e, 0.0), m + e], color="black", linewidth=0.9)
         stress = c.get("in_situ_stress")
         if stress:
             # Principal axes of the in-situ stress (angles from +x counter-clockwise -> clock),
