@@ -107,7 +107,12 @@ int run(int argc, char** argv) {
   std::printf("\nSolving (%zu stages)\n", scene.stages.size());
   const pipeline::Solved solved = pipeline::solve(scene, std::move(s.particles), dir);
   pipeline::print_solved(solved, dir);
-  {
+  if (scene.domain.kind == DomainKind::Specimen) {
+    // The run report measures damage around tunnels; a specimen has none.
+    std::printf("\nNo run report for a specimen (domain.kind \"specimen\"): history.csv holds "
+                "each boundary's reaction and displacement; ikspes-uniaxial post-processes a "
+                "compression test.\n");
+  } else {
     // The run report (counts, damage depth per clock direction, plots); without matplotlib it
     // is written without plots and says so.
     report::Options ro;

@@ -232,6 +232,35 @@ void assign_strengths(const Scene& scene, Particles& parts) {
   }
 }
 
+// Particles of fixed and velocity regions (scene.boundaries) get state boundary, mark 1 (a
+// platen or a clamp carries stress but neither fails nor carries a fissure); they keep their
+// tunnel index -1. Free regions only measure: their particles are left as they are.
+void mark_boundary_regions(const Scene& scene, Particles& parts) {
+  if (scene.boundaries.empty()) return;
+  const auto px = parts.real(Field::Position, 0), py = parts.real(Field::Position, 1);
+  const auto mark = parts.real(Field::Mark);
+  for (std::size_t k = 0; k < parts.size(); ++k) {
+    for (const BoundarySpec& b : scene.boundaries) {
+      if (!b.contains({px[k], py[k]})) continue;
+      if (b.kind != BoundaryKind::Free && parts.state(k) != ParticleState::Tunnel) {
+        parts.set_state(k, ParticleState::Boundary);
+        mark[k] = 1.0;
+      }
+      break;  // the first region listed wins
+    }
+  }
+}
+
+// scene.initial_velocity, with c0 = sqrt(K / rho0); particles of fixed regions stay at rest.
+void set_initial_velocity(const Scene& scene, Particles& parts) {
+  if (scene.initial_velocity.kind == InitialVelocityKind::None) return;
+  const double c0 = std::sqrt(scene.material.bulk_modulus() / scene.material.density);
+  const auto px = parts.real(Field::Position, 0);
+  const auto vy = parts.real(Field::Velocity, 1);
+  for (std::size_t k = 0; k < parts.size(); ++k)
+    if (parts.state(k) != ParticleState::Boundary) vy[k] = scene.initial_velocity.vy(px[k], c0);
+}
+
 }  // namespace
 
 std::size_t estimate_particle_count(const Scene& scene) {
@@ -273,6 +302,8 @@ Particles seed_particles(const Scene& scene, const GeometrySet& geometry, SeedCo
   mark_tunnels(p, geometry.tunnels, parts);
   mark_fissures(p, geometry.fissures, scene.fissures.mark_distance, parts);
   assign_strengths(scene, parts);
+  mark_boundary_regions(scene, parts);
+  set_initial_velocity(scene, parts);
 
   if (counts) {
     counts->interior = p.interior();

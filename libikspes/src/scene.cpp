@@ -292,6 +292,9 @@ json default_stages() {
 }
 
 void read_domain(Section s, Scene& sc) {
+  sc.domain.kind = s.choice<DomainKind>(
+      "kind", DomainKind::RockMass,
+      {{"rock_mass", DomainKind::RockMass}, {"specimen", DomainKind::Specimen}});
   sc.domain.size = s.vec2("size", {100.0, 100.0}, "m", Range::positive());
   if (auto o = s.vec2_or_auto("origin", "m")) {
     sc.domain.origin = *o;
@@ -328,7 +331,14 @@ void read_discretisation(Section s, Scene& sc) {
       {{"cubic_spline", KernelKind::CubicSpline}, {"wendland_c2", KernelKind::WendlandC2}});
   d.smoothing_ratio = s.number("smoothing_ratio", 1.3, "1", Range{0.5, 3.0, true, false});
   const int needed = static_cast<int>(std::ceil(2.0 * d.smoothing_ratio - 1e-9));
-  if (auto b = s.number_or_auto("boundary_layers", "", Range::positive())) {
+  if (sc.domain.kind == DomainKind::Specimen) {
+    // A specimen has free surfaces; its supports are boundary regions, not far-field layers.
+    if (auto b = s.number_or_auto("boundary_layers", "", Range::nonnegative()); b && *b != 0)
+      s.fail("boundary_layers",
+             "must be 0 or \"auto\" for a specimen (domain.kind \"specimen\" has no far-field "
+             "layers; use boundaries), got " + fmt(*b));
+    d.boundary_layers = 0;
+  } else if (auto b = s.number_or_auto("boundary_layers", "", Range::positive())) {
     if (*b != std::floor(*b)) s.fail("boundary_layers", "expected an integer, got " + fmt(*b));
     if (*b < needed)
       s.fail("boundary_layers", "must be at least ceil(2 h/dx) = " + std::to_string(needed) +
@@ -366,9 +376,10 @@ void read_in_situ(Section s, Scene& sc) {
       s.choice<StressConvention>("convention", StressConvention::CompressionPositive,
                                  {{"compression_positive", StressConvention::CompressionPositive},
                                   {"tension_positive", StressConvention::TensionPositive}});
-  const double sxx = s.number("sxx", 38.89e6, "Pa", Range::any());
-  const double syy = s.number("syy", 42.15e6, "Pa", Range::any());
-  const double sxy = s.number("sxy", 5.85e6, "Pa", Range::any());
+  const bool rock = sc.domain.kind == DomainKind::RockMass;  // a specimen starts unstressed
+  const double sxx = s.number("sxx", rock ? 38.89e6 : 0.0, "Pa", Range::any());
+  const double syy = s.number("syy", rock ? 42.15e6 : 0.0, "Pa", Range::any());
+  const double sxy = s.number("sxy", rock ? 5.85e6 : 0.0, "Pa", Range::any());
   // Plane strain from a state with no out-of-plane strain: szz = nu (sxx + syy).
   const double szz =
       s.number_or_auto("szz", "Pa", Range::any()).value_or(sc.material.poisson_ratio * (sxx + syy));
@@ -465,7 +476,8 @@ void read_fissures(Section s, Scene& sc) {
     s.hint(
         "with source \"random\" the keys are: source, count, length_mean, length_std, "
         "dip_mean, dip_std, seed, lcg, region, mark_distance");
-    f.count = static_cast<int>(s.integer("count", 20, "", 0, 1000000));
+    const int def_count = sc.domain.kind == DomainKind::RockMass ? 20 : 0;
+    f.count = static_cast<int>(s.integer("count", def_count, "", 0, 1000000));
     f.length_mean = s.number("length_mean", 9.0, "m", Range::positive());
     f.length_std = s.number("length_std", 0.0, "m", Range::nonnegative());
     f.dip_mean_deg = s.number("dip_mean", 45.0, "deg", Range::any());
@@ -522,6 +534,79 @@ void read_heterogeneity(Section s, Scene& sc) {
   s.finish();
 }
 
+// [xmin, ymin, xmax, ymax] with xmin < xmax and ymin < ymax.
+Box read_box(Section& s, const std::string& key) {
+  if (!s.has(key)) s.fail(key, "missing: give the box as [xmin, ymin, xmax, ymax]");
+  const json& r = s.raw(key);
+  if (!r.is_array() || r.size() != 4 ||
+      !std::all_of(r.begin(), r.end(), [](const json& v) { return v.is_number(); }))
+    s.fail(key, "expected [xmin, ymin, xmax, ymax], got " + type_name(r));
+  const Box b{{r[0].get<double>(), r[1].get<double>()}, {r[2].get<double>(), r[3].get<double>()}};
+  if (!(b.min.x < b.max.x && b.min.y < b.max.y))
+    s.fail(key, "needs xmin < xmax and ymin < ymax");
+  s.record_raw(key, r, r, "m");
+  return b;
+}
+
+void read_boundary(Section& s, std::size_t k, Scene& sc) {
+  BoundarySpec b;
+  b.name = s.string("name", "boundary" + std::to_string(k + 1));
+  if (b.name.empty() || !std::all_of(b.name.begin(), b.name.end(), [](unsigned char c) {
+        return std::isalnum(c) != 0 || c == '_';
+      }))
+    s.fail("name", "\"" + b.name + "\" must be letters, digits and _ (it names history.csv columns)");
+  for (const auto& other : sc.boundaries)
+    if (other.name == b.name) s.fail("name", "\"" + b.name + "\" is used by another boundary");
+  b.kind = s.choice<BoundaryKind>("kind", BoundaryKind::Fixed,
+                                  {{"fixed", BoundaryKind::Fixed},
+                                   {"velocity", BoundaryKind::Velocity},
+                                   {"free", BoundaryKind::Free}});
+  b.region = read_box(s, "region");
+  const Box dom = sc.domain.box();
+  if (b.region.max.x < dom.min.x || b.region.min.x > dom.max.x || b.region.max.y < dom.min.y ||
+      b.region.min.y > dom.max.y)
+    s.fail("region", "does not overlap the domain");
+  if (b.kind == BoundaryKind::Fixed) {
+    s.hint("a fixed boundary takes: name, kind, region");
+    b.vx = b.vy = 0.0;
+  } else if (b.kind == BoundaryKind::Velocity) {
+    s.hint("a velocity boundary takes: name, kind, region, velocity, ramp_time");
+    if (!s.has("velocity")) s.fail("velocity", "missing: give [vx, vy], each a number or \"free\"");
+    const json& v = s.raw("velocity");
+    if (!v.is_array() || v.size() != 2)
+      s.fail("velocity", "expected [vx, vy], each a number or \"free\", got " + type_name(v));
+    std::optional<double> c[2];
+    for (int i = 0; i < 2; ++i) {
+      if (v[i].is_number() && std::isfinite(v[i].get<double>()))
+        c[i] = v[i].get<double>();
+      else if (!(v[i].is_string() && v[i].get<std::string>() == "free"))
+        s.fail("velocity[" + std::to_string(i) + "]",
+               "expected a number or \"free\", got " + type_name(v[i]));
+    }
+    if (!c[0] && !c[1]) s.fail("velocity", "both components free: use kind \"free\"");
+    b.vx = c[0], b.vy = c[1];
+    s.record_raw("velocity", v, v, "m/s");
+    b.ramp_time = s.number("ramp_time", 0.0, "s", Range::nonnegative());
+  } else {
+    s.hint("a free boundary takes: name, kind, region");
+  }
+  sc.boundaries.push_back(std::move(b));
+}
+
+void read_initial_velocity(Section s, Scene& sc) {
+  auto& v = sc.initial_velocity;
+  v.kind = s.choice<InitialVelocityKind>(
+      "kind", InitialVelocityKind::None,
+      {{"none", InitialVelocityKind::None}, {"cantilever_mode", InitialVelocityKind::CantileverMode}});
+  if (v.kind == InitialVelocityKind::CantileverMode) {
+    v.root = s.number("root", 0.0, "m", Range::any());
+    v.length = s.number("length", 0.2, "m", Range::positive());
+    v.tip_factor = s.number("tip_factor", 0.05, "1", Range::any());
+    v.kl = s.number("kl", 1.875, "1", Range::positive());
+  }
+  s.finish();
+}
+
 void read_damping(Section s, DampingSpec& d) {
   d.kind = s.choice<DampingKind>("kind", DampingKind::Local,
                                  {{"none", DampingKind::None},
@@ -546,6 +631,8 @@ void read_stage(Section& s, std::size_t k, Scene& sc) {
                               : st.kind == StageKind::Run   ? 3000
                                                             : 0;
   st.steps = static_cast<int>(s.integer("steps", def_steps, "", 0, 1000000000));
+  if (st.kind == StageKind::Run)
+    st.duration = s.number("duration", 0.0, "s", Range::nonnegative());
   if (st.kind == StageKind::Balance) {
     st.tolerance = s.number("tolerance", 1e-4, "1", Range::positive());
     st.window = static_cast<int>(s.integer("window", 50, "", 1, 1000000000));
@@ -656,11 +743,16 @@ Parsed parse(const json& in, const std::string& source, const fs::path& base_dir
   read_discretisation(top.child("discretisation"), sc);
   read_material(top.child("material"), sc);
   read_in_situ(top.child("in_situ_stress"), sc);
-  read_array(top, "tunnels", default_tunnels(),
+  const bool rock = sc.domain.kind == DomainKind::RockMass;
+  read_array(top, "tunnels", rock ? default_tunnels() : json::array(),
              [&](Section& s, std::size_t k, std::size_t n) { read_tunnel(s, k, n, sc); });
-  if (sc.tunnels.empty()) top.fail("tunnels", "needs at least one tunnel");
+  if (rock && sc.tunnels.empty())
+    top.fail("tunnels", "needs at least one tunnel (a body without one is domain.kind \"specimen\")");
   read_fissures(top.child("fissures"), sc);
   read_heterogeneity(top.child("heterogeneity"), sc);
+  read_array(top, "boundaries", json::array(),
+             [&](Section& s, std::size_t k, std::size_t) { read_boundary(s, k, sc); });
+  read_initial_velocity(top.child("initial_velocity"), sc);
   read_solver(top.child("solver"), sc);
   read_array(top, "stages", default_stages(),
              [&](Section& s, std::size_t k, std::size_t) { read_stage(s, k, sc); });
@@ -762,6 +854,18 @@ Scene load_scene(const fs::path& file, const std::vector<std::string>& overrides
 
 Scene default_scene(const std::vector<std::string>& overrides) {
   return parse_json(json::object(), "<default scene>", fs::current_path(), overrides);
+}
+
+double InitialVelocitySpec::vy(double x, double c0) const {
+  if (kind != InitialVelocityKind::CantileverMode) return 0.0;
+  const double sx = x - root;
+  if (sx <= 0.0) return 0.0;
+  const double k = kl / length;
+  const double a = std::cos(kl) + std::cosh(kl), b = std::sin(kl) - std::sinh(kl);
+  const auto f = [&](double q) {
+    return a * (std::cosh(q) - std::cos(q)) + b * (std::sinh(q) - std::sin(q));
+  };
+  return tip_factor * c0 * f(k * sx) / f(kl);
 }
 
 std::string default_scene_text() {

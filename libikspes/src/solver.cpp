@@ -16,6 +16,7 @@
 #include <numbers>
 #include <sstream>
 
+#include "boundary_conditions.hpp"
 #include "ikspes/kernel.hpp"
 #include "ikspes/neighbours.hpp"
 
@@ -57,6 +58,7 @@ struct Solver::State {
   std::vector<Index> drifting;           // free fragments: failed, still moving
   NeighbourSearch nbr;
   double skin = 0;
+  detail::BoundaryConditions bc;  // scene.boundaries: prescribed velocities, reactions
 
   long step = 0;
   double time = 0, dt = 0, fixed_dt = 0;
@@ -358,12 +360,17 @@ Solver::Solver(const Scene& scene, Particles particles) : s_(std::make_unique<St
   s.prescribed.assign(n, 0);
   s.opened.assign(scene.tunnels.size(), 0);
 
-  // The rock starts at rest at its stress: density from the equation of state (SPEC §5).
+  // Boundary regions: their particles are integrated (stress and forces) with the velocity
+  // prescribed; only far-field boundary particles are held.
+  s.bc = detail::BoundaryConditions(scene, s.x, s.y, s.state);
+  s.bc.apply(0.0, s.vx, s.vy);
+  // The rock starts at its stress: density from the equation of state (SPEC §5).
   for (std::size_t i = 0; i < n; ++i) {
     const double pr = -(s.sxx[i] + s.syy[i] + s.szz[i]) / 3.0;
     if (sol.eos == EquationOfState::Linear) s.e[i] = 0.0;
     s.rho[i] = s.density_for_pressure(pr, s.e[i]);
-    s.held[i] = s.state[i] == static_cast<std::uint8_t>(ParticleState::Boundary);
+    s.held[i] =
+        s.state[i] == static_cast<std::uint8_t>(ParticleState::Boundary) && !s.bc.constrained(i);
   }
   const bool visc = s.alpha > 0 || s.beta > 0;
   const bool energy = sol.eos == EquationOfState::MieGruneisen;
@@ -412,6 +419,7 @@ void Solver::State::refresh_lists() {
 void Solver::step() {
   State& s = *s_;
   s.kick(0.5 * s.dt);     // v(n+1/2) = v(n) + dt/2 a(n)         (kick-drift-kick leapfrog)
+  s.bc.apply(s.time + 0.5 * s.dt, s.vx, s.vy);  // boundary regions: prescribed velocities
   s.drift();              // x(n+1) = x(n) + dt v(n+1/2)
   s.update_neighbours();  // cell-linked Verlet lists, rebuilt when particles moved skin/2
   s.apply_ramp();         // gradual excavation: the stress the tunnel particles carry
@@ -421,6 +429,7 @@ void Solver::step() {
   s.cache_stress_terms();              // sigma / rho^2 and the artificial stress, once per particle
   s.forces(s);                         // momentum (eq. 6) with viscosity (eq. 8)
   s.kick(0.5 * s.dt);                  // v(n+1) = v(n+1/2) + dt/2 a(n+1)
+  s.bc.apply(s.time + s.dt, s.vx, s.vy);
   s.check_blowup();
   s.step += 1;
   s.time += s.dt;
@@ -786,10 +795,12 @@ StageResult Solver::run_stage(const StageSpec& stage, const SolverHooks& hooks) 
   } else {
     guarded([&] {
       int quiet = 0;
+      const double t_end = s.time + stage.duration;
       for (long k = 1; k <= stage.steps; ++k) {
         step();
         res.steps = k;
         after_step(k);
+        if (stage.duration > 0.0 && s.time >= t_end) break;  // run: its simulated time is up
         if (stage.kind == StageKind::Balance) {
           quiet = s.max_speed_now() < stage.tolerance * s.vref ? quiet + 1 : 0;
           if (quiet >= stage.window) {
@@ -837,6 +848,10 @@ HistoryRow Solver::history_row(const std::string& stage) const {
     r.support_pressure = 0.0;
   }
   r.convergence = convergence(s);
+  std::vector<std::uint8_t> moving(s.p.size());
+  for (std::size_t i = 0; i < s.p.size(); ++i) moving[i] = !s.held[i] && s.xi[i] != 0.0;
+  r.strain_energy = detail::strain_energy(s.m, s.rho, s.sxx, s.syy, s.szz, s.sxy, s.K, s.G, moving);
+  if (!s.bc.empty()) r.regions = s.bc.read(s.m, s.ax, s.ay, s.ux, s.uy, s.xi);
   return r;
 }
 

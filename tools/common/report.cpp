@@ -88,7 +88,9 @@ std::vector<std::string> split_csv(const std::string& line) {
   return out;
 }
 
-std::vector<HistoryPoint> read_history(const fs::path& file) {
+}  // namespace
+
+std::vector<HistoryPoint> read_history(const fs::path& file, const std::vector<std::string>& extra) {
   std::ifstream in(file);
   if (!in) throw InputError(file.string() + ": cannot be read");
   std::string line;
@@ -107,6 +109,8 @@ std::vector<HistoryPoint> read_history(const fs::path& file) {
             c_shear = column("shear", true), c_total = column("total", true),
             c_time = column("time", false), c_stage = column("stage", false),
             c_conv = column("convergence", false);
+  std::vector<int> c_extra;
+  for (const auto& name : extra) c_extra.push_back(column(name, true));
   std::vector<HistoryPoint> out;
   long line_no = 1;
   while (std::getline(in, line)) {
@@ -142,6 +146,7 @@ std::vector<HistoryPoint> read_history(const fs::path& file) {
     if (c_time >= 0) h.time = number(c_time);
     if (c_stage >= 0) h.stage = cells[static_cast<std::size_t>(c_stage)];
     if (c_conv >= 0) h.convergence = number(c_conv);
+    for (const int c : c_extra) h.extra.push_back(number(c));
     if (!out.empty() && h.step < out.back().step)
       throw InputError(where + ": step " + std::to_string(h.step) + " after step " +
                        std::to_string(out.back().step));
@@ -149,6 +154,8 @@ std::vector<HistoryPoint> read_history(const fs::path& file) {
   }
   return out;
 }
+
+namespace {
 
 // A JSON value by dotted path, with a message naming the file and the key.
 const json& at(const json& j, const std::string& path, const std::string& file) {

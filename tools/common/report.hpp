@@ -45,7 +45,13 @@ struct HistoryPoint {
   long tensile = 0, shear = 0, total = 0;
   std::string stage;
   double convergence = 0.0;  // mean inward wall displacement [m]
+  std::vector<double> extra;  // the columns asked of read_history, in that order
 };
+
+// history.csv of a run folder; `extra` names further numeric columns to read (each required,
+// e.g. a boundary region's "top_fy"). InputError naming the file and line for a bad row.
+std::vector<HistoryPoint> read_history(const std::filesystem::path& file,
+                                       const std::vector<std::string>& extra = {});
 
 struct StageStats {
   std::string name, kind;

@@ -59,7 +59,9 @@ Solved solve(const Scene& scene, Particles particles, const fs::path& dir) {
   std::vector<Field> fields;
   for (const auto& name : scene.output.fields)
     if (auto f = find_field(name)) fields.push_back(*f);
-  io::RunWriter writer(dir, fields);
+  std::vector<std::string> regions;
+  for (const auto& b : scene.boundaries) regions.push_back(b.name);
+  io::RunWriter writer(dir, fields, regions);
   Solver solver(scene, std::move(particles));
   Solved out;
   out.particles = solver.particles().size();

@@ -22,9 +22,16 @@ enum class TunnelShape { Circular, UShaped, Horseshoe, Polygon };
 enum class FissureSource { Random, File };
 enum class WeibullParameter { Scale, Mean };
 
+// rock_mass: the article's model, a square of rock under the in-situ stress with far-field
+// boundary layers and at least one tunnel. specimen: a laboratory body (a plate, a bar, a
+// compression specimen) without far-field layers, tunnels or in-situ stress by default; its
+// supports are the scene's boundary regions.
+enum class DomainKind { RockMass, Specimen };
+
 struct DomainSpec {
   Vec2 origin;  // lower-left corner of the rock model [m]
   Vec2 size;    // width, height [m]
+  DomainKind kind = DomainKind::RockMass;  // last: {origin, size} initialisers stay valid
   Box box() const { return {origin, {origin.x + size.x, origin.y + size.y}}; }
 };
 
@@ -106,6 +113,7 @@ struct StageSpec {
   StageKind kind = StageKind::Balance;
   std::string name;
   int steps = 0;                     // step budget; excavate: 0 = sudden, N = gradual over N
+  double duration = 0.0;             // run: stop once this much simulated time passed [s]; 0 = none
   double tolerance = 1e-4;           // balance: max speed / v_ref below which the rock is at rest
   int window = 50;                   // balance: steps the motion must stay below tolerance
   std::vector<std::string> tunnels;  // excavate: outlines to open (empty = all)
@@ -143,6 +151,47 @@ struct OutputSpec {
   int history_every = 10;           // history.csv row interval [steps]
 };
 
+// A boundary region: every particle whose initial position lies in the box (the first region
+// listed wins). fixed: velocity 0 (a clamp); velocity: each component prescribed (ramped up
+// linearly from 0 over ramp_time), or free (nullopt) and integrated as usual; free: nothing
+// prescribed, the region only measures. Particles of a fixed or velocity region are seeded with
+// state boundary: they carry stress but never fail. Each region's reaction (the sum of the SPH
+// forces on its particles, N/m) and mean displacement go into history.csv.
+enum class BoundaryKind { Fixed, Velocity, Free };
+
+struct BoundarySpec {
+  std::string name;
+  BoundaryKind kind = BoundaryKind::Fixed;
+  Box region;
+  std::optional<double> vx, vy;  // [m/s]; nullopt = free component
+  double ramp_time = 0.0;        // [s]
+  bool contains(Vec2 p) const {
+    return p.x >= region.min.x && p.x <= region.max.x && p.y >= region.min.y &&
+           p.y <= region.max.y;
+  }
+  // The prescribed velocity at time t (a free component reads 0).
+  Vec2 velocity(double t) const {
+    const double f = ramp_time > 0.0 && t < ramp_time ? t / ramp_time : 1.0;
+    return {f * vx.value_or(0.0), f * vy.value_or(0.0)};
+  }
+};
+
+// The initial velocity field. cantilever_mode: the first bending mode of a cantilever along +x
+// clamped at x = root (Gray, Monaghan and Swift 2001): v_y(x) = tip_factor c0 f(s)/f(L) for
+// s = x - root in [0, L], 0 for s < 0, with c0 = sqrt(K / rho0) and
+// f(s) = (cos kL + cosh kL)(cosh ks - cos ks) + (sin kL - sinh kL)(sinh ks - sin ks).
+enum class InitialVelocityKind { None, CantileverMode };
+
+struct InitialVelocitySpec {
+  InitialVelocityKind kind = InitialVelocityKind::None;
+  double root = 0.0;        // [m]
+  double length = 0.2;      // L [m]
+  double tip_factor = 0.05;  // V_f [1]
+  double kl = 1.875;        // kL of the first mode [1]
+  // v_y at x for a material of bulk sound speed c0.
+  double vy(double x, double c0) const;
+};
+
 struct Scene {
   std::string source;              // file name used in messages ("<default>" if built in)
   std::filesystem::path base_dir;  // relative paths in the scene resolve against this
@@ -154,6 +203,8 @@ struct Scene {
   FissureSpec fissures;
   HeterogeneitySpec heterogeneity;
   SolverSpec solver;
+  std::vector<BoundarySpec> boundaries;
+  InitialVelocitySpec initial_velocity;
   std::vector<StageSpec> stages;
   OutputSpec output;
   std::string resolved_json;  // the scene as run: every default filled in (pretty JSON)

@@ -50,6 +50,13 @@ struct FailureCriterion {
   }
 };
 
+// What a boundary region (scene.boundaries) measures.
+struct RegionReading {
+  std::string name;
+  double fx = 0.0, fy = 0.0;  // sum of the SPH forces on its particles, per unit thickness [N/m]
+  double ux = 0.0, uy = 0.0;  // mean displacement of its particles [m]
+};
+
 struct HistoryRow {
   long step = 0;
   double time = 0.0, dt = 0.0;
@@ -59,6 +66,8 @@ struct HistoryRow {
   std::string stage;
   double support_pressure = 0.0;  // mean pressure on the wall of the opening tunnels [Pa]
   double convergence = 0.0;       // mean inward radial wall displacement since excavation [m]
+  double strain_energy = 0.0;     // elastic strain energy of the moving body [J/m]
+  std::vector<RegionReading> regions;  // one per scene boundary, in scene order
 };
 
 struct StageResult {

@@ -14,8 +14,8 @@ namespace ikspes::io {
 
 namespace fs = std::filesystem;
 
-RunWriter::RunWriter(fs::path dir, std::vector<Field> fields)
-    : dir_(std::move(dir)), fields_(std::move(fields)) {
+RunWriter::RunWriter(fs::path dir, std::vector<Field> fields, std::vector<std::string> regions)
+    : dir_(std::move(dir)), fields_(std::move(fields)), regions_(std::move(regions)) {
   std::error_code ec;
   fs::create_directories(dir_ / "frames", ec);
   if (ec) throw InputError((dir_ / "frames").string() + ": cannot create: " + ec.message());
@@ -24,7 +24,10 @@ RunWriter::RunWriter(fs::path dir, std::vector<Field> fields)
   if (!history_) throw InputError(h.string() + ": cannot open for writing");
   std::fprintf(history_,
                "step,time,dt,kinetic_energy,max_speed,tensile,shear,total,stage,"
-               "support_pressure,convergence\n");
+               "support_pressure,convergence,strain_energy");
+  for (const auto& r : regions_)
+    std::fprintf(history_, ",%s_fx,%s_fy,%s_ux,%s_uy", r.c_str(), r.c_str(), r.c_str(), r.c_str());
+  std::fprintf(history_, "\n");
   std::fflush(history_);
   write_pvd();
 }
@@ -81,9 +84,14 @@ void RunWriter::write_pvd() const {
 }
 
 void RunWriter::history(const HistoryRow& r) {
-  std::fprintf(history_, "%ld,%.10g,%.6g,%.8g,%.6g,%zu,%zu,%zu,%s,%.8g,%.8g\n", r.step, r.time,
+  std::fprintf(history_, "%ld,%.10g,%.6g,%.8g,%.6g,%zu,%zu,%zu,%s,%.8g,%.8g,%.8g", r.step, r.time,
                r.dt, r.kinetic_energy, r.max_speed, r.tensile, r.shear, r.tensile + r.shear,
-               r.stage.c_str(), r.support_pressure, r.convergence);
+               r.stage.c_str(), r.support_pressure, r.convergence, r.strain_energy);
+  for (std::size_t k = 0; k < regions_.size(); ++k) {
+    const RegionReading g = k < r.regions.size() ? r.regions[k] : RegionReading{};
+    std::fprintf(history_, ",%.8g,%.8g,%.8g,%.8g", g.fx, g.fy, g.ux, g.uy);
+  }
+  std::fprintf(history_, "\n");
   if (std::fflush(history_) != 0)
     throw InputError((dir_ / "history.csv").string() + ": write failed (disk full?)");
 }

@@ -18,7 +18,10 @@ class RunWriter {
  public:
   // Creates dir/frames; starts a new result.pvd and history.csv (a previous run's are replaced).
   // `fields`: the point arrays of each frame (empty = every output field).
-  RunWriter(std::filesystem::path dir, std::vector<Field> fields);
+  // `regions`: the scene's boundary names; history.csv gets <name>_fx, _fy (reaction, N/m) and
+  // _ux, _uy (mean displacement, m) for each.
+  RunWriter(std::filesystem::path dir, std::vector<Field> fields,
+            std::vector<std::string> regions = {});
   ~RunWriter();
   RunWriter(const RunWriter&) = delete;
   RunWriter& operator=(const RunWriter&) = delete;
@@ -43,6 +46,7 @@ class RunWriter {
 
   std::filesystem::path dir_;
   std::vector<Field> fields_;
+  std::vector<std::string> regions_;
   std::vector<Frame> frames_;  // those listed in result.pvd
   std::vector<Frame> all_;     // every frame written (frames.csv)
   std::FILE* history_ = nullptr;
