@@ -1,0 +1,306 @@
+// Laboratory specimens (domain.kind "specimen"): the scene keys, the seeding of boundary regions
+// and of the first-mode velocity, prescribed velocities and reactions, and short versions of
+// the three benchmarks of docs/VALIDATION.md and docs/CALIBRATION.md (oscillating plate, bar
+// pulled apart, uniaxial compression).
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "ikspes/solver.hpp"
+#include "input_error.hpp"
+#include "pipeline.hpp"
+#include "specimen.hpp"
+
+using namespace ikspes;
+using ikspes::testing::input_error;
+using ::testing::HasSubstr;
+
+namespace {
+
+std::string source(const std::string& name) {
+  return std::string(IKSPES_SOURCE_DIR) + "/examples/" + name;
+}
+
+Scene parse(const std::string& text, const std::vector<std::string>& sets = {}) {
+  return parse_scene(text, "t.json", ".", sets);
+}
+
+const char* kSpecimen = R"({"domain": {"kind": "specimen", "origin": [0, 0], "size": [0.02, 0.04]},
+  "discretisation": {"spacing": 0.002},
+  "boundaries": [{"name": "bottom", "kind": "fixed", "region": [-1, -1, 1, 0.006]},
+                 {"name": "top", "kind": "velocity", "region": [-1, 0.034, 1, 1],
+                  "velocity": ["free", -0.5], "ramp_time": 1e-5},
+                 {"name": "mid", "kind": "free", "region": [-1, 0.019, 1, 0.021]}],
+  "stages": [{"kind": "run", "name": "load", "steps": 200, "damping": {"kind": "none"}}]})";
+
+}  // namespace
+
+TEST(SpecimenScene, DefaultsOfASpecimen) {
+  const Scene sc = parse(kSpecimen);
+  EXPECT_EQ(sc.domain.kind, DomainKind::Specimen);
+  EXPECT_TRUE(sc.tunnels.empty());
+  EXPECT_EQ(sc.discretisation.boundary_layers, 0);
+  EXPECT_EQ(sc.fissures.count, 0);
+  EXPECT_EQ(sc.in_situ.sxx, 0.0);
+  EXPECT_EQ(sc.in_situ.syy, 0.0);
+  EXPECT_EQ(sc.in_situ.szz, 0.0);
+  ASSERT_EQ(sc.boundaries.size(), 3u);
+  EXPECT_EQ(sc.boundaries[0].kind, BoundaryKind::Fixed);
+  EXPECT_EQ(sc.boundaries[1].kind, BoundaryKind::Velocity);
+  EXPECT_FALSE(sc.boundaries[1].vx.has_value());
+  EXPECT_DOUBLE_EQ(*sc.boundaries[1].vy, -0.5);
+  EXPECT_DOUBLE_EQ(sc.boundaries[1].velocity(0.5e-5).y, -0.25);  // half-way up the ramp
+  EXPECT_DOUBLE_EQ(sc.boundaries[1].velocity(1.0).y, -0.5);
+  EXPECT_EQ(sc.boundaries[2].kind, BoundaryKind::Free);
+  // A rock mass keeps its defaults.
+  const Scene rock = parse("{}");
+  EXPECT_EQ(rock.tunnels.size(), 1u);
+  EXPECT_GT(rock.discretisation.boundary_layers, 0);
+  EXPECT_TRUE(rock.boundaries.empty());
+}
+
+TEST(SpecimenScene, BadInputNamesTheKey) {
+  EXPECT_THAT(input_error([] { parse(R"({"tunnels": []})"); }),
+              HasSubstr("t.json: tunnels: needs at least one tunnel"));
+  EXPECT_THAT(input_error([] {
+                parse(R"({"domain": {"kind": "specimen"}, "discretisation": {"boundary_layers": 3}})");
+              }),
+              HasSubstr("discretisation.boundary_layers: must be 0 or \"auto\" for a specimen"));
+  EXPECT_THAT(input_error([] { parse(R"({"boundaries": [{"kind": "fixed"}]})"); }),
+              HasSubstr("boundaries[0].region: missing"));
+  EXPECT_THAT(input_error([] {
+                parse(R"({"boundaries": [{"kind": "velocity", "region": [0, 0, 1, 1]}]})");
+              }),
+              HasSubstr("boundaries[0].velocity: missing"));
+  EXPECT_THAT(input_error([] {
+                parse(R"({"boundaries": [{"kind": "velocity", "region": [0, 0, 1, 1],
+                                          "velocity": [1, "up"]}]})");
+              }),
+              HasSubstr("boundaries[0].velocity[1]: expected a number or \"free\""));
+  EXPECT_THAT(input_error([] {
+                parse(R"({"boundaries": [{"kind": "velocity", "region": [0, 0, 1, 1],
+                                          "velocity": ["free", "free"]}]})");
+              }),
+              HasSubstr("both components free"));
+  EXPECT_THAT(input_error([] {
+                parse(R"({"boundaries": [{"kind": "fixed", "region": [200, 0, 300, 1]}]})");
+              }),
+              HasSubstr("boundaries[0].region: does not overlap the domain"));
+  EXPECT_THAT(input_error([] {
+                parse(R"({"boundaries": [{"kind": "fixed", "region": [1, 0, 0, 1]}]})");
+              }),
+              HasSubstr("needs xmin < xmax"));
+  EXPECT_THAT(input_error([] {
+                parse(R"({"boundaries": [{"name": "a", "region": [0, 0, 1, 1]},
+                                         {"name": "a", "region": [0, 0, 1, 1]}]})");
+              }),
+              HasSubstr("boundaries[1].name: \"a\" is used by another boundary"));
+  EXPECT_THAT(input_error([] {
+                parse(R"({"boundaries": [{"name": "a b", "region": [0, 0, 1, 1]}]})");
+              }),
+              HasSubstr("boundaries[0].name: \"a b\" must be letters, digits and _"));
+  EXPECT_THAT(input_error([] {
+                parse(R"({"boundaries": [{"kind": "fixed", "region": [0, 0, 1, 1],
+                                          "velocity": [0, 0]}]})");
+              }),
+              HasSubstr("boundaries[0].velocity: unknown key"));
+  EXPECT_THAT(input_error([] {
+                parse(R"({"stages": [{"kind": "run", "duration": -1}]})");
+              }),
+              HasSubstr("stages[0].duration: must be >= 0"));
+  // A region inside the domain's box but between lattice nodes holds no particle.
+  EXPECT_THAT(input_error([] {
+                const Scene sc = parse(kSpecimen, {"boundaries.2.region=[0.0001,0.0201,0.0002,0.0202]"});
+                Solver s(sc, pipeline::seed(sc, std::nullopt).particles);
+              }),
+              HasSubstr("t.json: boundaries[2].region: holds no particle (boundary \"mid\")"));
+}
+
+TEST(SpecimenScene, EveryExampleLoads) {
+  for (const char* f : {"oscillating_plate.json", "bar_tension.json", "article/uniaxial.json"}) {
+    const Scene sc = load_scene(source(f));
+    EXPECT_EQ(sc.domain.kind, DomainKind::Specimen) << f;
+    EXPECT_FALSE(sc.boundaries.empty()) << f;
+  }
+}
+
+TEST(SpecimenSeed, RegionsAndTheFirstModeVelocity) {
+  const Scene sc = load_scene(source("oscillating_plate.json"));
+  const auto s = pipeline::seed(sc, std::nullopt);
+  const Particles& p = s.particles;
+  EXPECT_EQ(p.size(), 130u * 10u);  // no far-field layers
+  const auto x = p.real(Field::Position, 0);
+  const auto vy = p.real(Field::Velocity, 1);
+  const double c0 = std::sqrt(sc.material.bulk_modulus() / sc.material.density);
+  double vmax = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (x[i] < 0.0) {  // the clamp
+      EXPECT_EQ(p.state(i), ParticleState::Boundary);
+      EXPECT_EQ(vy[i], 0.0);
+    } else {
+      EXPECT_EQ(p.state(i), ParticleState::Intact);  // the free "tip" region only measures
+      EXPECT_GT(vy[i], 0.0);
+    }
+    vmax = std::max(vmax, vy[i]);
+  }
+  // The last column (x = L - dx/2) moves at nearly V_f c0; f(L) normalises the profile to 1.
+  EXPECT_NEAR(vmax / (0.05 * c0), 1.0, 0.02);
+  EXPECT_DOUBLE_EQ(sc.initial_velocity.vy(0.2, c0), 0.05 * c0);
+  EXPECT_DOUBLE_EQ(sc.initial_velocity.vy(-0.01, c0), 0.0);
+  // f'(0) = 0: the profile starts quadratically (f(s) ~ k^2 s^2 (cos kL + cosh kL)).
+  EXPECT_LT(sc.initial_velocity.vy(0.002, c0) / sc.initial_velocity.vy(0.004, c0), 0.3);
+}
+
+TEST(SpecimenSolver, PrescribedVelocityAndReactions) {
+  const Scene sc = parse(kSpecimen);
+  Solver s(sc, pipeline::seed(sc, std::nullopt).particles);
+  std::vector<HistoryRow> rows;
+  SolverHooks hooks;
+  hooks.history = [&](const HistoryRow& r) { rows.push_back(r); };
+  s.run(hooks);
+  const HistoryRow& last = rows.back();
+  ASSERT_EQ(last.regions.size(), 3u);
+  EXPECT_EQ(last.regions[1].name, "top");
+  // The top platen follows its ramped velocity exactly: u = v (t - ramp/2) after the ramp.
+  const double t = s.time();
+  EXPECT_NEAR(last.regions[1].uy, -0.5 * (t - 0.5e-5), 1e-6 * 0.5 * t);
+  EXPECT_EQ(last.regions[0].uy, 0.0);  // the fixed base does not move
+  // Compression: the specimen pushes the platen up and the base down.
+  EXPECT_GT(last.regions[1].fy, 0.0);
+  EXPECT_LT(last.regions[0].fy, 0.0);
+  EXPECT_GT(last.strain_energy, 0.0);
+  // Only the top's y component is prescribed: its particles are free to move sideways.
+  const auto state = s.particles().uint8(Field::State);
+  const auto y = s.particles().real(Field::Position, 1);
+  std::size_t top = 0;
+  for (std::size_t i = 0; i < s.particles().size(); ++i)
+    if (y[i] > 0.033) {
+      ++top;
+      EXPECT_EQ(state[i], static_cast<std::uint8_t>(ParticleState::Boundary));
+    }
+  EXPECT_EQ(top, 30u);  // 3 rows of 10
+}
+
+// The oscillating plate, coarse (4 particles through the thickness) and at a small amplitude
+// (V_f = 0.01, linear), for 0.2 s (0.8 of the thin-plate period): it swings up and back through
+// zero; the first quarter period is within [1.0, 1.5] of the thin-plate T/4 (at this resolution
+// the plate is softer than the thin plate: measured 1.32; docs/VALIDATION.md); with artificial
+// viscosity off the total energy stays within 1 % (measured 0.02 %).
+TEST(SpecimenBench, OscillatingPlateShort) {
+  const Scene sc = load_scene(source("oscillating_plate.json"),
+                              {"discretisation.spacing=0.005", "stages.0.duration=0.2",
+                               "boundaries.1.region=[0.195,-0.02,0.21,0.02]",
+                               "initial_velocity.tip_factor=0.01"});
+  Solver s(sc, pipeline::seed(sc, std::nullopt).particles);
+  std::vector<double> t, uy, energy;
+  SolverHooks hooks;
+  hooks.history = [&](const HistoryRow& r) {
+    if (!t.empty() && r.time <= t.back()) return;
+    t.push_back(r.time);
+    uy.push_back(r.regions[1].uy);
+    energy.push_back(r.kinetic_energy + r.strain_energy);
+  };
+  s.run(hooks);
+  const auto& m = sc.material;
+  const double T = specimen::thin_plate_period(m.youngs_modulus, m.poisson_ratio, m.density, 0.02,
+                                               0.2, 1.875);
+  EXPECT_NEAR(T, 0.2541, 1e-4);
+  EXPECT_NEAR(s.time(), 0.2, 1e-4);
+  const double quarter = specimen::first_extremum(t, uy);
+  EXPECT_GT(quarter / (0.25 * T), 1.0);
+  EXPECT_LT(quarter / (0.25 * T), 1.5);
+  EXPECT_GT(*std::max_element(uy.begin(), uy.end()), 0.01);  // it swung up ...
+  EXPECT_EQ(specimen::zero_crossings(t, uy).size(), 1u);      // ... and back down through zero
+  EXPECT_LT(specimen::relative_spread(energy), 0.01);
+}
+
+namespace {
+
+// The bar of examples/bar_tension.json at dx = 1 mm (10 particles across) pulled to a nominal
+// strain of 0.06: the smallest pair distance over dx, and the width stretch at mid-span.
+struct BarResult {
+  double min_ratio = 1.0, strain = 0.0, width_stretch = 1.0, fx_left = 0.0, fx_right = 0.0;
+};
+BarResult pull_bar(bool artificial_stress) {
+  const Scene sc = load_scene(
+      source("bar_tension.json"),
+      {"discretisation.spacing=0.001", "stages.0.duration=1.6e-4", "output.history_every=50",
+       std::string("solver.artificial_stress.enabled=") + (artificial_stress ? "true" : "false")});
+  Solver s(sc, pipeline::seed(sc, std::nullopt).particles);
+  const Particles& p = s.particles();
+  std::vector<std::uint8_t> gauge(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) gauge[i] = p.state(i) != ParticleState::Boundary;
+  BarResult b;
+  SolverHooks hooks;
+  hooks.history = [&](const HistoryRow& r) {
+    b.min_ratio = std::min(b.min_ratio, specimen::min_pair_distance(p, gauge).min / 0.001);
+    b.strain = (r.regions[1].ux - r.regions[0].ux) / 0.1;
+    b.fx_left = r.regions[0].fx, b.fx_right = r.regions[1].fx;
+  };
+  s.run(hooks);
+  const auto y = p.real(Field::Position, 1), x = p.real(Field::Position, 0);
+  const auto ux = p.real(Field::Displacement, 0);
+  double lo = 1e9, hi = -1e9;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (std::abs(x[i] - ux[i] - 0.0005) < 1e-6) lo = std::min(lo, y[i]), hi = std::max(hi, y[i]);
+  b.width_stretch = (hi - lo) / 0.009;
+  return b;
+}
+
+}  // namespace
+
+// Tension-dominated loading: without artificial stress the bar clumps (the tensile instability:
+// measured smallest pair distance 0.45 dx by strain 0.06, against 1 dx initially), with it the
+// lattice stays regular (0.93 dx) and the bar narrows as plane strain says,
+// 1 - nu/(1 - nu) strain. Both grips pull with equal and opposite forces.
+TEST(SpecimenBench, BarInTensionClumpsWithoutArtificialStress) {
+  const BarResult plain = pull_bar(false), art = pull_bar(true);
+  EXPECT_NEAR(plain.strain, 0.06, 0.002);
+  EXPECT_NEAR(art.strain, 0.06, 0.002);
+  EXPECT_LT(plain.min_ratio, 0.6);
+  EXPECT_GT(art.min_ratio, 0.85);
+  EXPECT_NEAR(art.width_stretch, 1.0 - 0.2 / 0.8 * art.strain, 0.005);
+  EXPECT_LT(art.fx_right, 0.0);  // the bar pulls each grip back towards it
+  EXPECT_GT(art.fx_left, 0.0);
+  EXPECT_NEAR(art.fx_left / -art.fx_right, 1.0, 0.1);
+}
+
+// Uniaxial compression of a small specimen (20 mm x 40 mm, dx = 1 mm, between 3 mm platens,
+// 25 /s): elastic (fracture off), the stress rises linearly with a tangent modulus (10-50 % of the
+// peak) within 15 % below E/(1 - nu^2) = 52.7 GPa (measured 47.1 GPa: the SPH free surfaces of a
+// specimen 20 particles wide carry less stress, docs/CALIBRATION.md); with fracture on and
+// Weibull m = 5 it peaks below the Weibull scale and then drops below 80 % of the peak.
+TEST(SpecimenBench, UniaxialSmallSpecimen) {
+  const std::vector<std::string> small = {
+      "domain.size=[0.02,0.046]",           "domain.origin=[-0.01,-0.023]",
+      "boundaries.0.region=[-0.02,-0.03,0.02,-0.02]", "boundaries.1.region=[-0.02,0.02,0.02,0.03]",
+      "boundaries.1.velocity=[0,-1.0]",     "boundaries.1.ramp_time=2e-5",
+      "stages.0.duration=1.5e-4",           "output.history_every=20"};
+  auto run = [&](bool fracture) {
+    auto sets = small;
+    sets.push_back(std::string("solver.fracture.enabled=") + (fracture ? "true" : "false"));
+    const Scene sc = load_scene(source("article/uniaxial.json"), sets);
+    Solver s(sc, pipeline::seed(sc, std::nullopt).particles);
+    std::vector<HistoryRow> rows;
+    SolverHooks hooks;
+    hooks.history = [&](const HistoryRow& r) { rows.push_back(r); };
+    s.run(hooks);
+    return specimen::analyse_uniaxial(sc, rows, "top", "bottom");
+  };
+  const double e_ps = 50.59e9 / (1.0 - 0.2 * 0.2);
+  const auto elastic = run(false);
+  EXPECT_NEAR(elastic.height, 0.04, 1e-12);
+  EXPECT_NEAR(elastic.width, 0.02, 1e-12);
+  EXPECT_GT(elastic.tangent_modulus, 0.85 * e_ps);
+  EXPECT_LT(elastic.tangent_modulus, 1.0 * e_ps);
+  EXPECT_NEAR(elastic.secant_modulus / elastic.tangent_modulus, 1.0, 0.05);  // linear
+  EXPECT_FALSE(elastic.softened);
+  EXPECT_EQ(elastic.tensile + elastic.shear, 0u);
+  const auto broken = run(true);
+  EXPECT_LT(broken.peak_stress, 155e6);
+  EXPECT_GT(broken.peak_stress, 0.2 * 155e6);
+  EXPECT_TRUE(broken.softened);
+  EXPECT_GT(broken.tensile + broken.shear, 0u);
+}
