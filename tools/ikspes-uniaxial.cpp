@@ -2,17 +2,52 @@
 // loading platen and a fixed one): the stress-strain curve, peak strength, moduli and failures.
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <nlohmann/json.hpp>
 
 #include "cli.hpp"
 #include "ikspes/atomic_file.hpp"
 #include "ikspes/error.hpp"
+#include "ikspes/io/vtk_files.hpp"
 #include "ikspes/scene.hpp"
 #include "python.hpp"
 #include "specimen.hpp"
 
 using namespace ikspes;
 namespace fs = std::filesystem;
+
+namespace {
+
+// The last frame of frames.csv (file,step,time,stage,in_pvd), relative to the run folder.
+fs::path last_frame(const fs::path& run) {
+  const fs::path index = run / "frames.csv";
+  std::ifstream in(index);
+  if (!in) throw InputError(index.string() + ": cannot open (not a finished run folder?)");
+  std::string line, last;
+  std::getline(in, line);
+  while (std::getline(in, line))
+    if (!line.empty()) last = line;
+  if (last.empty()) throw InputError(index.string() + ": lists no frame");
+  return last.substr(0, last.find(','));
+}
+
+// The failure pattern of the last frame: x,y,mode (0 intact, 1 tensile, 2 shear, 3 platen).
+std::string pattern_csv(const Particles& p) {
+  std::ostringstream s;
+  s << "x,y,mode\n";
+  const auto x = p.real(Field::Position, 0), y = p.real(Field::Position, 1);
+  const auto mode = p.uint8(Field::FailureMode);
+  char line[96];
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const int m = p.state(i) == ParticleState::Boundary ? 3 : mode[i];
+    std::snprintf(line, sizeof line, "%.9g,%.9g,%d\n", x[i], y[i], m);
+    s << line;
+  }
+  return s.str();
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   cli::Parser p("ikspes-uniaxial",
@@ -21,7 +56,7 @@ int main(int argc, char** argv) {
                 "RUN_DIR [-o DIR] [--platen NAME] [--base NAME] [--no-plots]");
   p.positional("RUN_DIR", "a run folder (scene.json, history.csv) of a specimen between platens",
                true)
-      .option("output", 'o', "DIR", "where uniaxial.csv, uniaxial.json, uniaxial.png go (RUN_DIR)")
+      .option("output", 'o', "DIR", "where uniaxial.csv, uniaxial.json, uniaxial_pattern.csv, uniaxial.png go (RUN_DIR)")
       .option("platen", 0, "NAME", "the moving loading platen's boundary name (top)")
       .option("base", 0, "NAME", "the fixed platen's boundary name (bottom)")
       .flag("no-plots", 0, "no PNG plot (it needs Debian's python3-matplotlib)");
@@ -47,6 +82,9 @@ int main(int argc, char** argv) {
     std::error_code ec;
     fs::create_directories(out, ec);
     specimen::write_stress_strain_csv(out / "uniaxial.csv", r);
+    const fs::path frame = last_frame(run);
+    write_text_file(out / "uniaxial_pattern.csv",
+                    pattern_csv(io::read_particles_vtu(run / frame)));
     const double e_ps = sc.material.youngs_modulus /
                         (1.0 - sc.material.poisson_ratio * sc.material.poisson_ratio);
     nlohmann::ordered_json j;
@@ -66,6 +104,7 @@ int main(int argc, char** argv) {
     j["failures_at_peak"] = {{"tensile", r.tensile_at_peak}, {"shear", r.shear_at_peak}};
     j["failures_final"] = {{"tensile", r.tensile}, {"shear", r.shear}};
     j["softened_after_peak"] = r.softened;
+    j["pattern_frame"] = frame.generic_string();
     write_text_file(out / "uniaxial.json", j.dump(2) + "\n");
 
     std::printf("Uniaxial compression of %s: specimen %g mm x %g mm, %zu rows\n", run.c_str(),
@@ -80,8 +119,9 @@ int main(int argc, char** argv) {
                 "shear%s\n",
                 r.tensile_at_peak, r.shear_at_peak, r.tensile, r.shear,
                 r.softened ? "; the stress fell below 80 % of the peak after it" : "");
-    std::printf("Wrote %s and %s\n", (out / "uniaxial.csv").c_str(),
-                (out / "uniaxial.json").c_str());
+    std::printf("Wrote %s, %s and %s (failure pattern of %s)\n", (out / "uniaxial.csv").c_str(),
+                (out / "uniaxial.json").c_str(), (out / "uniaxial_pattern.csv").c_str(),
+                frame.c_str());
     if (!a.has("no-plots")) {
       const std::string py = python::interpreter();
       if (!python::have_matplotlib(py))
@@ -90,7 +130,8 @@ int main(int argc, char** argv) {
       const fs::path script = python::find_script("uniaxial_plot.py", "IKSPES_UNIAXIAL_PLOT");
       const fs::path png = out / "uniaxial.png", tmp = temporary_path_for(png);
       const int rc = python::run({py, script.string(), (out / "uniaxial.csv").string(),
-                                  (out / "uniaxial.json").string(), tmp.string()},
+                                  (out / "uniaxial.json").string(),
+                                  (out / "uniaxial_pattern.csv").string(), tmp.string()},
                                  false);
       if (rc != 0) {
         fs::remove(tmp, ec);

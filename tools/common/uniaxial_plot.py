@@ -1,9 +1,10 @@
 #!/usr/bin/env python3
 """The stress-strain curve of a uniaxial compression run (ikspes-uniaxial).
 
-Usage: uniaxial_plot.py UNIAXIAL.csv UNIAXIAL.json OUT.png
-  stress (MPa) against strain, the peak marked, the tangent modulus's line over its range, and
-  the failure counts (tensile, shear) against strain on a second axis.
+Usage: uniaxial_plot.py UNIAXIAL.csv UNIAXIAL.json PATTERN.csv OUT.png
+  left: stress (MPa) against strain, the peak marked, the tangent modulus's line over its range,
+  and the failure counts (tensile, shear) against strain on a second axis; right: the failure
+  pattern of the last frame (tensile and shear failures in two colours, the platens grey).
 """
 import csv
 import json
@@ -15,7 +16,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 
-def main(csv_path, json_path, out_png):
+def main(csv_path, json_path, pattern_path, out_png):
     with open(json_path) as f:
         info = json.load(f)
     rows = []
@@ -24,7 +25,7 @@ def main(csv_path, json_path, out_png):
             rows.append({k: float(v) for k, v in row.items()})
     eps = [r["strain"] for r in rows]
     sig = [r["stress_pa"] / 1e6 for r in rows]
-    fig, ax = plt.subplots(figsize=(7, 4.5))
+    fig, (ax, axp) = plt.subplots(1, 2, figsize=(10, 4.8), gridspec_kw={"width_ratios": [2.2, 1]})
     ax.plot(eps, sig, "-", color="tab:blue", label="SPH: platen reaction / width")
     pk, pe = info["peak_stress_pa"] / 1e6, info["peak_strain"]
     ax.plot([pe], [pk], "o", color="tab:red", label=f"peak {pk:.1f} MPa")
@@ -48,11 +49,28 @@ def main(csv_path, json_path, out_png):
     m = info["weibull_modulus"]
     ax.set_title(f"Uniaxial compression, {info['width_m'] * 1e3:.0f} x {info['height_m'] * 1e3:.0f} mm"
                  + (f", Weibull m = {m:g}" if m > 0 else ", homogeneous"))
+    pts = {0: ([], []), 1: ([], []), 2: ([], []), 3: ([], [])}
+    with open(pattern_path) as f:
+        for row in csv.DictReader(f):
+            m = int(row["mode"])
+            pts[m][0].append(float(row["x"]) * 1e3)
+            pts[m][1].append(float(row["y"]) * 1e3)
+    styles = {0: ("#dddddd", "intact"), 1: ("tab:orange", "tensile"), 2: ("tab:purple", "shear"),
+              3: ("#777777", "platen")}
+    for m, (c, name) in styles.items():
+        if pts[m][0]:
+            axp.scatter(pts[m][0], pts[m][1], s=2, c=c, marker="s", linewidths=0,
+                        label=f"{name} ({len(pts[m][0])})")
+    axp.set_aspect("equal")
+    axp.set_xlabel("x [mm]")
+    axp.set_ylabel("y [mm]")
+    axp.set_title("failure pattern, last frame", fontsize=9)
+    axp.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=2, fontsize=7, markerscale=4)
     fig.tight_layout()
     fig.savefig(out_png, dpi=120, format="png")
 
 
 if __name__ == "__main__":
-    if len(sys.argv) != 4:
+    if len(sys.argv) != 5:
         sys.exit(__doc__)
     main(*sys.argv[1:])
