@@ -163,9 +163,11 @@ TEST(SpecimenSolver, PrescribedVelocityAndReactions) {
   const HistoryRow& last = rows.back();
   ASSERT_EQ(last.regions.size(), 3u);
   EXPECT_EQ(last.regions[1].name, "top");
-  // The top platen follows its ramped velocity exactly: u = v (t - ramp/2) after the ramp.
+  // The top platen follows its ramped velocity: u = v (t - ramp/2) after the ramp, to within
+  // a hundredth of one step's travel (the midpoint rule is exact except in the step holding the
+  // ramp's end).
   const double t = s.time();
-  EXPECT_NEAR(last.regions[1].uy, -0.5 * (t - 0.5e-5), 1e-6 * 0.5 * t);
+  EXPECT_NEAR(last.regions[1].uy, -0.5 * (t - 0.5e-5), 0.01 * 0.5 * s.dt());
   EXPECT_EQ(last.regions[0].uy, 0.0);  // the fixed base does not move
   // Compression: the specimen pushes the platen up and the base down.
   EXPECT_GT(last.regions[1].fy, 0.0);
