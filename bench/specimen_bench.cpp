@@ -35,7 +35,6 @@ std::size_t region_index(const Scene& sc, const std::string& name) {
   throw InputError(sc.source + ": the bench needs a boundary named \"" + name + "\"");
 }
 
-
 int plate(const Scene& sc) {
   const std::size_t tip = region_index(sc, "tip");
   auto seeded = pipeline::seed(sc, std::nullopt);
@@ -57,13 +56,12 @@ int plate(const Scene& sc) {
   }
   const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (!blowup.empty())
-    std::printf("  BLOW-UP at t = %.4f s: %s\n  (the figures below are up to it)\n",
-                solver.time(), blowup.c_str());
+    std::printf("  BLOW-UP at t = %.4f s: %s\n  (the figures below are up to it)\n", solver.time(),
+                blowup.c_str());
   const auto& m = sc.material;
   const double H = sc.domain.size.y, L = sc.initial_velocity.length;
-  const double thin =
-      specimen::thin_plate_period(m.youngs_modulus, m.poisson_ratio, m.density, H, L,
-                                  sc.initial_velocity.kl);
+  const double thin = specimen::thin_plate_period(m.youngs_modulus, m.poisson_ratio, m.density, H,
+                                                  L, sc.initial_velocity.kl);
   const auto cross = specimen::zero_crossings(t, uy);
   const double period = specimen::period_from_crossings(cross);
   const double quarter = specimen::first_extremum(t, uy);
@@ -71,19 +69,22 @@ int plate(const Scene& sc) {
   for (double v : uy) amp = std::max(amp, std::abs(v));
   const std::size_t n = solver.particles().size();
   std::printf("plate: %s\n", sc.source.c_str());
-  std::printf("  particles %zu, steps %ld, simulated %.4f s, wall %.2f s, %.3g particle-steps/s, "
-              "%d threads\n",
-              n, solver.step_count(), solver.time(), sec, double(n) * double(solver.step_count()) / sec,
-              omp_get_max_threads());
-  std::printf("  thin-plate period %.5f s; measured %.5f s from %zu zero crossings: error %+.2f %%\n",
-              thin, period, cross.size(), period > 0 ? 100.0 * (period / thin - 1.0) : 0.0);
+  std::printf(
+      "  particles %zu, steps %ld, simulated %.4f s, wall %.2f s, %.3g particle-steps/s, "
+      "%d threads\n",
+      n, solver.step_count(), solver.time(), sec, double(n) * double(solver.step_count()) / sec,
+      omp_get_max_threads());
+  std::printf(
+      "  thin-plate period %.5f s; measured %.5f s from %zu zero crossings: error %+.2f %%\n", thin,
+      period, cross.size(), period > 0 ? 100.0 * (period / thin - 1.0) : 0.0);
   std::printf("  first quarter period (first tip extremum) %.5f s = %.3f of T/4\n", quarter,
               quarter / (0.25 * thin));
   std::printf("  tip amplitude %.5f m (%.3f L)\n", amp, amp / L);
-  std::printf("  total energy (kinetic + strain) %.6g J/m at start, %.6g at the end: drift %+.3f %%, "
-              "spread (max-min)/E0 %.3f %%\n",
-              energy.front(), energy.back(), 100.0 * (energy.back() / energy.front() - 1.0),
-              100.0 * specimen::relative_spread(energy));
+  std::printf(
+      "  total energy (kinetic + strain) %.6g J/m at start, %.6g at the end: drift %+.3f %%, "
+      "spread (max-min)/E0 %.3f %%\n",
+      energy.front(), energy.back(), 100.0 * (energy.back() / energy.front() - 1.0),
+      100.0 * specimen::relative_spread(energy));
   return 0;
 }
 
@@ -118,8 +119,9 @@ int bar(const Scene& sc) {
     if (ratio < min_ratio) min_ratio = ratio, strain_at_min = strain, min_dist = d.min;
     if (first_clump < 0 && ratio < 0.5) first_clump = strain;
     if (rows++ % 10 == 0)
-      std::printf("  strain %.4f: min pair %.3f dx, affine %.3f dx, ratio %.3f, width stretch %.3f\n",
-                  strain, d.min / dx, affine / dx, ratio, width_stretch);
+      std::printf(
+          "  strain %.4f: min pair %.3f dx, affine %.3f dx, ratio %.3f, width stretch %.3f\n",
+          strain, d.min / dx, affine / dx, ratio, width_stretch);
   };
   const auto t0 = std::chrono::steady_clock::now();
   try {
@@ -132,8 +134,9 @@ int bar(const Scene& sc) {
               sc.solver.artificial_stress ? "on" : "off");
   std::printf("  particles %zu, steps %ld, wall %.2f s, %.3g particle-steps/s\n", p.size(),
               solver.step_count(), sec, double(p.size()) * double(solver.step_count()) / sec);
-  std::printf("  smallest ratio of pair distance to the affine value %.3f (%.3f dx) at strain %.4f\n",
-              min_ratio, min_dist / dx, strain_at_min);
+  std::printf(
+      "  smallest ratio of pair distance to the affine value %.3f (%.3f dx) at strain %.4f\n",
+      min_ratio, min_dist / dx, strain_at_min);
   if (first_clump >= 0)
     std::printf("  clumping (ratio < 0.5) first at strain %.4f\n", first_clump);
   else
@@ -149,9 +152,9 @@ int main(int argc, char** argv) {
     return 2;
   }
   const std::string mode = argv[1];
-  std::string file = std::string(IKSPES_SOURCE_DIR) +
-                     (mode == "plate" ? "/examples/oscillating_plate.json"
-                                      : "/examples/bar_tension.json");
+  std::string file =
+      std::string(IKSPES_SOURCE_DIR) +
+      (mode == "plate" ? "/examples/oscillating_plate.json" : "/examples/bar_tension.json");
   std::vector<std::string> sets;
   for (int i = 2; i < argc; ++i) {
     const std::string a = argv[i];

@@ -3,8 +3,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "cli.hpp"
 #include "ikspes/atomic_file.hpp"
@@ -56,7 +56,8 @@ int main(int argc, char** argv) {
                 "RUN_DIR [-o DIR] [--platen NAME] [--base NAME] [--no-plots]");
   p.positional("RUN_DIR", "a run folder (scene.json, history.csv) of a specimen between platens",
                true)
-      .option("output", 'o', "DIR", "where uniaxial.csv, uniaxial.json, uniaxial_pattern.csv, uniaxial.png go (RUN_DIR)")
+      .option("output", 'o', "DIR",
+              "where uniaxial.csv, uniaxial.json, uniaxial_pattern.csv, uniaxial.png go (RUN_DIR)")
       .option("platen", 0, "NAME", "the moving loading platen's boundary name (top)")
       .option("base", 0, "NAME", "the fixed platen's boundary name (bottom)")
       .flag("no-plots", 0, "no PNG plot (it needs Debian's python3-matplotlib)");
@@ -83,10 +84,9 @@ int main(int argc, char** argv) {
     fs::create_directories(out, ec);
     specimen::write_stress_strain_csv(out / "uniaxial.csv", r);
     const fs::path frame = last_frame(run);
-    write_text_file(out / "uniaxial_pattern.csv",
-                    pattern_csv(io::read_particles_vtu(run / frame)));
-    const double e_ps = sc.material.youngs_modulus /
-                        (1.0 - sc.material.poisson_ratio * sc.material.poisson_ratio);
+    write_text_file(out / "uniaxial_pattern.csv", pattern_csv(io::read_particles_vtu(run / frame)));
+    const double e_ps =
+        sc.material.youngs_modulus / (1.0 - sc.material.poisson_ratio * sc.material.poisson_ratio);
     nlohmann::ordered_json j;
     j["run"] = run.string();
     j["width_m"] = r.width;
@@ -112,13 +112,15 @@ int main(int argc, char** argv) {
     std::printf("  peak stress %.4g MPa at strain %.4g (%.3f of material.ucs = %.4g MPa, %s)\n",
                 1e-6 * r.peak_stress, r.peak_strain, r.peak_stress / sc.material.ucs,
                 1e-6 * sc.material.ucs, j["ucs_is"].get<std::string>().c_str());
-    std::printf("  tangent modulus (10-50 %% of peak) %.4g GPa, secant at 50 %% %.4g GPa; "
-                "plane strain E/(1-nu^2) = %.4g GPa\n",
-                1e-9 * r.tangent_modulus, 1e-9 * r.secant_modulus, 1e-9 * e_ps);
-    std::printf("  failures at the peak: %zu tensile, %zu shear; at the end: %zu tensile, %zu "
-                "shear%s\n",
-                r.tensile_at_peak, r.shear_at_peak, r.tensile, r.shear,
-                r.softened ? "; the stress fell below 80 % of the peak after it" : "");
+    std::printf(
+        "  tangent modulus (10-50 %% of peak) %.4g GPa, secant at 50 %% %.4g GPa; "
+        "plane strain E/(1-nu^2) = %.4g GPa\n",
+        1e-9 * r.tangent_modulus, 1e-9 * r.secant_modulus, 1e-9 * e_ps);
+    std::printf(
+        "  failures at the peak: %zu tensile, %zu shear; at the end: %zu tensile, %zu "
+        "shear%s\n",
+        r.tensile_at_peak, r.shear_at_peak, r.tensile, r.shear,
+        r.softened ? "; the stress fell below 80 % of the peak after it" : "");
     std::printf("Wrote %s, %s and %s (failure pattern of %s)\n", (out / "uniaxial.csv").c_str(),
                 (out / "uniaxial.json").c_str(), (out / "uniaxial_pattern.csv").c_str(),
                 frame.c_str());
@@ -129,10 +131,10 @@ int main(int argc, char** argv) {
                          " (Debian: apt-get install python3-matplotlib); pass --no-plots");
       const fs::path script = python::find_script("uniaxial_plot.py", "IKSPES_UNIAXIAL_PLOT");
       const fs::path png = out / "uniaxial.png", tmp = temporary_path_for(png);
-      const int rc = python::run({py, script.string(), (out / "uniaxial.csv").string(),
-                                  (out / "uniaxial.json").string(),
-                                  (out / "uniaxial_pattern.csv").string(), tmp.string()},
-                                 false);
+      const int rc = python::run(
+          {py, script.string(), (out / "uniaxial.csv").string(), (out / "uniaxial.json").string(),
+           (out / "uniaxial_pattern.csv").string(), tmp.string()},
+          false);
       if (rc != 0) {
         fs::remove(tmp, ec);
         throw InputError(script.string() + ": the plot script failed (exit " + std::to_string(rc) +

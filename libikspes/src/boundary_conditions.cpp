@@ -43,12 +43,9 @@ void BoundaryConditions::apply(double t, std::span<double> vx, std::span<double>
   }
 }
 
-std::vector<RegionReading> BoundaryConditions::read(std::span<const double> m,
-                                                    std::span<const double> ax,
-                                                    std::span<const double> ay,
-                                                    std::span<const double> ux,
-                                                    std::span<const double> uy,
-                                                    std::span<const double> mark) const {
+std::vector<RegionReading> BoundaryConditions::read(
+    std::span<const double> m, std::span<const double> ax, std::span<const double> ay,
+    std::span<const double> ux, std::span<const double> uy, std::span<const double> mark) const {
   std::vector<RegionReading> out;
   out.reserve(specs_.size());
   for (std::size_t r = 0; r < specs_.size(); ++r) {

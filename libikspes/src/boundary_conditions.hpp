@@ -40,7 +40,7 @@ class BoundaryConditions {
 
  private:
   std::vector<BoundarySpec> specs_;
-  std::vector<std::int32_t> region_;                  // per particle; -1 = none
+  std::vector<std::int32_t> region_;                 // per particle; -1 = none
   std::vector<std::vector<std::uint32_t>> members_;  // per region, ascending
 };
 

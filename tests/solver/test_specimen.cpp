@@ -64,10 +64,11 @@ TEST(SpecimenScene, DefaultsOfASpecimen) {
 TEST(SpecimenScene, BadInputNamesTheKey) {
   EXPECT_THAT(input_error([] { parse(R"({"tunnels": []})"); }),
               HasSubstr("t.json: tunnels: needs at least one tunnel"));
-  EXPECT_THAT(input_error([] {
-                parse(R"({"domain": {"kind": "specimen"}, "discretisation": {"boundary_layers": 3}})");
-              }),
-              HasSubstr("discretisation.boundary_layers: must be 0 or \"auto\" for a specimen"));
+  EXPECT_THAT(
+      input_error([] {
+        parse(R"({"domain": {"kind": "specimen"}, "discretisation": {"boundary_layers": 3}})");
+      }),
+      HasSubstr("discretisation.boundary_layers: must be 0 or \"auto\" for a specimen"));
   EXPECT_THAT(input_error([] { parse(R"({"boundaries": [{"kind": "fixed"}]})"); }),
               HasSubstr("boundaries[0].region: missing"));
   EXPECT_THAT(input_error([] {
@@ -88,31 +89,28 @@ TEST(SpecimenScene, BadInputNamesTheKey) {
                 parse(R"({"boundaries": [{"kind": "fixed", "region": [200, 0, 300, 1]}]})");
               }),
               HasSubstr("boundaries[0].region: does not overlap the domain"));
-  EXPECT_THAT(input_error([] {
-                parse(R"({"boundaries": [{"kind": "fixed", "region": [1, 0, 0, 1]}]})");
-              }),
-              HasSubstr("needs xmin < xmax"));
+  EXPECT_THAT(
+      input_error([] { parse(R"({"boundaries": [{"kind": "fixed", "region": [1, 0, 0, 1]}]})"); }),
+      HasSubstr("needs xmin < xmax"));
   EXPECT_THAT(input_error([] {
                 parse(R"({"boundaries": [{"name": "a", "region": [0, 0, 1, 1]},
                                          {"name": "a", "region": [0, 0, 1, 1]}]})");
               }),
               HasSubstr("boundaries[1].name: \"a\" is used by another boundary"));
-  EXPECT_THAT(input_error([] {
-                parse(R"({"boundaries": [{"name": "a b", "region": [0, 0, 1, 1]}]})");
-              }),
-              HasSubstr("boundaries[0].name: \"a b\" must be letters, digits and _"));
+  EXPECT_THAT(
+      input_error([] { parse(R"({"boundaries": [{"name": "a b", "region": [0, 0, 1, 1]}]})"); }),
+      HasSubstr("boundaries[0].name: \"a b\" must be letters, digits and _"));
   EXPECT_THAT(input_error([] {
                 parse(R"({"boundaries": [{"kind": "fixed", "region": [0, 0, 1, 1],
                                           "velocity": [0, 0]}]})");
               }),
               HasSubstr("boundaries[0].velocity: unknown key"));
-  EXPECT_THAT(input_error([] {
-                parse(R"({"stages": [{"kind": "run", "duration": -1}]})");
-              }),
+  EXPECT_THAT(input_error([] { parse(R"({"stages": [{"kind": "run", "duration": -1}]})"); }),
               HasSubstr("stages[0].duration: must be >= 0"));
   // A region inside the domain's box but between lattice nodes holds no particle.
   EXPECT_THAT(input_error([] {
-                const Scene sc = parse(kSpecimen, {"boundaries.2.region=[0.0001,0.0201,0.0002,0.0202]"});
+                const Scene sc =
+                    parse(kSpecimen, {"boundaries.2.region=[0.0001,0.0201,0.0002,0.0202]"});
                 Solver s(sc, pipeline::seed(sc, std::nullopt).particles);
               }),
               HasSubstr("t.json: boundaries[2].region: holds no particle (boundary \"mid\")"));
@@ -191,10 +189,10 @@ TEST(SpecimenSolver, PrescribedVelocityAndReactions) {
 // the plate is softer than the thin plate: measured 1.32; docs/VALIDATION.md); with artificial
 // viscosity off the total energy stays within 1 % (measured 0.02 %).
 TEST(SpecimenBench, OscillatingPlateShort) {
-  const Scene sc = load_scene(source("oscillating_plate.json"),
-                              {"discretisation.spacing=0.005", "stages.0.duration=0.2",
-                               "boundaries.1.region=[0.195,-0.02,0.21,0.02]",
-                               "initial_velocity.tip_factor=0.01"});
+  const Scene sc = load_scene(
+      source("oscillating_plate.json"),
+      {"discretisation.spacing=0.005", "stages.0.duration=0.2",
+       "boundaries.1.region=[0.195,-0.02,0.21,0.02]", "initial_velocity.tip_factor=0.01"});
   Solver s(sc, pipeline::seed(sc, std::nullopt).particles);
   std::vector<double> t, uy, energy;
   SolverHooks hooks;
@@ -206,15 +204,15 @@ TEST(SpecimenBench, OscillatingPlateShort) {
   };
   s.run(hooks);
   const auto& m = sc.material;
-  const double T = specimen::thin_plate_period(m.youngs_modulus, m.poisson_ratio, m.density, 0.02,
-                                               0.2, 1.875);
+  const double T =
+      specimen::thin_plate_period(m.youngs_modulus, m.poisson_ratio, m.density, 0.02, 0.2, 1.875);
   EXPECT_NEAR(T, 0.2541, 1e-4);
   EXPECT_NEAR(s.time(), 0.2, 1e-4);
   const double quarter = specimen::first_extremum(t, uy);
   EXPECT_GT(quarter / (0.25 * T), 1.0);
   EXPECT_LT(quarter / (0.25 * T), 1.5);
   EXPECT_GT(*std::max_element(uy.begin(), uy.end()), 0.01);  // it swung up ...
-  EXPECT_EQ(specimen::zero_crossings(t, uy).size(), 1u);      // ... and back down through zero
+  EXPECT_EQ(specimen::zero_crossings(t, uy).size(), 1u);     // ... and back down through zero
   EXPECT_LT(specimen::relative_spread(energy), 0.01);
 }
 
@@ -275,11 +273,14 @@ TEST(SpecimenBench, BarInTensionClumpsWithoutArtificialStress) {
 // specimen 20 particles wide carry less stress, docs/CALIBRATION.md); with fracture on and
 // Weibull m = 5 it peaks below the Weibull scale and then drops below 80 % of the peak.
 TEST(SpecimenBench, UniaxialSmallSpecimen) {
-  const std::vector<std::string> small = {
-      "domain.size=[0.02,0.046]",           "domain.origin=[-0.01,-0.023]",
-      "boundaries.0.region=[-0.02,-0.03,0.02,-0.02]", "boundaries.1.region=[-0.02,0.02,0.02,0.03]",
-      "boundaries.1.velocity=[0,-1.0]",     "boundaries.1.ramp_time=2e-5",
-      "stages.0.duration=1.5e-4",           "output.history_every=20"};
+  const std::vector<std::string> small = {"domain.size=[0.02,0.046]",
+                                          "domain.origin=[-0.01,-0.023]",
+                                          "boundaries.0.region=[-0.02,-0.03,0.02,-0.02]",
+                                          "boundaries.1.region=[-0.02,0.02,0.02,0.03]",
+                                          "boundaries.1.velocity=[0,-1.0]",
+                                          "boundaries.1.ramp_time=2e-5",
+                                          "stages.0.duration=1.5e-4",
+                                          "output.history_every=20"};
   auto run = [&](bool fracture) {
     auto sets = small;
     sets.push_back(std::string("solver.fracture.enabled=") + (fracture ? "true" : "false"));

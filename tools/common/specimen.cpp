@@ -64,9 +64,8 @@ PairDistance min_pair_distance(const Particles& p, const std::vector<std::uint8_
   std::vector<std::size_t> idx;
   for (std::size_t i = 0; i < p.size(); ++i)
     if (which[i]) idx.push_back(i);
-  std::sort(idx.begin(), idx.end(), [&](std::size_t a, std::size_t b) {
-    return x[a] < x[b] || (x[a] == x[b] && a < b);
-  });
+  std::sort(idx.begin(), idx.end(),
+            [&](std::size_t a, std::size_t b) { return x[a] < x[b] || (x[a] == x[b] && a < b); });
   PairDistance best{std::numeric_limits<double>::infinity(), 0, 0};
   for (std::size_t a = 0; a < idx.size(); ++a) {
     for (std::size_t b = a + 1; b < idx.size(); ++b) {
@@ -115,7 +114,8 @@ void finish(UniaxialResult& r) {
     if (c.stress < r.fit_lo * pk.stress || c.stress > r.fit_hi * pk.stress) continue;
     sx += c.strain, sy += c.stress, sxx += c.strain * c.strain, sxy += c.strain * c.stress, n += 1;
   }
-  if (n >= 2 && n * sxx - sx * sx > 0) r.tangent_modulus = (n * sxy - sx * sy) / (n * sxx - sx * sx);
+  if (n >= 2 && n * sxx - sx * sx > 0)
+    r.tangent_modulus = (n * sxy - sx * sy) / (n * sxx - sx * sx);
   // Secant at half the peak: the first point of the rising branch reaching it, interpolated.
   for (std::size_t k = 1; k <= ip; ++k) {
     const auto &a = r.curve[k - 1], &b = r.curve[k];
@@ -161,8 +161,8 @@ UniaxialResult analyse_uniaxial(const Scene& scene, const fs::path& history_csv,
   const BoundarySpec& bot = boundary(scene, base);
   UniaxialResult r;
   specimen_size(scene, top, bot, r);
-  const auto rows = report::read_history(
-      history_csv, {platen + "_fy", platen + "_uy", base + "_uy"});
+  const auto rows =
+      report::read_history(history_csv, {platen + "_fy", platen + "_uy", base + "_uy"});
   for (const auto& h : rows) {
     StressStrainPoint p;
     p.step = h.step, p.time = h.time;

@@ -47,7 +47,7 @@ struct StressStrainPoint {
 };
 struct UniaxialResult {
   std::vector<StressStrainPoint> curve;
-  double width = 0.0, height = 0.0;   // specimen between the platens [m]
+  double width = 0.0, height = 0.0;  // specimen between the platens [m]
   double peak_stress = 0.0, peak_strain = 0.0;
   double tangent_modulus = 0.0;       // least-squares slope over [lo, hi] of the peak stress
   double secant_modulus = 0.0;        // stress / strain at half the peak stress
