@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "ikspes/error.hpp"
 #include "ikspes/geometry/fissures.hpp"
@@ -239,16 +240,27 @@ void mark_boundary_regions(const Scene& scene, Particles& parts) {
   if (scene.boundaries.empty()) return;
   const auto px = parts.real(Field::Position, 0), py = parts.real(Field::Position, 1);
   const auto mark = parts.real(Field::Mark);
+  std::vector<std::size_t> held(scene.boundaries.size(), 0);
   for (std::size_t k = 0; k < parts.size(); ++k) {
-    for (const BoundarySpec& b : scene.boundaries) {
+    for (std::size_t r = 0; r < scene.boundaries.size(); ++r) {
+      const BoundarySpec& b = scene.boundaries[r];
       if (!b.contains({px[k], py[k]})) continue;
+      if (b.kind == BoundaryKind::Free && parts.state(k) == ParticleState::Boundary) break;
       if (b.kind != BoundaryKind::Free && parts.state(k) != ParticleState::Tunnel) {
         parts.set_state(k, ParticleState::Boundary);
         mark[k] = 1.0;
       }
+      ++held[r];
       break;  // the first region listed wins
     }
   }
+  // The solver's BoundaryConditions makes the same assignment; failing here refuses the scene
+  // before anything is written.
+  for (std::size_t r = 0; r < held.size(); ++r)
+    if (held[r] == 0)
+      throw InputError(scene.source + ": boundaries[" + std::to_string(r) +
+                       "].region: holds no particle (boundary \"" + scene.boundaries[r].name +
+                       "\")");
 }
 
 // scene.initial_velocity, with c0 = sqrt(K / rho0); particles of fixed regions stay at rest.

@@ -111,7 +111,7 @@ TEST(SpecimenScene, BadInputNamesTheKey) {
   EXPECT_THAT(input_error([] {
                 const Scene sc =
                     parse(kSpecimen, {"boundaries.2.region=[0.0001,0.0201,0.0002,0.0202]"});
-                Solver s(sc, pipeline::seed(sc, std::nullopt).particles);
+                pipeline::seed(sc, std::nullopt);  // refused before anything is written
               }),
               HasSubstr("t.json: boundaries[2].region: holds no particle (boundary \"mid\")"));
 }
