@@ -510,6 +510,46 @@ std::vector<char> nodes_in_wall_band(const Plan& p, const std::vector<Outline>& 
   return drop;
 }
 
+// Particles of fixed and velocity regions (scene.boundaries) get state boundary, mark 1 (a
+// platen or a clamp carries stress but neither fails nor carries a fissure); they keep their
+// tunnel index -1. Free regions only measure: their particles are left as they are.
+void mark_boundary_regions(const Scene& scene, Particles& parts) {
+  if (scene.boundaries.empty()) return;
+  const auto px = parts.real(Field::Position, 0), py = parts.real(Field::Position, 1);
+  const auto mark = parts.real(Field::Mark);
+  std::vector<std::size_t> held(scene.boundaries.size(), 0);
+  for (std::size_t k = 0; k < parts.size(); ++k) {
+    for (std::size_t r = 0; r < scene.boundaries.size(); ++r) {
+      const BoundarySpec& b = scene.boundaries[r];
+      if (!b.contains({px[k], py[k]})) continue;
+      if (b.kind == BoundaryKind::Free && parts.state(k) == ParticleState::Boundary) break;
+      if (b.kind != BoundaryKind::Free && parts.state(k) != ParticleState::Tunnel) {
+        parts.set_state(k, ParticleState::Boundary);
+        mark[k] = 1.0;
+      }
+      ++held[r];
+      break;  // the first region listed wins
+    }
+  }
+  // The solver's BoundaryConditions makes the same assignment; failing here refuses the scene
+  // before anything is written.
+  for (std::size_t r = 0; r < held.size(); ++r)
+    if (held[r] == 0)
+      throw InputError(scene.source + ": boundaries[" + std::to_string(r) +
+                       "].region: holds no particle (boundary \"" + scene.boundaries[r].name +
+                       "\")");
+}
+
+// scene.initial_velocity, with c0 = sqrt(K / rho0); particles of fixed regions stay at rest.
+void set_initial_velocity(const Scene& scene, Particles& parts) {
+  if (scene.initial_velocity.kind == InitialVelocityKind::None) return;
+  const double c0 = std::sqrt(scene.material.bulk_modulus() / scene.material.density);
+  const auto px = parts.real(Field::Position, 0);
+  const auto vy = parts.real(Field::Velocity, 1);
+  for (std::size_t k = 0; k < parts.size(); ++k)
+    if (parts.state(k) != ParticleState::Boundary) vy[k] = scene.initial_velocity.vy(px[k], c0);
+}
+
 }  // namespace
 
 std::size_t estimate_particle_count(const Scene& scene) {
@@ -614,6 +654,8 @@ Particles seed_particles(const Scene& scene, const GeometrySet& geometry, SeedCo
       }
   }
   assign_strengths(scene, parts);
+  mark_boundary_regions(scene, parts);
+  set_initial_velocity(scene, parts);
 
   if (counts) {
     counts->interior = interior;

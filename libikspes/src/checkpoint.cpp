@@ -123,6 +123,7 @@ void put_stage(Out& o, const StageResult& r) {
   o.pod<std::uint8_t>(static_cast<std::uint8_t>(r.kind));
   o.pod<std::int64_t>(r.first_step);
   o.pod<std::int64_t>(r.steps);
+  o.pod<double>(r.start_time);
   o.pod<std::uint8_t>(r.stopped_early);
   o.pod<double>(r.seconds);
   o.pod<std::uint64_t>(r.tensile);
@@ -240,6 +241,7 @@ StageResult get_stage(In& in) {
   r.kind = static_cast<StageKind>(kind);
   r.first_step = in.pod<std::int64_t>();
   r.steps = in.pod<std::int64_t>();
+  r.start_time = in.pod<double>();
   r.stopped_early = in.pod<std::uint8_t>() != 0;
   r.seconds = in.pod<double>();
   r.tensile = in.pod<std::uint64_t>();

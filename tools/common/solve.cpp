@@ -95,6 +95,12 @@ std::vector<Field> frame_fields(const Scene& scene) {
   return fields;
 }
 
+std::vector<std::string> region_names(const Scene& scene) {
+  std::vector<std::string> regions;
+  for (const auto& b : scene.boundaries) regions.push_back(b.name);
+  return regions;
+}
+
 Solved run_solver(const Scene& scene, Solver& solver, io::RunWriter& writer, const fs::path& dir,
                   const std::string& resume_hint, long resumed_at);
 
@@ -124,7 +130,7 @@ Solved solve(const Scene& scene, Particles particles, const fs::path& dir,
   std::error_code ec;
   fs::remove(checkpoint_file(dir), ec);
   fs::remove(dir / "summary.json", ec);
-  io::RunWriter writer(dir, frame_fields(scene));
+  io::RunWriter writer(dir, frame_fields(scene), region_names(scene));
   Solver solver(scene, std::move(particles));
   return run_solver(scene, solver, writer, dir, resume_hint, -1);
 }
@@ -135,7 +141,7 @@ Solved resume(const Scene& scene, const fs::path& dir, const std::string& resume
   solver.restore(ck.solver);
   const auto stages_done = ck.solver.done.size();
   ck.solver = {};  // the solver holds the state now
-  io::RunWriter writer(dir, frame_fields(scene), ck.history_rows, ck.frames);
+  io::RunWriter writer(dir, frame_fields(scene), region_names(scene), ck.history_rows, ck.frames);
   std::error_code ec;
   fs::remove(dir / "summary.json", ec);
   std::printf("Resuming from %s at step %ld (%zu of %zu stages done)\n",

@@ -19,12 +19,15 @@ class RunWriter {
  public:
   // Creates dir/frames; starts a new result.pvd and history.csv (a previous run's are replaced).
   // `fields`: the point arrays of each frame (empty = every output field).
-  RunWriter(std::filesystem::path dir, std::vector<Field> fields);
+  // `regions`: the scene's boundary names; history.csv gets <name>_fx, _fy (reaction, N/m) and
+  // _ux, _uy (mean displacement, m) for each.
+  RunWriter(std::filesystem::path dir, std::vector<Field> fields,
+            std::vector<std::string> regions = {});
   // Continues a run folder from a checkpoint: history.csv is cut back to its first
   // `history_rows` rows, frames written after the checkpoint are deleted, result.pvd and
   // frames.csv list the checkpoint's frames. InputError if the folder holds less than that.
-  RunWriter(std::filesystem::path dir, std::vector<Field> fields, std::uint64_t history_rows,
-            const std::vector<FrameRecord>& frames);
+  RunWriter(std::filesystem::path dir, std::vector<Field> fields, std::vector<std::string> regions,
+            std::uint64_t history_rows, const std::vector<FrameRecord>& frames);
   ~RunWriter();
   RunWriter(const RunWriter&) = delete;
   RunWriter& operator=(const RunWriter&) = delete;
@@ -53,6 +56,7 @@ class RunWriter {
 
   std::filesystem::path dir_;
   std::vector<Field> fields_;
+  std::vector<std::string> regions_;
   std::vector<Frame> frames_;  // those listed in result.pvd
   std::vector<Frame> all_;     // every frame written (frames.csv)
   std::FILE* history_ = nullptr;
