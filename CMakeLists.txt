@@ -14,6 +14,8 @@ option(IKSPES_WERROR "Treat compiler warnings as errors (on in CI)" OFF)
 option(IKSPES_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(IKSPES_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(IKSPES_BUILD_BENCH "Build the benchmarks in bench/ (not part of the default tests)" OFF)
+option(IKSPES_FUZZ "Build the libFuzzer targets in fuzz/ (clang; a build of its own, docs/FUZZING.md)"
+  OFF)
 
 # CGAL's CMake ships a FindEigen3 that hides the Eigen3::Eigen target: find Eigen first, in
 # config mode.
@@ -31,13 +33,24 @@ add_library(ikspes_flags INTERFACE)
 target_compile_options(ikspes_flags INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
   -Wno-sign-conversion
   # GCC 12 reports false -Wrestrict positives inside std::string at -O2 (GCC bug 105651).
-  -Wno-restrict)
+  $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
 if(IKSPES_WERROR)
   target_compile_options(ikspes_flags INTERFACE -Werror)
 endif()
 if(IKSPES_SANITIZE)
   target_compile_options(ikspes_flags INTERFACE -fsanitize=address,undefined
     -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  target_link_options(ikspes_flags INTERFACE -fsanitize=address,undefined)
+endif()
+
+if(IKSPES_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "IKSPES_FUZZ needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  # Our libraries get coverage instrumentation and the sanitizers; the fuzz targets link
+  # libFuzzer's main. VTK, CGAL and the system libraries stay uninstrumented.
+  target_compile_options(ikspes_flags INTERFACE -fsanitize=fuzzer-no-link,address,undefined
+    -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
   target_link_options(ikspes_flags INTERFACE -fsanitize=address,undefined)
 endif()
 
@@ -48,6 +61,9 @@ add_subdirectory(tools)
 if(IKSPES_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(IKSPES_FUZZ OR IKSPES_BUILD_TESTS)
+  add_subdirectory(fuzz)
 endif()
 if(IKSPES_BUILD_BENCH)
   add_subdirectory(bench)

@@ -8,6 +8,8 @@ packages=(
   libvtk9-dev libcgal-dev libeigen3-dev libgmp-dev libmpfr-dev libboost-dev
   nlohmann-json3-dev zlib1g-dev libgtest-dev libomp-dev
   clang-format
+  # libFuzzer targets (scripts/fuzz.sh, docs/FUZZING.md): clang 14 and its fuzzer runtime
+  clang libclang-rt-14-dev
   # ParaView checks (tests/paraview) and report plots
   paraview xvfb xauth python3-matplotlib
 )

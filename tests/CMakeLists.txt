@@ -38,3 +38,18 @@ endif()
 if(TARGET test_tools)
   add_dependencies(test_tools ikspes ikspes-outline ikspes-fissures ikspes-seed ikspes-solve)
 endif()
+
+# Bad input (docs/BAD_INPUT.md): one test per row of the doc's table, listed when ctest runs
+# (PRE_TEST), so that a row added to the doc is a test without a rebuild.
+file(GLOB reliability_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/reliability/*.cpp)
+if(reliability_sources)
+  add_executable(test_reliability ${reliability_sources})
+  target_link_libraries(test_reliability PRIVATE ikspes_flags GTest::gtest GTest::gtest_main)
+  target_compile_definitions(test_reliability PRIVATE
+    IKSPES_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    IKSPES_TOOLS_DIR="${PROJECT_BINARY_DIR}/tools")
+  add_dependencies(test_reliability ikspes ikspes-outline ikspes-fissures ikspes-seed ikspes-solve
+    ikspes-pvstate ikspes-report ikspes-kirsch)
+  gtest_discover_tests(test_reliability DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
+    PROPERTIES LABELS reliability ENVIRONMENT "OMP_NUM_THREADS=1")
+endif()

@@ -38,6 +38,7 @@ int main(int argc, char** argv) {
     const Scene scene = pipeline::scene_from_args(a);
     const fs::path particles = a.get("particles").value_or((dir / "particles.vtu").string());
     Particles parts = io::read_particles_vtu(particles);
+    pipeline::check_particles(scene, parts, particles);
     std::printf("Scene %s, particles %s (%zu)\n", scene.source.c_str(), particles.c_str(),
                 parts.size());
     const pipeline::Solved s = pipeline::solve(scene, std::move(parts), dir);

@@ -93,7 +93,9 @@ int run(int argc, char** argv) {
   pipeline::check_output_dir(dir);
   if (a.has("dry-run")) {
     const GeometrySet g = pipeline::build_geometry(scene);
-    print_plan(scene, g, geometry::estimate_particle_count(scene));
+    const std::size_t particles = geometry::estimate_particle_count(scene);
+    geometry::check_memory(scene, particles);
+    print_plan(scene, g, particles);
     std::printf(
         "Would write %s/{scene.json,geometry.vtp,particles.vtu,frames/,result.pvd,"
         "history.csv,summary.json}. Scene is valid.\n",

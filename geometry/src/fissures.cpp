@@ -16,6 +16,7 @@
 
 #include "ikspes/error.hpp"
 #include "ikspes/geometry/random.hpp"
+#include "ikspes/geometry/seed.hpp"
 
 namespace ikspes::geometry {
 
@@ -157,6 +158,8 @@ std::vector<Segment> generate_fissures(const FissureSpec& spec, const Box& domai
 
 std::vector<Segment> read_fissure_file(const std::filesystem::path& file, const Box& domain) {
   const std::string name = file.string();
+  std::error_code ec;
+  if (std::filesystem::is_directory(file, ec)) throw InputError(name + ": cannot open (a folder)");
   std::ifstream in(file);
   if (!in) throw InputError(name + ": cannot open");
   std::vector<Segment> out;
@@ -169,8 +172,12 @@ std::vector<Segment> read_fissure_file(const std::filesystem::path& file, const 
     std::istringstream words(line);
     for (std::string w; words >> w;) {
       double x = 0.0;
-      const auto [end, ec] = std::from_chars(w.data(), w.data() + w.size(), x);
-      if (ec != std::errc() || end != w.data() + w.size())
+      std::string_view t = w;
+      if (t.size() > 1 && t[0] == '+') t.remove_prefix(1);  // from_chars rejects a leading '+'
+      const auto [end, err] = std::from_chars(t.data(), t.data() + t.size(), x);
+      if (err == std::errc::result_out_of_range)
+        throw InputError(where() + "'" + w + "' is out of range for a double");
+      if (err != std::errc() || end != t.data() + t.size())
         throw InputError(where() + "'" + w + "' is not a number (expected \"x1 y1 x2 y2\")");
       if (!std::isfinite(x)) throw InputError(where() + "'" + w + "' is not finite");
       v.push_back(x);
@@ -187,6 +194,7 @@ std::vector<Segment> read_fissure_file(const std::filesystem::path& file, const 
     out.push_back(*clipped);
   }
   if (in.bad()) throw InputError(name + ": read error");
+  if (out.empty()) throw InputError(name + ": no segments (only blank lines and comments)");
   return out;
 }
 
@@ -198,6 +206,16 @@ std::vector<Segment> build_fissures(const Scene& scene) {
     std::filesystem::path f = scene.fissures.file;
     if (f.is_relative()) f = scene.base_dir / f;
     return read_fissure_file(f, domain);  // its messages name the fissure file and line
+  }
+  // Refused before anything is allocated when memory does not hold them.
+  const double bytes = static_cast<double>(scene.fissures.count) * kBytesPerFissure;
+  if (const double avail = available_memory(); bytes > avail) {
+    std::ostringstream o;
+    o.precision(3);
+    o << scene.source << ": fissures.count: " << scene.fissures.count << " fissures need about "
+      << bytes / 1e6 << " MB (" << kBytesPerFissure << " bytes each); only " << avail / 1e6
+      << " MB of memory are available";
+    throw InputError(o.str());
   }
   try {
     return generate_fissures(scene.fissures, domain);

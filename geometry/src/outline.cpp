@@ -413,9 +413,25 @@ std::vector<Outline> build_outlines(const Scene& scene) {
                      (name.empty() ? "" : " (\"" + name + "\")"));
     outlines.push_back(make_outline(scene.tunnels[k], scene.discretisation.spacing, domain,
                                     scene.source + ": " + labels.back()));
+    check_resolution(outlines.back(), scene.discretisation.spacing,
+                     scene.source + ": " + labels.back());
   }
   check_disjoint(outlines, scene.source, labels);
   return outlines;
+}
+
+void check_resolution(const Outline& outline, double spacing, const std::string& context) {
+  const std::vector<Vec2>& v = outline.vertices;
+  if (v.empty()) return;
+  double xmin = v[0].x, xmax = v[0].x, ymin = v[0].y, ymax = v[0].y;
+  for (const Vec2& q : v) {
+    xmin = std::min(xmin, q.x), xmax = std::max(xmax, q.x);
+    ymin = std::min(ymin, q.y), ymax = std::max(ymax, q.y);
+  }
+  const double narrow = std::min(xmax - xmin, ymax - ymin);
+  if (narrow < 2.0 * spacing)
+    fail(context, "is " + num(narrow) + " m across, less than 2 particle spacings (" +
+                      num(2.0 * spacing) + " m): too few particles to resolve it");
 }
 
 double area(const Outline& outline) {

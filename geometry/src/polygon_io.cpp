@@ -90,7 +90,15 @@ class Reader {
   double number(const Token& t) const {
     if (t.kind != Tok::Word) fail(t.line, "expected a number, found " + describe(t));
     const std::optional<double> v = parse_number(t.text);
-    if (!v) fail(t.line, "expected a number, found " + describe(t));
+    if (!v) {
+      double d = 0.0;
+      std::string_view w = t.text;
+      if (w.size() > 1 && w[0] == '+') w.remove_prefix(1);
+      const auto [end, ec] = std::from_chars(w.data(), w.data() + w.size(), d);
+      if (ec == std::errc::result_out_of_range && end == w.data() + w.size())
+        fail(t.line, "coordinate " + describe(t) + " is out of range for a double");
+      fail(t.line, "expected a number, found " + describe(t));
+    }
     if (!std::isfinite(*v)) fail(t.line, "coordinate " + describe(t) + " is not finite");
     return *v;
   }

@@ -49,10 +49,16 @@ void write_text_file(const fs::path& target, const std::string& text) {
 }
 
 std::string read_text_file(const fs::path& file) {
+  std::error_code ec;
+  const auto status = fs::status(file, ec);
+  if (!fs::exists(status)) throw InputError(file.string() + ": cannot be read: no such file");
+  if (fs::is_directory(status))
+    throw InputError(file.string() + ": cannot be read: is a directory, not a file");
   std::ifstream in(file, std::ios::binary);
-  if (!in) throw InputError(file.string() + ": cannot be read");
+  if (!in) throw InputError(file.string() + ": cannot be read: permission denied or I/O error");
   std::ostringstream s;
   s << in.rdbuf();
+  if (in.bad()) throw InputError(file.string() + ": cannot be read: I/O error");
   return s.str();
 }
 

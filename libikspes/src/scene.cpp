@@ -507,6 +507,12 @@ void read_fissures(Section s, Scene& sc) {
   }
   f.mark_distance = s.number_or_auto("mark_distance", "m", Range::nonnegative())
                         .value_or(sc.discretisation.spacing / 2);
+  // Marking costs each fissure (its length + 2 r) r / dx^2 particle tests: a distance of model
+  // size with many fissures would hang the seeding.
+  if (f.mark_distance > 10 * sc.discretisation.spacing)
+    s.fail("mark_distance", "must be at most 10 particle spacings (" +
+                                fmt(10 * sc.discretisation.spacing) + " m), got " +
+                                fmt(f.mark_distance));
   s.set_resolved("mark_distance", f.mark_distance);
   s.finish();
 }
@@ -694,7 +700,8 @@ void apply_override(json& doc, const std::string& assignment, const json& defaul
       return std::isdigit(c) != 0;
     });
     if (index && node->is_array()) {
-      const std::size_t k = std::stoul(part);
+      // Many digits would overflow std::stoul: any index past the end is out of range anyway.
+      const std::size_t k = part.size() > 9 ? std::size_t(-1) : std::stoul(part);
       if (k > node->size())
         throw InputError("--set " + assignment + ": index " + part + " is out of range (" +
                          std::to_string(node->size()) + " items)");
@@ -737,15 +744,36 @@ Scene parse_json(json in, const std::string& source, const fs::path& base_dir,
 
 Scene parse_scene(const std::string& text, const std::string& source, const fs::path& base_dir,
                   const std::vector<std::string>& overrides) {
+  // nlohmann stops at a NUL byte and reports "unexpected end of input" at line 1.
+  if (const auto nul = text.find('\0'); nul != std::string::npos)
+    throw InputError(source + ": not a JSON text file (a NUL byte at offset " +
+                     std::to_string(nul) + ")");
   json in;
   try {
     in = json::parse(text);
   } catch (const json::parse_error& e) {
-    // nlohmann's message carries "line L, column C".
-    std::string what = e.what();
+    // nlohmann's message carries "line L, column C", and quotes what it last read: raw bytes
+    // (invalid UTF-8, control characters) are shown as \xNN.
+    std::string what;
+    for (const char ch : std::string(e.what())) {
+      const auto u = static_cast<unsigned char>(ch);
+      if (u >= 0x20 && u < 0x7f) {
+        what += ch;
+      } else {
+        static const char* hex = "0123456789abcdef";
+        what += std::string("\\x") + hex[u >> 4] + hex[u & 15];
+      }
+    }
     const auto p = what.find("parse error");
     throw InputError(source +
                      ": invalid JSON: " + (p == std::string::npos ? what : what.substr(p)));
+  } catch (const json::exception& e) {
+    // A number too large for a double (1e999) is an out_of_range error, not a parse error.
+    std::string what = e.what();
+    const auto p = what.find("] ");
+    throw InputError(source +
+                     ": invalid JSON: " + (p == std::string::npos ? what : what.substr(p + 2)) +
+                     " (numbers must be finite doubles)");
   }
   return parse_json(std::move(in), source, base_dir, overrides);
 }
@@ -754,9 +782,14 @@ Scene load_scene(const fs::path& file, const std::vector<std::string>& overrides
   std::string text;
   try {
     text = read_text_file(file);
-  } catch (const InputError&) {
-    throw InputError(file.string() + ": cannot open scene file");
+  } catch (const InputError& e) {
+    std::string why = e.what();
+    const auto p = why.find("cannot be read");
+    throw InputError(file.string() + ": cannot open scene file" +
+                     (p == std::string::npos ? std::string() : why.substr(p + 14)));
   }
+  if (text.find_first_not_of(" \t\r\n") == std::string::npos)
+    throw InputError(file.string() + ": the scene file is empty");
   return parse_scene(text, file.string(), fs::absolute(file).parent_path(), overrides);
 }
 

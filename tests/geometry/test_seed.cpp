@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <numbers>
 #include <set>
 #include <string>
@@ -463,9 +464,30 @@ TEST(SeedInvalid, TooManyParticles) {
   s.discretisation.spacing = 0.01;
   EXPECT_EQ(estimate_particle_count(s), 10006u * 10006u);
   const std::string m = input_error([&] { seed_particles(s, {}); });
+  // 10^8 particles at about 940 bytes each (fields, solver arrays, neighbour list): 94 GB,
+  // more than this machine (or any test machine) has, and refused with the estimate.
   EXPECT_TRUE(has(m, "discretisation.spacing") && has(m, "100120036 particles") && has(m, "GB") &&
-              has(m, std::to_string(kMaxParticles)))
+              has(m, "bytes per particle") && has(m, "of memory are available"))
       << m;
+  const MemoryEstimate e = estimate_memory(s);
+  EXPECT_EQ(e.particles, 100120036u);
+  EXPECT_GT(e.bytes_per_particle, static_cast<double>(Particles::bytes_per_particle()));
+  EXPECT_GT(e.bytes, available_memory());
+  // With a limit (IKSPES_MEMORY_LIMIT, bytes) the refusal does not depend on the machine.
+  ::setenv("IKSPES_MEMORY_LIMIT", "2e9", 1);
+  EXPECT_EQ(available_memory(), 2e9);
+  s.discretisation.spacing = 0.1;  // 1006^2 particles, about 1 GB: fits
+  EXPECT_NO_THROW(check_memory(s, estimate_particle_count(s)));
+  s.discretisation.spacing = 0.05;  // 2006^2, about 3.8 GB
+  EXPECT_TRUE(
+      has(input_error([&] { seed_particles(s, {}); }), "4024036 particles, needing about 3.8"))
+      << input_error([&] { seed_particles(s, {}); });
+  EXPECT_TRUE(
+      has(input_error([&] { seed_particles(s, {}); }), "only 2 GB of memory are available"));
+  ::unsetenv("IKSPES_MEMORY_LIMIT");
+  // Beyond the neighbour list's 32-bit indices, whatever the memory.
+  s.discretisation.spacing = 1e-4;
+  EXPECT_TRUE(has(input_error([&] { seed_particles(s, {}); }), "the neighbour list can index"));
   s.discretisation.spacing = 1e-12;
   EXPECT_TRUE(has(input_error([&] { seed_particles(s, {}); }), "too small"));
 }

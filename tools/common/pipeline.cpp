@@ -1,6 +1,7 @@
 #include "pipeline.hpp"
 
 #include <chrono>
+#include <cmath>
 #include <iostream>
 #include <sstream>
 
@@ -9,6 +10,7 @@
 #include "ikspes/error.hpp"
 #include "ikspes/geometry/fissures.hpp"
 #include "ikspes/geometry/outline.hpp"
+#include "ikspes/geometry/seed.hpp"
 #include "ikspes/io/vtk_files.hpp"
 
 namespace ikspes::pipeline {
@@ -36,6 +38,8 @@ GeometrySet build_geometry(const Scene& scene, const std::optional<fs::path>& ge
       labels.push_back("tunnel " + std::to_string(k) + " (\"" + g.tunnels[k].name + "\")");
       geometry::validate_outline(g.tunnels[k], scene.domain.box(),
                                  geometry_file->string() + ": " + labels.back());
+      geometry::check_resolution(g.tunnels[k], scene.discretisation.spacing,
+                                 geometry_file->string() + ": " + labels.back());
     }
     if (g.tunnels.empty())
       throw InputError(geometry_file->string() + ": holds no tunnel outline (kind 0 cell)");
@@ -48,6 +52,8 @@ GeometrySet build_geometry(const Scene& scene, const std::optional<fs::path>& ge
 }
 
 Seeded seed(const Scene& scene, const std::optional<fs::path>& geometry_file) {
+  // Before the geometry: refuse a model too large for memory without allocating anything.
+  geometry::check_memory(scene, geometry::estimate_particle_count(scene));
   Seeded s;
   s.geometry = build_geometry(scene, geometry_file);
   const auto t0 = std::chrono::steady_clock::now();
@@ -55,6 +61,45 @@ Seeded seed(const Scene& scene, const std::optional<fs::path>& geometry_file) {
   s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   compute_derived(s.particles);  // sigma1, sigma3, ... of the in-situ state, for ParaView
   return s;
+}
+
+void check_particles(const Scene& scene, const Particles& particles, const fs::path& file) {
+  const std::string name = file.string();
+  const std::size_t n = particles.size();
+  if (n == 0) throw InputError(name + ": holds no particles");
+  // The solver divides by mass, volume and density.
+  for (const Field f : {Field::Mass, Field::Volume, Field::Density}) {
+    const auto v = particles.real(f);
+    for (std::size_t i = 0; i < n; ++i)
+      if (!(v[i] > 0.0)) {
+        std::ostringstream o;
+        o << name << ": array '" << info(f).name << "' holds " << v[i] << " at point " << i
+          << ": must be > 0";
+        throw InputError(o.str());
+      }
+  }
+  const auto tunnel = particles.int32(Field::Tunnel);
+  for (std::size_t i = 0; i < n; ++i)
+    if (tunnel[i] < -1 || tunnel[i] >= static_cast<std::int32_t>(scene.tunnels.size()))
+      throw InputError(name + ": array 'tunnel' holds " + std::to_string(tunnel[i]) + " at point " +
+                       std::to_string(i) + ", but the scene " + scene.source + " has " +
+                       std::to_string(scene.tunnels.size()) +
+                       " tunnel(s) (-1 is outside every tunnel)");
+  const auto& d = scene.discretisation;
+  const double cell = d.lattice == Lattice::Hexagonal ? d.spacing * d.spacing * std::sqrt(3.0) / 2.0
+                                                      : d.spacing * d.spacing;
+  double mean = 0.0;
+  for (const double v : particles.real(Field::Volume)) mean += v;
+  mean /= static_cast<double>(n);
+  if (std::abs(mean - cell) > 1e-3 * cell) {
+    std::ostringstream o;
+    o.precision(6);
+    o << name << ": the mean particle volume " << mean << " m^2 does not match the cell area "
+      << cell << " m^2 of the scene's spacing " << d.spacing << " m (" << scene.source
+      << "): the particles were seeded for another scene";
+    throw InputError(o.str());
+  }
+  geometry::check_memory(scene, n);
 }
 
 void check_output_dir(const fs::path& dir) {

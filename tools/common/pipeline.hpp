@@ -42,6 +42,12 @@ struct Written {
 // Writes scene.json, geometry.vtp and particles.vtu into dir (created if needed), atomically.
 std::vector<Written> write_seeded(const std::filesystem::path& dir, const Scene& scene,
                                   const Seeded& seeded);
+// Particles read from a file (ikspes-solve --particles) checked against the scene they are to
+// run with: at least one particle, tunnel indices of the scene's tunnels, volumes of the
+// scene's lattice cell (particles seeded for another spacing would give wrong SPH sums), and
+// the memory the run needs (geometry::check_memory).
+void check_particles(const Scene& scene, const Particles& particles,
+                     const std::filesystem::path& file);
 // Refuses an output folder path that exists and is not a directory.
 void check_output_dir(const std::filesystem::path& dir);
 

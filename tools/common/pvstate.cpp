@@ -129,9 +129,10 @@ Result write_paraview_states(const fs::path& run_dir_in, const Options& options)
   const fs::path run_dir = fs::canonical(run_dir_in);
   const fs::path pvd = run_dir / "result.pvd", geometry_file = run_dir / "geometry.vtp",
                  scene_file = run_dir / "scene.json";
-  require(scene_file, "the scene as run");
-  require(geometry_file, "tunnel outlines and fissures");
-  require(pvd, "the frames");
+  // Checked by the names the user gave (the canonical ones may be far from them).
+  require(run_dir_in / "scene.json", "the scene as run");
+  require(run_dir_in / "geometry.vtp", "tunnel outlines and fissures");
+  require(run_dir_in / "result.pvd", "the frames");
   const int frames = count_frames(pvd);
   const Scene scene = load_scene(scene_file);
   const GeometrySet geometry = io::read_geometry_vtp(geometry_file);

@@ -26,6 +26,7 @@
 #include <cmath>
 #include <cstdint>
 #include <optional>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -425,9 +426,20 @@ Particles read_particles_vtu(const fs::path& file) {
         auto* d = vtkArrayDownCast<vtkDoubleArray>(a);
         if (d == nullptr) throw InputError(where + " is not a plain double array");
         const double* src = d->GetPointer(0);
+        // NaN or infinity in a state array would spread through the whole run.
         for (int c = 0; c < stored_components(f.shape); ++c) {
           auto dst = p.real(f.id, c);
-          for (vtkIdType i = 0; i < n; ++i) dst[static_cast<std::size_t>(i)] = src[i * written + c];
+          for (vtkIdType i = 0; i < n; ++i) {
+            const double v = src[i * written + c];
+            if (!std::isfinite(v)) {
+              std::ostringstream o;
+              o << where;
+              if (written > 1) o << " component " << c;
+              o << " holds " << v << " at point " << i << ": values must be finite";
+              throw InputError(o.str());
+            }
+            dst[static_cast<std::size_t>(i)] = v;
+          }
         }
         break;
       }
@@ -455,6 +467,13 @@ Particles read_particles_vtu(const fs::path& file) {
       throw InputError(name + ": array '" + std::string(info(Field::State).name) + "' holds " +
                        std::to_string(states[i]) + " at index " + std::to_string(i) +
                        ", not a particle state (0 to " + std::to_string(kStateCount - 1) + ")");
+
+  const auto modes = p.uint8(Field::FailureMode);
+  for (std::size_t i = 0; i < modes.size(); ++i)
+    if (modes[i] > static_cast<std::uint8_t>(FailureMode::Shear))
+      throw InputError(name + ": array '" + std::string(info(Field::FailureMode).name) +
+                       "' holds " + std::to_string(modes[i]) + " at index " + std::to_string(i) +
+                       ", not a failure mode (0 none, 1 tensile, 2 shear)");
 
   // Files that name their states must number them as we do (files from another seeder may not
   // name them at all).

@@ -29,7 +29,11 @@ std::vector<Segment> generate_fissures(const FissureSpec& spec, const Box& domai
 // the file and line. Segments are clipped to `domain`; one wholly outside is an error.
 std::vector<Segment> read_fissure_file(const std::filesystem::path& file, const Box& domain);
 
-// The scene's fissures: generated, or read from the scene's file.
+// Memory per fissure: the segment, and its two points and line cell in geometry.vtp.
+inline constexpr double kBytesPerFissure = 128;
+
+// The scene's fissures: generated, or read from the scene's file. Random ones are refused
+// (InputError naming fissures.count) when count * kBytesPerFissure exceeds available_memory().
 std::vector<Segment> build_fissures(const Scene& scene);
 
 }  // namespace ikspes::geometry

@@ -44,6 +44,11 @@ void check_disjoint(const std::vector<Outline>& outlines, const std::string& sou
 // Throws InputError "<context>: <what is wrong> at <where>".
 void validate_outline(Outline& outline, const Box& domain, const std::string& context);
 
+// A tunnel narrower (its bounding box's smaller side) than 2 particle spacings holds too few
+// particles to mean anything: InputError "<context>: is W m across, less than 2 particle
+// spacings ...". build_outlines checks every outline; geometry files are checked by the tools.
+void check_resolution(const Outline& outline, double spacing, const std::string& context);
+
 double area(const Outline& outline);  // > 0 for a counter-clockwise outline
 double perimeter(const Outline& outline);
 // True if p lies inside or on the outline (exact predicates). O(V): a bounding-box reject, then

@@ -32,7 +32,8 @@ struct SeedCounts {
 // - strengths: ucs from Weibull (heterogeneity, one draw per particle in index order) or the
 //   material value; tensile strength and cohesion scaled by ucs_i / ucs_material.
 // Throws InputError if the spacing does not tile the model (its width; on the square lattice its
-// height too), the model holds fewer than 2 particles per side, or more than kMaxParticles.
+// height too), the model holds fewer than 2 particles per side, or needs more memory than
+// available_memory() (check_memory, before anything is allocated).
 Particles seed_particles(const Scene& scene, const GeometrySet& geometry,
                          SeedCounts* counts = nullptr);
 
@@ -40,8 +41,32 @@ Particles seed_particles(const Scene& scene, const GeometrySet& geometry,
 // allocating; throws InputError for the same spacing and size errors as seed_particles.
 std::size_t estimate_particle_count(const Scene& scene);
 
-// Larger models are refused (at Particles::bytes_per_particle() each, over 10 GB): most likely a
-// spacing typed in the wrong unit.
-inline constexpr std::size_t kMaxParticles = 50'000'000;
+// Memory a run of `particles` particles of the scene needs, estimated without allocating
+// (docs/BAD_INPUT.md "Memory"): per particle the field registry (Particles::bytes_per_particle()),
+// the solver's per-step arrays, the cell list, a frame's copy of the output fields, and the
+// neighbour list (4-byte indices, kept twice while it is rebuilt) for the pairs within the kernel
+// support plus the neighbour skin.
+struct MemoryEstimate {
+  std::size_t particles = 0;
+  double neighbours = 0.0;          // per particle, within support + skin
+  double bytes_per_particle = 0.0;  // everything above, per particle
+  double bytes = 0.0;               // the whole run (particles * bytes_per_particle + a base)
+};
+MemoryEstimate estimate_memory(const Scene& scene, std::size_t particles);
+// The same for the scene's own lattice (estimate_particle_count); throws as it does.
+MemoryEstimate estimate_memory(const Scene& scene);
+
+// Bytes this process may still allocate: the smallest of MemAvailable (/proc/meminfo), the
+// cgroup v2 limit (memory.max - memory.current) and the environment variable
+// IKSPES_MEMORY_LIMIT (bytes; for batch systems and tests).
+double available_memory();
+
+// Throws InputError "<scene>: discretisation.spacing: ... gives N particles, needing about X GB
+// (B bytes per particle); only Y GB are available" when the estimate exceeds
+// available_memory(), or when N exceeds kMaxParticles (the neighbour list's 32-bit indices).
+void check_memory(const Scene& scene, std::size_t particles);
+
+// 32-bit particle indices in the neighbour list (neighbours.hpp): at most 2^32 - 2 particles.
+inline constexpr std::size_t kMaxParticles = 4'294'967'294;
 
 }  // namespace ikspes::geometry
