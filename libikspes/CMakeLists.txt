@@ -10,4 +10,4 @@ target_compile_definitions(ikspes_core PRIVATE IKSPES_VERSION="${PROJECT_VERSION
 file(GLOB IKSPES_IO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/io/*.cpp)
 add_library(ikspes_io STATIC ${IKSPES_IO_SOURCES})
 target_link_libraries(ikspes_io PUBLIC ikspes_core PRIVATE ikspes_flags
-  VTK::CommonCore VTK::CommonDataModel VTK::IOXML VTK::IOCore)
+  VTK::CommonCore VTK::CommonDataModel VTK::IOXML VTK::IOCore ZLIB::ZLIB)

@@ -92,9 +92,9 @@ int run(int argc, char** argv) {
   const std::filesystem::path dir = a.get("output").value_or("ikspes-run");
   pipeline::check_output_dir(dir);
   if (a.has("dry-run")) {
-    const GeometrySet g = pipeline::build_geometry(scene);
     const std::size_t particles = geometry::estimate_particle_count(scene);
     geometry::check_memory(scene, particles);
+    const GeometrySet g = pipeline::build_geometry(scene);
     print_plan(scene, g, particles);
     std::printf(
         "Would write %s/{scene.json,geometry.vtp,particles.vtu,frames/,result.pvd,"

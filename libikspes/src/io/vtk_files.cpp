@@ -21,10 +21,14 @@
 #include <vtkXMLPolyDataWriter.h>
 #include <vtkXMLUnstructuredGridReader.h>
 #include <vtkXMLUnstructuredGridWriter.h>
+#include <zlib.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
+#include <fstream>
+#include <iterator>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
@@ -246,6 +250,123 @@ void write_xml(const fs::path& file, vtkDataObject* data) {
   });
 }
 
+// VTK is not exception safe: it sizes its buffers from the counts in a file, and a count far
+// beyond what the file can hold (a corrupt or hostile file) makes it throw bad_alloc or
+// length_error from deep inside a read, leaking what it had allocated (found by fuzzing,
+// docs/FUZZING.md). So the counts are checked against the file size first: a value needs at
+// least one byte in ASCII and zlib compresses at most 1032:1. Returns what is wrong, or "".
+std::string implausible_sizes(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const double limit = 1100.0 * static_cast<double>(text.size()) + 4096.0;
+  const auto appended = text.find("<AppendedData");
+  const std::string_view head(text.data(), appended == std::string::npos ? text.size() : appended);
+  // The value of every attr="..." in the XML part, as a number (NaN if it is none).
+  const auto values = [&](std::string_view attr) {
+    std::vector<std::pair<std::string, double>> out;
+    const std::string key = std::string(attr) + "=\"";
+    for (std::size_t p = head.find(key); p != std::string_view::npos; p = head.find(key, p + 1)) {
+      if (p > 0 && std::isalnum(static_cast<unsigned char>(head[p - 1]))) continue;
+      const std::size_t a = p + key.size(), b = head.find('"', a);
+      if (b == std::string_view::npos) break;
+      const std::string v(head.substr(a, std::min<std::size_t>(b - a, 40)));
+      char* end = nullptr;
+      const double d = std::strtod(v.c_str(), &end);
+      out.emplace_back(v, end != v.c_str() ? d : std::nan(""));
+    }
+    return out;
+  };
+  for (const char* attr : {"NumberOfPoints", "NumberOfCells", "NumberOfTuples", "NumberOfLines",
+                           "NumberOfVerts", "NumberOfPolys", "NumberOfStrips"})
+    for (const auto& [v, d] : values(attr))
+      if (d > limit) return std::string(attr) + "=\"" + v + "\" is more than the file can hold";
+  for (const auto& [v, d] : values("NumberOfComponents"))
+    if (d > 1024) return "NumberOfComponents=\"" + v + "\" is more than 1024";
+  // Points with other than 3 components make vtkPoints fail outside the reader (its message on
+  // stderr, and a leak).
+  if (const auto p = head.find("<Points>"); p != std::string_view::npos) {
+    const auto a = head.find("<DataArray", p);
+    const std::string_view tag = head.substr(a, head.find('>', a) - a);
+    if (a != std::string_view::npos &&
+        tag.find(" NumberOfComponents=\"3\"") == std::string_view::npos)
+      return "the Points array does not have NumberOfComponents=\"3\"";
+  }
+
+  // Compressed appended data: each array starts with a header [blocks, block size, last block
+  // size, compressed size of each block] of header_type integers.
+  if (appended == std::string::npos || head.find("compressor=\"") == std::string_view::npos)
+    return "";
+  const std::size_t start = text.find('_', appended);
+  if (start == std::string::npos) return "";
+  const bool wide = head.find("header_type=\"UInt64\"") != std::string_view::npos;
+  const std::size_t word = wide ? 8 : 4;
+  const auto read_word = [&](std::size_t at) -> std::optional<double> {
+    if (at + word > text.size()) return std::nullopt;
+    std::uint64_t v = 0;
+    for (std::size_t k = 0; k < word; ++k)  // little endian (the writer's byte order)
+      v |= static_cast<std::uint64_t>(static_cast<unsigned char>(text[at + k])) << (8 * k);
+    return static_cast<double>(v);
+  };
+  // VTK 9.1 writes past the end of a String array whose data holds more strings than its
+  // NumberOfTuples (heap overflow, found by fuzzing): count them (zlib blocks, NUL-terminated).
+  for (std::size_t p = head.find("<Array"); p != std::string_view::npos;
+       p = head.find("<Array", p + 1)) {
+    const std::string_view tag = head.substr(p, head.find('>', p) - p);
+    const auto attr = [&](std::string_view name) -> std::string {
+      const std::string key = " " + std::string(name) + "=\"";
+      const auto a = tag.find(key);
+      if (a == std::string_view::npos) return "";
+      const auto b = tag.find('"', a + key.size());
+      return std::string(tag.substr(a + key.size(), b - a - key.size()));
+    };
+    if (attr("type") != "String" || attr("format") != "appended") continue;
+    const double tuples = std::strtod(attr("NumberOfTuples").c_str(), nullptr);
+    const double offset = std::strtod(attr("offset").c_str(), nullptr);
+    if (!(offset >= 0) || offset > static_cast<double>(text.size())) continue;  // checked below
+    const std::size_t at = start + 1 + static_cast<std::size_t>(offset);
+    const auto blocks = read_word(at), block = read_word(at + word),
+               last = read_word(at + 2 * word);
+    if (!blocks || !block || !last ||
+        *blocks * static_cast<double>(word) >
+            static_cast<double>(text.size() - std::min(text.size(), at)))
+      continue;  // reported below
+    std::size_t strings = 0;
+    std::size_t src = at + (3 + static_cast<std::size_t>(*blocks)) * word;
+    for (std::size_t b = 0; b < static_cast<std::size_t>(*blocks); ++b) {
+      const auto csize = static_cast<std::size_t>(read_word(at + (3 + b) * word).value_or(0.0));
+      uLongf out_size =
+          static_cast<uLongf>(static_cast<double>(b + 1) == *blocks && *last > 0 ? *last : *block);
+      if (src + csize > text.size() || out_size > (1u << 26)) break;  // reported below
+      std::vector<Bytef> out(out_size);
+      if (uncompress(out.data(), &out_size, reinterpret_cast<const Bytef*>(text.data() + src),
+                     static_cast<uLong>(csize)) != Z_OK)
+        return "the String array '" + attr("Name") + "' does not decompress";
+      strings += static_cast<std::size_t>(std::count(out.begin(), out.begin() + out_size, 0));
+      src += csize;
+    }
+    if (static_cast<double>(strings) > tuples)
+      return "the String array '" + attr("Name") + "' holds " + std::to_string(strings) +
+             " strings for NumberOfTuples=\"" + attr("NumberOfTuples") + "\"";
+  }
+  for (const auto& [v, offset] : values("offset")) {
+    if (!(offset >= 0) || offset > static_cast<double>(text.size()))
+      return "offset=\"" + v + "\" is past the end of the file";
+    const std::size_t at = start + 1 + static_cast<std::size_t>(offset);
+    const auto blocks = read_word(at), block = read_word(at + word),
+               last = read_word(at + 2 * word);
+    if (!blocks || !block || !last)
+      return "the compressed block header at offset " + v + " is cut off";
+    const double room = static_cast<double>(text.size() - std::min(text.size(), at));
+    if (*blocks * static_cast<double>(word) > room || *last > *block || *blocks * *block > limit)
+      return "the compressed block header at offset " + v + " is corrupt";
+    double compressed = 0.0;
+    for (std::size_t b = 0; b < static_cast<std::size_t>(*blocks); ++b)
+      compressed += read_word(at + (3 + b) * word).value_or(0.0);
+    if (compressed > room) return "the compressed blocks at offset " + v + " run past the end";
+  }
+  return "";
+}
+
 // Runs a VTK XML reader on file; a missing, unreadable or corrupt file is an InputError.
 template <class Reader>
 void read_xml(Reader* reader, const fs::path& file, const std::string& what) {
@@ -257,6 +378,9 @@ void read_xml(Reader* reader, const fs::path& file, const std::string& what) {
   if (fs::is_directory(status)) throw InputError(prefix + "is a directory");
   if (fs::is_regular_file(status) && fs::file_size(file, ec) == 0)
     throw InputError(prefix + "the file is empty");
+  if (fs::is_regular_file(status))
+    if (const std::string bad = implausible_sizes(file); !bad.empty())
+      throw InputError(prefix + "corrupt data (" + bad + ")");
   auto messages = vtkSmartPointer<MessageCollector>::New();
   messages->watch(reader);
   messages->watch(reader->GetExecutive());
