@@ -286,7 +286,8 @@ std::string implausible_sizes(const fs::path& file) {
   // stderr, and a leak).
   if (const auto p = head.find("<Points>"); p != std::string_view::npos) {
     const auto a = head.find("<DataArray", p);
-    const std::string_view tag = head.substr(a, head.find('>', a) - a);
+    const std::string_view tag =
+        a == std::string_view::npos ? std::string_view() : head.substr(a, head.find('>', a) - a);
     if (a != std::string_view::npos &&
         tag.find(" NumberOfComponents=\"3\"") == std::string_view::npos)
       return "the Points array does not have NumberOfComponents=\"3\"";
