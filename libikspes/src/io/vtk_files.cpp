@@ -334,10 +334,14 @@ std::string implausible_sizes(const fs::path& file) {
     std::size_t strings = 0;
     std::size_t src = at + (3 + static_cast<std::size_t>(*blocks)) * word;
     for (std::size_t b = 0; b < static_cast<std::size_t>(*blocks); ++b) {
-      const auto csize = static_cast<std::size_t>(read_word(at + (3 + b) * word).value_or(0.0));
-      uLongf out_size =
-          static_cast<uLongf>(static_cast<double>(b + 1) == *blocks && *last > 0 ? *last : *block);
-      if (src + csize > text.size() || out_size > (1u << 26)) break;  // reported below
+      // Compared as doubles first: a word may exceed what a size_t conversion allows.
+      const double csize_d = read_word(at + (3 + b) * word).value_or(0.0);
+      const double out_d = static_cast<double>(b + 1) == *blocks && *last > 0 ? *last : *block;
+      if (csize_d > static_cast<double>(text.size() - std::min(text.size(), src)) ||
+          out_d > static_cast<double>(1u << 26))
+        break;  // reported below
+      const auto csize = static_cast<std::size_t>(csize_d);
+      auto out_size = static_cast<uLongf>(out_d);
       std::vector<Bytef> out(out_size);
       if (uncompress(out.data(), &out_size, reinterpret_cast<const Bytef*>(text.data() + src),
                      static_cast<uLong>(csize)) != Z_OK)
