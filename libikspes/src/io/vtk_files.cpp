@@ -280,8 +280,9 @@ std::string implausible_sizes(const fs::path& file) {
                            "NumberOfVerts", "NumberOfPolys", "NumberOfStrips"})
     for (const auto& [v, d] : values(attr))
       if (d > limit) return std::string(attr) + "=\"" + v + "\" is more than the file can hold";
+  // 0 components makes VTK 9.1 dereference a null pointer (found by fuzzing).
   for (const auto& [v, d] : values("NumberOfComponents"))
-    if (d > 1024) return "NumberOfComponents=\"" + v + "\" is more than 1024";
+    if (!(d >= 1 && d <= 1024)) return "NumberOfComponents=\"" + v + "\" is not in 1 to 1024";
   // Points with other than 3 components make vtkPoints fail outside the reader (its message on
   // stderr, and a leak).
   if (const auto p = head.find("<Points>"); p != std::string_view::npos) {
