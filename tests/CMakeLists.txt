@@ -39,11 +39,13 @@ if(TARGET test_tools)
   add_dependencies(test_tools ikspes ikspes-outline ikspes-fissures ikspes-seed ikspes-solve)
 endif()
 
-# Bad input (docs/BAD_INPUT.md): one test per row of the doc's table, listed when ctest runs
-# (PRE_TEST), so that a row added to the doc is a test without a rebuild.
+# Bad input (docs/BAD_INPUT.md): one test per row of the doc's table. The executable depends on
+# the doc, so that editing it rebuilds the test and ctest lists the rows again (PRE_TEST).
 file(GLOB reliability_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/reliability/*.cpp)
 if(reliability_sources)
   add_executable(test_reliability ${reliability_sources})
+  set_property(SOURCE ${reliability_sources} APPEND PROPERTY OBJECT_DEPENDS
+    ${PROJECT_SOURCE_DIR}/docs/BAD_INPUT.md)
   target_link_libraries(test_reliability PRIVATE ikspes_flags GTest::gtest GTest::gtest_main)
   target_compile_definitions(test_reliability PRIVATE
     IKSPES_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

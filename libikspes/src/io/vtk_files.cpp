@@ -280,6 +280,15 @@ std::string implausible_sizes(const fs::path& file) {
                            "NumberOfVerts", "NumberOfPolys", "NumberOfStrips"})
     for (const auto& [v, d] : values(attr))
       if (d > limit) return std::string(attr) + "=\"" + v + "\" is more than the file can hold";
+  // Cells counted in a piece without their element make VTK 9.1 dereference a null pointer
+  // (found by fuzzing); geometry files hold lines only anyway.
+  for (const auto& [attr, element] :
+       {std::pair{"NumberOfPoints", "<Points"}, std::pair{"NumberOfCells", "<Cells"},
+        std::pair{"NumberOfLines", "<Lines"}, std::pair{"NumberOfVerts", "<Verts"},
+        std::pair{"NumberOfPolys", "<Polys"}, std::pair{"NumberOfStrips", "<Strips"}})
+    for (const auto& [v, d] : values(attr))
+      if (d != 0 && head.find(element) == std::string_view::npos)
+        return std::string(attr) + "=\"" + v + "\" but no " + element + "> element";
   // 0 components makes VTK 9.1 dereference a null pointer (found by fuzzing).
   for (const auto& [v, d] : values("NumberOfComponents"))
     if (!(d >= 1 && d <= 1024)) return "NumberOfComponents=\"" + v + "\" is not in 1 to 1024";
@@ -363,7 +372,8 @@ std::string implausible_sizes(const fs::path& file) {
     if (!blocks || !block || !last)
       return "the compressed block header at offset " + v + " is cut off";
     const double room = static_cast<double>(text.size() - std::min(text.size(), at));
-    if (*blocks * static_cast<double>(word) > room || *last > *block || *blocks * *block > limit)
+    if (*blocks * static_cast<double>(word) > room || *last > *block || *blocks * *block > limit ||
+        *block > limit)
       return "the compressed block header at offset " + v + " is corrupt";
     double compressed = 0.0;
     for (std::size_t b = 0; b < static_cast<std::size_t>(*blocks); ++b)
