@@ -258,6 +258,8 @@ void write_xml(const fs::path& file, vtkDataObject* data) {
 std::string implausible_sizes(const fs::path& file) {
   std::ifstream in(file, std::ios::binary);
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (text.find("</VTKFile>") == std::string::npos)
+    return "no </VTKFile> at the end: the file is truncated, or not a VTK XML file";
   const double limit = 1100.0 * static_cast<double>(text.size()) + 4096.0;
   const auto appended = text.find("<AppendedData");
   const std::string_view head(text.data(), appended == std::string::npos ? text.size() : appended);
