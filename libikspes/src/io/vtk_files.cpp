@@ -307,8 +307,8 @@ std::string implausible_sizes(const fs::path& file) {
 
   // Compressed appended data: each array starts with a header [blocks, block size, last block
   // size, compressed size of each block] of header_type integers.
-  if (appended == std::string::npos || head.find("compressor=\"") == std::string_view::npos)
-    return "";
+  if (appended == std::string::npos) return "";
+  const bool zlib = head.find("compressor=\"") != std::string_view::npos;
   const std::size_t start = text.find('_', appended);
   if (start == std::string::npos) return "";
   const bool wide = head.find("header_type=\"UInt64\"") != std::string_view::npos;
@@ -337,6 +337,17 @@ std::string implausible_sizes(const fs::path& file) {
     const double offset = std::strtod(attr("offset").c_str(), nullptr);
     if (!(offset >= 0) || offset > static_cast<double>(text.size())) continue;  // checked below
     const std::size_t at = start + 1 + static_cast<std::size_t>(offset);
+    if (!zlib) {  // one word of byte count, then the NUL-terminated strings
+      const auto bytes = read_word(at);
+      if (!bytes || *bytes > static_cast<double>(text.size() - std::min(text.size(), at + word)))
+        return "the String array '" + attr("Name") + "' runs past the end of the file";
+      const auto* b = text.data() + at + word;
+      const auto n = static_cast<double>(std::count(b, b + static_cast<std::size_t>(*bytes), 0));
+      if (n > tuples)
+        return "the String array '" + attr("Name") + "' holds " + std::to_string(std::llround(n)) +
+               " strings for NumberOfTuples=\"" + attr("NumberOfTuples") + "\"";
+      continue;
+    }
     const auto blocks = read_word(at), block = read_word(at + word),
                last = read_word(at + 2 * word);
     if (!blocks || !block || !last ||
@@ -365,6 +376,7 @@ std::string implausible_sizes(const fs::path& file) {
       return "the String array '" + attr("Name") + "' holds " + std::to_string(strings) +
              " strings for NumberOfTuples=\"" + attr("NumberOfTuples") + "\"";
   }
+  if (!zlib) return "";
   for (const auto& [v, offset] : values("offset")) {
     if (!(offset >= 0) || offset > static_cast<double>(text.size()))
       return "offset=\"" + v + "\" is past the end of the file";
