@@ -20,7 +20,10 @@ CC=clang CXX=clang++ cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDeb
   -DIKSPES_FUZZ=ON -DIKSPES_BUILD_TESTS=OFF >/dev/null
 cmake --build "$dir" -j"${FUZZ_JOBS:-2}" --target $(printf 'fuzz_%s ' "${targets[@]}")
 
-export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:symbolize=1
+# Full stacks on malloc (Debian's VTK has no frame pointers), so that the one suppressed VTK leak
+# (fuzz/lsan.supp) is matched by its function and nothing else is hidden.
+export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:symbolize=1:fast_unwind_on_malloc=0
+export LSAN_OPTIONS=suppressions=$PWD/fuzz/lsan.supp
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 export TMPDIR=${TMPDIR:-/tmp}
 summary="$dir/fuzz-summary.txt"
