@@ -307,7 +307,11 @@ std::string implausible_sizes(const fs::path& file) {
 
   // Compressed appended data: each array starts with a header [blocks, block size, last block
   // size, compressed size of each block] of header_type integers.
-  if (appended == std::string::npos) return "";
+  // The checks below read raw appended data (what our writers write); base64-encoded appended
+  // data (VTK's default) is left to VTK.
+  if (appended == std::string::npos ||
+      !std::string_view(text).substr(appended).starts_with("<AppendedData encoding=\"raw\""))
+    return "";
   const bool zlib = head.find("compressor=\"") != std::string_view::npos;
   const std::size_t start = text.find('_', appended);
   if (start == std::string::npos) return "";
