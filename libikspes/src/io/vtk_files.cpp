@@ -291,6 +291,15 @@ std::string implausible_sizes(const fs::path& file) {
     for (const auto& [v, d] : values(attr))
       if (d != 0 && head.find(element) == std::string_view::npos)
         return std::string(attr) + "=\"" + v + "\" but no " + element + "> element";
+  // So does an array without a type attribute (found by fuzzing).
+  for (const char* element : {"<DataArray", "<Array"})
+    for (std::size_t p = head.find(element); p != std::string_view::npos;
+         p = head.find(element, p + 1)) {
+      const std::string_view tag = head.substr(p, head.find('>', p) - p);
+      if (tag.find(" type=\"") == std::string_view::npos)
+        return std::string("an ") + (element + 1) + " element at byte " + std::to_string(p) +
+               " has no type attribute";
+    }
   // 0 components makes VTK 9.1 dereference a null pointer (found by fuzzing).
   for (const auto& [v, d] : values("NumberOfComponents"))
     if (!(d >= 1 && d <= 1024)) return "NumberOfComponents=\"" + v + "\" is not in 1 to 1024";
