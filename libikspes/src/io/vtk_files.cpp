@@ -24,6 +24,7 @@
 #include <zlib.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -296,9 +297,18 @@ std::string implausible_sizes(const fs::path& file) {
     for (std::size_t p = head.find(element); p != std::string_view::npos;
          p = head.find(element, p + 1)) {
       const std::string_view tag = head.substr(p, head.find('>', p) - p);
-      if (tag.find(" type=\"") == std::string_view::npos)
+      const auto t = tag.find(" type=\"");
+      if (t == std::string_view::npos)
         return std::string("an ") + (element + 1) + " element at byte " + std::to_string(p) +
                " has no type attribute";
+      // An unknown type makes VTK 9.1 dereference a null pointer too.
+      const std::string_view type = tag.substr(t + 7, tag.find('"', t + 7) - (t + 7));
+      static constexpr std::array<std::string_view, 12> kTypes = {
+          "Int8",   "Int16",  "Int32",   "Int64",   "UInt8",  "UInt16",
+          "UInt32", "UInt64", "Float32", "Float64", "String", "Bit"};
+      if (std::find(kTypes.begin(), kTypes.end(), type) == kTypes.end())
+        return std::string("an ") + (element + 1) + " element at byte " + std::to_string(p) +
+               " has the unknown type \"" + std::string(type.substr(0, 40)) + "\"";
     }
   // 0 components makes VTK 9.1 dereference a null pointer (found by fuzzing).
   for (const auto& [v, d] : values("NumberOfComponents"))
