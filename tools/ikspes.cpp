@@ -102,8 +102,10 @@ int run(int argc, char** argv) {
   const Scene scene = pipeline::scene_from_args(a);
   pipeline::check_output_dir(dir);
   if (a.has("dry-run")) {
+    const std::size_t particles = geometry::estimate_particle_count(scene);
+    geometry::check_memory(scene, particles);
     const GeometrySet g = pipeline::build_geometry(scene);
-    print_plan(scene, g, geometry::estimate_particle_count(scene));
+    print_plan(scene, g, particles);
     std::printf(
         "Would write %s/{scene.json,geometry.vtp,particles.vtu,frames/,result.pvd,"
         "history.csv,checkpoint.bin,summary.json}. Scene is valid.\n",
