@@ -158,7 +158,7 @@ TEST_F(Tools, EveryExampleSceneValidates) {
     article += e.path().parent_path().filename() == "article" ? 1 : 0;
   }
   EXPECT_GE(scenes, 25u);
-  EXPECT_EQ(article, 18u);  // A1-A3, B1-B4, C1-C4, D1-D4, the three resolutions
+  EXPECT_EQ(article, 19u);  // A1-A3, B1-B4, C1-C4, D1-D4, the three resolutions, uniaxial
 }
 
 TEST_F(Tools, BadInputExitsOneNamesTheProblemAndWritesNothing) {
