@@ -417,9 +417,21 @@ std::pair<double, double> relax_wall_zone(const Scene& scene, const std::vector<
   std::unordered_map<std::int64_t, std::vector<std::size_t>> cells;
   auto key = [](std::int64_t a, std::int64_t b) { return (a << 32) ^ b; };
   std::vector<std::vector<std::size_t>> cand(movable.size());
+  // Only particles near the movable ones can be neighbours: the box around them, widened by
+  // the reach and by the most a particle moves between rebuilds (20 x 0.05 dx).
+  Box near{{std::numeric_limits<double>::max(), std::numeric_limits<double>::max()},
+           {std::numeric_limits<double>::lowest(), std::numeric_limits<double>::lowest()}};
+  for (const Movable& m : movable) {
+    near.min = {std::min(near.min.x, px[m.index]), std::min(near.min.y, py[m.index])};
+    near.max = {std::max(near.max.x, px[m.index]), std::max(near.max.y, py[m.index])};
+  }
+  const double widen = reach + 2.0 * dx;
   auto rebuild = [&] {
     cells.clear();
-    for (std::size_t i = 0; i < n; ++i) cells[key(cx(px[i]), cy(py[i]))].push_back(i);
+    for (std::size_t i = 0; i < n; ++i)
+      if (px[i] >= near.min.x - widen && px[i] <= near.max.x + widen &&
+          py[i] >= near.min.y - widen && py[i] <= near.max.y + widen)
+        cells[key(cx(px[i]), cy(py[i]))].push_back(i);
     for (std::size_t m = 0; m < movable.size(); ++m) {
       const std::size_t i = movable[m].index;
       cand[m].clear();
