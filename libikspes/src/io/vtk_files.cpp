@@ -26,10 +26,13 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cctype>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <iterator>
+#include <tuple>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
@@ -322,6 +325,65 @@ std::string implausible_sizes(const fs::path& file) {
     if (a != std::string_view::npos &&
         tag.find(" NumberOfComponents=\"3\"") == std::string_view::npos)
       return "the Points array does not have NumberOfComponents=\"3\"";
+  }
+
+  // An ascii array with fewer values than its tuples need makes VTK 9.1's reader crash
+  // (vtkXMLDataReader::ReadPieceData, found by fuzzing): count them. Tuples: the piece's points
+  // for Points and PointData, its cells (NumberOfCells, or verts + lines + strips + polys) for
+  // CellData. Our files hold one piece; only the first piece's counts are checked.
+  {
+    const auto num_text = [](double v) {
+      char b[32];
+      std::snprintf(b, sizeof b, "%.12g", v);
+      return std::string(b);
+    };
+    const auto first = [&](const char* attr) {
+      const auto v = values(attr);
+      return v.empty() || !(v.front().second >= 0) ? 0.0 : v.front().second;
+    };
+    const double points = first("NumberOfPoints");
+    const double cells = head.find("NumberOfCells=\"") != std::string_view::npos
+                             ? first("NumberOfCells")
+                             : first("NumberOfVerts") + first("NumberOfLines") +
+                                   first("NumberOfStrips") + first("NumberOfPolys");
+    for (const auto& [open, close, tuples] :
+         {std::tuple{"<Points>", "</Points>", points}, std::tuple{"<PointData", "</PointData>", points},
+          std::tuple{"<CellData", "</CellData>", cells}}) {
+      const auto a = head.find(open);
+      if (a == std::string_view::npos) continue;
+      const auto b = std::min(head.find(close, a), head.find("</Piece>", a));
+      for (std::size_t p = head.find("<DataArray", a); p < b; p = head.find("<DataArray", p + 1)) {
+        const auto gt = head.find('>', p);
+        if (gt == std::string_view::npos || gt > b) break;
+        const std::string_view tag = head.substr(p, gt - p);
+        if (tag.find("format=\"ascii\"") == std::string_view::npos) continue;
+        const auto end = head.find("</DataArray>", gt);
+        if (end == std::string_view::npos) return "an ascii DataArray at byte " + std::to_string(p) + " is not closed";
+        double comps = 1;
+        if (const auto c = tag.find("NumberOfComponents=\""); c != std::string_view::npos)
+          comps = std::strtod(std::string(tag.substr(c + 20, 12)).c_str(), nullptr);
+        std::size_t count = 0;
+        bool in_value = false;
+        for (const char ch : head.substr(gt + 1, end - gt - 1)) {
+          const bool space = std::isspace(static_cast<unsigned char>(ch)) != 0;
+          count += !space && !in_value;
+          in_value = !space;
+        }
+        if (static_cast<double>(count) < comps * tuples) {
+          std::string name = "at byte " + std::to_string(p);
+          if (const auto q = tag.find(" Name=\""); q != std::string_view::npos)
+            name = "\"" + std::string(tag.substr(q + 7, std::min<std::size_t>(
+                                                              tag.find('"', q + 7) - (q + 7), 40))) +
+                   "\"";
+          const std::string section = std::string(open) == "<CellData" ? "cell data"
+                                      : std::string(open) == "<Points>" ? "points"
+                                                                        : "point data";
+          return "the ascii " + section + " array " + name + " holds " + std::to_string(count) +
+                 " values, fewer than " + num_text(comps) + " components x " + num_text(tuples) +
+                 (section == "cell data" ? " cells" : " points");
+        }
+      }
+    }
   }
 
   // Compressed appended data: each array starts with a header [blocks, block size, last block
