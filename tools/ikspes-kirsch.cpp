@@ -131,24 +131,14 @@ int main(int argc, char** argv) {
     j["run"] = run.string();
     j["radius_m"] = radius;
     j["spacing_m"] = cmp.dx;
-    for (const auto& r : cmp.rings)
-      j["rings"].push_back({{"r_over_a", {r.r0, r.r1}},
-                            {"particles", r.particles},
-                            {"l2_srr", r.rr},
-                            {"l2_stt", r.tt},
-                            {"l2_srt", r.rt},
-                            {"l2_szz", r.zz},
-                            {"l2_ur", r.ur},
-                            {"l2_ut", r.ut}});
-    for (const auto& r : cmp.bands)
-      j["bands"].push_back({{"r_over_a", {r.r0, r.r1}},
-                            {"particles", r.particles},
-                            {"l2_srr", r.rr},
-                            {"l2_stt", r.tt},
-                            {"l2_srt", r.rt},
-                            {"l2_szz", r.zz},
-                            {"l2_ur", r.ur},
-                            {"l2_ut", r.ut}});
+    auto ring_json = [](const kirsch::RingError& r) {
+      return nlohmann::ordered_json{{"r_over_a", {r.r0, r.r1}}, {"particles", r.particles},
+                                    {"l2_srr", r.rr},           {"l2_stt", r.tt},
+                                    {"l2_srt", r.rt},           {"l2_szz", r.zz},
+                                    {"l2_ur", r.ur},            {"l2_ut", r.ut}};
+    };
+    for (const auto& r : cmp.rings) j["rings"].push_back(ring_json(r));
+    for (const auto& r : cmp.bands) j["bands"].push_back(ring_json(r));
     j["l2_stt_1_3"] = cmp.tt_l2_1_3;
     j["wall"] = {{"particles", cmp.wall_particles},
                  {"peak_pa", cmp.peak_sph},

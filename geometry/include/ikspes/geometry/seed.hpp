@@ -46,7 +46,9 @@ Particles seed_particles(const Scene& scene, const GeometrySet& geometry,
                          SeedCounts* counts = nullptr);
 
 // The number of particles seed_particles would make (interior and boundary), computed without
-// allocating; throws InputError for the same spacing and size errors as seed_particles.
+// allocating: exact on the lattice; with wall layers the count differs by the few particles the
+// layers hold more or less than the lattice band they replace. Throws InputError for the same
+// spacing and size errors as seed_particles.
 std::size_t estimate_particle_count(const Scene& scene);
 
 // Memory a run of `particles` particles of the scene needs, estimated without allocating
