@@ -237,7 +237,6 @@ void assign_strengths(const Scene& scene, Particles& parts) {
   }
 }
 
-
 // ---- Wall layers (discretisation.wall_layers) ------------------------------------------------
 
 // Distance from p to the closed outline (its edges).
@@ -321,9 +320,9 @@ std::vector<WallPoint> wall_points(const Plan& p, const Scene& scene,
                                    const std::vector<Outline>& tunnels, int layers) {
   std::vector<WallPoint> out;
   const double dx = p.dx;
-  const Box model{scene.domain.origin,
-                  {scene.domain.origin.x + scene.domain.size.x,
-                   scene.domain.origin.y + scene.domain.size.y}};
+  const Box model{
+      scene.domain.origin,
+      {scene.domain.origin.x + scene.domain.size.x, scene.domain.origin.y + scene.domain.size.y}};
   // Accepted points in cells of size dx, for the spacing check.
   std::unordered_map<std::int64_t, std::vector<Vec2>> grid;
   auto cell = [&](double c) { return static_cast<std::int64_t>(std::floor(c / dx)); };
@@ -368,7 +367,6 @@ std::vector<WallPoint> wall_points(const Plan& p, const Scene& scene,
   return out;
 }
 
-
 // The nearest point of the closed outline to p.
 Vec2 nearest_on(const Outline& o, Vec2 p) {
   const std::size_t n = o.vertices.size();
@@ -377,7 +375,8 @@ Vec2 nearest_on(const Outline& o, Vec2 p) {
   for (std::size_t i = 0; i < n; ++i) {
     const Vec2 a = o.vertices[i], b = o.vertices[(i + 1) % n];
     const double ex = b.x - a.x, ey = b.y - a.y, l2 = ex * ex + ey * ey;
-    const double t = l2 > 0 ? std::clamp(((p.x - a.x) * ex + (p.y - a.y) * ey) / l2, 0.0, 1.0) : 0.0;
+    const double t =
+        l2 > 0 ? std::clamp(((p.x - a.x) * ex + (p.y - a.y) * ey) / l2, 0.0, 1.0) : 0.0;
     const Vec2 c{a.x + t * ex, a.y + t * ey};
     const double d2 = (p.x - c.x) * (p.x - c.x) + (p.y - c.y) * (p.y - c.y);
     if (d2 < best2) best2 = d2, best = c;
@@ -481,7 +480,8 @@ std::pair<double, double> relax_wall_zone(const Scene& scene, const std::vector<
         const Outline& o = tunnels[static_cast<std::size_t>(movable[m].outline)];
         const Vec2 c = nearest_on(o, {px[i], py[i]});
         const double ux = px[i] - c.x, uy = py[i] - c.y, ul = std::hypot(ux, uy);
-        if (ul > 0) px[i] = c.x + ux / ul * movable[m].offset, py[i] = c.y + uy / ul * movable[m].offset;
+        if (ul > 0)
+          px[i] = c.x + ux / ul * movable[m].offset, py[i] = c.y + uy / ul * movable[m].offset;
       }
     }
   }

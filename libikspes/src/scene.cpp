@@ -336,7 +336,8 @@ void read_discretisation(Section s, Scene& sc) {
     if (auto b = s.number_or_auto("boundary_layers", "", Range::nonnegative()); b && *b != 0)
       s.fail("boundary_layers",
              "must be 0 or \"auto\" for a specimen (domain.kind \"specimen\" has no far-field "
-             "layers; use boundaries), got " + fmt(*b));
+             "layers; use boundaries), got " +
+                 fmt(*b));
     d.boundary_layers = 0;
   } else if (auto b = s.number_or_auto("boundary_layers", "", Range::positive())) {
     if (*b != std::floor(*b)) s.fail("boundary_layers", "expected an integer, got " + fmt(*b));
@@ -549,8 +550,7 @@ Box read_box(Section& s, const std::string& key) {
       !std::all_of(r.begin(), r.end(), [](const json& v) { return v.is_number(); }))
     s.fail(key, "expected [xmin, ymin, xmax, ymax], got " + type_name(r));
   const Box b{{r[0].get<double>(), r[1].get<double>()}, {r[2].get<double>(), r[3].get<double>()}};
-  if (!(b.min.x < b.max.x && b.min.y < b.max.y))
-    s.fail(key, "needs xmin < xmax and ymin < ymax");
+  if (!(b.min.x < b.max.x && b.min.y < b.max.y)) s.fail(key, "needs xmin < xmax and ymin < ymax");
   s.record_raw(key, r, r, "m");
   return b;
 }
@@ -561,7 +561,8 @@ void read_boundary(Section& s, std::size_t k, Scene& sc) {
   if (b.name.empty() || !std::all_of(b.name.begin(), b.name.end(), [](unsigned char c) {
         return std::isalnum(c) != 0 || c == '_';
       }))
-    s.fail("name", "\"" + b.name + "\" must be letters, digits and _ (it names history.csv columns)");
+    s.fail("name",
+           "\"" + b.name + "\" must be letters, digits and _ (it names history.csv columns)");
   for (const auto& other : sc.boundaries)
     if (other.name == b.name) s.fail("name", "\"" + b.name + "\" is used by another boundary");
   b.kind = s.choice<BoundaryKind>("kind", BoundaryKind::Fixed,
@@ -602,9 +603,10 @@ void read_boundary(Section& s, std::size_t k, Scene& sc) {
 
 void read_initial_velocity(Section s, Scene& sc) {
   auto& v = sc.initial_velocity;
-  v.kind = s.choice<InitialVelocityKind>(
-      "kind", InitialVelocityKind::None,
-      {{"none", InitialVelocityKind::None}, {"cantilever_mode", InitialVelocityKind::CantileverMode}});
+  v.kind =
+      s.choice<InitialVelocityKind>("kind", InitialVelocityKind::None,
+                                    {{"none", InitialVelocityKind::None},
+                                     {"cantilever_mode", InitialVelocityKind::CantileverMode}});
   if (v.kind == InitialVelocityKind::CantileverMode) {
     v.root = s.number("root", 0.0, "m", Range::any());
     v.length = s.number("length", 0.2, "m", Range::positive());
@@ -638,8 +640,7 @@ void read_stage(Section& s, std::size_t k, Scene& sc) {
                               : st.kind == StageKind::Run   ? 3000
                                                             : 0;
   st.steps = static_cast<int>(s.integer("steps", def_steps, "", 0, 1000000000));
-  if (st.kind == StageKind::Run)
-    st.duration = s.number("duration", 0.0, "s", Range::nonnegative());
+  if (st.kind == StageKind::Run) st.duration = s.number("duration", 0.0, "s", Range::nonnegative());
   if (st.kind == StageKind::Balance) {
     st.tolerance = s.number("tolerance", 1e-4, "1", Range::positive());
     st.window = static_cast<int>(s.integer("window", 50, "", 1, 1000000000));
@@ -756,7 +757,8 @@ Parsed parse(const json& in, const std::string& source, const fs::path& base_dir
   read_array(top, "tunnels", rock ? default_tunnels() : json::array(),
              [&](Section& s, std::size_t k, std::size_t n) { read_tunnel(s, k, n, sc); });
   if (rock && sc.tunnels.empty())
-    top.fail("tunnels", "needs at least one tunnel (a body without one is domain.kind \"specimen\")");
+    top.fail("tunnels",
+             "needs at least one tunnel (a body without one is domain.kind \"specimen\")");
   read_fissures(top.child("fissures"), sc);
   read_heterogeneity(top.child("heterogeneity"), sc);
   read_array(top, "boundaries", json::array(),

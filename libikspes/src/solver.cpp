@@ -428,9 +428,9 @@ void Solver::State::refresh_lists() {
 
 void Solver::step() {
   State& s = *s_;
-  s.kick(0.5 * s.dt);     // v(n+1/2) = v(n) + dt/2 a(n)         (kick-drift-kick leapfrog)
+  s.kick(0.5 * s.dt);  // v(n+1/2) = v(n) + dt/2 a(n)         (kick-drift-kick leapfrog)
   s.bc.apply(s.time + 0.5 * s.dt, s.vx, s.vy);  // boundary regions: prescribed velocities
-  s.drift();              // x(n+1) = x(n) + dt v(n+1/2)
+  s.drift();                                    // x(n+1) = x(n) + dt v(n+1/2)
   s.update_neighbours();  // cell-linked Verlet lists, rebuilt when particles moved skin/2
   s.apply_ramp();         // gradual excavation: the stress the tunnel particles carry
   s.rates(s);             // velocity gradient, density rate (eq. 5), energy rate

@@ -499,7 +499,8 @@ namespace {
 double distance_to(const Outline& o, Vec2 p) {
   double d2 = 1e300;
   for (std::size_t k = 0; k < o.vertices.size(); ++k)
-    d2 = std::min(d2, squared_distance(p, {o.vertices[k], o.vertices[(k + 1) % o.vertices.size()]}));
+    d2 =
+        std::min(d2, squared_distance(p, {o.vertices[k], o.vertices[(k + 1) % o.vertices.size()]}));
   return std::sqrt(d2);
 }
 
@@ -536,7 +537,8 @@ TEST(SeedWallLayers, FirstLayersFollowTheCircle) {
   // 2 pi (a + dx/2) / dx particles on each side.
   EXPECT_NEAR(closest_rock, 0.25, 1e-3);
   EXPECT_EQ(first_rock, static_cast<std::size_t>(std::llround(2 * std::numbers::pi * 6.45 / 0.5)));
-  EXPECT_EQ(first_tunnel, static_cast<std::size_t>(std::llround(2 * std::numbers::pi * 5.95 / 0.5)));
+  EXPECT_EQ(first_tunnel,
+            static_cast<std::size_t>(std::llround(2 * std::numbers::pi * 5.95 / 0.5)));
 }
 
 TEST(SeedWallLayers, VolumeIsConservedAndSpacingKept) {
@@ -610,5 +612,6 @@ TEST(SeedWallLayers, ZeroLayersIsThePlainLattice) {
   const Particles b = seed_particles(s, {{o}, {}});
   ASSERT_EQ(a.parts.size(), b.size());
   EXPECT_TRUE(std::equal(a.parts.real(Field::Position, 0).begin(),
-                         a.parts.real(Field::Position, 0).end(), b.real(Field::Position, 0).begin()));
+                         a.parts.real(Field::Position, 0).end(),
+                         b.real(Field::Position, 0).begin()));
 }

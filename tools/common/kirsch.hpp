@@ -45,7 +45,7 @@ struct Comparison {
   // By distance from the wall: the surface band [a, a + 2h) (particles whose kernel reaches into
   // the hole), [a + 2h, 3a), [3a, 5a); r0, r1 in units of a.
   std::vector<RingError> bands;
-  double tt_l2_1_3 = 0;          // sigma_theta: rms error / |s1| on r in [a, 3a]
+  double tt_l2_1_3 = 0;  // sigma_theta: rms error / |s1| on r in [a, 3a]
   // Wall hoop stress: A + B cos 2t + C sin 2t fitted over the first particle ring
   // (r < a + 1.5 dx), its peak and angle, for SPH and for the exact field at the same
   // particles (the verdict compares these two: the ring lies about dx/2 off the wall, where

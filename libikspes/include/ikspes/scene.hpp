@@ -29,8 +29,8 @@ enum class WeibullParameter { Scale, Mean };
 enum class DomainKind { RockMass, Specimen };
 
 struct DomainSpec {
-  Vec2 origin;  // lower-left corner of the rock model [m]
-  Vec2 size;    // width, height [m]
+  Vec2 origin;                             // lower-left corner of the rock model [m]
+  Vec2 size;                               // width, height [m]
   DomainKind kind = DomainKind::RockMass;  // last: {origin, size} initialisers stay valid
   Box box() const { return {origin, {origin.x + size.x, origin.y + size.y}}; }
 };
@@ -168,8 +168,7 @@ struct BoundarySpec {
   std::optional<double> vx, vy;  // [m/s]; nullopt = free component
   double ramp_time = 0.0;        // [s]
   bool contains(Vec2 p) const {
-    return p.x >= region.min.x && p.x <= region.max.x && p.y >= region.min.y &&
-           p.y <= region.max.y;
+    return p.x >= region.min.x && p.x <= region.max.x && p.y >= region.min.y && p.y <= region.max.y;
   }
   // The prescribed velocity at time t (a free component reads 0).
   Vec2 velocity(double t) const {
@@ -186,10 +185,10 @@ enum class InitialVelocityKind { None, CantileverMode };
 
 struct InitialVelocitySpec {
   InitialVelocityKind kind = InitialVelocityKind::None;
-  double root = 0.0;        // [m]
-  double length = 0.2;      // L [m]
+  double root = 0.0;         // [m]
+  double length = 0.2;       // L [m]
   double tip_factor = 0.05;  // V_f [1]
-  double kl = 1.875;        // kL of the first mode [1]
+  double kl = 1.875;         // kL of the first mode [1]
   // v_y at x for a material of bulk sound speed c0.
   double vy(double x, double c0) const;
 };

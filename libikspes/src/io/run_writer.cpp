@@ -33,8 +33,7 @@ RunWriter::RunWriter(fs::path dir, std::vector<Field> fields, std::vector<std::s
 }
 
 RunWriter::RunWriter(fs::path dir, std::vector<Field> fields, std::vector<std::string> regions,
-                     std::uint64_t history_rows,
-                     const std::vector<FrameRecord>& frames)
+                     std::uint64_t history_rows, const std::vector<FrameRecord>& frames)
     : dir_(std::move(dir)), fields_(std::move(fields)), regions_(std::move(regions)) {
   const fs::path h = dir_ / "history.csv";
   {

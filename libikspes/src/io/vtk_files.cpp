@@ -25,20 +25,20 @@
 
 #include <algorithm>
 #include <array>
-#include <cmath>
 #include <cctype>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <iterator>
-#include <tuple>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <string>
 #include <string_view>
 #include <system_error>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -346,9 +346,9 @@ std::string implausible_sizes(const fs::path& file) {
                              ? first("NumberOfCells")
                              : first("NumberOfVerts") + first("NumberOfLines") +
                                    first("NumberOfStrips") + first("NumberOfPolys");
-    for (const auto& [open, close, tuples] :
-         {std::tuple{"<Points>", "</Points>", points}, std::tuple{"<PointData", "</PointData>", points},
-          std::tuple{"<CellData", "</CellData>", cells}}) {
+    for (const auto& [open, close, tuples] : {std::tuple{"<Points>", "</Points>", points},
+                                              std::tuple{"<PointData", "</PointData>", points},
+                                              std::tuple{"<CellData", "</CellData>", cells}}) {
       const auto a = head.find(open);
       if (a == std::string_view::npos) continue;
       const auto b = std::min(head.find(close, a), head.find("</Piece>", a));
@@ -358,7 +358,8 @@ std::string implausible_sizes(const fs::path& file) {
         const std::string_view tag = head.substr(p, gt - p);
         if (tag.find("format=\"ascii\"") == std::string_view::npos) continue;
         const auto end = head.find("</DataArray>", gt);
-        if (end == std::string_view::npos) return "an ascii DataArray at byte " + std::to_string(p) + " is not closed";
+        if (end == std::string_view::npos)
+          return "an ascii DataArray at byte " + std::to_string(p) + " is not closed";
         double comps = 1;
         if (const auto c = tag.find("NumberOfComponents=\""); c != std::string_view::npos)
           comps = std::strtod(std::string(tag.substr(c + 20, 12)).c_str(), nullptr);
@@ -372,10 +373,11 @@ std::string implausible_sizes(const fs::path& file) {
         if (static_cast<double>(count) < comps * tuples) {
           std::string name = "at byte " + std::to_string(p);
           if (const auto q = tag.find(" Name=\""); q != std::string_view::npos)
-            name = "\"" + std::string(tag.substr(q + 7, std::min<std::size_t>(
-                                                              tag.find('"', q + 7) - (q + 7), 40))) +
+            name = "\"" +
+                   std::string(tag.substr(
+                       q + 7, std::min<std::size_t>(tag.find('"', q + 7) - (q + 7), 40))) +
                    "\"";
-          const std::string section = std::string(open) == "<CellData" ? "cell data"
+          const std::string section = std::string(open) == "<CellData"  ? "cell data"
                                       : std::string(open) == "<Points>" ? "points"
                                                                         : "point data";
           return "the ascii " + section + " array " + name + " holds " + std::to_string(count) +

@@ -15,7 +15,7 @@ struct SeedCounts {
   std::size_t boundary = 0;
   std::size_t tunnel = 0;
   std::size_t fissure = 0;
-  std::size_t wall = 0;        // particles of the wall layers (discretisation.wall_layers)
+  std::size_t wall = 0;  // particles of the wall layers (discretisation.wall_layers)
   // max |sum_j V_j grad W_ij| h over the relaxed particles near the outlines, before and after
   // the relaxation (0 on a regular lattice).
   double relax_before = 0.0, relax_after = 0.0;
