@@ -24,6 +24,7 @@
 #include "ikspes/scene.hpp"
 #include "ikspes/solver.hpp"
 #include "pipeline.hpp"
+#include "test_dir.hpp"
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
@@ -183,14 +184,7 @@ void expect_same_run(const fs::path& a, const fs::path& b) {
 
 class Reliability : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("ikspes-rel-" +
-            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "-" +
-            std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
+  void SetUp() override { dir_ = ikspes::testing::fresh_test_dir("ikspes-rel-"); }
   void TearDown() override {
     if (!mounted_.empty()) ::umount(mounted_.c_str());
     fs::remove_all(dir_);

@@ -17,6 +17,7 @@
 
 #include "ikspes/error.hpp"
 #include "sweep.hpp"
+#include "test_dir.hpp"
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
@@ -53,14 +54,7 @@ nlohmann::json read_json(const fs::path& p) {
 
 class SweepDir : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("ikspes-sweep-" +
-            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "-" +
-            std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
+  void SetUp() override { dir_ = ikspes::testing::fresh_test_dir("ikspes-sweep-"); }
   void TearDown() override { fs::remove_all(dir_); }
   fs::path dir_;
 };

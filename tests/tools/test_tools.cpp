@@ -15,6 +15,7 @@
 
 #include "ikspes/io/vtk_files.hpp"
 #include "ikspes/scene.hpp"
+#include "test_dir.hpp"
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
@@ -54,14 +55,7 @@ void write_file(const fs::path& p, const std::string& text) {
 
 class Tools : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("ikspes-tools-" +
-            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "-" +
-            std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
+  void SetUp() override { dir_ = ikspes::testing::fresh_test_dir("ikspes-tools-"); }
   void TearDown() override { fs::remove_all(dir_); }
   std::string at(const std::string& name) const { return (dir_ / name).string(); }
   fs::path dir_;
