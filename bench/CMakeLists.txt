@@ -11,3 +11,6 @@ target_link_libraries(ikspes-bench-solver PRIVATE ikspes_geometry ikspes_flags)
 add_executable(ikspes-bench-specimen specimen_bench.cpp)
 target_link_libraries(ikspes-bench-specimen PRIVATE ikspes_cli ikspes_flags)
 target_compile_definitions(ikspes-bench-specimen PRIVATE IKSPES_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(ikspes-bench-bandwidth bandwidth_bench.cpp)
+target_link_libraries(ikspes-bench-bandwidth PRIVATE OpenMP::OpenMP_CXX ikspes_flags)

@@ -27,20 +27,39 @@ namespace {
 
 struct Stats {
   double min, median, max;
+  StepProfile phases;  // of the last run, warm-up step excluded
 };
+
+StepProfile minus(const StepProfile& a, const StepProfile& b) {
+  return {a.steps - b.steps,           a.integrate - b.integrate, a.neighbours - b.neighbours,
+          a.rates - b.rates,           a.stress - b.stress,       a.fracture - b.fracture,
+          a.forces - b.forces,         a.output - b.output};
+}
 
 Stats measure(const Scene& sc, const Particles& start, int steps, int repeat) {
   std::vector<double> rates;
+  StepProfile phases;
   for (int r = 0; r < repeat; ++r) {
     Solver s(sc, start);
     s.step();  // warm-up: first-touch page faults, neighbour storage
+    const StepProfile before = s.profile();
     const auto t0 = std::chrono::steady_clock::now();
     for (int k = 0; k < steps; ++k) s.step();
     const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     rates.push_back(double(steps) * double(start.size()) / sec);
+    phases = minus(s.profile(), before);
   }
   std::sort(rates.begin(), rates.end());
-  return {rates.front(), rates[rates.size() / 2], rates.back()};
+  return {rates.front(), rates[rates.size() / 2], rates.back(), phases};
+}
+
+void print_phases(const StepProfile& p) {
+  const double t = p.total();
+  const double per = 1e3 / double(std::max(1L, p.steps));
+  std::printf("      per step %.3f ms: integrate %.0f %%, neighbours %.0f %%, rates %.0f %%, "
+              "stress %.0f %%, fracture %.0f %%, forces %.0f %%\n",
+              t * per, 100 * p.integrate / t, 100 * p.neighbours / t, 100 * p.rates / t,
+              100 * p.stress / t, 100 * p.fracture / t, 100 * p.forces / t);
 }
 
 Particles seed(const Scene& sc) {
@@ -120,6 +139,7 @@ int main(int argc, char** argv) {
     const Stats st = measure(sc, *base_start, steps, repeat);
     std::printf("  %-36s %zu particles  %.3g / %.3g / %.3g particle-steps/s (min/median/max)\n",
                 v.name, base_start->size(), st.min, st.median, st.max);
+    print_phases(st.phases);
   }
   rusage ru{};
   getrusage(RUSAGE_SELF, &ru);

@@ -293,7 +293,8 @@ void NeighbourSearch::build(std::span<const double> x, std::span<const double> y
                                 std::to_string(skin));
   const double reach = radius + skin;
   cells_.build(x, y, reach);
-  build_neighbour_list(cells_, reach, list_, scratch_);
+  NeighbourScratch scratch;  // released after the build: up to twice the list's size, and
+  build_neighbour_list(cells_, reach, list_, scratch);  // rebuilds are rare (skin)
   x_built_.assign(x.begin(), x.end());
   y_built_.assign(y.begin(), y.end());
   radius_ = radius;

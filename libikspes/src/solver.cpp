@@ -52,6 +52,10 @@ struct Solver::State {
   std::vector<double> srxx, sryy, srxy;    // sigma / rho^2, cached once per step
   std::vector<double> rxx, ryy, rxy;       // Monaghan-Gray artificial stress
   std::vector<double> recv, send;          // the mark split by role: xi_ij = recv_i * send_j
+  // Pair cache of one step, parallel to the neighbour list: the kernel gradient factor of each
+  // pair the rates loop used (0: outside the support or a broken pair), reused by the forces.
+  std::vector<double> gf;
+  std::vector<double> vol;  // m / rho of each particle at the start of the step
   std::vector<std::uint8_t> held, failed_now;
   std::vector<std::uint8_t> isolated;    // no neighbour interacts any more: a loose fragment
   std::vector<std::uint8_t> prescribed;  // stress set by the excavation ramp, not by the rock
@@ -88,6 +92,8 @@ struct Solver::State {
   StageResult partial;
   std::vector<StageResult> done;
 
+  StepProfile profile;
+
   void (*rates)(State&) = nullptr;
   void (*forces)(State&) = nullptr;
 
@@ -110,18 +116,44 @@ namespace {
 
 // ---- Pair loops (templates over the features) -------------------------------------------
 
-// Calls f(j, dx, dy, r2, w) for each neighbour j of i inside the support whose pair mark
-// w = xi_ij = recv_i send_j is not zero (SPEC §2: a broken pair neither sends nor receives).
+// Calls f(k, j, dx, dy, r2, w) for each neighbour j of i inside the support whose pair mark
+// w = xi_ij = recv_i send_j is not zero (SPEC §2: a broken pair neither sends nor receives);
+// k is the pair's place in the neighbour list (the index into the pair cache `gf`).
+// Every pair it skips gets gf[k] = 0 here, so the cache needs no clearing pass.
 template <typename K, typename F>
-inline void for_each_pair(const Solver::State& s, const KernelEval<K>& kern, Index i, F&& f) {
+inline void for_each_pair(Solver::State& s, const KernelEval<K>& kern, Index i, F&& f) {
   const double xi = s.x[i], yi = s.y[i], ri = s.recv[i];
-  for (const Index j : s.nbr.list().of(i)) {
+  const auto& list = s.nbr.list();
+  const std::uint32_t end = list.offsets[i + 1];
+  for (std::uint32_t k = list.offsets[i]; k < end; ++k) {
+    const Index j = list.indices[k];
     const double dx = xi - s.x[j], dy = yi - s.y[j];
     const double r2 = dx * dx + dy * dy;
-    if (r2 >= kern.support2) continue;
+    const double w = ri * s.send[j];
+    if (r2 >= kern.support2 || w == 0.0) {
+      s.gf[k] = 0.0;
+      continue;
+    }
+    f(k, j, dx, dy, r2, w);
+  }
+}
+
+// The pairs the rates loop found, again, with their cached gradient factor (gf[k] != 0: inside
+// the support, mark not 0 when the rates were computed). Positions have not moved since, so
+// the factor is exactly the one the rates used. Fracture may have broken pairs in between: the
+// mark is tested again.
+template <typename F>
+inline void for_each_cached_pair(const Solver::State& s, Index i, F&& f) {
+  const double xi = s.x[i], yi = s.y[i], ri = s.recv[i];
+  const auto& list = s.nbr.list();
+  const std::uint32_t end = list.offsets[i + 1];
+  for (std::uint32_t k = list.offsets[i]; k < end; ++k) {
+    const double g = s.gf[k];
+    if (g == 0.0) continue;
+    const Index j = list.indices[k];
     const double w = ri * s.send[j];
     if (w == 0.0) continue;
-    f(j, dx, dy, r2, w);
+    f(j, xi - s.x[j], yi - s.y[j], g, w);
   }
 }
 
@@ -169,6 +201,10 @@ inline double pair_work(const PairTensor& t, double mw, double vijx, double vijy
 template <typename K, bool Visc, bool Energy, bool Corr, bool Art>
 void rates_loop(Solver::State& s) {
   const KernelEval<K> kern(s.h);
+  s.gf.resize(s.nbr.list().pairs());  // the pair cache of this step (forces_loop)
+  const auto np = static_cast<std::ptrdiff_t>(s.p.size());
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t i = 0; i < np; ++i) s.vol[i] = s.m[i] / s.rho[i];  // V_j, once a step
   const auto n = static_cast<std::ptrdiff_t>(s.active.size());
 #pragma omp parallel for schedule(static)
   for (std::ptrdiff_t k = 0; k < n; ++k) {
@@ -177,13 +213,16 @@ void rates_loop(Solver::State& s) {
     if constexpr (Corr) {
       // L_i = [sum_j V_j gradW_ij (x) (x_j - x_i)]^-1 (Randles-Libersky / Bonet-Lok).
       double mxx = 0, mxy = 0, myx = 0, myy = 0;
-      for_each_pair(s, kern, i, [&](Index j, double dx, double dy, double r2, double w) {
-        const double f = kern.grad_factor(std::sqrt(r2)) * w * s.m[j] / s.rho[j];
-        mxx -= f * dx * dx;
-        mxy -= f * dx * dy;
-        myx -= f * dy * dx;
-        myy -= f * dy * dy;
-      });
+      for_each_pair(s, kern, i,
+                    [&](std::uint32_t pk, Index j, double dx, double dy, double r2, double w) {
+                      const double g = kern.grad_factor(std::sqrt(r2));
+                      s.gf[pk] = g;
+                      const double f = g * w * s.vol[j];
+                      mxx -= f * dx * dx;
+                      mxy -= f * dx * dy;
+                      myx -= f * dy * dx;
+                      myy -= f * dy * dy;
+                    });
       const double det = mxx * myy - mxy * myx;
       if (std::abs(det) > 1e-3) {  // too few neighbours: keep the plain gradient
         bxx = myy / det;
@@ -196,9 +235,8 @@ void rates_loop(Solver::State& s) {
     const double vxi = s.vx[i], vyi = s.vy[i];
     double lxx = 0, lxy = 0, lyx = 0, lyy = 0, drho = 0, de = 0;
     int links = 0;
-    for_each_pair(s, kern, i, [&](Index j, double dx, double dy, double r2, double w) {
+    auto pair = [&](Index j, double dx, double dy, double r2, double w, double f) {
       ++links;
-      const double f = kern.grad_factor(std::sqrt(r2));
       double gx = f * dx, gy = f * dy;
       if constexpr (Corr) {
         const double cx = bxx * gx + bxy * gy;
@@ -208,7 +246,7 @@ void rates_loop(Solver::State& s) {
       const double vijx = vxi - s.vx[j], vijy = vyi - s.vy[j];
       const double mw = s.m[j] * w;
       drho += mw * (vijx * gx + vijy * gy);  // eq. 5
-      const double vol = mw / s.rho[j];      // (grad v)_i = -sum_j V_j v_ij (x) grad W_ij
+      const double vol = w * s.vol[j];       // (grad v)_i = -sum_j V_j v_ij (x) grad W_ij
       lxx -= vol * vijx * gx;
       lxy -= vol * vijx * gy;
       lyx -= vol * vijy * gx;
@@ -216,7 +254,19 @@ void rates_loop(Solver::State& s) {
       if constexpr (Energy)
         de += pair_work(pair_tensor<K, Visc, Art>(s, kern, i, j, dx, dy, r2, vijx, vijy), mw, vijx,
                         vijy, gx, gy);
-    });
+    };
+    if constexpr (Corr) {  // the factors are cached already
+      for_each_cached_pair(s, i, [&](Index j, double dx, double dy, double f, double w) {
+        pair(j, dx, dy, dx * dx + dy * dy, w, f);
+      });
+    } else {
+      for_each_pair(s, kern, i,
+                    [&](std::uint32_t pk, Index j, double dx, double dy, double r2, double w) {
+                      const double f = kern.grad_factor(std::sqrt(r2));
+                      s.gf[pk] = f;
+                      pair(j, dx, dy, r2, w, f);
+                    });
+    }
     s.lxx[i] = lxx, s.lxy[i] = lxy, s.lyx[i] = lyx, s.lyy[i] = lyy;
     s.drho[i] = drho;
     if constexpr (Energy) s.de[i] = de;
@@ -235,8 +285,8 @@ void forces_loop(Solver::State& s) {
     const Index i = s.active[k];
     const double vxi = s.vx[i], vyi = s.vy[i];
     double ax = 0, ay = 0, de = 0;
-    for_each_pair(s, kern, i, [&](Index j, double dx, double dy, double r2, double w) {
-      const double f = kern.grad_factor(std::sqrt(r2));
+    for_each_cached_pair(s, i, [&](Index j, double dx, double dy, double f, double w) {
+      const double r2 = dx * dx + dy * dy;
       const double gx = f * dx, gy = f * dy;
       const double vijx = vxi - s.vx[j], vijy = vyi - s.vy[j];
       const PairTensor t = pair_tensor<K, Visc, Art>(s, kern, i, j, dx, dy, r2, vijx, vijy);
@@ -367,6 +417,7 @@ Solver::Solver(const Scene& scene, Particles particles) : s_(std::make_unique<St
   s.held.assign(n, 0);
   s.failed_now.assign(n, 0);
   s.isolated.assign(n, 0);
+  s.vol.assign(n, 0.0);
   s.prescribed.assign(n, 0);
   s.opened.assign(scene.tunnels.size(), 0);
 
@@ -398,7 +449,9 @@ Solver::Solver(const Scene& scene, Particles particles) : s_(std::make_unique<St
   s.fracture = sol.fracture;  // for step() outside of stages; each stage sets its own
   s.refresh_lists();
   s.nbr.build(s.x, s.y, std::sqrt(s.support2), s.skin);
-  // Accelerations of the initial state, for the first half kick.
+  // Accelerations of the initial state, for the first half kick (the rates loop fills the
+  // pair cache the forces loop reads; dt is 0, so nothing is advanced).
+  s.rates(s);
   s.cache_stress_terms();
   s.forces(s);
   s.dt = s.next_dt();
@@ -428,22 +481,39 @@ void Solver::State::refresh_lists() {
 
 void Solver::step() {
   State& s = *s_;
+  using clock = std::chrono::steady_clock;
+  auto t = clock::now();
+  auto lap = [&t](double& acc) {  // adds the time since the last lap to a phase
+    const auto now = clock::now();
+    acc += std::chrono::duration<double>(now - t).count();
+    t = now;
+  };
+  StepProfile& prof = s.profile;
   s.kick(0.5 * s.dt);  // v(n+1/2) = v(n) + dt/2 a(n)         (kick-drift-kick leapfrog)
   s.bc.apply(s.time + 0.5 * s.dt, s.vx, s.vy);  // boundary regions: prescribed velocities
   s.drift();                                    // x(n+1) = x(n) + dt v(n+1/2)
+  lap(prof.integrate);
   s.update_neighbours();  // cell-linked Verlet lists, rebuilt when particles moved skin/2
-  s.apply_ramp();         // gradual excavation: the stress the tunnel particles carry
-  s.rates(s);             // velocity gradient, density rate (eq. 5), energy rate
-  s.update_stress();      // continuity, Jaumann deviatoric update (eq. 3-4), EOS (eq. 2)
+  lap(prof.neighbours);
+  s.apply_ramp();  // gradual excavation: the stress the tunnel particles carry
+  lap(prof.stress);
+  s.rates(s);  // velocity gradient, density rate (eq. 5), energy rate
+  lap(prof.rates);
+  s.update_stress();  // continuity, Jaumann deviatoric update (eq. 3-4), EOS (eq. 2)
+  lap(prof.stress);
   if (s.fracture) s.check_fracture();  // tension cut-off, then Mohr-Coulomb
-  s.cache_stress_terms();              // sigma / rho^2 and the artificial stress, once per particle
-  s.forces(s);                         // momentum (eq. 6) with viscosity (eq. 8)
-  s.kick(0.5 * s.dt);                  // v(n+1) = v(n+1/2) + dt/2 a(n+1)
+  lap(prof.fracture);
+  s.cache_stress_terms();  // sigma / rho^2 and the artificial stress, once per particle
+  s.forces(s);             // momentum (eq. 6) with viscosity (eq. 8)
+  lap(prof.forces);
+  s.kick(0.5 * s.dt);  // v(n+1) = v(n+1/2) + dt/2 a(n+1)
   s.bc.apply(s.time + s.dt, s.vx, s.vy);
   s.check_blowup();
   s.step += 1;
   s.time += s.dt;
   s.dt = s.next_dt();  // CFL with the P-wave speed
+  lap(prof.integrate);
+  prof.steps += 1;
 }
 
 void Solver::State::kick(double half_dt) {
@@ -739,8 +809,17 @@ StageResult Solver::run_stage(const StageSpec& stage, const SolverHooks& hooks) 
   const int every = s.scene.output.every, hist = s.scene.output.history_every;
   const long report = std::max<long>(1, stage.steps / 100);
 
+  // Output time (StepProfile::output): history rows, frames, progress and checkpoints.
+  struct OutputTimer {
+    double& acc;
+    std::chrono::steady_clock::time_point t0 = std::chrono::steady_clock::now();
+    ~OutputTimer() {
+      acc += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    }
+  };
   // Periodic rows and frames; the last step of a stage gets its row and frame below.
   auto after_step = [&](long k) {
+    const OutputTimer timer{s.profile.output};
     if (k == stage.steps) {
       if (hooks.progress)
         hooks.progress({&stage, k, stage.steps, s.step, s.time, s.tensile, s.shear});
@@ -762,6 +841,7 @@ StageResult Solver::run_stage(const StageSpec& stage, const SolverHooks& hooks) 
     const long every_ck = s.scene.output.checkpoint_every;
     const int sig = hooks.stop ? hooks.stop() : 0;
     if (sig == 0 && (every_ck <= 0 || s.step % every_ck != 0)) return;
+    const OutputTimer timer{s.profile.output};
     s.in_stage = true, s.stage_k = k, s.quiet = quiet, s.partial = res;
     s.partial.seconds = res.seconds + elapsed();
     if (hooks.checkpoint) hooks.checkpoint();
@@ -908,6 +988,9 @@ const Particles& Solver::particles() const {
 }
 Particles& Solver::particles() {
   return s_->p;
+}
+const StepProfile& Solver::profile() const {
+  return s_->profile;
 }
 long Solver::step_count() const {
   return s_->step;

@@ -34,6 +34,13 @@ std::string summary_json(const Scene& scene, const Solved& s) {
   j["steps_per_second"] = s.seconds > 0 ? run / s.seconds : 0.0;
   j["particle_steps_per_second"] = s.seconds > 0 ? run * double(s.particles) / s.seconds : 0.0;
   j["threads"] = s.threads;
+  {
+    const StepProfile& p = s.profile;  // wall seconds by phase of the step (docs/FILES.md)
+    j["profile_s"] = {{"integrate", p.integrate}, {"neighbours", p.neighbours},
+                      {"rates", p.rates},         {"stress", p.stress},
+                      {"fracture", p.fracture},   {"forces", p.forces},
+                      {"output", p.output}};
+  }
   j["failures"] = {{"tensile", s.tensile}, {"shear", s.shear}, {"total", s.tensile + s.shear}};
   auto& stages = j["stages"] = nlohmann::ordered_json::array();
   for (const auto& r : s.stages) {
@@ -205,6 +212,7 @@ Solved run_solver(const Scene& scene, Solver& solver, io::RunWriter& writer, con
   }
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   out.steps = solver.step_count();
+  out.profile = solver.profile();
   out.tensile = solver.tensile_failures();
   out.shear = solver.shear_failures();
   write_text_file(dir / "summary.json", summary_json(scene, out));
@@ -228,6 +236,13 @@ void print_solved(const Solved& s, const fs::path& dir) {
     if (r.kind == StageKind::Excavate) std::printf(", %zu particles excavated", r.excavated);
     std::printf("\n");
   }
+  const StepProfile& p = s.profile;
+  const double t = std::max(p.total(), 1e-12);
+  std::printf(
+      "  time by phase: rates %.0f %%, forces %.0f %%, stress %.0f %%, fracture %.0f %%, "
+      "neighbours %.0f %%, integrate %.0f %%, output %.0f %%\n",
+      100 * p.rates / t, 100 * p.forces / t, 100 * p.stress / t, 100 * p.fracture / t,
+      100 * p.neighbours / t, 100 * p.integrate / t, 100 * p.output / t);
   std::printf("Failures at the end: %zu tensile, %zu shear, %zu in all\n", s.tensile, s.shear,
               s.tensile + s.shear);
   std::printf("Wrote %s/{result.pvd,frames/,history.csv,summary.json}\n", dir.string().c_str());

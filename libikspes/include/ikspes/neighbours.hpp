@@ -112,7 +112,6 @@ class NeighbourSearch {
  private:
   CellList cells_;
   NeighbourList list_;
-  NeighbourScratch scratch_;
   std::vector<double> x_built_, y_built_;
   double radius_ = 0.0;
   double skin_ = 0.0;

@@ -84,6 +84,24 @@ struct StageResult {
   std::vector<std::pair<double, double>> ground_reaction;
 };
 
+// Wall time spent in each phase of step() since the solver was built (seconds), and in the
+// run's output hooks (frames, history rows, checkpoints). Measured always: a clock read per
+// phase costs well under a microsecond a step. Not part of a checkpoint: a resumed run's
+// profile covers the steps since the resume.
+struct StepProfile {
+  long steps = 0;
+  double integrate = 0.0;   // kicks, drift, boundary velocities, blow-up check, next dt
+  double neighbours = 0.0;  // Verlet list checks and rebuilds
+  double rates = 0.0;       // velocity gradient, density and energy rates (first pair loop)
+  double stress = 0.0;      // stress update, excavation ramp
+  double fracture = 0.0;    // the failure test
+  double forces = 0.0;      // sigma / rho^2 cache and momentum (second pair loop)
+  double output = 0.0;      // hooks of run_stage: history rows, frames, checkpoints
+  double total() const {
+    return integrate + neighbours + rates + stress + fracture + forces + output;
+  }
+};
+
 struct Progress {
   const StageSpec* stage;
   long stage_step, stage_steps;  // steps done in the stage, its budget
@@ -160,6 +178,8 @@ class Solver {
   // Recomputes the rates of the current state and returns the velocity gradient of particle i,
   // {dvx/dx, dvx/dy, dvy/dx, dvy/dy} (tests).
   std::array<double, 4> velocity_gradient(std::size_t i);
+  // Where the time went (StepProfile).
+  const StepProfile& profile() const;
 
   // Everything needed to continue bit for bit (checkpoint.hpp), and back. restore() takes a
   // snapshot of a solver built from the same scene and the snapshot's particles; run() then
