@@ -14,6 +14,9 @@ option(IKSPES_WERROR "Treat compiler warnings as errors (on in CI)" OFF)
 option(IKSPES_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(IKSPES_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(IKSPES_BUILD_BENCH "Build the benchmarks in bench/ (not part of the default tests)" OFF)
+option(IKSPES_NATIVE "Compile for this machine's CPU (-march=native: AVX2/AVX-512 and FMA; the
+  binaries may not run on another CPU, and results differ from a portable build in the last bits)"
+  OFF)
 option(IKSPES_FUZZ "Build the libFuzzer targets in fuzz/ (clang; a build of its own, docs/FUZZING.md)"
   OFF)
 
@@ -35,6 +38,9 @@ target_compile_options(ikspes_flags INTERFACE -Wall -Wextra -Wpedantic -Wshadow 
   -Wno-sign-conversion
   # GCC 12 reports false -Wrestrict positives inside std::string at -O2 (GCC bug 105651).
   $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
+if(IKSPES_NATIVE)
+  target_compile_options(ikspes_flags INTERFACE -march=native)
+endif()
 if(IKSPES_WERROR)
   target_compile_options(ikspes_flags INTERFACE -Werror)
 endif()

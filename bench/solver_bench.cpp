@@ -9,6 +9,8 @@
 #include <omp.h>
 #include <sys/resource.h>
 
+#include <time.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -25,8 +27,17 @@ using namespace ikspes;
 
 namespace {
 
+// CPU seconds of the whole process (all threads): with 1 thread on a loaded machine, the
+// work a run did, less disturbed than its wall time by the other processes.
+double cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
+
 struct Stats {
   double min, median, max;
+  double cpu_median;  // particle-steps per CPU second (all threads), median
   StepProfile phases;  // of the last run, warm-up step excluded
 };
 
@@ -37,20 +48,24 @@ StepProfile minus(const StepProfile& a, const StepProfile& b) {
 }
 
 Stats measure(const Scene& sc, const Particles& start, int steps, int repeat) {
-  std::vector<double> rates;
+  std::vector<double> rates, cpu_rates;
   StepProfile phases;
   for (int r = 0; r < repeat; ++r) {
     Solver s(sc, start);
     s.step();  // warm-up: first-touch page faults, neighbour storage
     const StepProfile before = s.profile();
     const auto t0 = std::chrono::steady_clock::now();
+    const double c0 = cpu_seconds();
     for (int k = 0; k < steps; ++k) s.step();
     const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     rates.push_back(double(steps) * double(start.size()) / sec);
+    cpu_rates.push_back(double(steps) * double(start.size()) / (cpu_seconds() - c0));
     phases = minus(s.profile(), before);
   }
   std::sort(rates.begin(), rates.end());
-  return {rates.front(), rates[rates.size() / 2], rates.back(), phases};
+  std::sort(cpu_rates.begin(), cpu_rates.end());
+  return {rates.front(), rates[rates.size() / 2], rates.back(), cpu_rates[cpu_rates.size() / 2],
+          phases};
 }
 
 void print_phases(const StepProfile& p) {
@@ -137,8 +152,10 @@ int main(int argc, char** argv) {
       base_start = &base;
     }
     const Stats st = measure(sc, *base_start, steps, repeat);
-    std::printf("  %-36s %zu particles  %.3g / %.3g / %.3g particle-steps/s (min/median/max)\n",
-                v.name, base_start->size(), st.min, st.median, st.max);
+    std::printf(
+        "  %-36s %zu particles  %.3g / %.3g / %.3g particle-steps/s (min/median/max), "
+        "%.3g per CPU second\n",
+        v.name, base_start->size(), st.min, st.median, st.max, st.cpu_median);
     print_phases(st.phases);
   }
   rusage ru{};
