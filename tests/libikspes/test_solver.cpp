@@ -7,6 +7,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "ikspes/kernel.hpp"
 #include "ikspes/solver.hpp"
 
 using namespace ikspes;
@@ -386,4 +387,72 @@ TEST(SolverFracture, AStageCanRunElastically) {
   breaking.name = "breaking", breaking.fracture = true;
   s.run_stage(breaking);
   EXPECT_GT(s.tensile_failures(), 0u);
+}
+
+// The forces loop reads each pair's kernel gradient factor from the cache the rates loop
+// filled: the accelerations must equal a brute-force evaluation of the momentum equation
+// (eq. 6) over all pairs, here on a block at rest (no viscosity term) with a non-uniform
+// stress, some broken particles (mark 0) and a jittered lattice.
+TEST(SolverPairCache, AccelerationsEqualABruteForceMomentumSum) {
+  const Scene sc = scene_for(1.0, 14.0, {"solver.fracture.enabled=false"});
+  Particles p = block(14, 1.0, 3, -38e6, -42e6, -5.8e6, -16e6);
+  std::uint64_t r = 12345;
+  auto uniform = [&r] {  // a small LCG: reproducible, independent of the library's streams
+    r = r * 6364136223846793005ULL + 1442695040888963407ULL;
+    return double(r >> 11) * 0x1.0p-53;
+  };
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    p.real(Field::Position, 0)[i] += 0.2 * (uniform() - 0.5);
+    p.real(Field::Position, 1)[i] += 0.2 * (uniform() - 0.5);
+    const double x = p.real(Field::Position, 0)[i];
+    p.real(Field::Stress, kXX)[i] += 1e6 * x + 2e6 * (uniform() - 0.5);
+    p.real(Field::Stress, kXY)[i] += 3e6 * (uniform() - 0.5);
+    if (p.state(i) == ParticleState::Intact && uniform() < 0.05) {
+      p.set_state(i, ParticleState::TensileFailed);
+      p.real(Field::Mark)[i] = 0.0;
+    }
+  }
+  const Solver s(sc, p);
+  const Particles& q = s.particles();  // densities as the solver set them from the stress
+  const KernelEval<CubicSpline> kern(sc.discretisation.smoothing_length());
+  const auto ax = s.acceleration(0), ay = s.acceleration(1);
+  const auto x = q.real(Field::Position, 0), y = q.real(Field::Position, 1);
+  const auto rho = q.real(Field::Density), m = q.real(Field::Mass), xi = q.real(Field::Mark);
+  const auto sxx = q.real(Field::Stress, kXX), syy = q.real(Field::Stress, kYY),
+             sxy = q.real(Field::Stress, kXY);
+  std::size_t checked = 0;
+  for (std::size_t i = 0; i < q.size(); ++i) {
+    if (q.state(i) != ParticleState::Intact) continue;
+    double bx = 0, by = 0, scale = 0;
+    for (std::size_t j = 0; j < q.size(); ++j) {
+      const double dx = x[i] - x[j], dy = y[i] - y[j], r2 = dx * dx + dy * dy;
+      if (j == i || r2 >= kern.support2 || xi[i] * xi[j] == 0.0) continue;
+      const double f = kern.grad_factor(std::sqrt(r2)), gx = f * dx, gy = f * dy;
+      const double txx = sxx[i] / (rho[i] * rho[i]) + sxx[j] / (rho[j] * rho[j]);
+      const double tyy = syy[i] / (rho[i] * rho[i]) + syy[j] / (rho[j] * rho[j]);
+      const double txy = sxy[i] / (rho[i] * rho[i]) + sxy[j] / (rho[j] * rho[j]);
+      bx += m[j] * (txx * gx + txy * gy);
+      by += m[j] * (txy * gx + tyy * gy);
+      scale += m[j] * std::abs(txx * gx) + m[j] * std::abs(tyy * gy);
+    }
+    EXPECT_NEAR(ax[i], bx, 1e-12 * scale) << "particle " << i;
+    EXPECT_NEAR(ay[i], by, 1e-12 * scale) << "particle " << i;
+    ++checked;
+  }
+  EXPECT_GT(checked, 150u);
+}
+
+// The phase profile counts every step and accounts each phase.
+TEST(SolverProfile, CountsStepsAndTimesEveryPhase) {
+  const Scene sc = scene_for(1.0, 20.0);
+  Solver s(sc, block(20, 1.0, 3, -38e6, -42e6, -5.8e6, -16e6));
+  for (int k = 0; k < 25; ++k) s.step();
+  const StepProfile& p = s.profile();
+  EXPECT_EQ(p.steps, 25);
+  EXPECT_GT(p.rates, 0.0);
+  EXPECT_GT(p.forces, 0.0);
+  EXPECT_GT(p.integrate, 0.0);
+  for (double t : {p.neighbours, p.stress, p.fracture, p.output}) EXPECT_GE(t, 0.0);
+  EXPECT_DOUBLE_EQ(p.total(), p.integrate + p.neighbours + p.rates + p.stress + p.fracture +
+                                  p.forces + p.output);
 }
