@@ -38,6 +38,9 @@ target_compile_options(ikspes_flags INTERFACE -Wall -Wextra -Wpedantic -Wshadow 
   -Wno-sign-conversion
   # GCC 12 reports false -Wrestrict positives inside std::string at -O2 (GCC bug 105651).
   $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
+# sqrt() need not set errno (nothing reads it): one instruction in the pair loops instead of
+# an instruction, a test and a library call; results are bit for bit the same.
+target_compile_options(ikspes_flags INTERFACE -fno-math-errno)
 if(IKSPES_NATIVE)
   target_compile_options(ikspes_flags INTERFACE -march=native)
 endif()
