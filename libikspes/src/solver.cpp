@@ -107,6 +107,8 @@ struct Solver::State {
   void kick(double half_dt);
   void drift();
   void apply_ramp();
+  void open_fissures(double mark);
+  void recompute_accelerations();
   void check_blowup() const;
   double next_dt() const;
   double max_speed_now() const;
@@ -648,6 +650,28 @@ void Solver::State::apply_ramp() {
   }
 }
 
+// A balance stage's gradual fissure opening (StageSpec::fissure_opening): every fissure
+// particle carries the mark `mark` (1 -> 0 over the opening), so its pairs pass a fraction of
+// the stress; at 0 they stop interacting and are frozen, as fissures seeded open are.
+void Solver::State::open_fissures(double mark) {
+  bool changed = false;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (state[i] == static_cast<std::uint8_t>(ParticleState::Fissure) && xi[i] != mark)
+      xi[i] = mark, changed = true;
+  if (changed) refresh_lists();
+}
+
+// The accelerations of the present state (the first half kick's), after the marks changed
+// between steps; dt is held at 0 so nothing is advanced (the energy equation's half update).
+void Solver::State::recompute_accelerations() {
+  const double keep = dt;
+  dt = 0.0;
+  rates(*this);
+  cache_stress_terms();
+  forces(*this);
+  dt = keep;
+}
+
 double Solver::State::max_speed_now() const {
   double v2 = 0.0;
   const auto n = static_cast<std::ptrdiff_t>(active.size());
@@ -909,15 +933,21 @@ StageResult Solver::run_stage(const StageSpec& stage, const SolverHooks& hooks) 
       res.excavated = s.ramp.size();
     }
   } else {
+    const long opening = stage.kind == StageKind::Balance ? stage.fissure_opening : 0;
+    if (opening > 0 && !resuming) {  // the fissures start closed: the in-situ state at rest
+      s.open_fissures(1.0);
+      s.recompute_accelerations();
+    }
     guarded([&] {
       int quiet = resuming ? s.quiet : 0;
       const double t_end = res.start_time + stage.duration;
       for (long k = k0; k <= stage.steps; ++k) {
+        if (k <= opening) s.open_fissures(1.0 - double(k) / double(opening));
         step();
         res.steps = k;
         after_step(k);
         if (stage.duration > 0.0 && s.time >= t_end) break;  // run: its simulated time is up
-        if (stage.kind == StageKind::Balance) {
+        if (stage.kind == StageKind::Balance && k >= opening) {  // at rest once the fissures are open
           quiet = s.max_speed_now() < stage.tolerance * s.vref ? quiet + 1 : 0;
           if (quiet >= stage.window) {
             res.stopped_early = k < stage.steps;

@@ -282,6 +282,42 @@ TEST(Checkpoint, EverySnapshotContinuesBitForBit) {
   }
 }
 
+// A balance stage whose fissures open gradually: a snapshot inside the opening continues it
+// bit for bit (the marks are particle fields, the opening a function of the stage step).
+TEST(Checkpoint, ASnapshotInsideTheFissureOpeningContinuesBitForBit) {
+  const Scene scene =
+      default_scene({"domain.size=[40,40]", "discretisation.particles_per_side=30",
+                     "tunnels=[{\"name\":\"t\",\"diameter\":6}]", "fissures.count=3",
+                     "solver.threads=1", "output.checkpoint_every=15",
+                     "stages=[{\"kind\":\"balance\",\"name\":\"b\",\"steps\":60,"
+                     "\"fissure_opening\":40},{\"kind\":\"excavate\",\"name\":\"e\"},"
+                     "{\"kind\":\"run\",\"name\":\"r\",\"steps\":20}]"});
+  const Particles start = pipeline::seed(scene).particles;
+  Solver a(scene, start);
+  std::vector<SolverSnapshot> snaps;
+  SolverHooks hooks;
+  hooks.checkpoint = [&] { snaps.push_back(a.snapshot()); };
+  const auto ra = a.run(hooks);
+  bool inside = false;  // a snapshot with the fissures half open
+  for (const auto& s : snaps) {
+    const auto st = s.particles.uint8(Field::State);
+    const auto xi = s.particles.real(Field::Mark);
+    for (std::size_t i = 0; i < st.size(); ++i)
+      if (st[i] == static_cast<std::uint8_t>(ParticleState::Fissure) && xi[i] > 0 && xi[i] < 1)
+        inside = true;
+  }
+  ASSERT_TRUE(inside);
+  for (const auto& s : snaps) {
+    SCOPED_TRACE("snapshot at step " + std::to_string(s.step));
+    Solver b(scene, s.particles);
+    b.restore(s);
+    const auto rb = b.run();
+    EXPECT_EQ(b.step_count(), a.step_count());
+    EXPECT_TRUE(b.particles() == a.particles());
+    expect_same_results(ra, rb);
+  }
+}
+
 TEST(Checkpoint, FileRoundTripIsExact) {
   const Scene scene = test_scene(20);
   Solver a(scene, pipeline::seed(scene).particles);

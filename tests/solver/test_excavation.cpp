@@ -147,3 +147,42 @@ TEST(SolverDeterminism, FissuredRunWithFractureIsIdenticalForOneAndTwoThreads) {
   EXPECT_EQ(f1, f2);
   EXPECT_TRUE(one == two);
 }
+
+// stages[].fissure_opening: the fissure particles' mark goes 1 -> 0 over the opening's steps,
+// then they are frozen like fissures seeded open; the rest detection waits for the opening.
+TEST(SolverStages, FissuresOpenGraduallyOverTheirSteps) {
+  const Scene sc = default_scene(
+      {"domain.size=[30,30]", "discretisation.spacing=0.5", "tunnels.0.diameter=5",
+       "fissures.count=6", "fissures.length_mean=6", "solver.fracture.enabled=false",
+       "output.history_every=5",
+       R"(stages=[{"kind":"balance","name":"b","steps":60,"fissure_opening":40,"tolerance":1e9,"window":5}])"});
+  Solver s(sc, seed(sc));
+  const auto& p = s.particles();
+  std::vector<std::size_t> fissure;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (p.state(i) == ParticleState::Fissure) fissure.push_back(i);
+  ASSERT_GT(fissure.size(), 20u);
+  std::vector<double> x_at_open;
+  int rows = 0;
+  SolverHooks hooks;
+  hooks.history = [&](const HistoryRow& r) {
+    if (r.stage != "b" || r.step == 0) return;
+    ++rows;
+    const double expect = std::max(0.0, 1.0 - double(r.step) / 40.0);
+    for (const std::size_t i : fissure) ASSERT_EQ(p.real(Field::Mark)[i], expect) << r.step;
+    if (r.step == 40)
+      for (const std::size_t i : fissure) x_at_open.push_back(p.real(Field::Position, 0)[i]);
+  };
+  const auto res = s.run(hooks);
+  EXPECT_GE(rows, 8);
+  // The tolerance is met at once, but the stage waits for the opening, then the window.
+  EXPECT_TRUE(res[0].stopped_early);
+  EXPECT_EQ(res[0].steps, 44);
+  ASSERT_EQ(x_at_open.size(), fissure.size());
+  bool moved_before = false;
+  for (std::size_t k = 0; k < fissure.size(); ++k) {
+    EXPECT_EQ(p.real(Field::Position, 0)[fissure[k]], x_at_open[k]);  // frozen once open
+    moved_before = moved_before || p.real(Field::Displacement, 0)[fissure[k]] != 0.0;
+  }
+  EXPECT_TRUE(moved_before);  // while the fissures opened, their particles moved with the rock
+}

@@ -117,6 +117,7 @@ struct StageSpec {
   double duration = 0.0;             // run: stop once this much simulated time passed [s]; 0 = none
   double tolerance = 1e-4;           // balance: max speed / v_ref below which the rock is at rest
   int window = 50;                   // balance: steps the motion must stay below tolerance
+  int fissure_opening = 0;           // balance: steps over which the fissures open (0: at once)
   std::vector<std::string> tunnels;  // excavate: outlines to open (empty = all)
   double support_pressure = 0.0;     // excavate: final pressure on the wall [Pa], compression > 0
   bool fracture = true;              // fracture checks during this stage (if solver.fracture)
