@@ -50,6 +50,7 @@ struct Solver::State {
   std::vector<double> ax, ay, drho, de, lxx, lxy, lyx, lyy;
   std::vector<double> bxx, bxy, byx, byy;  // kernel correction matrix (SPEC §1, Bonet-Lok)
   std::vector<double> srxx, sryy, srxy;    // sigma / rho^2, cached once per step
+  std::vector<double> sryx;                // kernel correction: sigma L / rho^2 is not symmetric
   std::vector<double> rxx, ryy, rxy;       // Monaghan-Gray artificial stress
   std::vector<double> recv, send;          // the mark split by role: xi_ij = recv_i * send_j
   std::vector<std::uint8_t> held, failed_now;
@@ -126,15 +127,20 @@ inline void for_each_pair(const Solver::State& s, const KernelEval<K>& kern, Ind
 }
 
 struct PairTensor {
-  double xx, yy, xy;
+  double xx, yy, xy, yx;  // yx = xy unless the kernel correction is on
 };
 
 // sigma_i/rho_i^2 + sigma_j/rho_j^2 - Pi_ij I [+ (R_i + R_j) f_ij^n]: the tensor of the momentum
-// equation (eq. 6) and of the energy equation's pair work.
-template <typename K, bool Visc, bool Art>
+// equation (eq. 6) and of the energy equation's pair work. With the kernel correction the
+// stress terms are sigma_i L_i/rho_i^2 + sigma_j L_j/rho_j^2 (cache_stress_terms): the momentum
+// equation is then the adjoint of the corrected velocity gradient, so the work the forces do is
+// the work the stress update stores (energy conserved), and momentum stays conserved.
+template <typename K, bool Visc, bool Art, bool Corr>
 inline PairTensor pair_tensor(const Solver::State& s, const KernelEval<K>& kern, Index i, Index j,
                               double dx, double dy, double r2, double vijx, double vijy) {
-  PairTensor t{s.srxx[i] + s.srxx[j], s.sryy[i] + s.sryy[j], s.srxy[i] + s.srxy[j]};
+  const double txy = s.srxy[i] + s.srxy[j];
+  PairTensor t{s.srxx[i] + s.srxx[j], s.sryy[i] + s.sryy[j], txy,
+               Corr ? s.sryx[i] + s.sryx[j] : txy};
   if constexpr (Visc) {
     // Monaghan viscosity (eq. 8, typo fixed); it acts as a pressure: -Pi I.
     const double vdotx = vijx * dx + vijy * dy;
@@ -153,6 +159,7 @@ inline PairTensor pair_tensor(const Solver::State& s, const KernelEval<K>& kern,
     t.xx += (s.rxx[i] + s.rxx[j]) * fn;
     t.yy += (s.ryy[i] + s.ryy[j]) * fn;
     t.xy += (s.rxy[i] + s.rxy[j]) * fn;
+    t.yx += (s.rxy[i] + s.rxy[j]) * fn;
   }
   return t;
 }
@@ -162,7 +169,7 @@ inline PairTensor pair_tensor(const Solver::State& s, const KernelEval<K>& kern,
 // pair by pair.
 inline double pair_work(const PairTensor& t, double mw, double vijx, double vijy, double gx,
                         double gy) {
-  return -0.5 * mw * (t.xx * vijx * gx + t.xy * (vijx * gy + vijy * gx) + t.yy * vijy * gy);
+  return -0.5 * mw * (t.xx * vijx * gx + t.xy * vijx * gy + t.yx * vijy * gx + t.yy * vijy * gy);
 }
 
 // Velocity gradient, density rate (eq. 5) and, with the energy equation, its pair part.
@@ -213,9 +220,10 @@ void rates_loop(Solver::State& s) {
       lxy -= vol * vijx * gy;
       lyx -= vol * vijy * gx;
       lyy -= vol * vijy * gy;
+      // The pair work with the plain gradient, as in forces_loop (the correction is in the tensor).
       if constexpr (Energy)
-        de += pair_work(pair_tensor<K, Visc, Art>(s, kern, i, j, dx, dy, r2, vijx, vijy), mw, vijx,
-                        vijy, gx, gy);
+        de += pair_work(pair_tensor<K, Visc, Art, Corr>(s, kern, i, j, dx, dy, r2, vijx, vijy), mw,
+                        vijx, vijy, f * dx, f * dy);
     });
     s.lxx[i] = lxx, s.lxy[i] = lxy, s.lyx[i] = lyx, s.lyy[i] = lyy;
     s.drho[i] = drho;
@@ -226,7 +234,7 @@ void rates_loop(Solver::State& s) {
 
 // Momentum (eq. 6): dv_i/dt = sum_j m_j xi_ij (sigma_i/rho_i^2 + sigma_j/rho_j^2 - Pi_ij I
 // [+ (R_i + R_j) f_ij^n]) . grad_i W_ij.
-template <typename K, bool Visc, bool Art, bool Energy>
+template <typename K, bool Visc, bool Art, bool Energy, bool Corr>
 void forces_loop(Solver::State& s) {
   const KernelEval<K> kern(s.h);
   const auto n = static_cast<std::ptrdiff_t>(s.active.size());
@@ -239,10 +247,10 @@ void forces_loop(Solver::State& s) {
       const double f = kern.grad_factor(std::sqrt(r2));
       const double gx = f * dx, gy = f * dy;
       const double vijx = vxi - s.vx[j], vijy = vyi - s.vy[j];
-      const PairTensor t = pair_tensor<K, Visc, Art>(s, kern, i, j, dx, dy, r2, vijx, vijy);
+      const PairTensor t = pair_tensor<K, Visc, Art, Corr>(s, kern, i, j, dx, dy, r2, vijx, vijy);
       const double mw = s.m[j] * w;
       ax += mw * (t.xx * gx + t.xy * gy);
-      ay += mw * (t.xy * gx + t.yy * gy);
+      ay += mw * (t.yx * gx + t.yy * gy);
       // The same pair work as in rates_loop, with the updated stress: the internal energy is
       // advanced with the mean of the two (second order, like the leapfrog).
       if constexpr (Energy) de += pair_work(t, mw, vijx, vijy, gx, gy);
@@ -257,7 +265,7 @@ void forces_loop(Solver::State& s) {
 template <typename K, bool Visc, bool Energy, bool Corr, bool Art>
 void set_loops(Solver::State& s) {
   s.rates = &rates_loop<K, Visc, Energy, Corr, Art>;
-  s.forces = &forces_loop<K, Visc, Art, Energy>;
+  s.forces = &forces_loop<K, Visc, Art, Energy, Corr>;
 }
 
 // Turns the runtime flags into template arguments, one at a time.
@@ -360,8 +368,11 @@ Solver::Solver(const Scene& scene, Particles particles) : s_(std::make_unique<St
   for (auto* v : {&s.ax, &s.ay, &s.drho, &s.de, &s.lxx, &s.lxy, &s.lyx, &s.lyy, &s.srxx, &s.sryy,
                   &s.srxy, &s.recv, &s.send})
     v->assign(n, 0.0);
-  if (sol.kernel_correction)
-    for (auto* v : {&s.bxx, &s.bxy, &s.byx, &s.byy}) v->assign(n, 0.0);
+  if (sol.kernel_correction) {
+    // The identity until a rates pass computes it (held particles keep it: they send sigma).
+    for (auto* v : {&s.bxx, &s.byy}) v->assign(n, 1.0);
+    for (auto* v : {&s.bxy, &s.byx, &s.sryx}) v->assign(n, 0.0);
+  }
   if (sol.artificial_stress)
     for (auto* v : {&s.rxx, &s.ryy, &s.rxy}) v->assign(n, 0.0);
   s.held.assign(n, 0);
@@ -546,10 +557,18 @@ void Solver::State::check_fracture() {
 void Solver::State::cache_stress_terms() {
   const auto n = static_cast<std::ptrdiff_t>(p.size());
   const bool art = scene.solver.artificial_stress;
+  const bool corr = scene.solver.kernel_correction;
 #pragma omp parallel for schedule(static)
   for (std::ptrdiff_t i = 0; i < n; ++i) {
     const double inv = 1.0 / (rho[i] * rho[i]);
-    srxx[i] = sxx[i] * inv, sryy[i] = syy[i] * inv, srxy[i] = sxy[i] * inv;
+    if (corr) {  // sigma L / rho^2, the adjoint of the corrected velocity gradient (pair_tensor)
+      srxx[i] = (sxx[i] * bxx[i] + sxy[i] * byx[i]) * inv;
+      srxy[i] = (sxx[i] * bxy[i] + sxy[i] * byy[i]) * inv;
+      sryx[i] = (sxy[i] * bxx[i] + syy[i] * byx[i]) * inv;
+      sryy[i] = (sxy[i] * bxy[i] + syy[i] * byy[i]) * inv;
+    } else {
+      srxx[i] = sxx[i] * inv, sryy[i] = syy[i] * inv, srxy[i] = sxy[i] * inv;
+    }
     if (art) {
       // Monaghan-Gray: R = -eps sigma'/rho^2 on the tensile principal components, rotated back.
       const double c = 0.5 * (sxx[i] + syy[i]), r = std::hypot(0.5 * (sxx[i] - syy[i]), sxy[i]);
@@ -949,6 +968,7 @@ SolverSnapshot Solver::snapshot() const {
   SolverSnapshot c;
   c.particles = s.p;
   c.ax = s.ax, c.ay = s.ay, c.isolated = s.isolated, c.prescribed = s.prescribed;
+  c.bxx = s.bxx, c.bxy = s.bxy, c.byx = s.byx, c.byy = s.byy;
   const auto bx = s.nbr.built_x(), by = s.nbr.built_y();
   c.neighbour_x.assign(bx.begin(), bx.end()), c.neighbour_y.assign(by.begin(), by.end());
   c.step = s.step, c.time = s.time, c.dt = s.dt, c.fixed_dt = s.fixed_dt;
@@ -975,6 +995,9 @@ void Solver::restore(const SolverSnapshot& c) {
   need(c.ax.size() == n && c.ay.size() == n && c.isolated.size() == n && c.prescribed.size() == n &&
            c.neighbour_x.size() == n && c.neighbour_y.size() == n,
        "per-particle arrays of the wrong length");
+  need(c.bxx.size() == s.bxx.size() && c.bxy.size() == s.bxx.size() &&
+           c.byx.size() == s.bxx.size() && c.byy.size() == s.bxx.size(),
+       "kernel correction arrays of the wrong length");
   need(c.ramp_sxx.size() == c.ramp.size() && c.ramp_syy.size() == c.ramp.size() &&
            c.ramp_szz.size() == c.ramp.size() && c.ramp_sxy.size() == c.ramp.size(),
        "excavation ramp arrays of different lengths");
@@ -1001,6 +1024,7 @@ void Solver::restore(const SolverSnapshot& c) {
     }
   }
   s.ax = c.ax, s.ay = c.ay, s.isolated = c.isolated, s.prescribed = c.prescribed;
+  s.bxx = c.bxx, s.bxy = c.bxy, s.byx = c.byx, s.byy = c.byy;
   s.nbr.build(c.neighbour_x, c.neighbour_y, std::sqrt(s.support2), s.skin);
   s.step = c.step, s.time = c.time, s.dt = c.dt, s.fixed_dt = c.fixed_dt;
   s.tensile = c.tensile, s.shear = c.shear;

@@ -456,8 +456,8 @@ TEST_F(Reliability, BadCheckpointsAreRefused) {
   header[50] ^= 1;
   refused(header, {}, "corrupt checkpoint: the header checksum does not match");
   std::string format = good;
-  format[8] = 2;
-  refused(reseal(format), {}, "checkpoint format version 2; this ikspes");
+  format[8] = 99;
+  refused(reseal(format), {}, "checkpoint format version 99; this ikspes");
   std::string version = good;
   std::memcpy(version.data() + 16, "0.0.0-other\0\0\0\0", 16);
   refused(reseal(version), {}, "written by ikspes 0.0.0-other, this is ikspes");

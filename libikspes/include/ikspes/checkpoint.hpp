@@ -14,7 +14,7 @@
 
 namespace ikspes {
 
-inline constexpr std::uint32_t kCheckpointFormat = 1;
+inline constexpr std::uint32_t kCheckpointFormat = 2;
 
 // The solver's state between two steps (Solver::snapshot, Solver::restore).
 struct SolverSnapshot {
@@ -24,6 +24,9 @@ struct SolverSnapshot {
   // excavation ramp prescribes.
   std::vector<double> ax, ay;
   std::vector<std::uint8_t> isolated, prescribed;
+  // The kernel correction matrix of the last rates pass (cache_stress_terms reads it and a
+  // particle that stopped being integrated keeps its last one); empty when the correction is off.
+  std::vector<double> bxx, bxy, byx, byy;
   // Positions the Verlet list was last built at: rebuilt from them, the list and its next
   // rebuild are those of the uninterrupted run.
   std::vector<double> neighbour_x, neighbour_y;
