@@ -571,14 +571,8 @@ void Solver::State::cache_stress_terms() {
     }
     if (art) {
       // Monaghan-Gray: R = -eps sigma'/rho^2 on the tensile principal components, rotated back.
-      const double c = 0.5 * (sxx[i] + syy[i]), r = std::hypot(0.5 * (sxx[i] - syy[i]), sxy[i]);
-      const double th = 0.5 * std::atan2(2.0 * sxy[i], sxx[i] - syy[i]);
-      const double s1 = c + r, s2 = c - r;
-      const double r1 = s1 > 0 ? -art_eps * s1 * inv : 0.0, r2 = s2 > 0 ? -art_eps * s2 * inv : 0.0;
-      const double cs = std::cos(th), sn = std::sin(th);
-      rxx[i] = r1 * cs * cs + r2 * sn * sn;
-      ryy[i] = r1 * sn * sn + r2 * cs * cs;
-      rxy[i] = (r1 - r2) * cs * sn;
+      const ArtificialStress a = monaghan_gray_stress(sxx[i], syy[i], sxy[i], inv, art_eps);
+      rxx[i] = a.xx, ryy[i] = a.yy, rxy[i] = a.xy;
     }
   }
 }
