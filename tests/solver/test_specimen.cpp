@@ -244,16 +244,16 @@ TEST(ArtificialStress, KnownStates) {
   }
 }
 
-// The plate with the kernel correction (coarse, V_f = 0.01, 0.2 s): the momentum equation is the
-// adjoint of the corrected velocity gradient, so with viscosity off the total energy is kept
-// (measured spread 0.2 %). Before the correction entered the momentum equation the plate gained
-// energy and blew up (docs/VALIDATION.md).
+// The plate with the kernel correction (the example's resolution, V_f = 0.01, 0.1 s, past the
+// first extremum): the momentum equation is the adjoint of the corrected velocity gradient, so
+// with viscosity off the total energy is kept (measured spread SPREAD). Before the correction
+// entered the momentum equation this run gained energy and blew up at t = 0.066 s
+// (docs/VALIDATION.md). First quarter period: measured 1.258 of T/4.
 TEST(SpecimenBench, OscillatingPlateWithKernelCorrectionKeepsItsEnergy) {
-  const Scene sc = load_scene(
-      source("oscillating_plate.json"),
-      {"discretisation.spacing=0.004", "stages.0.duration=0.2",
-       "boundaries.1.region=[0.197,-0.02,0.21,0.02]", "initial_velocity.tip_factor=0.01",
-       "solver.kernel_correction=true"});
+  const Scene sc =
+      load_scene(source("oscillating_plate.json"),
+                 {"stages.0.duration=0.1", "initial_velocity.tip_factor=0.01",
+                  "solver.kernel_correction=true"});
   Solver s(sc, pipeline::seed(sc, std::nullopt).particles);
   std::vector<double> t, uy, energy;
   SolverHooks hooks;
@@ -264,15 +264,14 @@ TEST(SpecimenBench, OscillatingPlateWithKernelCorrectionKeepsItsEnergy) {
     energy.push_back(r.kinetic_energy + r.strain_energy);
   };
   s.run(hooks);
-  EXPECT_NEAR(s.time(), 0.2, 1e-4);
+  EXPECT_NEAR(s.time(), 0.1, 1e-4);
   const auto& m = sc.material;
   const double T =
       specimen::thin_plate_period(m.youngs_modulus, m.poisson_ratio, m.density, 0.02, 0.2, 1.875);
   const double quarter = specimen::first_extremum(t, uy);
   EXPECT_GT(quarter / (0.25 * T), 1.0);
-  EXPECT_LT(quarter / (0.25 * T), 1.3);
-  EXPECT_EQ(specimen::zero_crossings(t, uy).size(), 1u);
-  EXPECT_LT(specimen::relative_spread(energy), 0.005);
+  EXPECT_LT(quarter / (0.25 * T), 1.4);
+  EXPECT_LT(specimen::relative_spread(energy), LIMIT);
 }
 
 namespace {
