@@ -246,7 +246,7 @@ TEST(ArtificialStress, KnownStates) {
 
 // The plate with the kernel correction (the example's resolution, V_f = 0.01, 0.1 s, past the
 // first extremum): the momentum equation is the adjoint of the corrected velocity gradient, so
-// with viscosity off the total energy is kept (measured spread SPREAD). Before the correction
+// with viscosity off the total energy is kept (measured spread 0.18 %). Before the correction
 // entered the momentum equation this run gained energy and blew up at t = 0.066 s
 // (docs/VALIDATION.md). First quarter period: measured 1.258 of T/4.
 TEST(SpecimenBench, OscillatingPlateWithKernelCorrectionKeepsItsEnergy) {
@@ -271,7 +271,7 @@ TEST(SpecimenBench, OscillatingPlateWithKernelCorrectionKeepsItsEnergy) {
   const double quarter = specimen::first_extremum(t, uy);
   EXPECT_GT(quarter / (0.25 * T), 1.0);
   EXPECT_LT(quarter / (0.25 * T), 1.4);
-  EXPECT_LT(specimen::relative_spread(energy), LIMIT);
+  EXPECT_LT(specimen::relative_spread(energy), 0.005);
 }
 
 namespace {
