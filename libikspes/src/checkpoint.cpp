@@ -157,6 +157,7 @@ void put_payload(Out& o, const Checkpoint& ck) {
   }
   o.vec(c.ax), o.vec(c.ay), o.vec(c.isolated), o.vec(c.prescribed);
   o.vec(c.bxx), o.vec(c.bxy), o.vec(c.byx), o.vec(c.byy);
+  o.vec(c.reference_x), o.vec(c.reference_y);
   o.vec(c.neighbour_x), o.vec(c.neighbour_y);
   o.pod<std::int64_t>(c.step);
   o.pod<double>(c.time), o.pod<double>(c.dt), o.pod<double>(c.fixed_dt);
@@ -283,6 +284,7 @@ void get_payload(In& in, std::uint64_t particles, Checkpoint& ck) {
   c.isolated = in.vec<std::uint8_t>(), c.prescribed = in.vec<std::uint8_t>();
   c.bxx = in.vec<double>(), c.bxy = in.vec<double>(), c.byx = in.vec<double>();
   c.byy = in.vec<double>();
+  c.reference_x = in.vec<double>(), c.reference_y = in.vec<double>();
   c.neighbour_x = in.vec<double>(), c.neighbour_y = in.vec<double>();
   c.step = in.pod<std::int64_t>();
   c.time = in.pod<double>(), c.dt = in.pod<double>(), c.fixed_dt = in.pod<double>();

@@ -683,6 +683,9 @@ void read_solver(Section s, Scene& sc) {
                              .value_or(std::sqrt(m.bulk_modulus() / m.density));
     s.set_resolved("bulk_sound_speed", v.bulk_sound_speed);
   }
+  v.formulation = s.choice<Formulation>("formulation", Formulation::UpdatedLagrangian,
+                                        {{"updated_lagrangian", Formulation::UpdatedLagrangian},
+                                         {"total_lagrangian", Formulation::TotalLagrangian}});
   v.courant = s.number("courant", 0.25, "1", Range{0.0, 2.0, true, false});
   {
     Section a = s.child("artificial_viscosity");
@@ -711,6 +714,25 @@ void read_solver(Section s, Scene& sc) {
   v.max_speed = s.number_or_auto("max_speed", "m/s", Range::positive()).value_or(cp);
   s.set_resolved("max_speed", v.max_speed);
   v.threads = static_cast<int>(s.integer("threads", 0, "", 0, 4096));
+  if (v.formulation == Formulation::TotalLagrangian) {
+    // The total-Lagrangian option is an elastic solid from a stress-free initial state.
+    const char* why = "\"total_lagrangian\" is for elastic specimens only: ";
+    if (sc.domain.kind != DomainKind::Specimen)
+      s.fail("formulation", std::string(why) + "needs domain.kind \"specimen\"");
+    if (v.fracture) s.fail("formulation", std::string(why) + "needs fracture.enabled false");
+    const auto& st = sc.in_situ;
+    if (st.sxx != 0.0 || st.syy != 0.0 || st.sxy != 0.0 || st.szz != 0.0)
+      s.fail("formulation", std::string(why) + "starts stress-free: needs in_situ_stress 0");
+    if (v.eos != EquationOfState::Linear)
+      s.fail("formulation", std::string(why) + "needs eos \"linear\"");
+    if (v.viscosity_alpha != 0.0 || v.viscosity_beta != 0.0)
+      s.fail("formulation",
+             std::string(why) + "has no artificial viscosity: needs artificial_viscosity.alpha "
+                                "and .beta 0");
+    if (v.artificial_stress)
+      s.fail("formulation", std::string(why) + "needs artificial_stress.enabled false (it has "
+                                               "no tensile instability to cure)");
+  }
   s.finish();
 }
 

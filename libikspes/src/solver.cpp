@@ -89,6 +89,15 @@ struct Solver::State {
   StageResult partial;
   std::vector<StageResult> done;
 
+  // Total Lagrangian (solver.formulation): the initial positions (persistent: x - u is not
+  // bit-exact after many steps), their neighbour list and corrected-gradient matrix L0, and the
+  // Green strain of the last rates pass (for the strain energy).
+  bool tl = false;
+  double lame = 0;  // lambda = K - 2G/3
+  std::vector<double> x0, y0, l0xx, l0xy, l0yx, l0yy, gxx, gyy, gxy;
+  NeighbourSearch nbr0;
+  void tl_reference();
+
   void (*rates)(State&) = nullptr;
   void (*forces)(State&) = nullptr;
 
@@ -261,6 +270,122 @@ void forces_loop(Solver::State& s) {
   }
 }
 
+// ---- Total Lagrangian (solver.formulation "total_lagrangian"; ours, elastic specimens) ------
+// Everything in the initial configuration X (x0, y0): the neighbours, the kernel gradient
+// g_ij = grad_X W(X_ij) and its Bonet-Lok correction L0_i. Deformation gradient
+// F_i = I - sum_j V0_j u_ij (x) L0_i g_ij, Green strain E = (F^T F - I)/2, Saint Venant-Kirchhoff
+// S = lambda tr(E) I + 2G E (plane strain), first Piola-Kirchhoff P = F S, and the momentum
+// equation a_i = sum_j m_j (P_i L0_i + P_j L0_j) g_ij / rho0^2, the adjoint of F's rate: the forces
+// derive from the strain energy sum_i V0_i W(E_i), so the leapfrog keeps the energy. No tensile
+// instability: the neighbours and the kernel never change (as SPHinXsys's solid dynamics).
+
+// Calls f(j, dX, dY, r2, w) for each initial neighbour j of i inside the support.
+template <typename K, typename F>
+inline void for_each_initial_pair(const Solver::State& s, const KernelEval<K>& kern, Index i,
+                                  F&& f) {
+  const double xi = s.x0[i], yi = s.y0[i], ri = s.recv[i];
+  for (const Index j : s.nbr0.list().of(i)) {
+    const double dx = xi - s.x0[j], dy = yi - s.y0[j];
+    const double r2 = dx * dx + dy * dy;
+    if (r2 >= kern.support2) continue;
+    const double w = ri * s.send[j];
+    if (w == 0.0) continue;
+    f(j, dx, dy, r2, w);
+  }
+}
+
+// F, E, the Cauchy stress (for the output, the history and the blow-up check), rho = rho0 / J,
+// and P L0 / rho0^2 in the stress cache (srxx, srxy, sryx, sryy).
+template <typename K>
+void tl_rates(Solver::State& s) {
+  const KernelEval<K> kern(s.h);
+  const auto n = static_cast<std::ptrdiff_t>(s.active.size());
+  const double inv = 1.0 / (s.rho0 * s.rho0), g2 = 2.0 * s.G;
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t k = 0; k < n; ++k) {
+    const Index i = s.active[k];
+    const double bxx = s.l0xx[i], bxy = s.l0xy[i], byx = s.l0yx[i], byy = s.l0yy[i];
+    const double uxi = s.ux[i], uyi = s.uy[i];
+    double hxx = 0, hxy = 0, hyx = 0, hyy = 0;
+    int links = 0;
+    for_each_initial_pair(s, kern, i, [&](Index j, double dx, double dy, double r2, double w) {
+      ++links;
+      const double f = kern.grad_factor(std::sqrt(r2));
+      const double gx = f * dx, gy = f * dy;
+      const double cx = bxx * gx + bxy * gy, cy = byx * gx + byy * gy;
+      const double vol = w * s.m[j] / s.rho0;
+      const double uijx = uxi - s.ux[j], uijy = uyi - s.uy[j];
+      hxx -= vol * uijx * cx;
+      hxy -= vol * uijx * cy;
+      hyx -= vol * uijy * cx;
+      hyy -= vol * uijy * cy;
+    });
+    const double fxx = 1 + hxx, fxy = hxy, fyx = hyx, fyy = 1 + hyy;
+    const double exx = 0.5 * (fxx * fxx + fyx * fyx - 1.0), eyy = 0.5 * (fxy * fxy + fyy * fyy - 1.0);
+    const double exy = 0.5 * (fxx * fxy + fyx * fyy);
+    const double tr = exx + eyy;
+    const double Sxx = s.lame * tr + g2 * exx, Syy = s.lame * tr + g2 * eyy, Sxy = g2 * exy;
+    const double Szz = s.lame * tr;
+    const double pxx = fxx * Sxx + fxy * Sxy, pxy = fxx * Sxy + fxy * Syy;
+    const double pyx = fyx * Sxx + fyy * Sxy, pyy = fyx * Sxy + fyy * Syy;
+    const double J = fxx * fyy - fxy * fyx;
+    s.sxx[i] = (pxx * fxx + pxy * fxy) / J;
+    s.syy[i] = (pyx * fyx + pyy * fyy) / J;
+    s.sxy[i] = (pxx * fyx + pxy * fyy) / J;
+    s.szz[i] = Szz / J;
+    s.rho[i] = s.rho0 / J;
+    s.srxx[i] = (pxx * bxx + pxy * byx) * inv;
+    s.srxy[i] = (pxx * bxy + pxy * byy) * inv;
+    s.sryx[i] = (pyx * bxx + pyy * byx) * inv;
+    s.sryy[i] = (pyx * bxy + pyy * byy) * inv;
+    s.gxx[i] = exx, s.gyy[i] = eyy, s.gxy[i] = exy;
+    s.isolated[i] = links == 0;
+  }
+}
+
+template <typename K>
+void tl_forces(Solver::State& s) {
+  const KernelEval<K> kern(s.h);
+  const auto n = static_cast<std::ptrdiff_t>(s.active.size());
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t k = 0; k < n; ++k) {
+    const Index i = s.active[k];
+    double ax = 0, ay = 0;
+    for_each_initial_pair(s, kern, i, [&](Index j, double dx, double dy, double r2, double w) {
+      const double f = kern.grad_factor(std::sqrt(r2));
+      const double gx = f * dx, gy = f * dy;
+      const double mw = s.m[j] * w;
+      ax += mw * ((s.srxx[i] + s.srxx[j]) * gx + (s.srxy[i] + s.srxy[j]) * gy);
+      ay += mw * ((s.sryx[i] + s.sryx[j]) * gx + (s.sryy[i] + s.sryy[j]) * gy);
+    });
+    s.ax[i] = ax;
+    s.ay[i] = ay;
+  }
+}
+
+// L0 from the initial configuration (once; and after a restore).
+template <typename K>
+void tl_correction(Solver::State& s) {
+  const KernelEval<K> kern(s.h);
+  const auto n = static_cast<std::ptrdiff_t>(s.p.size());
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t i = 0; i < n; ++i) {
+    double mxx = 0, mxy = 0, myx = 0, myy = 0;
+    for_each_initial_pair(s, kern, static_cast<Index>(i),
+                          [&](Index j, double dx, double dy, double r2, double w) {
+                            const double f = kern.grad_factor(std::sqrt(r2)) * w * s.m[j] / s.rho0;
+                            mxx -= f * dx * dx;
+                            mxy -= f * dx * dy;
+                            myx -= f * dy * dx;
+                            myy -= f * dy * dy;
+                          });
+    const double det = mxx * myy - mxy * myx;
+    double bxx = 1, bxy = 0, byx = 0, byy = 1;
+    if (std::abs(det) > 1e-3) bxx = myy / det, bxy = -mxy / det, byx = -myx / det, byy = mxx / det;
+    s.l0xx[i] = bxx, s.l0xy[i] = bxy, s.l0yx[i] = byx, s.l0yy[i] = byy;
+  }
+}
+
 // The one place scene features become template arguments.
 template <typename K, bool Visc, bool Energy, bool Corr, bool Art>
 void set_loops(Solver::State& s) {
@@ -409,6 +534,20 @@ Solver::Solver(const Scene& scene, Particles particles) : s_(std::make_unique<St
   s.fracture = sol.fracture;  // for step() outside of stages; each stage sets its own
   s.refresh_lists();
   s.nbr.build(s.x, s.y, std::sqrt(s.support2), s.skin);
+  if (sol.formulation == Formulation::TotalLagrangian) {
+    s.tl = true;
+    s.lame = s.K - 2.0 * s.G / 3.0;
+    for (auto* v : {&s.l0xx, &s.l0xy, &s.l0yx, &s.l0yy, &s.gxx, &s.gyy, &s.gxy, &s.sryx})
+      v->assign(n, 0.0);
+    s.x0.resize(n), s.y0.resize(n);
+    for (std::size_t i = 0; i < n; ++i) s.x0[i] = s.x[i] - s.ux[i], s.y0[i] = s.y[i] - s.uy[i];
+    if (scene.discretisation.kernel == KernelKind::CubicSpline)
+      s.rates = &tl_rates<CubicSpline>, s.forces = &tl_forces<CubicSpline>;
+    else
+      s.rates = &tl_rates<WendlandC2>, s.forces = &tl_forces<WendlandC2>;
+    s.tl_reference();
+    s.rates(s);  // the stress of the initial displacement (0 for a fresh seed)
+  }
   // Accelerations of the initial state, for the first half kick.
   s.cache_stress_terms();
   s.forces(s);
@@ -416,6 +555,14 @@ Solver::Solver(const Scene& scene, Particles particles) : s_(std::make_unique<St
 }
 
 Solver::~Solver() = default;
+
+void Solver::State::tl_reference() {
+  nbr0.build(x0, y0, std::sqrt(support2), 0.0);
+  if (scene.discretisation.kernel == KernelKind::CubicSpline)
+    tl_correction<CubicSpline>(*this);
+  else
+    tl_correction<WendlandC2>(*this);
+}
 
 // The mark split by role, and the lists of particles each loop visits. Called when states
 // change (fracture, excavation), not every step.
@@ -499,6 +646,7 @@ void Solver::State::update_neighbours() {
 }
 
 void Solver::State::update_stress() {
+  if (tl) return;  // total Lagrangian: the stress follows from F (tl_rates)
   const auto n = static_cast<std::ptrdiff_t>(active.size());
   const bool energy = scene.solver.eos == EquationOfState::MieGruneisen;
   const double g2 = 2.0 * G;
@@ -555,6 +703,7 @@ void Solver::State::check_fracture() {
 }
 
 void Solver::State::cache_stress_terms() {
+  if (tl) return;  // total Lagrangian: tl_rates fills the cache with P L0 / rho0^2
   const auto n = static_cast<std::ptrdiff_t>(p.size());
   const bool art = scene.solver.artificial_stress;
   const bool corr = scene.solver.kernel_correction;
@@ -911,7 +1060,19 @@ HistoryRow Solver::history_row(const std::string& stage) const {
   r.convergence = convergence(s);
   std::vector<std::uint8_t> moving(s.p.size());
   for (std::size_t i = 0; i < s.p.size(); ++i) moving[i] = !s.held[i] && s.xi[i] != 0.0;
-  r.strain_energy = detail::strain_energy(s.m, s.rho, s.sxx, s.syy, s.szz, s.sxy, s.K, s.G, moving);
+  if (s.tl) {  // Saint Venant-Kirchhoff: V0 (lambda/2 tr(E)^2 + G E:E), the energy F derives from
+    double w = 0.0;  // serial: the same sum for any thread count
+    for (std::size_t i = 0; i < s.p.size(); ++i) {
+      if (!moving[i]) continue;
+      const double tr = s.gxx[i] + s.gyy[i];
+      const double ee = s.gxx[i] * s.gxx[i] + s.gyy[i] * s.gyy[i] + 2.0 * s.gxy[i] * s.gxy[i];
+      w += s.m[i] / s.rho0 * (0.5 * s.lame * tr * tr + s.G * ee);
+    }
+    r.strain_energy = w;
+  } else {
+    r.strain_energy =
+        detail::strain_energy(s.m, s.rho, s.sxx, s.syy, s.szz, s.sxy, s.K, s.G, moving);
+  }
   if (!s.bc.empty()) r.regions = s.bc.read(s.m, s.ax, s.ay, s.ux, s.uy, s.xi);
   return r;
 }
@@ -963,6 +1124,7 @@ SolverSnapshot Solver::snapshot() const {
   c.particles = s.p;
   c.ax = s.ax, c.ay = s.ay, c.isolated = s.isolated, c.prescribed = s.prescribed;
   c.bxx = s.bxx, c.bxy = s.bxy, c.byx = s.byx, c.byy = s.byy;
+  c.reference_x = s.x0, c.reference_y = s.y0;
   const auto bx = s.nbr.built_x(), by = s.nbr.built_y();
   c.neighbour_x.assign(bx.begin(), bx.end()), c.neighbour_y.assign(by.begin(), by.end());
   c.step = s.step, c.time = s.time, c.dt = s.dt, c.fixed_dt = s.fixed_dt;
@@ -992,6 +1154,8 @@ void Solver::restore(const SolverSnapshot& c) {
   need(c.bxx.size() == s.bxx.size() && c.bxy.size() == s.bxx.size() &&
            c.byx.size() == s.bxx.size() && c.byy.size() == s.bxx.size(),
        "kernel correction arrays of the wrong length");
+  need(c.reference_x.size() == s.x0.size() && c.reference_y.size() == s.x0.size(),
+       "total-Lagrangian reference positions of the wrong length");
   need(c.ramp_sxx.size() == c.ramp.size() && c.ramp_syy.size() == c.ramp.size() &&
            c.ramp_szz.size() == c.ramp.size() && c.ramp_sxy.size() == c.ramp.size(),
        "excavation ramp arrays of different lengths");
@@ -1019,6 +1183,7 @@ void Solver::restore(const SolverSnapshot& c) {
   }
   s.ax = c.ax, s.ay = c.ay, s.isolated = c.isolated, s.prescribed = c.prescribed;
   s.bxx = c.bxx, s.bxy = c.bxy, s.byx = c.byx, s.byy = c.byy;
+  s.x0 = c.reference_x, s.y0 = c.reference_y;
   s.nbr.build(c.neighbour_x, c.neighbour_y, std::sqrt(s.support2), s.skin);
   s.step = c.step, s.time = c.time, s.dt = c.dt, s.fixed_dt = c.fixed_dt;
   s.tensile = c.tensile, s.shear = c.shear;
@@ -1033,6 +1198,10 @@ void Solver::restore(const SolverSnapshot& c) {
   s.resumed = true;
   s.refresh_lists();       // active and drifting particles, mark roles
   s.cache_stress_terms();  // sigma / rho^2 as the last step left them
+  if (s.tl) {
+    s.tl_reference();  // the initial neighbours and L0, from the stored initial positions
+    s.rates(s);        // F, the stress and P L0 / rho0^2 from the restored displacement
+  }
 }
 
 }  // namespace ikspes

@@ -274,6 +274,77 @@ TEST(SpecimenBench, OscillatingPlateWithKernelCorrectionKeepsItsEnergy) {
   EXPECT_LT(specimen::relative_spread(energy), 0.005);
 }
 
+// Issue 8's beam (V_f = 0.05, tip swing 0.56 L, root strains near 10 %) with the total-Lagrangian
+// option for 0.1 s, past the first extremum: no tensile instability, and the strain energy the
+// forces derive from plus the kinetic energy is kept (measured spread below 1e-5 over 1 s;
+// the updated-Lagrangian scheme clumps at the root and blows up, docs/VALIDATION.md). First
+// quarter period: measured 1.070 of T/4.
+TEST(SpecimenBench, OscillatingPlateTotalLagrangianAtTheIssuesAmplitude) {
+  const Scene sc = load_scene(source("oscillating_plate.json"),
+                              {"stages.0.duration=0.1", "solver.formulation=total_lagrangian"});
+  EXPECT_EQ(sc.solver.formulation, Formulation::TotalLagrangian);
+  Solver s(sc, pipeline::seed(sc, std::nullopt).particles);
+  std::vector<double> t, uy, energy;
+  SolverHooks hooks;
+  hooks.history = [&](const HistoryRow& r) {
+    if (!t.empty() && r.time <= t.back()) return;
+    t.push_back(r.time);
+    uy.push_back(r.regions[1].uy);
+    energy.push_back(r.kinetic_energy + r.strain_energy);
+  };
+  s.run(hooks);
+  EXPECT_NEAR(s.time(), 0.1, 1e-4);
+  const auto& m = sc.material;
+  const double T =
+      specimen::thin_plate_period(m.youngs_modulus, m.poisson_ratio, m.density, 0.02, 0.2, 1.875);
+  const double quarter = specimen::first_extremum(t, uy);
+  EXPECT_GT(quarter / (0.25 * T), 1.0);
+  EXPECT_LT(quarter / (0.25 * T), 1.1);
+  EXPECT_GT(*std::max_element(uy.begin(), uy.end()), 0.1);  // a large swing (0.56 L)
+  EXPECT_LT(specimen::relative_spread(energy), 1e-4);
+}
+
+// The total-Lagrangian option: the same bits for 1 and 2 threads, and the scenes it refuses.
+TEST(SpecimenSolver, TotalLagrangianIsDeterministicAndRefusesWhatItCannotDo) {
+  auto run = [](int threads) {
+    const Scene sc = load_scene(
+        source("oscillating_plate.json"),
+        {"discretisation.spacing=0.004", "boundaries.1.region=[0.197,-0.02,0.21,0.02]",
+         "stages.0.steps=300", "solver.formulation=total_lagrangian",
+         "solver.threads=" + std::to_string(threads)});
+    Solver s(sc, pipeline::seed(sc, std::nullopt).particles);
+    s.run({});
+    const auto x = s.particles().real(Field::Position, 0);
+    const auto y = s.particles().real(Field::Position, 1);
+    const auto sxy = s.particles().real(Field::Stress, kXY);
+    std::vector<double> all(x.begin(), x.end());
+    all.insert(all.end(), y.begin(), y.end());
+    all.insert(all.end(), sxy.begin(), sxy.end());
+    return all;
+  };
+  EXPECT_EQ(run(1), run(2));
+  const std::string plate = R"({"domain": {"kind": "specimen", "size": [0.2, 0.02]},
+    "discretisation": {"spacing": 0.002},
+    "solver": {"formulation": "total_lagrangian", "fracture": {"enabled": false},
+               "artificial_viscosity": {"alpha": 0, "beta": 0}},
+    "boundaries": [{"name": "clamp", "region": [-1, -1, -0.09, 1]}]})";
+  EXPECT_NO_THROW(parse(plate));
+  EXPECT_THAT(input_error([] { parse(R"({"solver": {"formulation": "total_lagrangian"}})"); }),
+              HasSubstr("t.json: solver.formulation: \"total_lagrangian\" is for elastic "
+                        "specimens only: needs domain.kind \"specimen\""));
+  EXPECT_THAT(input_error([&] { parse(plate, {"solver.fracture.enabled=true"}); }),
+              HasSubstr("solver.formulation: \"total_lagrangian\" is for elastic specimens only: "
+                        "needs fracture.enabled false"));
+  EXPECT_THAT(input_error([&] { parse(plate, {"solver.artificial_viscosity.alpha=1"}); }),
+              HasSubstr("has no artificial viscosity"));
+  EXPECT_THAT(input_error([&] { parse(plate, {"solver.artificial_stress.enabled=true"}); }),
+              HasSubstr("needs artificial_stress.enabled false"));
+  EXPECT_THAT(input_error([&] { parse(plate, {"in_situ_stress.sxx=1e6"}); }),
+              HasSubstr("needs in_situ_stress 0"));
+  EXPECT_THAT(input_error([&] { parse(plate, {"solver.formulation=lagrangian"}); }),
+              HasSubstr("solver.formulation"));
+}
+
 namespace {
 
 // The bar of examples/bar_tension.json at dx = 1 mm (10 particles across) pulled to a nominal

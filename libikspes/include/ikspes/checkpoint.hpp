@@ -27,6 +27,8 @@ struct SolverSnapshot {
   // The kernel correction matrix of the last rates pass (cache_stress_terms reads it and a
   // particle that stopped being integrated keeps its last one); empty when the correction is off.
   std::vector<double> bxx, bxy, byx, byy;
+  // solver.formulation "total_lagrangian": the initial positions (empty otherwise).
+  std::vector<double> reference_x, reference_y;
   // Positions the Verlet list was last built at: rebuilt from them, the list and its next
   // rebuild are those of the uninterrupted run.
   std::vector<double> neighbour_x, neighbour_y;

@@ -125,9 +125,13 @@ struct StageSpec {
 
 enum class EquationOfState { Linear, MieGruneisen };
 enum class MarkMode { Pair, OneSided };
+enum class Formulation { UpdatedLagrangian, TotalLagrangian };
 
 struct SolverSpec {
   EquationOfState eos = EquationOfState::Linear;
+  // updated Lagrangian (SPEC §1, the default), or total Lagrangian (ours, elastic specimens only:
+  // the kernel and its corrected gradient in the initial configuration, Saint Venant-Kirchhoff).
+  Formulation formulation = Formulation::UpdatedLagrangian;
   double gruneisen_gamma = 1.0;   // Gamma [1]
   double hugoniot_slope = 1.5;    // s [1]
   double bulk_sound_speed = 0.0;  // c0 [m/s] (resolved; default sqrt(K / rho0))
