@@ -8,6 +8,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "ikspes/checkpoint.hpp"
 #include "ikspes/solver.hpp"
 #include "input_error.hpp"
 #include "pipeline.hpp"
@@ -323,6 +324,22 @@ TEST(SpecimenSolver, TotalLagrangianIsDeterministicAndRefusesWhatItCannotDo) {
     return all;
   };
   EXPECT_EQ(run(1), run(2));
+  {  // a snapshot restored into a fresh solver continues with the same bits
+    const Scene sc = load_scene(
+        source("oscillating_plate.json"),
+        {"discretisation.spacing=0.004", "boundaries.1.region=[0.197,-0.02,0.21,0.02]",
+         "solver.formulation=total_lagrangian"});
+    const Particles seeded = pipeline::seed(sc, std::nullopt).particles;
+    Solver a(sc, seeded), b(sc, seeded), c(sc, seeded);
+    for (int k = 0; k < 300; ++k) a.step();
+    for (int k = 0; k < 150; ++k) b.step();
+    c.restore(b.snapshot());
+    for (int k = 0; k < 150; ++k) c.step();
+    const auto xa = a.particles().real(Field::Position, 1);
+    const auto xc = c.particles().real(Field::Position, 1);
+    EXPECT_TRUE(std::equal(xa.begin(), xa.end(), xc.begin()));
+    EXPECT_EQ(a.dt(), c.dt());
+  }
   const std::string plate = R"({"domain": {"kind": "specimen", "size": [0.2, 0.02]},
     "discretisation": {"spacing": 0.002},
     "solver": {"formulation": "total_lagrangian", "fracture": {"enabled": false},
