@@ -726,12 +726,13 @@ void read_solver(Section s, Scene& sc) {
     if (v.eos != EquationOfState::Linear)
       s.fail("formulation", std::string(why) + "needs eos \"linear\"");
     if (v.viscosity_alpha != 0.0 || v.viscosity_beta != 0.0)
-      s.fail("formulation",
-             std::string(why) + "has no artificial viscosity: needs artificial_viscosity.alpha "
+      s.fail("formulation", std::string(why) +
+                                "has no artificial viscosity: needs artificial_viscosity.alpha "
                                 "and .beta 0");
     if (v.artificial_stress)
-      s.fail("formulation", std::string(why) + "needs artificial_stress.enabled false (it has "
-                                               "no tensile instability to cure)");
+      s.fail("formulation", std::string(why) +
+                                "needs artificial_stress.enabled false (it has "
+                                "no tensile instability to cure)");
   }
   s.finish();
 }

@@ -321,7 +321,8 @@ void tl_rates(Solver::State& s) {
       hyy -= vol * uijy * cy;
     });
     const double fxx = 1 + hxx, fxy = hxy, fyx = hyx, fyy = 1 + hyy;
-    const double exx = 0.5 * (fxx * fxx + fyx * fyx - 1.0), eyy = 0.5 * (fxy * fxy + fyy * fyy - 1.0);
+    const double exx = 0.5 * (fxx * fxx + fyx * fyx - 1.0),
+                 eyy = 0.5 * (fxy * fxy + fyy * fyy - 1.0);
     const double exy = 0.5 * (fxx * fxy + fyx * fyy);
     const double tr = exx + eyy;
     const double Sxx = s.lame * tr + g2 * exx, Syy = s.lame * tr + g2 * eyy, Sxy = g2 * exy;

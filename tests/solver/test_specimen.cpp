@@ -226,9 +226,9 @@ TEST(ArtificialStress, KnownStates) {
     EXPECT_NEAR(r.yy, yy, 1e-15);
     EXPECT_NEAR(r.xy, xy, 1e-15);
   };
-  near(monaghan_gray_stress(2e3, 0, 0, inv, eps), -eps * 2e3 * inv, 0, 0);  // uniaxial tension x
-  near(monaghan_gray_stress(0, 2e3, 0, inv, eps), 0, -eps * 2e3 * inv, 0);  // ... and y
-  near(monaghan_gray_stress(-2e3, -1e3, 0, inv, eps), 0, 0, 0);             // compression: none
+  near(monaghan_gray_stress(2e3, 0, 0, inv, eps), -eps * 2e3 * inv, 0, 0);     // uniaxial tension x
+  near(monaghan_gray_stress(0, 2e3, 0, inv, eps), 0, -eps * 2e3 * inv, 0);     // ... and y
+  near(monaghan_gray_stress(-2e3, -1e3, 0, inv, eps), 0, 0, 0);                // compression: none
   near(monaghan_gray_stress(2e3, -5e3, 0, inv, eps), -eps * 2e3 * inv, 0, 0);  // mixed
   near(monaghan_gray_stress(1e3, 3e3, 0, inv, eps), -eps * 1e3 * inv, -eps * 3e3 * inv, 0);
   // Pure shear tau: principal +tau along (1, 1)/sqrt 2 (tau > 0) or (1, -1)/sqrt 2 (tau < 0).
@@ -251,10 +251,9 @@ TEST(ArtificialStress, KnownStates) {
 // entered the momentum equation this run gained energy and blew up at t = 0.066 s
 // (docs/VALIDATION.md). First quarter period: measured 1.258 of T/4.
 TEST(SpecimenBench, OscillatingPlateWithKernelCorrectionKeepsItsEnergy) {
-  const Scene sc =
-      load_scene(source("oscillating_plate.json"),
-                 {"stages.0.duration=0.1", "initial_velocity.tip_factor=0.01",
-                  "solver.kernel_correction=true"});
+  const Scene sc = load_scene(source("oscillating_plate.json"),
+                              {"stages.0.duration=0.1", "initial_velocity.tip_factor=0.01",
+                               "solver.kernel_correction=true"});
   Solver s(sc, pipeline::seed(sc, std::nullopt).particles);
   std::vector<double> t, uy, energy;
   SolverHooks hooks;
@@ -308,11 +307,11 @@ TEST(SpecimenBench, OscillatingPlateTotalLagrangianAtTheIssuesAmplitude) {
 // The total-Lagrangian option: the same bits for 1 and 2 threads, and the scenes it refuses.
 TEST(SpecimenSolver, TotalLagrangianIsDeterministicAndRefusesWhatItCannotDo) {
   auto run = [](int threads) {
-    const Scene sc = load_scene(
-        source("oscillating_plate.json"),
-        {"discretisation.spacing=0.004", "boundaries.1.region=[0.197,-0.02,0.21,0.02]",
-         "stages.0.steps=300", "solver.formulation=total_lagrangian",
-         "solver.threads=" + std::to_string(threads)});
+    const Scene sc =
+        load_scene(source("oscillating_plate.json"),
+                   {"discretisation.spacing=0.004", "boundaries.1.region=[0.197,-0.02,0.21,0.02]",
+                    "stages.0.steps=300", "solver.formulation=total_lagrangian",
+                    "solver.threads=" + std::to_string(threads)});
     Solver s(sc, pipeline::seed(sc, std::nullopt).particles);
     s.run({});
     const auto x = s.particles().real(Field::Position, 0);
@@ -325,10 +324,10 @@ TEST(SpecimenSolver, TotalLagrangianIsDeterministicAndRefusesWhatItCannotDo) {
   };
   EXPECT_EQ(run(1), run(2));
   {  // a snapshot restored into a fresh solver continues with the same bits
-    const Scene sc = load_scene(
-        source("oscillating_plate.json"),
-        {"discretisation.spacing=0.004", "boundaries.1.region=[0.197,-0.02,0.21,0.02]",
-         "solver.formulation=total_lagrangian"});
+    const Scene sc =
+        load_scene(source("oscillating_plate.json"),
+                   {"discretisation.spacing=0.004", "boundaries.1.region=[0.197,-0.02,0.21,0.02]",
+                    "solver.formulation=total_lagrangian"});
     const Particles seeded = pipeline::seed(sc, std::nullopt).particles;
     Solver a(sc, seeded), b(sc, seeded), c(sc, seeded);
     for (int k = 0; k < 300; ++k) a.step();
