@@ -50,6 +50,7 @@ struct Solver::State {
   std::vector<double> ax, ay, drho, de, lxx, lxy, lyx, lyy;
   std::vector<double> bxx, bxy, byx, byy;  // kernel correction matrix (SPEC §1, Bonet-Lok)
   std::vector<double> srxx, sryy, srxy;    // sigma / rho^2, cached once per step
+  std::vector<double> sryx;                // kernel correction: sigma L / rho^2 is not symmetric
   std::vector<double> rxx, ryy, rxy;       // Monaghan-Gray artificial stress
   std::vector<double> recv, send;          // the mark split by role: xi_ij = recv_i * send_j
   // Pair cache of one step, parallel to the neighbour list: the kernel gradient factor of each
@@ -93,6 +94,15 @@ struct Solver::State {
   std::vector<StageResult> done;
 
   StepProfile profile;
+
+  // Total Lagrangian (solver.formulation): the initial positions (persistent: x - u is not
+  // bit-exact after many steps), their neighbour list and corrected-gradient matrix L0, and the
+  // Green strain of the last rates pass (for the strain energy).
+  bool tl = false;
+  double lame = 0;  // lambda = K - 2G/3
+  std::vector<double> x0, y0, l0xx, l0xy, l0yx, l0yy, gxx, gyy, gxy;
+  NeighbourSearch nbr0;
+  void tl_reference();
 
   void (*rates)(State&) = nullptr;
   void (*forces)(State&) = nullptr;
@@ -160,15 +170,20 @@ inline void for_each_cached_pair(const Solver::State& s, Index i, F&& f) {
 }
 
 struct PairTensor {
-  double xx, yy, xy;
+  double xx, yy, xy, yx;  // yx = xy unless the kernel correction is on
 };
 
 // sigma_i/rho_i^2 + sigma_j/rho_j^2 - Pi_ij I [+ (R_i + R_j) f_ij^n]: the tensor of the momentum
-// equation (eq. 6) and of the energy equation's pair work.
-template <typename K, bool Visc, bool Art>
+// equation (eq. 6) and of the energy equation's pair work. With the kernel correction the
+// stress terms are sigma_i L_i/rho_i^2 + sigma_j L_j/rho_j^2 (cache_stress_terms): the momentum
+// equation is then the adjoint of the corrected velocity gradient, so the work the forces do is
+// the work the stress update stores (energy conserved), and momentum stays conserved.
+template <typename K, bool Visc, bool Art, bool Corr>
 inline PairTensor pair_tensor(const Solver::State& s, const KernelEval<K>& kern, Index i, Index j,
                               double dx, double dy, double r2, double vijx, double vijy) {
-  PairTensor t{s.srxx[i] + s.srxx[j], s.sryy[i] + s.sryy[j], s.srxy[i] + s.srxy[j]};
+  const double txy = s.srxy[i] + s.srxy[j];
+  PairTensor t{s.srxx[i] + s.srxx[j], s.sryy[i] + s.sryy[j], txy,
+               Corr ? s.sryx[i] + s.sryx[j] : txy};
   if constexpr (Visc) {
     // Monaghan viscosity (eq. 8, typo fixed); it acts as a pressure: -Pi I.
     const double vdotx = vijx * dx + vijy * dy;
@@ -187,6 +202,7 @@ inline PairTensor pair_tensor(const Solver::State& s, const KernelEval<K>& kern,
     t.xx += (s.rxx[i] + s.rxx[j]) * fn;
     t.yy += (s.ryy[i] + s.ryy[j]) * fn;
     t.xy += (s.rxy[i] + s.rxy[j]) * fn;
+    t.yx += (s.rxy[i] + s.rxy[j]) * fn;
   }
   return t;
 }
@@ -196,7 +212,7 @@ inline PairTensor pair_tensor(const Solver::State& s, const KernelEval<K>& kern,
 // pair by pair.
 inline double pair_work(const PairTensor& t, double mw, double vijx, double vijy, double gx,
                         double gy) {
-  return -0.5 * mw * (t.xx * vijx * gx + t.xy * (vijx * gy + vijy * gx) + t.yy * vijy * gy);
+  return -0.5 * mw * (t.xx * vijx * gx + t.xy * vijx * gy + t.yx * vijy * gx + t.yy * vijy * gy);
 }
 
 // Velocity gradient, density rate (eq. 5) and, with the energy equation, its pair part.
@@ -253,9 +269,10 @@ void rates_loop(Solver::State& s) {
       lxy -= vol * vijx * gy;
       lyx -= vol * vijy * gx;
       lyy -= vol * vijy * gy;
+      // The pair work with the plain gradient, as in forces_loop (the correction is in the tensor).
       if constexpr (Energy)
-        de += pair_work(pair_tensor<K, Visc, Art>(s, kern, i, j, dx, dy, r2, vijx, vijy), mw, vijx,
-                        vijy, gx, gy);
+        de += pair_work(pair_tensor<K, Visc, Art, Corr>(s, kern, i, j, dx, dy, r2, vijx, vijy), mw,
+                        vijx, vijy, f * dx, f * dy);
     };
     if constexpr (Corr) {  // the factors are cached already
       for_each_cached_pair(s, i, [&](Index j, double dx, double dy, double f, double w) {
@@ -278,7 +295,7 @@ void rates_loop(Solver::State& s) {
 
 // Momentum (eq. 6): dv_i/dt = sum_j m_j xi_ij (sigma_i/rho_i^2 + sigma_j/rho_j^2 - Pi_ij I
 // [+ (R_i + R_j) f_ij^n]) . grad_i W_ij.
-template <typename K, bool Visc, bool Art, bool Energy>
+template <typename K, bool Visc, bool Art, bool Energy, bool Corr>
 void forces_loop(Solver::State& s) {
   const KernelEval<K> kern(s.h);
   const auto n = static_cast<std::ptrdiff_t>(s.active.size());
@@ -291,10 +308,10 @@ void forces_loop(Solver::State& s) {
       const double r2 = dx * dx + dy * dy;
       const double gx = f * dx, gy = f * dy;
       const double vijx = vxi - s.vx[j], vijy = vyi - s.vy[j];
-      const PairTensor t = pair_tensor<K, Visc, Art>(s, kern, i, j, dx, dy, r2, vijx, vijy);
+      const PairTensor t = pair_tensor<K, Visc, Art, Corr>(s, kern, i, j, dx, dy, r2, vijx, vijy);
       const double mw = s.m[j] * w;
       ax += mw * (t.xx * gx + t.xy * gy);
-      ay += mw * (t.xy * gx + t.yy * gy);
+      ay += mw * (t.yx * gx + t.yy * gy);
       // The same pair work as in rates_loop, with the updated stress: the internal energy is
       // advanced with the mean of the two (second order, like the leapfrog).
       if constexpr (Energy) de += pair_work(t, mw, vijx, vijy, gx, gy);
@@ -305,11 +322,128 @@ void forces_loop(Solver::State& s) {
   }
 }
 
+// ---- Total Lagrangian (solver.formulation "total_lagrangian"; ours, elastic specimens) ------
+// Everything in the initial configuration X (x0, y0): the neighbours, the kernel gradient
+// g_ij = grad_X W(X_ij) and its Bonet-Lok correction L0_i. Deformation gradient
+// F_i = I - sum_j V0_j u_ij (x) L0_i g_ij, Green strain E = (F^T F - I)/2, Saint Venant-Kirchhoff
+// S = lambda tr(E) I + 2G E (plane strain), first Piola-Kirchhoff P = F S, and the momentum
+// equation a_i = sum_j m_j (P_i L0_i + P_j L0_j) g_ij / rho0^2, the adjoint of F's rate: the forces
+// derive from the strain energy sum_i V0_i W(E_i), so the leapfrog keeps the energy. No tensile
+// instability: the neighbours and the kernel never change (as SPHinXsys's solid dynamics).
+
+// Calls f(j, dX, dY, r2, w) for each initial neighbour j of i inside the support.
+template <typename K, typename F>
+inline void for_each_initial_pair(const Solver::State& s, const KernelEval<K>& kern, Index i,
+                                  F&& f) {
+  const double xi = s.x0[i], yi = s.y0[i], ri = s.recv[i];
+  for (const Index j : s.nbr0.list().of(i)) {
+    const double dx = xi - s.x0[j], dy = yi - s.y0[j];
+    const double r2 = dx * dx + dy * dy;
+    if (r2 >= kern.support2) continue;
+    const double w = ri * s.send[j];
+    if (w == 0.0) continue;
+    f(j, dx, dy, r2, w);
+  }
+}
+
+// F, E, the Cauchy stress (for the output, the history and the blow-up check), rho = rho0 / J,
+// and P L0 / rho0^2 in the stress cache (srxx, srxy, sryx, sryy).
+template <typename K>
+void tl_rates(Solver::State& s) {
+  const KernelEval<K> kern(s.h);
+  const auto n = static_cast<std::ptrdiff_t>(s.active.size());
+  const double inv = 1.0 / (s.rho0 * s.rho0), g2 = 2.0 * s.G;
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t k = 0; k < n; ++k) {
+    const Index i = s.active[k];
+    const double bxx = s.l0xx[i], bxy = s.l0xy[i], byx = s.l0yx[i], byy = s.l0yy[i];
+    const double uxi = s.ux[i], uyi = s.uy[i];
+    double hxx = 0, hxy = 0, hyx = 0, hyy = 0;
+    int links = 0;
+    for_each_initial_pair(s, kern, i, [&](Index j, double dx, double dy, double r2, double w) {
+      ++links;
+      const double f = kern.grad_factor(std::sqrt(r2));
+      const double gx = f * dx, gy = f * dy;
+      const double cx = bxx * gx + bxy * gy, cy = byx * gx + byy * gy;
+      const double vol = w * s.m[j] / s.rho0;
+      const double uijx = uxi - s.ux[j], uijy = uyi - s.uy[j];
+      hxx -= vol * uijx * cx;
+      hxy -= vol * uijx * cy;
+      hyx -= vol * uijy * cx;
+      hyy -= vol * uijy * cy;
+    });
+    const double fxx = 1 + hxx, fxy = hxy, fyx = hyx, fyy = 1 + hyy;
+    const double exx = 0.5 * (fxx * fxx + fyx * fyx - 1.0),
+                 eyy = 0.5 * (fxy * fxy + fyy * fyy - 1.0);
+    const double exy = 0.5 * (fxx * fxy + fyx * fyy);
+    const double tr = exx + eyy;
+    const double Sxx = s.lame * tr + g2 * exx, Syy = s.lame * tr + g2 * eyy, Sxy = g2 * exy;
+    const double Szz = s.lame * tr;
+    const double pxx = fxx * Sxx + fxy * Sxy, pxy = fxx * Sxy + fxy * Syy;
+    const double pyx = fyx * Sxx + fyy * Sxy, pyy = fyx * Sxy + fyy * Syy;
+    const double J = fxx * fyy - fxy * fyx;
+    s.sxx[i] = (pxx * fxx + pxy * fxy) / J;
+    s.syy[i] = (pyx * fyx + pyy * fyy) / J;
+    s.sxy[i] = (pxx * fyx + pxy * fyy) / J;
+    s.szz[i] = Szz / J;
+    s.rho[i] = s.rho0 / J;
+    s.srxx[i] = (pxx * bxx + pxy * byx) * inv;
+    s.srxy[i] = (pxx * bxy + pxy * byy) * inv;
+    s.sryx[i] = (pyx * bxx + pyy * byx) * inv;
+    s.sryy[i] = (pyx * bxy + pyy * byy) * inv;
+    s.gxx[i] = exx, s.gyy[i] = eyy, s.gxy[i] = exy;
+    s.isolated[i] = links == 0;
+  }
+}
+
+template <typename K>
+void tl_forces(Solver::State& s) {
+  const KernelEval<K> kern(s.h);
+  const auto n = static_cast<std::ptrdiff_t>(s.active.size());
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t k = 0; k < n; ++k) {
+    const Index i = s.active[k];
+    double ax = 0, ay = 0;
+    for_each_initial_pair(s, kern, i, [&](Index j, double dx, double dy, double r2, double w) {
+      const double f = kern.grad_factor(std::sqrt(r2));
+      const double gx = f * dx, gy = f * dy;
+      const double mw = s.m[j] * w;
+      ax += mw * ((s.srxx[i] + s.srxx[j]) * gx + (s.srxy[i] + s.srxy[j]) * gy);
+      ay += mw * ((s.sryx[i] + s.sryx[j]) * gx + (s.sryy[i] + s.sryy[j]) * gy);
+    });
+    s.ax[i] = ax;
+    s.ay[i] = ay;
+  }
+}
+
+// L0 from the initial configuration (once; and after a restore).
+template <typename K>
+void tl_correction(Solver::State& s) {
+  const KernelEval<K> kern(s.h);
+  const auto n = static_cast<std::ptrdiff_t>(s.p.size());
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t i = 0; i < n; ++i) {
+    double mxx = 0, mxy = 0, myx = 0, myy = 0;
+    for_each_initial_pair(s, kern, static_cast<Index>(i),
+                          [&](Index j, double dx, double dy, double r2, double w) {
+                            const double f = kern.grad_factor(std::sqrt(r2)) * w * s.m[j] / s.rho0;
+                            mxx -= f * dx * dx;
+                            mxy -= f * dx * dy;
+                            myx -= f * dy * dx;
+                            myy -= f * dy * dy;
+                          });
+    const double det = mxx * myy - mxy * myx;
+    double bxx = 1, bxy = 0, byx = 0, byy = 1;
+    if (std::abs(det) > 1e-3) bxx = myy / det, bxy = -mxy / det, byx = -myx / det, byy = mxx / det;
+    s.l0xx[i] = bxx, s.l0xy[i] = bxy, s.l0yx[i] = byx, s.l0yy[i] = byy;
+  }
+}
+
 // The one place scene features become template arguments.
 template <typename K, bool Visc, bool Energy, bool Corr, bool Art>
 void set_loops(Solver::State& s) {
   s.rates = &rates_loop<K, Visc, Energy, Corr, Art>;
-  s.forces = &forces_loop<K, Visc, Art, Energy>;
+  s.forces = &forces_loop<K, Visc, Art, Energy, Corr>;
 }
 
 // Turns the runtime flags into template arguments, one at a time.
@@ -412,8 +546,11 @@ Solver::Solver(const Scene& scene, Particles particles) : s_(std::make_unique<St
   for (auto* v : {&s.ax, &s.ay, &s.drho, &s.de, &s.lxx, &s.lxy, &s.lyx, &s.lyy, &s.srxx, &s.sryy,
                   &s.srxy, &s.recv, &s.send})
     v->assign(n, 0.0);
-  if (sol.kernel_correction)
-    for (auto* v : {&s.bxx, &s.bxy, &s.byx, &s.byy}) v->assign(n, 0.0);
+  if (sol.kernel_correction) {
+    // The identity until a rates pass computes it (held particles keep it: they send sigma).
+    for (auto* v : {&s.bxx, &s.byy}) v->assign(n, 1.0);
+    for (auto* v : {&s.bxy, &s.byx, &s.sryx}) v->assign(n, 0.0);
+  }
   if (sol.artificial_stress)
     for (auto* v : {&s.rxx, &s.ryy, &s.rxy}) v->assign(n, 0.0);
   s.held.assign(n, 0);
@@ -451,8 +588,22 @@ Solver::Solver(const Scene& scene, Particles particles) : s_(std::make_unique<St
   s.fracture = sol.fracture;  // for step() outside of stages; each stage sets its own
   s.refresh_lists();
   s.nbr.build(s.x, s.y, std::sqrt(s.support2), s.skin);
-  // Accelerations of the initial state, for the first half kick (the rates loop fills the
-  // pair cache the forces loop reads; dt is 0, so nothing is advanced).
+  if (sol.formulation == Formulation::TotalLagrangian) {
+    s.tl = true;
+    s.lame = s.K - 2.0 * s.G / 3.0;
+    for (auto* v : {&s.l0xx, &s.l0xy, &s.l0yx, &s.l0yy, &s.gxx, &s.gyy, &s.gxy, &s.sryx})
+      v->assign(n, 0.0);
+    s.x0.resize(n), s.y0.resize(n);
+    for (std::size_t i = 0; i < n; ++i) s.x0[i] = s.x[i] - s.ux[i], s.y0[i] = s.y[i] - s.uy[i];
+    if (scene.discretisation.kernel == KernelKind::CubicSpline)
+      s.rates = &tl_rates<CubicSpline>, s.forces = &tl_forces<CubicSpline>;
+    else
+      s.rates = &tl_rates<WendlandC2>, s.forces = &tl_forces<WendlandC2>;
+    s.tl_reference();
+  }
+  // Accelerations of the initial state, for the first half kick: the rates loop fills the pair
+  // cache the forces loop reads (total Lagrangian: the stress of the initial displacement, 0
+  // for a fresh seed); dt is 0, so nothing is advanced.
   s.rates(s);
   s.cache_stress_terms();
   s.forces(s);
@@ -460,6 +611,14 @@ Solver::Solver(const Scene& scene, Particles particles) : s_(std::make_unique<St
 }
 
 Solver::~Solver() = default;
+
+void Solver::State::tl_reference() {
+  nbr0.build(x0, y0, std::sqrt(support2), 0.0);
+  if (scene.discretisation.kernel == KernelKind::CubicSpline)
+    tl_correction<CubicSpline>(*this);
+  else
+    tl_correction<WendlandC2>(*this);
+}
 
 // The mark split by role, and the lists of particles each loop visits. Called when states
 // change (fracture, excavation), not every step.
@@ -560,6 +719,7 @@ void Solver::State::update_neighbours() {
 }
 
 void Solver::State::update_stress() {
+  if (tl) return;  // total Lagrangian: the stress follows from F (tl_rates)
   const auto n = static_cast<std::ptrdiff_t>(active.size());
   const bool energy = scene.solver.eos == EquationOfState::MieGruneisen;
   const double g2 = 2.0 * G;
@@ -616,22 +776,25 @@ void Solver::State::check_fracture() {
 }
 
 void Solver::State::cache_stress_terms() {
+  if (tl) return;  // total Lagrangian: tl_rates fills the cache with P L0 / rho0^2
   const auto n = static_cast<std::ptrdiff_t>(p.size());
   const bool art = scene.solver.artificial_stress;
+  const bool corr = scene.solver.kernel_correction;
 #pragma omp parallel for schedule(static)
   for (std::ptrdiff_t i = 0; i < n; ++i) {
     const double inv = 1.0 / (rho[i] * rho[i]);
-    srxx[i] = sxx[i] * inv, sryy[i] = syy[i] * inv, srxy[i] = sxy[i] * inv;
+    if (corr) {  // sigma L / rho^2, the adjoint of the corrected velocity gradient (pair_tensor)
+      srxx[i] = (sxx[i] * bxx[i] + sxy[i] * byx[i]) * inv;
+      srxy[i] = (sxx[i] * bxy[i] + sxy[i] * byy[i]) * inv;
+      sryx[i] = (sxy[i] * bxx[i] + syy[i] * byx[i]) * inv;
+      sryy[i] = (sxy[i] * bxy[i] + syy[i] * byy[i]) * inv;
+    } else {
+      srxx[i] = sxx[i] * inv, sryy[i] = syy[i] * inv, srxy[i] = sxy[i] * inv;
+    }
     if (art) {
       // Monaghan-Gray: R = -eps sigma'/rho^2 on the tensile principal components, rotated back.
-      const double c = 0.5 * (sxx[i] + syy[i]), r = std::hypot(0.5 * (sxx[i] - syy[i]), sxy[i]);
-      const double th = 0.5 * std::atan2(2.0 * sxy[i], sxx[i] - syy[i]);
-      const double s1 = c + r, s2 = c - r;
-      const double r1 = s1 > 0 ? -art_eps * s1 * inv : 0.0, r2 = s2 > 0 ? -art_eps * s2 * inv : 0.0;
-      const double cs = std::cos(th), sn = std::sin(th);
-      rxx[i] = r1 * cs * cs + r2 * sn * sn;
-      ryy[i] = r1 * sn * sn + r2 * cs * cs;
-      rxy[i] = (r1 - r2) * cs * sn;
+      const ArtificialStress a = monaghan_gray_stress(sxx[i], syy[i], sxy[i], inv, art_eps);
+      rxx[i] = a.xx, ryy[i] = a.yy, rxy[i] = a.xy;
     }
   }
 }
@@ -1008,7 +1171,19 @@ HistoryRow Solver::history_row(const std::string& stage) const {
   r.convergence = convergence(s);
   std::vector<std::uint8_t> moving(s.p.size());
   for (std::size_t i = 0; i < s.p.size(); ++i) moving[i] = !s.held[i] && s.xi[i] != 0.0;
-  r.strain_energy = detail::strain_energy(s.m, s.rho, s.sxx, s.syy, s.szz, s.sxy, s.K, s.G, moving);
+  if (s.tl) {  // Saint Venant-Kirchhoff: V0 (lambda/2 tr(E)^2 + G E:E), the energy F derives from
+    double w = 0.0;  // serial: the same sum for any thread count
+    for (std::size_t i = 0; i < s.p.size(); ++i) {
+      if (!moving[i]) continue;
+      const double tr = s.gxx[i] + s.gyy[i];
+      const double ee = s.gxx[i] * s.gxx[i] + s.gyy[i] * s.gyy[i] + 2.0 * s.gxy[i] * s.gxy[i];
+      w += s.m[i] / s.rho0 * (0.5 * s.lame * tr * tr + s.G * ee);
+    }
+    r.strain_energy = w;
+  } else {
+    r.strain_energy =
+        detail::strain_energy(s.m, s.rho, s.sxx, s.syy, s.szz, s.sxy, s.K, s.G, moving);
+  }
   if (!s.bc.empty()) r.regions = s.bc.read(s.m, s.ax, s.ay, s.ux, s.uy, s.xi);
   return r;
 }
@@ -1062,6 +1237,8 @@ SolverSnapshot Solver::snapshot() const {
   SolverSnapshot c;
   c.particles = s.p;
   c.ax = s.ax, c.ay = s.ay, c.isolated = s.isolated, c.prescribed = s.prescribed;
+  c.bxx = s.bxx, c.bxy = s.bxy, c.byx = s.byx, c.byy = s.byy;
+  c.reference_x = s.x0, c.reference_y = s.y0;
   const auto bx = s.nbr.built_x(), by = s.nbr.built_y();
   c.neighbour_x.assign(bx.begin(), bx.end()), c.neighbour_y.assign(by.begin(), by.end());
   c.step = s.step, c.time = s.time, c.dt = s.dt, c.fixed_dt = s.fixed_dt;
@@ -1088,6 +1265,11 @@ void Solver::restore(const SolverSnapshot& c) {
   need(c.ax.size() == n && c.ay.size() == n && c.isolated.size() == n && c.prescribed.size() == n &&
            c.neighbour_x.size() == n && c.neighbour_y.size() == n,
        "per-particle arrays of the wrong length");
+  need(c.bxx.size() == s.bxx.size() && c.bxy.size() == s.bxx.size() &&
+           c.byx.size() == s.bxx.size() && c.byy.size() == s.bxx.size(),
+       "kernel correction arrays of the wrong length");
+  need(c.reference_x.size() == s.x0.size() && c.reference_y.size() == s.x0.size(),
+       "total-Lagrangian reference positions of the wrong length");
   need(c.ramp_sxx.size() == c.ramp.size() && c.ramp_syy.size() == c.ramp.size() &&
            c.ramp_szz.size() == c.ramp.size() && c.ramp_sxy.size() == c.ramp.size(),
        "excavation ramp arrays of different lengths");
@@ -1114,6 +1296,8 @@ void Solver::restore(const SolverSnapshot& c) {
     }
   }
   s.ax = c.ax, s.ay = c.ay, s.isolated = c.isolated, s.prescribed = c.prescribed;
+  s.bxx = c.bxx, s.bxy = c.bxy, s.byx = c.byx, s.byy = c.byy;
+  s.x0 = c.reference_x, s.y0 = c.reference_y;
   s.nbr.build(c.neighbour_x, c.neighbour_y, std::sqrt(s.support2), s.skin);
   s.step = c.step, s.time = c.time, s.dt = c.dt, s.fixed_dt = c.fixed_dt;
   s.tensile = c.tensile, s.shear = c.shear;
@@ -1128,6 +1312,10 @@ void Solver::restore(const SolverSnapshot& c) {
   s.resumed = true;
   s.refresh_lists();       // active and drifting particles, mark roles
   s.cache_stress_terms();  // sigma / rho^2 as the last step left them
+  if (s.tl) {
+    s.tl_reference();  // the initial neighbours and L0, from the stored initial positions
+    s.rates(s);        // F, the stress and P L0 / rho0^2 from the restored displacement
+  }
 }
 
 }  // namespace ikspes

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "ikspes/checkpoint.hpp"
 #include "ikspes/solver.hpp"
 #include "input_error.hpp"
 #include "pipeline.hpp"
@@ -214,6 +215,150 @@ TEST(SpecimenBench, OscillatingPlateShort) {
   EXPECT_GT(*std::max_element(uy.begin(), uy.end()), 0.01);  // it swung up ...
   EXPECT_EQ(specimen::zero_crossings(t, uy).size(), 1u);     // ... and back down through zero
   EXPECT_LT(specimen::relative_spread(energy), 0.01);
+}
+
+// The Monaghan-Gray artificial stress for known stress states (tension positive): only the
+// tensile principal stresses act, with -eps sigma_k / rho^2, in their own directions.
+TEST(ArtificialStress, KnownStates) {
+  const double eps = 0.3, inv = 1.0 / (1000.0 * 1000.0);
+  auto near = [](const ArtificialStress& r, double xx, double yy, double xy) {
+    EXPECT_NEAR(r.xx, xx, 1e-15);
+    EXPECT_NEAR(r.yy, yy, 1e-15);
+    EXPECT_NEAR(r.xy, xy, 1e-15);
+  };
+  near(monaghan_gray_stress(2e3, 0, 0, inv, eps), -eps * 2e3 * inv, 0, 0);     // uniaxial tension x
+  near(monaghan_gray_stress(0, 2e3, 0, inv, eps), 0, -eps * 2e3 * inv, 0);     // ... and y
+  near(monaghan_gray_stress(-2e3, -1e3, 0, inv, eps), 0, 0, 0);                // compression: none
+  near(monaghan_gray_stress(2e3, -5e3, 0, inv, eps), -eps * 2e3 * inv, 0, 0);  // mixed
+  near(monaghan_gray_stress(1e3, 3e3, 0, inv, eps), -eps * 1e3 * inv, -eps * 3e3 * inv, 0);
+  // Pure shear tau: principal +tau along (1, 1)/sqrt 2 (tau > 0) or (1, -1)/sqrt 2 (tau < 0).
+  const double t = 4e3, k = -eps * t * inv / 2;
+  near(monaghan_gray_stress(0, 0, t, inv, eps), k, k, k);
+  near(monaghan_gray_stress(0, 0, -t, inv, eps), k, k, -k);
+  // Uniaxial tension s along n at 30 degrees (sigma = s n n): R = -eps s n n / rho^2, and a
+  // compression along the other axis does not change it.
+  const double s = 5e3, c = std::cos(std::numbers::pi / 6), n = std::sin(std::numbers::pi / 6);
+  for (const double q : {0.0, -7e3}) {
+    const double sxx = s * c * c + q * n * n, syy = s * n * n + q * c * c, sxy = (s - q) * c * n;
+    near(monaghan_gray_stress(sxx, syy, sxy, inv, eps), -eps * s * inv * c * c,
+         -eps * s * inv * n * n, -eps * s * inv * c * n);
+  }
+}
+
+// The plate with the kernel correction (the example's resolution, V_f = 0.01, 0.1 s, past the
+// first extremum): the momentum equation is the adjoint of the corrected velocity gradient, so
+// with viscosity off the total energy is kept (measured spread 0.18 %). Before the correction
+// entered the momentum equation this run gained energy and blew up at t = 0.066 s
+// (docs/VALIDATION.md). First quarter period: measured 1.258 of T/4.
+TEST(SpecimenBench, OscillatingPlateWithKernelCorrectionKeepsItsEnergy) {
+  const Scene sc = load_scene(source("oscillating_plate.json"),
+                              {"stages.0.duration=0.1", "initial_velocity.tip_factor=0.01",
+                               "solver.kernel_correction=true"});
+  Solver s(sc, pipeline::seed(sc, std::nullopt).particles);
+  std::vector<double> t, uy, energy;
+  SolverHooks hooks;
+  hooks.history = [&](const HistoryRow& r) {
+    if (!t.empty() && r.time <= t.back()) return;
+    t.push_back(r.time);
+    uy.push_back(r.regions[1].uy);
+    energy.push_back(r.kinetic_energy + r.strain_energy);
+  };
+  s.run(hooks);
+  EXPECT_NEAR(s.time(), 0.1, 1e-4);
+  const auto& m = sc.material;
+  const double T =
+      specimen::thin_plate_period(m.youngs_modulus, m.poisson_ratio, m.density, 0.02, 0.2, 1.875);
+  const double quarter = specimen::first_extremum(t, uy);
+  EXPECT_GT(quarter / (0.25 * T), 1.0);
+  EXPECT_LT(quarter / (0.25 * T), 1.4);
+  EXPECT_LT(specimen::relative_spread(energy), 0.005);
+}
+
+// Issue 8's beam (V_f = 0.05, tip swing 0.56 L, root strains near 10 %) with the total-Lagrangian
+// option for 0.1 s, past the first extremum: no tensile instability, and the strain energy the
+// forces derive from plus the kinetic energy is kept (measured spread below 1e-5 over 1 s;
+// the updated-Lagrangian scheme clumps at the root and blows up, docs/VALIDATION.md). First
+// quarter period: measured 1.070 of T/4.
+TEST(SpecimenBench, OscillatingPlateTotalLagrangianAtTheIssuesAmplitude) {
+  const Scene sc = load_scene(source("oscillating_plate.json"),
+                              {"stages.0.duration=0.1", "solver.formulation=total_lagrangian"});
+  EXPECT_EQ(sc.solver.formulation, Formulation::TotalLagrangian);
+  Solver s(sc, pipeline::seed(sc, std::nullopt).particles);
+  std::vector<double> t, uy, energy;
+  SolverHooks hooks;
+  hooks.history = [&](const HistoryRow& r) {
+    if (!t.empty() && r.time <= t.back()) return;
+    t.push_back(r.time);
+    uy.push_back(r.regions[1].uy);
+    energy.push_back(r.kinetic_energy + r.strain_energy);
+  };
+  s.run(hooks);
+  EXPECT_NEAR(s.time(), 0.1, 1e-4);
+  const auto& m = sc.material;
+  const double T =
+      specimen::thin_plate_period(m.youngs_modulus, m.poisson_ratio, m.density, 0.02, 0.2, 1.875);
+  const double quarter = specimen::first_extremum(t, uy);
+  EXPECT_GT(quarter / (0.25 * T), 1.0);
+  EXPECT_LT(quarter / (0.25 * T), 1.1);
+  EXPECT_GT(*std::max_element(uy.begin(), uy.end()), 0.1);  // a large swing (0.56 L)
+  EXPECT_LT(specimen::relative_spread(energy), 1e-4);
+}
+
+// The total-Lagrangian option: the same bits for 1 and 2 threads, and the scenes it refuses.
+TEST(SpecimenSolver, TotalLagrangianIsDeterministicAndRefusesWhatItCannotDo) {
+  auto run = [](int threads) {
+    const Scene sc =
+        load_scene(source("oscillating_plate.json"),
+                   {"discretisation.spacing=0.004", "boundaries.1.region=[0.197,-0.02,0.21,0.02]",
+                    "stages.0.steps=300", "solver.formulation=total_lagrangian",
+                    "solver.threads=" + std::to_string(threads)});
+    Solver s(sc, pipeline::seed(sc, std::nullopt).particles);
+    s.run({});
+    const auto x = s.particles().real(Field::Position, 0);
+    const auto y = s.particles().real(Field::Position, 1);
+    const auto sxy = s.particles().real(Field::Stress, kXY);
+    std::vector<double> all(x.begin(), x.end());
+    all.insert(all.end(), y.begin(), y.end());
+    all.insert(all.end(), sxy.begin(), sxy.end());
+    return all;
+  };
+  EXPECT_EQ(run(1), run(2));
+  {  // a snapshot restored into a fresh solver continues with the same bits
+    const Scene sc =
+        load_scene(source("oscillating_plate.json"),
+                   {"discretisation.spacing=0.004", "boundaries.1.region=[0.197,-0.02,0.21,0.02]",
+                    "solver.formulation=total_lagrangian"});
+    const Particles seeded = pipeline::seed(sc, std::nullopt).particles;
+    Solver a(sc, seeded), b(sc, seeded), c(sc, seeded);
+    for (int k = 0; k < 300; ++k) a.step();
+    for (int k = 0; k < 150; ++k) b.step();
+    c.restore(b.snapshot());
+    for (int k = 0; k < 150; ++k) c.step();
+    const auto xa = a.particles().real(Field::Position, 1);
+    const auto xc = c.particles().real(Field::Position, 1);
+    EXPECT_TRUE(std::equal(xa.begin(), xa.end(), xc.begin()));
+    EXPECT_EQ(a.dt(), c.dt());
+  }
+  const std::string plate = R"({"domain": {"kind": "specimen", "size": [0.2, 0.02]},
+    "discretisation": {"spacing": 0.002},
+    "solver": {"formulation": "total_lagrangian", "fracture": {"enabled": false},
+               "artificial_viscosity": {"alpha": 0, "beta": 0}},
+    "boundaries": [{"name": "clamp", "region": [-1, -1, -0.09, 1]}]})";
+  EXPECT_NO_THROW(parse(plate));
+  EXPECT_THAT(input_error([] { parse(R"({"solver": {"formulation": "total_lagrangian"}})"); }),
+              HasSubstr("t.json: solver.formulation: \"total_lagrangian\" is for elastic "
+                        "specimens only: needs domain.kind \"specimen\""));
+  EXPECT_THAT(input_error([&] { parse(plate, {"solver.fracture.enabled=true"}); }),
+              HasSubstr("solver.formulation: \"total_lagrangian\" is for elastic specimens only: "
+                        "needs fracture.enabled false"));
+  EXPECT_THAT(input_error([&] { parse(plate, {"solver.artificial_viscosity.alpha=1"}); }),
+              HasSubstr("has no artificial viscosity"));
+  EXPECT_THAT(input_error([&] { parse(plate, {"solver.artificial_stress.enabled=true"}); }),
+              HasSubstr("needs artificial_stress.enabled false"));
+  EXPECT_THAT(input_error([&] { parse(plate, {"in_situ_stress.sxx=1e6"}); }),
+              HasSubstr("needs in_situ_stress 0"));
+  EXPECT_THAT(input_error([&] { parse(plate, {"solver.formulation=lagrangian"}); }),
+              HasSubstr("solver.formulation"));
 }
 
 namespace {
