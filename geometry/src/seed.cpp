@@ -680,13 +680,25 @@ Particles seed_particles(const Scene& scene, const GeometrySet& geometry, SeedCo
   Particles parts(n);  // zero-filled: velocity, displacement, energy, mode none, state intact
   const auto px = parts.real(Field::Position, 0), py = parts.real(Field::Position, 1);
   NodeIndex node(p.interior(), kNoParticle);
+  // discretisation.jitter: each rock lattice node moves by j dx u, u uniform in [-1, 1) per
+  // coordinate, x then y, node by node in row order (a node that gave way to a wall layer
+  // draws too, so the stream does not depend on the wall layers). Below 1/2 a particle stays
+  // inside its own cell: the tunnel and fissure tests below (one node of slack) still find it.
+  // Boundary layers and wall layers are not perturbed; volumes stay the cell area.
+  const double jit = scene.discretisation.jitter * p.dx;
+  StrengthRng jitter_rng(scene.discretisation.jitter_seed);
   std::size_t k = 0;
   for (long j = 0; j < p.ny; ++j)
     for (long i = 0; i < p.nx; ++i) {
       const auto q = static_cast<std::size_t>(j * p.nx + i);
+      double ox = 0.0, oy = 0.0;
+      if (jit > 0.0) {
+        ox = jit * (2.0 * jitter_rng.uniform() - 1.0);
+        oy = jit * (2.0 * jitter_rng.uniform() - 1.0);
+      }
       if (dropped[q]) continue;
       node[q] = k;
-      px[k] = p.x(i, j), py[k] = p.y(j);
+      px[k] = p.x(i, j) + ox, py[k] = p.y(j) + oy;
       ++k;
     }
   const std::size_t first_wall = k;

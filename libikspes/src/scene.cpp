@@ -350,6 +350,9 @@ void read_discretisation(Section s, Scene& sc) {
   }
   s.set_resolved("boundary_layers", d.boundary_layers);
   d.wall_layers = static_cast<int>(s.integer("wall_layers", 0, "", 0, 100));
+  // Below 1/2 every particle stays inside its own lattice cell (no two can meet).
+  d.jitter = s.number("jitter", 0.0, "dx", Range{0.0, 0.5, false, true});
+  d.jitter_seed = s.unsigned_integer("jitter_seed", 3);
   s.finish();
 }
 

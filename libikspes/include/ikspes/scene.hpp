@@ -39,9 +39,11 @@ struct DiscretisationSpec {
   double spacing = 0.5;  // particle spacing dx [m]
   Lattice lattice = Lattice::Square;
   KernelKind kernel = KernelKind::CubicSpline;
-  double smoothing_ratio = 1.3;  // h / dx
-  int boundary_layers = 3;       // layers outside the model; >= kernel support 2h / dx
-  int wall_layers = 0;           // layers of particles that follow each tunnel outline, each side
+  double smoothing_ratio = 1.3;   // h / dx
+  int boundary_layers = 3;        // layers outside the model; >= kernel support 2h / dx
+  int wall_layers = 0;            // layers of particles that follow each tunnel outline, each side
+  double jitter = 0.0;            // random lattice perturbation, fraction of dx per coordinate
+  std::uint64_t jitter_seed = 3;  // seed of the jitter stream (xoshiro256**, like the strengths)
   double smoothing_length() const { return smoothing_ratio * spacing; }
   double support_radius() const { return 2.0 * smoothing_length(); }
 };
