@@ -11,3 +11,7 @@ target_link_libraries(ikspes-bench-solver PRIVATE ikspes_geometry ikspes_flags)
 add_executable(ikspes-bench-specimen specimen_bench.cpp)
 target_link_libraries(ikspes-bench-specimen PRIVATE ikspes_cli ikspes_flags)
 target_compile_definitions(ikspes-bench-specimen PRIVATE IKSPES_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(ikspes-bench-stability stability_bench.cpp)
+target_link_libraries(ikspes-bench-stability PRIVATE ikspes_cli ikspes_flags)
+target_compile_definitions(ikspes-bench-stability PRIVATE IKSPES_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

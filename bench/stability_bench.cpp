@@ -1,0 +1,204 @@
+// Stability stress tests of issue 5 (docs/VALIDATION.md "Stability stress tests"):
+//
+//   ikspes-bench-stability insitu [SCENE] [--steps N] [--set KEY=VALUE]...
+//   ikspes-bench-stability tensile RUN_DIR
+//
+// insitu (default scene examples/kirsch.json): the un-excavated in-situ state, run for N steps
+// (default 50 000) as one "run" stage without damping and without excavation. Every history
+// row it measures the largest speed and the largest relative stress change of any rock particle,
+// |sigma_i(t) - sigma_i(0)| / |sigma_i(0)| (Frobenius norms of xx, yy, xy, zz), and prints the
+// maxima over the run. The scene's stages are replaced; --set after them still applies (e.g.
+// --set stages.0.damping.kind=local).
+// tensile: every frame of a run folder (frames.csv): the tensile zone (intact particles whose
+// largest in-plane principal stress, tension positive, is > 0), its size, its largest tension
+// and tensile strain (from the stress change since the first frame), and the smallest distance
+// between two of its particles over dx (the tensile instability clumps particles: below 0.5).
+// Not part of the tests: minutes per run.
+#include <omp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "ikspes/error.hpp"
+#include "ikspes/io/vtk_files.hpp"
+#include "ikspes/solver.hpp"
+#include "pipeline.hpp"
+#include "specimen.hpp"
+
+using namespace ikspes;
+
+namespace {
+
+double norm4(double xx, double yy, double xy, double zz) {
+  return std::sqrt(xx * xx + yy * yy + 2 * xy * xy + zz * zz);
+}
+
+int insitu(const Scene& sc) {
+  auto seeded = pipeline::seed(sc, std::nullopt);
+  Solver solver(sc, std::move(seeded.particles));
+  const Particles& p = solver.particles();
+  const std::size_t n = p.size();
+  std::vector<std::size_t> rock;
+  for (std::size_t i = 0; i < n; ++i)
+    if (p.state(i) == ParticleState::Intact || p.state(i) == ParticleState::Tunnel)
+      rock.push_back(i);
+  std::vector<double> s0(4 * n);
+  for (int c = 0; c < 4; ++c) {
+    const auto s = p.real(Field::Stress, c);
+    std::copy(s.begin(), s.end(), s0.begin() + c * n);
+  }
+  const auto sxx = p.real(Field::Stress, kXX), syy = p.real(Field::Stress, kYY);
+  const auto sxy = p.real(Field::Stress, kXY), szz = p.real(Field::Stress, kZZ);
+  double max_v = 0.0, max_rel = 0.0, last_rel = 0.0;
+  long step_v = 0, step_rel = 0, rows = 0;
+  const double vref = solver.reference_speed();
+  SolverHooks hooks;
+  hooks.history = [&](const HistoryRow& r) {
+    double rel = 0.0;
+    for (const std::size_t i : rock) {
+      const double d =
+          norm4(sxx[i] - s0[i], syy[i] - s0[n + i], sxy[i] - s0[3 * n + i], szz[i] - s0[2 * n + i]);
+      const double ref = norm4(s0[i], s0[n + i], s0[3 * n + i], s0[2 * n + i]);
+      rel = std::max(rel, d / ref);
+    }
+    if (r.max_speed > max_v) max_v = r.max_speed, step_v = r.step;
+    if (rel > max_rel) max_rel = rel, step_rel = r.step;
+    last_rel = rel;
+    if (rows++ % 500 == 0)
+      std::printf("  step %6ld: max|v| %.3e m/s, max relative stress change %.3e\n", r.step,
+                  r.max_speed, rel);
+  };
+  const auto t0 = std::chrono::steady_clock::now();
+  std::string blowup;
+  try {
+    solver.run(hooks);
+  } catch (const BlowUpError& e) {
+    blowup = e.what();
+  }
+  const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("insitu: %s\n", sc.source.c_str());
+  if (!blowup.empty()) std::printf("  BLOW-UP: %s\n", blowup.c_str());
+  std::printf("  particles %zu (rock %zu), steps %ld, simulated %.4g s, wall %.1f s, %d threads\n",
+              n, rock.size(), solver.step_count(), solver.time(), sec, omp_get_max_threads());
+  std::printf("  max|v| over the run %.3e m/s (step %ld) = %.3e v_ref (v_ref %.3f m/s)\n", max_v,
+              step_v, max_v / vref, vref);
+  std::printf("  max relative stress change over the run %.3e (step %ld); at the end %.3e\n",
+              max_rel, step_rel, last_rel);
+  return blowup.empty() ? 0 : 1;
+}
+
+struct FrameRef {
+  std::string file;
+  long step = 0;
+  std::string stage;
+};
+
+std::vector<FrameRef> frames_of(const std::filesystem::path& dir) {
+  std::ifstream in(dir / "frames.csv");
+  if (!in) throw InputError((dir / "frames.csv").string() + ": cannot open");
+  std::vector<FrameRef> out;
+  std::string line;
+  std::getline(in, line);  // header: file,step,time,stage,in_pvd
+  while (std::getline(in, line)) {
+    std::stringstream ls(line);
+    FrameRef f;
+    std::string step, time;
+    std::getline(ls, f.file, ',');
+    std::getline(ls, step, ',');
+    std::getline(ls, time, ',');
+    std::getline(ls, f.stage, ',');
+    f.step = std::stol(step);
+    out.push_back(f);
+  }
+  return out;
+}
+
+int tensile(const std::filesystem::path& dir) {
+  const Scene sc = load_scene((dir / "scene.json").string(), {});
+  const double dx = sc.discretisation.spacing, E = sc.material.youngs_modulus,
+               nu = sc.material.poisson_ratio;
+  const auto frames = frames_of(dir);
+  if (frames.empty()) throw InputError((dir / "frames.csv").string() + ": no frame");
+  const Particles first = io::read_particles_vtu(dir / frames.front().file);
+  std::printf("tensile zone of %s (dx %.4g m)\n", dir.c_str(), dx);
+  std::printf("%8s %-12s %8s %12s %12s %14s %14s\n", "step", "stage", "zone", "max tension",
+              "max strain", "min pair/dx", "all min/dx");
+  for (const auto& f : frames) {
+    const Particles p = io::read_particles_vtu(dir / f.file);
+    if (p.size() != first.size()) throw InputError(f.file + ": particle count differs");
+    const auto sxx = p.real(Field::Stress, kXX), syy = p.real(Field::Stress, kYY);
+    const auto sxy = p.real(Field::Stress, kXY), szz = p.real(Field::Stress, kZZ);
+    const auto oxx = first.real(Field::Stress, kXX), oyy = first.real(Field::Stress, kYY);
+    const auto oxy = first.real(Field::Stress, kXY), ozz = first.real(Field::Stress, kZZ);
+    std::vector<std::uint8_t> zone(p.size(), 0), intact(p.size(), 0);
+    std::size_t count = 0;
+    double tmax = 0.0, emax = 0.0;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      if (p.state(i) != ParticleState::Intact) continue;
+      intact[i] = 1;
+      const double c = 0.5 * (sxx[i] + syy[i]), r = std::hypot(0.5 * (sxx[i] - syy[i]), sxy[i]);
+      if (c + r <= 0.0) continue;
+      zone[i] = 1, ++count;
+      tmax = std::max(tmax, c + r);
+      // Strain change since the first frame: isotropic elasticity on the stress change.
+      const double dxx = sxx[i] - oxx[i], dyy = syy[i] - oyy[i], dxy = sxy[i] - oxy[i];
+      const double tr = dxx + dyy + (szz[i] - ozz[i]);
+      const double exx = ((1 + nu) * dxx - nu * tr) / E, eyy = ((1 + nu) * dyy - nu * tr) / E;
+      const double exy = (1 + nu) * dxy / E;
+      emax = std::max(emax, 0.5 * (exx + eyy) + std::hypot(0.5 * (exx - eyy), exy));
+    }
+    const double zmin = count >= 2 ? specimen::min_pair_distance(p, zone).min / dx : 0.0;
+    const double amin = specimen::min_pair_distance(p, intact).min / dx;
+    std::printf("%8ld %-12s %8zu %9.3f MPa %12.3e %14.4f %14.4f\n", f.step, f.stage.c_str(), count,
+                tmax / 1e6, emax, zmin, amin);
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::string mode = argc >= 2 ? argv[1] : "";
+  if (mode != "insitu" && mode != "tensile") {
+    std::fprintf(stderr,
+                 "usage: %s insitu [SCENE] [--steps N] [--set KEY=VALUE]...\n"
+                 "       %s tensile RUN_DIR\n",
+                 argv[0], argv[0]);
+    return 2;
+  }
+  try {
+    if (mode == "tensile") {
+      if (argc != 3) {
+        std::fprintf(stderr, "usage: %s tensile RUN_DIR\n", argv[0]);
+        return 2;
+      }
+      return tensile(argv[2]);
+    }
+    std::string file = std::string(IKSPES_SOURCE_DIR) + "/examples/kirsch.json";
+    long steps = 50000;
+    std::vector<std::string> user;
+    for (int i = 2; i < argc; ++i) {
+      const std::string a = argv[i];
+      if (a == "--set" && i + 1 < argc)
+        user.push_back(argv[++i]);
+      else if (a == "--steps" && i + 1 < argc)
+        steps = std::stol(argv[++i]);
+      else
+        file = a;
+    }
+    std::vector<std::string> sets = {R"(stages=[{"kind":"run","name":"insitu","steps":)" +
+                                     std::to_string(steps) + R"(,"damping":{"kind":"none"}}])"};
+    sets.insert(sets.end(), user.begin(), user.end());
+    return insitu(load_scene(file, sets));
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 1;
+  }
+}
