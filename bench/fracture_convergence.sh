@@ -22,20 +22,30 @@ sets=(--set "discretisation.spacing=$dx" --set "stages.2.steps=$steps" --set out
 /usr/bin/time -f "%e %M" -o "$work/time" "$build/tools/ikspes-solve" -o "$run" > "$tag.solve.txt" 2>&1
 cp "$run/history.csv" "$tag.history.csv"; cp "$run/summary.json" "$tag.summary.json"
 echo "wall_s peak_kb: $(cat "$work/time")" | tee -a "$tag.solve.txt"
-/usr/bin/python3 - "$tag.history.csv" <<'PY'
-import csv, sys
-rows = list(csv.DictReader(open(sys.argv[1])))
-bal = [r for r in rows if r["stage"] == rows[0]["stage"]]
-print(f'balance: {int(bal[-1]["step"])} steps, tensile {bal[-1]["tensile"]}, shear {bal[-1]["shear"]}')
-run = [r for r in rows if r["stage"] == rows[-1]["stage"]]
-s0 = int(bal[-1]["step"])
-marks = [0, 500, 1000, 2000, 3000, 4000, 6000, 8000, 10000, 12000, 16000, 24000]
+/usr/bin/python3 - "$tag.history.csv" "$tag.summary.json" <<'PY'
+import csv, json, sys
+rows = [r for r in csv.DictReader(open(sys.argv[1])) if r["stage"] != "initial"]
+stages = json.load(open(sys.argv[2]))["stages"]
+exc = next(s for s in stages if s["kind"] == "excavate")
+bal = stages[0]
+print(f'balance: {bal["steps"]} steps (stopped early: {bal["stopped_early"]}), failures at its end: '
+      f'tensile {bal["failures"]["tensile"]}, shear {bal["failures"]["shear"]}')
+def at(step):
+    hit = [r for r in rows if int(r["step"]) >= step]
+    return hit[0] if hit else None
+print("during the balance: step, tensile, shear, total")
+for m in [500, 1000, 2000, 3000, 4000, 5000, 6000, 7000]:
+    r = at(m)
+    if r is None or int(r["step"]) > bal["first_step"] + bal["steps"]: break
+    print(f'{int(r["step"]):6d} {r["tensile"]} {r["shear"]} {r["total"]}')
+s0 = exc["first_step"]
+t0 = float(at(s0)["time"])
+print(f'excavation at step {s0}: {exc["excavated_particles"]} particles removed')
 print("steps after excavation, time after excavation (s), tensile, shear, total")
-t0 = float(bal[-1]["time"])
-for m in marks:
-    hit = [r for r in rows if int(r["step"]) >= s0 + m]
-    if not hit or (m > 0 and int(hit[0]["step"]) > int(rows[-1]["step"])): break
-    r = hit[0]
+last = int(rows[-1]["step"])
+for m in [0, 100, 200, 500, 1000, 2000, 3000, 4000, 6000, 8000, 10000, 12000, 16000, 24000]:
+    if s0 + m > last: break
+    r = at(s0 + m)
     print(f'{int(r["step"]) - s0:6d} {float(r["time"]) - t0:.5f} {r["tensile"]} {r["shear"]} {r["total"]}')
 r = rows[-1]
 print(f'end {int(r["step"]) - s0:6d} {float(r["time"]) - t0:.5f} {r["tensile"]} {r["shear"]} {r["total"]}')

@@ -56,18 +56,20 @@ int insitu(const Scene& sc) {
   }
   const auto sxx = p.real(Field::Stress, kXX), syy = p.real(Field::Stress, kYY);
   const auto sxy = p.real(Field::Stress, kXY), szz = p.real(Field::Stress, kZZ);
-  double max_v = 0.0, max_rel = 0.0, last_rel = 0.0;
+  double max_v = 0.0, max_rel = 0.0, last_rel = 0.0, last_rms = 0.0;
   long step_v = 0, step_rel = 0, rows = 0;
   const double vref = solver.reference_speed();
   SolverHooks hooks;
   hooks.history = [&](const HistoryRow& r) {
-    double rel = 0.0;
+    double rel = 0.0, sum2 = 0.0;
     for (const std::size_t i : rock) {
       const double d =
           norm4(sxx[i] - s0[i], syy[i] - s0[n + i], sxy[i] - s0[3 * n + i], szz[i] - s0[2 * n + i]);
       const double ref = norm4(s0[i], s0[n + i], s0[3 * n + i], s0[2 * n + i]);
       rel = std::max(rel, d / ref);
+      sum2 += (d / ref) * (d / ref);
     }
+    last_rms = std::sqrt(sum2 / static_cast<double>(rock.size()));
     if (r.max_speed > max_v) max_v = r.max_speed, step_v = r.step;
     if (rel > max_rel) max_rel = rel, step_rel = r.step;
     last_rel = rel;
@@ -91,6 +93,7 @@ int insitu(const Scene& sc) {
               step_v, max_v / vref, vref);
   std::printf("  max relative stress change over the run %.3e (step %ld); at the end %.3e\n",
               max_rel, step_rel, last_rel);
+  std::printf("  rms relative stress change at the end %.3e\n", last_rms);
   return blowup.empty() ? 0 : 1;
 }
 
