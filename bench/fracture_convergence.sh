@@ -21,6 +21,7 @@ sets=(--set "discretisation.spacing=$dx" --set "stages.2.steps=$steps" --set out
 "$build/tools/ikspes-seed" "$root/examples/base.json" -o "$run" "${sets[@]}" > "$tag.seed.txt" 2>&1
 /usr/bin/time -f "%e %M" -o "$work/time" "$build/tools/ikspes-solve" -o "$run" > "$tag.solve.txt" 2>&1
 cp "$run/history.csv" "$tag.history.csv"; cp "$run/summary.json" "$tag.summary.json"
+rm -rf "$tag.run"; cp -r "$run" "$tag.run"; rm -f "$tag.run/checkpoint.bin"  # for ikspes-report
 echo "wall_s peak_kb: $(cat "$work/time")" | tee -a "$tag.solve.txt"
 /usr/bin/python3 - "$tag.history.csv" "$tag.summary.json" <<'PY'
 import csv, json, sys

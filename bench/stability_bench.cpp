@@ -2,6 +2,7 @@
 //
 //   ikspes-bench-stability insitu [SCENE] [--steps N] [--set KEY=VALUE]...
 //   ikspes-bench-stability tensile RUN_DIR
+//   ikspes-bench-stability fastest RUN_DIR
 //
 // insitu (default scene examples/kirsch.json): the un-excavated in-situ state, run for N steps
 // (default 50 000) as one "run" stage without damping and without excavation. Every history
@@ -13,6 +14,9 @@
 // largest in-plane principal stress, tension positive, is > 0), its size, its largest tension
 // and tensile strain (from the stress change since the first frame), and the smallest distance
 // between two of its particles over dx (the tensile instability clumps particles: below 0.5).
+// fastest: every frame of a run folder, the fastest particles (index, state, position, speed,
+// failure step) and the failures by distance from the tunnel centre, to see where a run that
+// does not come to rest moves and breaks.
 // Not part of the tests: minutes per run.
 #include <omp.h>
 
@@ -165,24 +169,69 @@ int tensile(const std::filesystem::path& dir) {
   return 0;
 }
 
+int fastest(const std::filesystem::path& dir) {
+  const Scene sc = load_scene((dir / "scene.json").string(), {});
+  const auto frames = frames_of(dir);
+  const double a = sc.tunnels.empty() ? 0.0 : 0.5 * sc.tunnels[0].diameter;
+  const Vec2 c = sc.tunnels.empty() ? Vec2{0, 0} : sc.tunnels[0].center;
+  for (const auto& f : frames) {
+    const Particles p = io::read_particles_vtu(dir / f.file);
+    const auto x = p.real(Field::Position, 0), y = p.real(Field::Position, 1);
+    const auto vx = p.real(Field::Velocity, 0), vy = p.real(Field::Velocity, 1);
+    std::vector<std::size_t> idx(p.size());
+    for (std::size_t i = 0; i < idx.size(); ++i) idx[i] = i;
+    const std::size_t top = std::min<std::size_t>(8, idx.size());
+    std::partial_sort(idx.begin(), idx.begin() + static_cast<std::ptrdiff_t>(top), idx.end(),
+                      [&](std::size_t i, std::size_t j) {
+                        return std::hypot(vx[i], vy[i]) > std::hypot(vx[j], vy[j]);
+                      });
+    std::printf("step %ld (%s):\n", f.step, f.stage.c_str());
+    for (std::size_t k = 0; k < top; ++k) {
+      const std::size_t i = idx[k];
+      std::printf("  particle %zu state %d at (%.2f, %.2f), r/a %.2f, speed %.3f m/s\n", i,
+                  static_cast<int>(p.state(i)), x[i], y[i], std::hypot(x[i] - c.x, y[i] - c.y) / a,
+                  std::hypot(vx[i], vy[i]));
+    }
+    // Failures and moving particles (> 0.1 m/s) by r/a.
+    const double edges[] = {1, 1.5, 2, 3, 5, 1e9};
+    std::size_t failed[5] = {}, moving[5] = {};
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const double r = std::hypot(x[i] - c.x, y[i] - c.y) / a;
+      for (int b = 0; b < 5; ++b)
+        if (r >= edges[b] && r < edges[b + 1]) {
+          failed[b] += p.state(i) == ParticleState::TensileFailed ||
+                       p.state(i) == ParticleState::ShearFailed;
+          moving[b] += std::hypot(vx[i], vy[i]) > 0.1;
+        }
+    }
+    std::printf(
+        "  r/a      [1,1.5) [1.5,2) [2,3) [3,5) >=5\n  failed   %7zu %7zu %5zu %5zu %5zu\n"
+        "  |v|>0.1  %7zu %7zu %5zu %5zu %5zu\n",
+        failed[0], failed[1], failed[2], failed[3], failed[4], moving[0], moving[1], moving[2],
+        moving[3], moving[4]);
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   const std::string mode = argc >= 2 ? argv[1] : "";
-  if (mode != "insitu" && mode != "tensile") {
+  if (mode != "insitu" && mode != "tensile" && mode != "fastest") {
     std::fprintf(stderr,
                  "usage: %s insitu [SCENE] [--steps N] [--set KEY=VALUE]...\n"
-                 "       %s tensile RUN_DIR\n",
-                 argv[0], argv[0]);
+                 "       %s tensile RUN_DIR\n"
+                 "       %s fastest RUN_DIR\n",
+                 argv[0], argv[0], argv[0]);
     return 2;
   }
   try {
-    if (mode == "tensile") {
+    if (mode == "tensile" || mode == "fastest") {
       if (argc != 3) {
-        std::fprintf(stderr, "usage: %s tensile RUN_DIR\n", argv[0]);
+        std::fprintf(stderr, "usage: %s %s RUN_DIR\n", argv[0], mode.c_str());
         return 2;
       }
-      return tensile(argv[2]);
+      return mode == "tensile" ? tensile(argv[2]) : fastest(argv[2]);
     }
     std::string file = std::string(IKSPES_SOURCE_DIR) + "/examples/kirsch.json";
     long steps = 50000;
