@@ -14,3 +14,7 @@ target_compile_definitions(ikspes-bench-specimen PRIVATE IKSPES_SOURCE_DIR="${PR
 
 add_executable(ikspes-bench-bandwidth bandwidth_bench.cpp)
 target_link_libraries(ikspes-bench-bandwidth PRIVATE OpenMP::OpenMP_CXX ikspes_flags)
+
+add_executable(ikspes-bench-stability stability_bench.cpp)
+target_link_libraries(ikspes-bench-stability PRIVATE ikspes_cli ikspes_flags)
+target_compile_definitions(ikspes-bench-stability PRIVATE IKSPES_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
