@@ -102,6 +102,10 @@ struct Solver::State {
   double lame = 0;  // lambda = K - 2G/3
   std::vector<double> x0, y0, l0xx, l0xy, l0yx, l0yy, gxx, gyy, gxy;
   NeighbourSearch nbr0;
+  // Per pair of nbr0's list (which holds exactly the pairs inside the support): m_j g_ij and
+  // V0_j L0_i g_ij. Functions of the initial configuration only, so computed once (and again
+  // after a restore, from the stored x0, y0), exactly the numbers the loops would compute.
+  std::vector<double> tl_mgx, tl_mgy, tl_vcx, tl_vcy;
   void tl_reference();
 
   void (*rates)(State&) = nullptr;
@@ -346,11 +350,23 @@ inline void for_each_initial_pair(const Solver::State& s, const KernelEval<K>& k
   }
 }
 
+// Calls f(j, k, w) for each initial neighbour j of i (k: the pair's place in nbr0's list, the
+// index into the tl_ pair cache) whose mark w is not 0.
+template <typename F>
+inline void for_each_cached_initial_pair(const Solver::State& s, Index i, F&& f) {
+  const double ri = s.recv[i];
+  const auto& list = s.nbr0.list();
+  for (std::uint32_t k = list.offsets[i]; k < list.offsets[i + 1]; ++k) {
+    const Index j = list.indices[k];
+    const double w = ri * s.send[j];
+    if (w != 0.0) f(j, k, w);
+  }
+}
+
 // F, E, the Cauchy stress (for the output, the history and the blow-up check), rho = rho0 / J,
 // and P L0 / rho0^2 in the stress cache (srxx, srxy, sryx, sryy).
 template <typename K>
 void tl_rates(Solver::State& s) {
-  const KernelEval<K> kern(s.h);
   const auto n = static_cast<std::ptrdiff_t>(s.active.size());
   const double inv = 1.0 / (s.rho0 * s.rho0), g2 = 2.0 * s.G;
 #pragma omp parallel for schedule(static)
@@ -360,17 +376,14 @@ void tl_rates(Solver::State& s) {
     const double uxi = s.ux[i], uyi = s.uy[i];
     double hxx = 0, hxy = 0, hyx = 0, hyy = 0;
     int links = 0;
-    for_each_initial_pair(s, kern, i, [&](Index j, double dx, double dy, double r2, double w) {
+    for_each_cached_initial_pair(s, i, [&](Index j, std::uint32_t pk, double w) {
       ++links;
-      const double f = kern.grad_factor(std::sqrt(r2));
-      const double gx = f * dx, gy = f * dy;
-      const double cx = bxx * gx + bxy * gy, cy = byx * gx + byy * gy;
-      const double vol = w * s.m[j] / s.rho0;
+      const double cx = w * s.tl_vcx[pk], cy = w * s.tl_vcy[pk];  // V0_j L0_i g_ij
       const double uijx = uxi - s.ux[j], uijy = uyi - s.uy[j];
-      hxx -= vol * uijx * cx;
-      hxy -= vol * uijx * cy;
-      hyx -= vol * uijy * cx;
-      hyy -= vol * uijy * cy;
+      hxx -= uijx * cx;
+      hxy -= uijx * cy;
+      hyx -= uijy * cx;
+      hyy -= uijy * cy;
     });
     const double fxx = 1 + hxx, fxy = hxy, fyx = hyx, fyy = 1 + hyy;
     const double exx = 0.5 * (fxx * fxx + fyx * fyx - 1.0),
@@ -398,18 +411,15 @@ void tl_rates(Solver::State& s) {
 
 template <typename K>
 void tl_forces(Solver::State& s) {
-  const KernelEval<K> kern(s.h);
   const auto n = static_cast<std::ptrdiff_t>(s.active.size());
 #pragma omp parallel for schedule(static)
   for (std::ptrdiff_t k = 0; k < n; ++k) {
     const Index i = s.active[k];
     double ax = 0, ay = 0;
-    for_each_initial_pair(s, kern, i, [&](Index j, double dx, double dy, double r2, double w) {
-      const double f = kern.grad_factor(std::sqrt(r2));
-      const double gx = f * dx, gy = f * dy;
-      const double mw = s.m[j] * w;
-      ax += mw * ((s.srxx[i] + s.srxx[j]) * gx + (s.srxy[i] + s.srxy[j]) * gy);
-      ay += mw * ((s.sryx[i] + s.sryx[j]) * gx + (s.sryy[i] + s.sryy[j]) * gy);
+    for_each_cached_initial_pair(s, i, [&](Index j, std::uint32_t pk, double w) {
+      const double gx = w * s.tl_mgx[pk], gy = w * s.tl_mgy[pk];  // m_j g_ij
+      ax += (s.srxx[i] + s.srxx[j]) * gx + (s.srxy[i] + s.srxy[j]) * gy;
+      ay += (s.sryx[i] + s.sryx[j]) * gx + (s.sryy[i] + s.sryy[j]) * gy;
     });
     s.ax[i] = ax;
     s.ay[i] = ay;
@@ -612,12 +622,38 @@ Solver::Solver(const Scene& scene, Particles particles) : s_(std::make_unique<St
 
 Solver::~Solver() = default;
 
+// The pair cache of the initial configuration (tl_mgx, tl_mgy, tl_vcx, tl_vcy), after L0.
+template <typename K>
+void tl_pair_cache(Solver::State& s) {
+  const KernelEval<K> kern(s.h);
+  const auto& list = s.nbr0.list();
+  for (auto* v : {&s.tl_mgx, &s.tl_mgy, &s.tl_vcx, &s.tl_vcy}) v->assign(list.pairs(), 0.0);
+  const auto n = static_cast<std::ptrdiff_t>(s.p.size());
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
+    const auto i = static_cast<Index>(ii);
+    const double bxx = s.l0xx[i], bxy = s.l0xy[i], byx = s.l0yx[i], byy = s.l0yy[i];
+    for (std::uint32_t k = list.offsets[i]; k < list.offsets[i + 1]; ++k) {
+      const Index j = list.indices[k];
+      const double dx = s.x0[i] - s.x0[j], dy = s.y0[i] - s.y0[j];
+      const double f = kern.grad_factor(std::sqrt(dx * dx + dy * dy));
+      const double gx = f * dx, gy = f * dy;
+      const double v0 = s.m[j] / s.rho0;
+      s.tl_mgx[k] = s.m[j] * gx, s.tl_mgy[k] = s.m[j] * gy;
+      s.tl_vcx[k] = v0 * (bxx * gx + bxy * gy), s.tl_vcy[k] = v0 * (byx * gx + byy * gy);
+    }
+  }
+}
+
 void Solver::State::tl_reference() {
-  nbr0.build(x0, y0, std::sqrt(support2), 0.0);
-  if (scene.discretisation.kernel == KernelKind::CubicSpline)
+  nbr0.build(x0, y0, std::sqrt(support2), 0.0);  // skin 0: exactly the pairs in the support
+  if (scene.discretisation.kernel == KernelKind::CubicSpline) {
     tl_correction<CubicSpline>(*this);
-  else
+    tl_pair_cache<CubicSpline>(*this);
+  } else {
     tl_correction<WendlandC2>(*this);
+    tl_pair_cache<WendlandC2>(*this);
+  }
 }
 
 // The mark split by role, and the lists of particles each loop visits. Called when states
