@@ -719,7 +719,11 @@ void read_solver(Section s, Scene& sc) {
   }
   v.neighbour_skin = s.number("neighbour_skin", 0.2, "1", Range{0.0, 2.0, false, false});
   const double cp = std::sqrt((m.bulk_modulus() + 4.0 * m.shear_modulus() / 3.0) / m.density);
-  v.max_speed = s.number_or_auto("max_speed", "m/s", Range::positive()).value_or(cp);
+  // "auto": a tenth of the P-wave speed. The runs of the toolkit stay far below it (the
+  // excavation about v_ref = 4 m/s, 1e-3 c_p; the oscillating plate's tip 0.044 c_p), while a
+  // time step beyond the stability limit that local damping holds at a few hundred m/s (C = 1.5,
+  // docs/VALIDATION.md) would pass a bound of c_p unnoticed.
+  v.max_speed = s.number_or_auto("max_speed", "m/s", Range::positive()).value_or(0.1 * cp);
   s.set_resolved("max_speed", v.max_speed);
   v.threads = static_cast<int>(s.integer("threads", 0, "", 0, 4096));
   if (v.formulation == Formulation::TotalLagrangian) {

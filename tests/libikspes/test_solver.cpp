@@ -123,7 +123,8 @@ TEST(SolverKinematics, RigidRotationKeepsStressInvariants) {
   const Scene sc =
       scene_for(1.0, 20.0,
                 {"solver.fracture.enabled=false", "solver.kernel_correction=true",
-                 "solver.artificial_viscosity.alpha=0", "solver.artificial_viscosity.beta=0"});
+                 "solver.artificial_viscosity.alpha=0", "solver.artificial_viscosity.beta=0",
+                 "solver.max_speed=5000"});  // the corners spin at 670 m/s, above c_p / 10
   Particles p0 = block(20, 1.0, 0, -30e6, -10e6, 5e6, -8e6);
   const double omega = 50.0;  // rad/s
   for (std::size_t i = 0; i < p0.size(); ++i) {
