@@ -248,6 +248,22 @@ void expect_same_results(const std::vector<StageResult>& a, const std::vector<St
 
 }  // namespace
 
+// Each snapshot, restored into a new solver, runs to the same end as the uninterrupted run a.
+void expect_every_snapshot_continues(const Scene& scene, const std::vector<SolverSnapshot>& snaps,
+                                     const Solver& a, const std::vector<StageResult>& ra) {
+  for (const auto& s : snaps) {
+    SCOPED_TRACE("snapshot at step " + std::to_string(s.step));
+    Solver b(scene, s.particles);
+    b.restore(s);
+    const auto rb = b.run();
+    EXPECT_EQ(b.step_count(), a.step_count());
+    EXPECT_EQ(b.time(), a.time());
+    EXPECT_EQ(b.dt(), a.dt());
+    EXPECT_TRUE(b.particles() == a.particles());
+    expect_same_results(ra, rb);
+  }
+}
+
 TEST(Checkpoint, EverySnapshotContinuesBitForBit) {
   const Scene scene = test_scene(20);
   const Particles start = pipeline::seed(scene).particles;
@@ -269,17 +285,7 @@ TEST(Checkpoint, EverySnapshotContinuesBitForBit) {
   }
   EXPECT_TRUE(in_ramp);
   EXPECT_TRUE(in_quiet);
-  for (const auto& s : snaps) {
-    SCOPED_TRACE("snapshot at step " + std::to_string(s.step));
-    Solver b(scene, s.particles);
-    b.restore(s);
-    const auto rb = b.run();
-    EXPECT_EQ(b.step_count(), a.step_count());
-    EXPECT_EQ(b.time(), a.time());
-    EXPECT_EQ(b.dt(), a.dt());
-    EXPECT_TRUE(b.particles() == a.particles());
-    expect_same_results(ra, rb);
-  }
+  expect_every_snapshot_continues(scene, snaps, a, ra);
 }
 
 // A balance stage whose fissures open gradually: a snapshot inside the opening continues it
@@ -307,15 +313,7 @@ TEST(Checkpoint, ASnapshotInsideTheFissureOpeningContinuesBitForBit) {
         inside = true;
   }
   ASSERT_TRUE(inside);
-  for (const auto& s : snaps) {
-    SCOPED_TRACE("snapshot at step " + std::to_string(s.step));
-    Solver b(scene, s.particles);
-    b.restore(s);
-    const auto rb = b.run();
-    EXPECT_EQ(b.step_count(), a.step_count());
-    EXPECT_TRUE(b.particles() == a.particles());
-    expect_same_results(ra, rb);
-  }
+  expect_every_snapshot_continues(scene, snaps, a, ra);
 }
 
 TEST(Checkpoint, FileRoundTripIsExact) {

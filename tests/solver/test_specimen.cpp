@@ -36,6 +36,24 @@ const char* kSpecimen = R"({"domain": {"kind": "specimen", "origin": [0, 0], "si
                  {"name": "mid", "kind": "free", "region": [-1, 0.019, 1, 0.021]}],
   "stages": [{"kind": "run", "name": "load", "steps": 200, "damping": {"kind": "none"}}]})";
 
+// Runs the plate scene's stages; per history row: time, the tip's mean y displacement (region
+// 1) and the total energy (kinetic + strain).
+struct PlateHistory {
+  std::vector<double> t, uy, energy;
+};
+PlateHistory run_plate(Solver& s) {
+  PlateHistory h;
+  SolverHooks hooks;
+  hooks.history = [&](const HistoryRow& r) {
+    if (!h.t.empty() && r.time <= h.t.back()) return;  // a stage's closing row repeats a step
+    h.t.push_back(r.time);
+    h.uy.push_back(r.regions[1].uy);
+    h.energy.push_back(r.kinetic_energy + r.strain_energy);
+  };
+  s.run(hooks);
+  return h;
+}
+
 }  // namespace
 
 TEST(SpecimenScene, DefaultsOfASpecimen) {
@@ -195,15 +213,7 @@ TEST(SpecimenBench, OscillatingPlateShort) {
       {"discretisation.spacing=0.005", "stages.0.duration=0.2",
        "boundaries.1.region=[0.195,-0.02,0.21,0.02]", "initial_velocity.tip_factor=0.01"});
   Solver s(sc, pipeline::seed(sc, std::nullopt).particles);
-  std::vector<double> t, uy, energy;
-  SolverHooks hooks;
-  hooks.history = [&](const HistoryRow& r) {
-    if (!t.empty() && r.time <= t.back()) return;
-    t.push_back(r.time);
-    uy.push_back(r.regions[1].uy);
-    energy.push_back(r.kinetic_energy + r.strain_energy);
-  };
-  s.run(hooks);
+  const auto [t, uy, energy] = run_plate(s);
   const auto& m = sc.material;
   const double T =
       specimen::thin_plate_period(m.youngs_modulus, m.poisson_ratio, m.density, 0.02, 0.2, 1.875);
@@ -255,15 +265,7 @@ TEST(SpecimenBench, OscillatingPlateWithKernelCorrectionKeepsItsEnergy) {
                               {"stages.0.duration=0.1", "initial_velocity.tip_factor=0.01",
                                "solver.kernel_correction=true"});
   Solver s(sc, pipeline::seed(sc, std::nullopt).particles);
-  std::vector<double> t, uy, energy;
-  SolverHooks hooks;
-  hooks.history = [&](const HistoryRow& r) {
-    if (!t.empty() && r.time <= t.back()) return;
-    t.push_back(r.time);
-    uy.push_back(r.regions[1].uy);
-    energy.push_back(r.kinetic_energy + r.strain_energy);
-  };
-  s.run(hooks);
+  const auto [t, uy, energy] = run_plate(s);
   EXPECT_NEAR(s.time(), 0.1, 1e-4);
   const auto& m = sc.material;
   const double T =
@@ -284,15 +286,7 @@ TEST(SpecimenBench, OscillatingPlateTotalLagrangianAtTheIssuesAmplitude) {
                               {"stages.0.duration=0.1", "solver.formulation=total_lagrangian"});
   EXPECT_EQ(sc.solver.formulation, Formulation::TotalLagrangian);
   Solver s(sc, pipeline::seed(sc, std::nullopt).particles);
-  std::vector<double> t, uy, energy;
-  SolverHooks hooks;
-  hooks.history = [&](const HistoryRow& r) {
-    if (!t.empty() && r.time <= t.back()) return;
-    t.push_back(r.time);
-    uy.push_back(r.regions[1].uy);
-    energy.push_back(r.kinetic_energy + r.strain_energy);
-  };
-  s.run(hooks);
+  const auto [t, uy, energy] = run_plate(s);
   EXPECT_NEAR(s.time(), 0.1, 1e-4);
   const auto& m = sc.material;
   const double T =
