@@ -363,12 +363,23 @@ std::string implausible_sizes(const fs::path& file) {
         double comps = 1;
         if (const auto c = tag.find("NumberOfComponents=\""); c != std::string_view::npos)
           comps = std::strtod(std::string(tag.substr(c + 20, 12)).c_str(), nullptr);
+        // Every value must be a number: VTK 9.1 stops at the first that is not and then reads
+        // past what it parsed (a crash in ReadPieceData, found by fuzzing: a value "'0").
         std::size_t count = 0;
-        bool in_value = false;
-        for (const char ch : head.substr(gt + 1, end - gt - 1)) {
-          const bool space = std::isspace(static_cast<unsigned char>(ch)) != 0;
-          count += !space && !in_value;
-          in_value = !space;
+        const std::string_view body = head.substr(gt + 1, end - gt - 1);
+        for (std::size_t q = 0; q < body.size();) {
+          while (q < body.size() && std::isspace(static_cast<unsigned char>(body[q])) != 0) ++q;
+          std::size_t r = q;
+          while (r < body.size() && std::isspace(static_cast<unsigned char>(body[r])) == 0) ++r;
+          if (r == q) break;
+          const std::string token(body.substr(q, std::min<std::size_t>(r - q, 64)));
+          char* stop = nullptr;
+          (void)std::strtod(token.c_str(), &stop);
+          if (r - q > 64 || stop != token.c_str() + token.size())
+            return "an ascii DataArray at byte " + std::to_string(p) +
+                   " holds a value that is not a number: \"" + token.substr(0, 20) + "\"";
+          ++count;
+          q = r;
         }
         if (static_cast<double>(count) < comps * tuples) {
           std::string name = "at byte " + std::to_string(p);
