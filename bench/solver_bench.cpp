@@ -37,14 +37,14 @@ double cpu_seconds() {
 
 struct Stats {
   double min, median, max;
-  double cpu_median;  // particle-steps per CPU second (all threads), median
+  double cpu_median;   // particle-steps per CPU second (all threads), median
   StepProfile phases;  // of the last run, warm-up step excluded
 };
 
 StepProfile minus(const StepProfile& a, const StepProfile& b) {
-  return {a.steps - b.steps,           a.integrate - b.integrate, a.neighbours - b.neighbours,
-          a.rates - b.rates,           a.stress - b.stress,       a.fracture - b.fracture,
-          a.forces - b.forces,         a.output - b.output};
+  return {a.steps - b.steps,   a.integrate - b.integrate, a.neighbours - b.neighbours,
+          a.rates - b.rates,   a.stress - b.stress,       a.fracture - b.fracture,
+          a.forces - b.forces, a.output - b.output};
 }
 
 Stats measure(const Scene& sc, const Particles& start, int steps, int repeat) {
@@ -71,10 +71,11 @@ Stats measure(const Scene& sc, const Particles& start, int steps, int repeat) {
 void print_phases(const StepProfile& p) {
   const double t = p.total();
   const double per = 1e3 / double(std::max(1L, p.steps));
-  std::printf("      per step %.3f ms: integrate %.0f %%, neighbours %.0f %%, rates %.0f %%, "
-              "stress %.0f %%, fracture %.0f %%, forces %.0f %%\n",
-              t * per, 100 * p.integrate / t, 100 * p.neighbours / t, 100 * p.rates / t,
-              100 * p.stress / t, 100 * p.fracture / t, 100 * p.forces / t);
+  std::printf(
+      "      per step %.3f ms: integrate %.0f %%, neighbours %.0f %%, rates %.0f %%, "
+      "stress %.0f %%, fracture %.0f %%, forces %.0f %%\n",
+      t * per, 100 * p.integrate / t, 100 * p.neighbours / t, 100 * p.rates / t, 100 * p.stress / t,
+      100 * p.fracture / t, 100 * p.forces / t);
 }
 
 Particles seed(const Scene& sc) {

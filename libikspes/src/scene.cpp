@@ -649,9 +649,8 @@ void read_stage(Section& s, std::size_t k, Scene& sc) {
     st.window = static_cast<int>(s.integer("window", 50, "", 1, 1000000000));
     st.fissure_opening = static_cast<int>(s.integer("fissure_opening", 0, "", 0, 1000000000));
     if (st.fissure_opening > st.steps)
-      s.fail("fissure_opening", "must not exceed the stage's steps (" +
-                                    std::to_string(st.steps) + "), got " +
-                                    std::to_string(st.fissure_opening));
+      s.fail("fissure_opening", "must not exceed the stage's steps (" + std::to_string(st.steps) +
+                                    "), got " + std::to_string(st.fissure_opening));
   }
   if (st.kind == StageKind::Excavate) {
     json names = json::array();

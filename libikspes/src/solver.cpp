@@ -1146,7 +1146,8 @@ StageResult Solver::run_stage(const StageSpec& stage, const SolverHooks& hooks) 
         res.steps = k;
         after_step(k);
         if (stage.duration > 0.0 && s.time >= t_end) break;  // run: its simulated time is up
-        if (stage.kind == StageKind::Balance && k >= opening) {  // at rest once the fissures are open
+        if (stage.kind == StageKind::Balance &&
+            k >= opening) {  // at rest once the fissures are open
           quiet = s.max_speed_now() < stage.tolerance * s.vref ? quiet + 1 : 0;
           if (quiet >= stage.window) {
             res.stopped_early = k < stage.steps;
