@@ -132,10 +132,14 @@ int main(int argc, char** argv) {
     j["radius_m"] = radius;
     j["spacing_m"] = cmp.dx;
     auto ring_json = [](const kirsch::RingError& r) {
-      return nlohmann::ordered_json{{"r_over_a", {r.r0, r.r1}}, {"particles", r.particles},
-                                    {"l2_srr", r.rr},           {"l2_stt", r.tt},
-                                    {"l2_srt", r.rt},           {"l2_szz", r.zz},
-                                    {"l2_ur", r.ur},            {"l2_ut", r.ut}};
+      return nlohmann::ordered_json{{"r_over_a", {r.r0, r.r1}},
+                                    {"particles", r.particles},
+                                    {"l2_srr", r.rr},
+                                    {"l2_stt", r.tt},
+                                    {"l2_srt", r.rt},
+                                    {"l2_szz", r.zz},
+                                    {"l2_ur", r.ur},
+                                    {"l2_ut", r.ut}};
     };
     for (const auto& r : cmp.rings) j["rings"].push_back(ring_json(r));
     for (const auto& r : cmp.bands) j["bands"].push_back(ring_json(r));
@@ -170,9 +174,10 @@ int main(int argc, char** argv) {
                   r.r0, r.r1, r.particles, 100 * r.rr, 100 * r.tt, 100 * r.rt, 100 * r.zz,
                   100 * r.ur, 100 * r.ut);
     for (const auto& r : cmp.bands)
-      std::printf("  band [%.3f, %.3f)  %5zu  %5.2f%%  %5.2f%%  %5.2f%%  %5.2f%%  %5.2f%%  %5.2f%%%s\n",
-                  r.r0, r.r1, r.particles, 100 * r.rr, 100 * r.tt, 100 * r.rt, 100 * r.zz,
-                  100 * r.ur, 100 * r.ut, &r == &cmp.bands.front() ? "  (the surface: r < a + 2h)" : "");
+      std::printf(
+          "  band [%.3f, %.3f)  %5zu  %5.2f%%  %5.2f%%  %5.2f%%  %5.2f%%  %5.2f%%  %5.2f%%%s\n",
+          r.r0, r.r1, r.particles, 100 * r.rr, 100 * r.tt, 100 * r.rt, 100 * r.zz, 100 * r.ur,
+          100 * r.ut, &r == &cmp.bands.front() ? "  (the surface: r < a + 2h)" : "");
     std::printf("  wall convergence (first ring, outward): SPH %.4g mm, exact %.4g mm\n",
                 1e3 * cmp.convergence_sph, 1e3 * cmp.convergence_exact);
     std::printf("Wrote %s and %s\n", (out / "kirsch.csv").c_str(), (out / "kirsch.json").c_str());

@@ -127,9 +127,10 @@ int run(int argc, char** argv) {
   pipeline::print_solved(solved, dir);
   if (scene.domain.kind == DomainKind::Specimen) {
     // The run report measures damage around tunnels; a specimen has none.
-    std::printf("\nNo run report for a specimen (domain.kind \"specimen\"): history.csv holds "
-                "each boundary's reaction and displacement; ikspes-uniaxial post-processes a "
-                "compression test.\n");
+    std::printf(
+        "\nNo run report for a specimen (domain.kind \"specimen\"): history.csv holds "
+        "each boundary's reaction and displacement; ikspes-uniaxial post-processes a "
+        "compression test.\n");
   } else {
     // The run report (counts, damage depth per clock direction, plots); without matplotlib it
     // is written without plots and says so.

@@ -90,7 +90,8 @@ std::vector<std::string> split_csv(const std::string& line) {
 
 }  // namespace
 
-std::vector<HistoryPoint> read_history(const fs::path& file, const std::vector<std::string>& extra) {
+std::vector<HistoryPoint> read_history(const fs::path& file,
+                                       const std::vector<std::string>& extra) {
   std::ifstream in(file);
   if (!in) throw InputError(file.string() + ": cannot be read");
   std::string line;

@@ -44,7 +44,7 @@ struct HistoryPoint {
   double time = 0.0;
   long tensile = 0, shear = 0, total = 0;
   std::string stage;
-  double convergence = 0.0;  // mean inward wall displacement [m]
+  double convergence = 0.0;   // mean inward wall displacement [m]
   std::vector<double> extra;  // the columns asked of read_history, in that order
 };
 
