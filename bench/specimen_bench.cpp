@@ -14,7 +14,6 @@
 #include <omp.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -24,6 +23,7 @@
 #include "ikspes/solver.hpp"
 #include "pipeline.hpp"
 #include "specimen.hpp"
+#include "timed_run.hpp"
 
 using namespace ikspes;
 
@@ -47,14 +47,7 @@ int plate(const Scene& sc) {
     uy.push_back(r.regions[tip].uy);
     energy.push_back(r.kinetic_energy + r.strain_energy);
   };
-  const auto t0 = std::chrono::steady_clock::now();
-  std::string blowup;
-  try {
-    solver.run(hooks);
-  } catch (const BlowUpError& e) {
-    blowup = e.what();
-  }
-  const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const auto [sec, blowup] = bench::timed_run(solver, hooks);
   if (!blowup.empty())
     std::printf("  BLOW-UP at t = %.4f s: %s\n  (the figures below are up to it)\n", solver.time(),
                 blowup.c_str());
@@ -123,13 +116,8 @@ int bar(const Scene& sc) {
           "  strain %.4f: min pair %.3f dx, affine %.3f dx, ratio %.3f, width stretch %.3f\n",
           strain, d.min / dx, affine / dx, ratio, width_stretch);
   };
-  const auto t0 = std::chrono::steady_clock::now();
-  try {
-    solver.run(hooks);
-  } catch (const BlowUpError& e) {
-    std::printf("  blow-up: %s\n", e.what());
-  }
-  const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const auto [sec, blowup] = bench::timed_run(solver, hooks);
+  if (!blowup.empty()) std::printf("  blow-up: %s\n", blowup.c_str());
   std::printf("bar: %s (artificial stress %s)\n", sc.source.c_str(),
               sc.solver.artificial_stress ? "on" : "off");
   std::printf("  particles %zu, steps %ld, wall %.2f s, %.3g particle-steps/s\n", p.size(),

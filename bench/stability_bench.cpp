@@ -21,7 +21,6 @@
 #include <omp.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -35,6 +34,7 @@
 #include "ikspes/solver.hpp"
 #include "pipeline.hpp"
 #include "specimen.hpp"
+#include "timed_run.hpp"
 
 using namespace ikspes;
 
@@ -81,14 +81,7 @@ int insitu(const Scene& sc) {
       std::printf("  step %6ld: max|v| %.3e m/s, max relative stress change %.3e\n", r.step,
                   r.max_speed, rel);
   };
-  const auto t0 = std::chrono::steady_clock::now();
-  std::string blowup;
-  try {
-    solver.run(hooks);
-  } catch (const BlowUpError& e) {
-    blowup = e.what();
-  }
-  const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const auto [sec, blowup] = bench::timed_run(solver, hooks);
   std::printf("insitu: %s\n", sc.source.c_str());
   if (!blowup.empty()) std::printf("  BLOW-UP: %s\n", blowup.c_str());
   std::printf("  particles %zu (rock %zu), steps %ld, simulated %.4g s, wall %.1f s, %d threads\n",

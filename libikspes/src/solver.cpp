@@ -611,12 +611,9 @@ Solver::Solver(const Scene& scene, Particles particles) : s_(std::make_unique<St
       s.rates = &tl_rates<WendlandC2>, s.forces = &tl_forces<WendlandC2>;
     s.tl_reference();
   }
-  // Accelerations of the initial state, for the first half kick: the rates loop fills the pair
-  // cache the forces loop reads (total Lagrangian: the stress of the initial displacement, 0
-  // for a fresh seed); dt is 0, so nothing is advanced.
-  s.rates(s);
-  s.cache_stress_terms();
-  s.forces(s);
+  // Accelerations of the initial state, for the first half kick (total Lagrangian: from the
+  // stress of the initial displacement, 0 for a fresh seed).
+  s.recompute_accelerations();
   s.dt = s.next_dt();
 }
 
@@ -860,8 +857,9 @@ void Solver::State::open_fissures(double mark) {
   if (changed) refresh_lists();
 }
 
-// The accelerations of the present state (the first half kick's), after the marks changed
-// between steps; dt is held at 0 so nothing is advanced (the energy equation's half update).
+// The accelerations of the present state (the first half kick's): at construction, and after
+// the marks changed between steps. The rates loop fills the pair cache the forces loop reads;
+// dt is held at 0 so nothing is advanced (the energy equation's half update).
 void Solver::State::recompute_accelerations() {
   const double keep = dt;
   dt = 0.0;
