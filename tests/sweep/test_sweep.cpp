@@ -117,6 +117,43 @@ TEST(SweepStats, WelchTestOfAKnownPair) {
   EXPECT_THROW(sweep::welch_test({1}, {1, 2}), std::invalid_argument);
 }
 
+TEST(SweepStats, MedianOfOddAndEvenSamples) {
+  EXPECT_EQ(sweep::summarise({5, 1, 9000, 3, 2}).median, 3.0);  // one cascade does not move it
+  EXPECT_EQ(sweep::summarise({4, 1, 3, 2}).median, 2.5);
+  EXPECT_EQ(sweep::summarise({7}).median, 7.0);
+}
+
+TEST(SweepStats, RankSumTestOfKnownSamples) {
+  // Separated samples of 5 and 5: a's ranks are the 1 lowest of C(10, 5) = 252 arrangements on
+  // each side, so the exact two-sided p is 2 / 252.
+  const sweep::RankSum sep = sweep::rank_sum_test({1, 2, 3, 4, 5}, {6, 7, 8, 9, 10});
+  EXPECT_TRUE(sep.exact);
+  EXPECT_DOUBLE_EQ(sep.u, 0.0);
+  EXPECT_NEAR(sep.p, 2.0 / 252.0, 1e-12);
+  // Symmetric in the samples; U of the other side is na nb - U.
+  const sweep::RankSum rev = sweep::rank_sum_test({6, 7, 8, 9, 10}, {1, 2, 3, 4, 5});
+  EXPECT_DOUBLE_EQ(rev.u, 25.0);
+  EXPECT_NEAR(rev.p, sep.p, 1e-12);
+  // Ties, by hand: pooled {1, 2, 2, 3} has mid-ranks 1, 2.5, 2.5, 4; a = {1, 2} has rank sum
+  // 3.5 (expected 5). Of the 6 pairs of ranks, 4 are as far from 5 (3.5, 3.5, 6.5, 6.5).
+  EXPECT_NEAR(sweep::rank_sum_test({1, 2}, {2, 3}).p, 4.0 / 6.0, 1e-12);
+  // A cascade in one realisation of b: the t-test sees a large spread and no difference, the
+  // ranks still see that every value of a is below every value of b.
+  const std::vector<double> a = {300, 310, 320, 330, 340}, b = {400, 410, 420, 430, 9000};
+  EXPECT_GT(sweep::welch_test(a, b).p, 0.3);
+  EXPECT_LT(sweep::rank_sum_test(a, b).p, 0.05);
+  // All equal: no evidence.
+  EXPECT_EQ(sweep::rank_sum_test({3, 3}, {3, 3, 3}).p, 1.0);
+  // The normal approximation (continuity- and tie-corrected) is close to the exact p.
+  const std::vector<double> x = {1, 3, 4, 4, 7, 9, 12, 15}, y = {5, 6, 8, 10, 11, 13, 14, 16};
+  const sweep::RankSum ex = sweep::rank_sum_test(x, y), ap = sweep::rank_sum_test(x, y, 0);
+  EXPECT_TRUE(ex.exact);
+  EXPECT_FALSE(ap.exact);
+  EXPECT_NEAR(ap.p, ex.p, 0.02);
+  EXPECT_GT(ex.p, 0.05);
+  EXPECT_THROW(sweep::rank_sum_test({}, {1}), std::invalid_argument);
+}
+
 TEST(SweepStats, HolmAdjustment) {
   const auto adj = sweep::holm_adjust({0.01, 0.04, 0.03, 0.005});
   ASSERT_EQ(adj.size(), 4u);
@@ -218,6 +255,15 @@ TEST_F(SweepDir, TinySweepRunsAggregatesAndResumes) {
                                  ("seed-" + std::to_string(k)) / "report.json");
       totals.push_back(rep["failures"]["total"].get<double>());
       EXPECT_EQ(c["realisations"][k - 1]["total"], rep["failures"]["total"]);
+      // Before the excavation: the excavation stage's cumulative counts; since: the rest.
+      double before = -1;
+      for (const auto& st : rep["run"]["stages"])
+        if (st["kind"] == "excavate")
+          before = st["tensile"].get<double>() + st["shear"].get<double>();
+      ASSERT_GE(before, 0.0);
+      EXPECT_EQ(c["realisations"][k - 1]["before_excavation"].get<double>(), before);
+      EXPECT_EQ(c["realisations"][k - 1]["since_excavation"].get<double>(),
+                rep["failures"]["total"].get<double>() - before);
     }
     const auto s = sweep::summarise(totals);
     EXPECT_DOUBLE_EQ(t["mean"].get<double>(), s.mean);
@@ -231,8 +277,13 @@ TEST_F(SweepDir, TinySweepRunsAggregatesAndResumes) {
     EXPECT_NE(s1["fissures"]["seed"], s2["fissures"]["seed"]);
     EXPECT_NE(s1["heterogeneity"]["seed"], s2["heterogeneity"]["seed"]);
   }
-  // One comparison per quantity between the two cases of the set "all".
-  EXPECT_EQ(j["comparisons"].size(), 4u);
+  // One comparison per quantity (tensile, shear, total, since the excavation, max depth) between
+  // the two cases of the set "all", each with both tests.
+  EXPECT_EQ(j["comparisons"].size(), 5u);
+  for (const auto& cmp : j["comparisons"]) {
+    EXPECT_TRUE(cmp.contains("p_rank_holm")) << cmp.dump();
+    EXPECT_TRUE(cmp["rank_exact"].get<bool>());
+  }
   const std::string md = [&] {
     std::ifstream f(out / "sweep.md");
     std::stringstream s;
@@ -240,6 +291,8 @@ TEST_F(SweepDir, TinySweepRunsAggregatesAndResumes) {
     return s.str();
   }();
   EXPECT_THAT(md, HasSubstr("Welch"));
+  EXPECT_THAT(md, HasSubstr("rank-sum"));
+  EXPECT_THAT(md, HasSubstr("since excavation"));
   EXPECT_THAT(md, HasSubstr("| tiny_circle |"));
 
   // Resume: nothing runs again, the run folders are untouched.

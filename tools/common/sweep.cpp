@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <limits>
 #include <map>
@@ -118,6 +119,12 @@ Summary summarise(const std::vector<double>& v, double confidence) {
   s.mean = std::accumulate(v.begin(), v.end(), 0.0) / double(v.size());
   s.min = *std::min_element(v.begin(), v.end());
   s.max = *std::max_element(v.begin(), v.end());
+  {
+    std::vector<double> w = v;
+    std::sort(w.begin(), w.end());
+    const std::size_t h = w.size() / 2;
+    s.median = w.size() % 2 == 1 ? w[h] : 0.5 * (w[h - 1] + w[h]);
+  }
   if (v.size() < 2) return s;
   double ss = 0.0;
   for (double x : v) ss += (x - s.mean) * (x - s.mean);
@@ -147,6 +154,62 @@ Welch welch_test(const std::vector<double>& a, const std::vector<double>& b) {
   w.df = (va + vb) * (va + vb) / (va * va / double(a.size() - 1) + vb * vb / double(b.size() - 1));
   w.p = incomplete_beta(0.5 * w.df, 0.5, w.df / (w.df + w.t * w.t));
   return w;
+}
+
+RankSum rank_sum_test(const std::vector<double>& a, const std::vector<double>& b,
+                      std::size_t max_exact) {
+  if (a.empty() || b.empty())
+    throw std::invalid_argument("rank_sum_test: needs at least one value in each sample");
+  const std::size_t na = a.size(), n = a.size() + b.size();
+  std::vector<std::pair<double, bool>> pooled;  // value, from a
+  for (double x : a) pooled.push_back({x, true});
+  for (double x : b) pooled.push_back({x, false});
+  std::stable_sort(pooled.begin(), pooled.end(),
+                   [](const auto& l, const auto& r) { return l.first < r.first; });
+  // Doubled mid-ranks are integers: first + last (1-based) of each run of ties.
+  std::vector<long> rank2(n);
+  long w2 = 0;      // a's doubled rank sum
+  double ties = 0;  // sum of t^3 - t over the runs of ties
+  for (std::size_t i = 0; i < n;) {
+    std::size_t j = i;
+    while (j + 1 < n && pooled[j + 1].first == pooled[i].first) ++j;
+    const double t = double(j - i + 1);
+    ties += t * t * t - t;
+    for (std::size_t k = i; k <= j; ++k) {
+      rank2[k] = long(i + 1 + j + 1);
+      if (pooled[k].second) w2 += rank2[k];
+    }
+    i = j + 1;
+  }
+  RankSum r;
+  r.u = 0.5 * double(w2) - 0.5 * double(na * (na + 1));
+  const long e2 = long(na * (n + 1));  // the expected rank sum na (n + 1) / 2, doubled
+  const long dev = std::labs(w2 - e2);
+  if (ties == double(n) * double(n) * double(n) - double(n)) return r;  // all equal: p = 1
+  if (n <= max_exact) {
+    // count[k][s]: subsets of k of the pooled values whose doubled ranks sum to s.
+    const long smax = long(n * (n + 1));
+    std::vector<std::vector<double>> count(na + 1, std::vector<double>(std::size_t(smax) + 1, 0.0));
+    count[0][0] = 1.0;
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t k = std::min(na, i + 1); k >= 1; --k)
+        for (long s2 = smax; s2 >= rank2[i]; --s2)
+          count[k][std::size_t(s2)] += count[k - 1][std::size_t(s2 - rank2[i])];
+    double extreme = 0.0, all = 0.0;
+    for (long s2 = 0; s2 <= smax; ++s2) {
+      const double c = count[na][std::size_t(s2)];
+      all += c;
+      if (std::labs(s2 - e2) >= dev) extreme += c;
+    }
+    r.p = std::min(1.0, extreme / all);
+    return r;
+  }
+  r.exact = false;
+  const double nad = double(na), nb = double(n - na), nd = double(n);
+  const double var = nad * nb / 12.0 * ((nd + 1.0) - ties / (nd * (nd - 1.0)));
+  const double z = std::max(0.0, 0.5 * double(dev) - 0.5) / std::sqrt(var);  // continuity corr.
+  r.p = std::min(1.0, std::erfc(z / std::sqrt(2.0)));
+  return r;
 }
 
 std::vector<double> holm_adjust(const std::vector<double>& p) {
@@ -676,6 +739,11 @@ std::vector<RunOutcome> run_local(const fs::path& sweep_dir, const Plan& plan, i
       todo.push_back(i);
     }
   }
+  // Realisation-major: every case's realisation k before any case's k + 1, so a sweep broken
+  // off part way has (nearly) the same number of realisations for every case.
+  std::stable_sort(todo.begin(), todo.end(), [&](std::size_t a, std::size_t b) {
+    return plan.runs[a].seed < plan.runs[b].seed;
+  });
   if (verbose)
     std::printf("%zu runs: %zu finished before, %zu to run, %d at a time (%d thread%s each)\n",
                 plan.runs.size(), plan.runs.size() - todo.size(), todo.size(), jobs, threads,
@@ -748,7 +816,8 @@ std::vector<RunOutcome> run_local(const fs::path& sweep_dir, const Plan& plan, i
 namespace {
 
 json summary_json(const Summary& s) {
-  json j = {{"n", s.n}, {"mean", s.mean}, {"sd", s.sd}, {"min", s.min}, {"max", s.max}};
+  json j = {{"n", s.n},     {"mean", s.mean}, {"sd", s.sd},
+            {"min", s.min}, {"max", s.max},   {"median", s.median}};
   if (s.has_ci) {
     j["ci95"] = {s.ci_low, s.ci_high};
     j["ci95_half_width"] = s.half_width;
@@ -763,6 +832,12 @@ struct RunData {
   int seed = 0;
   Seeds seeds;
   double tensile = 0, shear = 0, total = 0, wall_connected = 0;
+  // Failures when the excavation began (the balance stage's; 0 without an excavation stage),
+  // and since: the excavation's own damage, apart from what the fissures broke before it.
+  double before_tensile = 0, before_shear = 0;
+  double since_tensile() const { return tensile - before_tensile; }
+  double since_shear() const { return shear - before_shear; }
+  double since_total() const { return total - before_tensile - before_shear; }
   std::vector<std::string> tunnel_names;
   std::vector<double> max_depth;                // per tunnel
   std::vector<std::array<double, 12>> sectors;  // per tunnel, index hour % 12
@@ -796,6 +871,8 @@ RunData read_run(const fs::path& dir, const Run& run) {
     for (const auto& st : j.at("run").at("stages"))
       if (st.at("kind").get<std::string>() == "excavate") {
         excavation = st.at("first_step").get<long>();
+        d.before_tensile = st.at("tensile").get<double>();  // cumulative at the stage's end
+        d.before_shear = st.at("shear").get<double>();
         break;
       }
     for (const auto& h : j.at("failures_vs_step")) {
@@ -889,10 +966,14 @@ std::string to_markdown(const json& j, const std::vector<std::string>& plots,
     m << ".";
   }
   m << "\n\nMeans with 95 % Student t confidence intervals, mean ± t(0.975, n−1)·s/√n. Differences "
-       "between the cases of a set: Welch's unequal-variance t-test, two-sided, p-values "
-       "Holm–Bonferroni-adjusted over the pairs of the set for each quantity; significant when the "
-       "adjusted p < "
-    << j["alpha"] << ". Damage depth: the deepest damage connected to the tunnel wall, measured "
+       "between the cases of a set: Welch's unequal-variance t-test and the Wilcoxon–Mann–Whitney "
+       "rank-sum test (exact, mid-ranks for ties; robust where a few realisations cascade far "
+       "beyond the others), both two-sided, p-values Holm–Bonferroni-adjusted over the pairs of "
+       "the "
+       "set for each quantity; significant when the adjusted p < "
+    << j["alpha"] << ". Failures before the excavation are the balance stage's (around the "
+    << "fissures, before the tunnel exists); since the excavation, the rest. Damage depth: the "
+       "deepest damage connected to the tunnel wall, measured "
     << "from the outline, per 30° clock sector (12 o'clock up, 3 o'clock right; `docs/REPORT.md`). "
        "Failures against the step: steps counted from the start of the excavation.\n";
   const auto& cases = j["cases"];
@@ -905,9 +986,9 @@ std::string to_markdown(const json& j, const std::vector<std::string>& plots,
     const std::string sn = set["name"].get<std::string>();
     m << "\n## Set " << sn;
     if (!set["varies"].get<std::string>().empty()) m << ": " << set["varies"].get<std::string>();
-    m << "\n\n| case | scene | n | tensile | shear | total | wall-connected | max depth (m) | "
-         "deepest sector (mean) |\n"
-         "|---|---|---|---|---|---|---|---|---|\n";
+    m << "\n\n| case | scene | n | tensile | shear | total | before excavation | since excavation "
+         "| wall-connected | max depth (m) | deepest sector (mean) |\n"
+         "|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const auto& n : set["cases"]) {
       const json& c = find_case(n.get<std::string>());
       m << "| " << c["name"].get<std::string>() << " | " << c["description"].get<std::string>();
@@ -915,6 +996,8 @@ std::string to_markdown(const json& j, const std::vector<std::string>& plots,
         m << " (same scene as " << c["shares_runs_with"].get<std::string>() << ": its runs)";
       m << " | " << c["n"] << " | " << mean_ci(c["failures"]["tensile"]) << " | "
         << mean_ci(c["failures"]["shear"]) << " | " << mean_ci(c["failures"]["total"]) << " | "
+        << mean_ci(c["failures"]["before_excavation"]) << " | "
+        << mean_ci(c["failures"]["since_excavation"]["total"]) << " | "
         << mean_ci(c["wall_connected"]) << " | ";
       if (!c["tunnels"].empty()) {
         m << mean_ci(c["tunnels"][0]["max_depth_m"], "%.2f") << " | ";
@@ -934,6 +1017,22 @@ std::string to_markdown(const json& j, const std::vector<std::string>& plots,
           m << "none";
       } else {
         m << " | ";
+      }
+      m << " |\n";
+    }
+    m << "\nPer realisation: tensile / shear failures (before → since the excavation), "
+         "max depth\n\n| case | realisations |\n|---|---|\n";
+    for (const auto& n : set["cases"]) {
+      const json& c = find_case(n.get<std::string>());
+      m << "| " << c["name"].get<std::string>() << " |";
+      const char* sep = " ";
+      for (const auto& r : c["realisations"]) {
+        auto count = [&](const char* k) { return fmt("%.0f", r[k].get<double>()); };
+        m << sep << r["seed"] << ": " << count("tensile") << " / " << count("shear") << " ("
+          << count("before_excavation") << " → " << count("since_excavation") << ")";
+        if (!r["max_depth_m"].empty())
+          m << ", " << fmt("%.1f", r["max_depth_m"][0].get<double>()) << " m";
+        sep = "; ";
       }
       m << " |\n";
     }
@@ -966,19 +1065,25 @@ std::string to_markdown(const json& j, const std::vector<std::string>& plots,
     for (const auto& cmp : j["comparisons"]) {
       if (cmp["set"] != sn) continue;
       if (!any) {
-        m << "\nDifferences (Welch t-test, Holm-adjusted within the set and quantity)\n\n"
-             "| quantity | case a | case b | mean a − b | t | df | p | p (Holm) | significant |\n"
-             "|---|---|---|---|---|---|---|---|---|\n";
+        m << "\nDifferences (Welch t-test and rank-sum test, each Holm-adjusted within the set and "
+             "quantity)\n\n"
+             "| quantity | case a | case b | mean a − b | median a − b | t | df | p | p (Holm) | "
+             "significant | p (rank) | p (rank, Holm) | significant (rank) |\n"
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
         any = true;
       }
       m << "| " << cmp["quantity"].get<std::string>() << " | " << cmp["a"].get<std::string>()
         << " | " << cmp["b"].get<std::string>() << " | "
         << fmt("%.3g", cmp["difference"].get<double>()) << " | "
+        << fmt("%.3g", cmp["median_difference"].get<double>()) << " | "
         << (cmp["t"].is_null() ? std::string("∞") : fmt("%.3g", cmp["t"].get<double>())) << " | "
         << fmt("%.3g", cmp["df"].get<double>()) << " | " << fmt("%.3g", cmp["p"].get<double>())
         << " | " << fmt("%.3g", cmp["p_holm"].get<double>()) << " | "
         << (cmp["significant"].get<bool>() ? "**yes**" : "no")
-        << (cmp["degenerate"].get<bool>() ? " (no spread)" : "") << " |\n";
+        << (cmp["degenerate"].get<bool>() ? " (no spread)" : "") << " | "
+        << fmt("%.3g", cmp["p_rank"].get<double>()) << " | "
+        << fmt("%.3g", cmp["p_rank_holm"].get<double>()) << " | "
+        << (cmp["significant_rank"].get<bool>() ? "**yes**" : "no") << " |\n";
     }
     if (!any && set["cases"].size() > 1)
       m << "\nNo tests: they need at least two finished realisations per case.\n";
@@ -1053,9 +1158,16 @@ std::vector<fs::path> aggregate(const fs::path& sweep_dir, const Plan& plan,
     cj["scene"] = c.scene.filename().string();
     cj["shares_runs_with"] = c.shares_runs_with;
     cj["n"] = runs.size();
-    cj["failures"] = {{"tensile", summary_json(summarise(col([](auto& r) { return r.tensile; })))},
-                      {"shear", summary_json(summarise(col([](auto& r) { return r.shear; })))},
-                      {"total", summary_json(summarise(col([](auto& r) { return r.total; })))}};
+    cj["failures"] = {
+        {"tensile", summary_json(summarise(col([](auto& r) { return r.tensile; })))},
+        {"shear", summary_json(summarise(col([](auto& r) { return r.shear; })))},
+        {"total", summary_json(summarise(col([](auto& r) { return r.total; })))},
+        {"before_excavation",
+         summary_json(summarise(col([](auto& r) { return r.before_tensile + r.before_shear; })))},
+        {"since_excavation",
+         {{"tensile", summary_json(summarise(col([](auto& r) { return r.since_tensile(); })))},
+          {"shear", summary_json(summarise(col([](auto& r) { return r.since_shear(); })))},
+          {"total", summary_json(summarise(col([](auto& r) { return r.since_total(); })))}}}};
     cj["wall_connected"] = summary_json(summarise(col([](auto& r) { return r.wall_connected; })));
     json tunnels = json::array();
     for (std::size_t t = 0; t < runs.front().tunnel_names.size(); ++t) {
@@ -1086,6 +1198,8 @@ std::vector<fs::path> aggregate(const fs::path& sweep_dir, const Plan& plan,
                  {"tensile", r.tensile},
                  {"shear", r.shear},
                  {"total", r.total},
+                 {"before_excavation", r.before_tensile + r.before_shear},
+                 {"since_excavation", r.since_total()},
                  {"wall_connected", r.wall_connected},
                  {"max_depth_m", r.max_depth},
                  {"particles", r.particles},
@@ -1096,43 +1210,55 @@ std::vector<fs::path> aggregate(const fs::path& sweep_dir, const Plan& plan,
     cases.push_back(cj);
   }
 
-  // Pairwise Welch tests within each set, Holm-adjusted per set and quantity.
+  // Pairwise tests within each set: Welch's t and the rank-sum test, each Holm-adjusted per set
+  // and quantity.
   json comparisons = json::array();
-  const std::vector<std::pair<std::string, double RunData::*>> scalar = {
-      {"tensile", &RunData::tensile}, {"shear", &RunData::shear}, {"total", &RunData::total}};
+  const std::vector<std::pair<std::string, std::function<double(const RunData&)>>> quantities = {
+      {"tensile", [](const RunData& r) { return r.tensile; }},
+      {"shear", [](const RunData& r) { return r.shear; }},
+      {"total", [](const RunData& r) { return r.total; }},
+      {"since_excavation", [](const RunData& r) { return r.since_total(); }},
+      {"max_depth_m",
+       [](const RunData& r) { return r.max_depth.empty() ? 0.0 : r.max_depth.front(); }}};
   for (const auto& set : plan.sets) {
-    for (int q = 0; q < 4; ++q) {
-      const std::string quantity = q < 3 ? scalar[std::size_t(q)].first : "max_depth_m";
+    for (const auto& q : quantities) {
       auto values = [&](const std::string& cn) {
         std::vector<double> v;
-        for (const auto& r : *runs_of[cn])
-          v.push_back(q < 3 ? r.*(scalar[std::size_t(q)].second)
-                            : (r.max_depth.empty() ? 0.0 : r.max_depth.front()));
+        for (const auto& r : *runs_of[cn]) v.push_back(q.second(r));
         return v;
       };
       json group = json::array();
-      std::vector<double> ps;
+      std::vector<double> ps, ps_rank;
       for (std::size_t i = 0; i < set.cases.size(); ++i)
         for (std::size_t k = i + 1; k < set.cases.size(); ++k) {
           const auto a = values(set.cases[i]), b = values(set.cases[k]);
           if (a.size() < 2 || b.size() < 2) continue;
           const Welch w = welch_test(a, b);
-          const double diff = summarise(a).mean - summarise(b).mean;
+          const RankSum rs = rank_sum_test(a, b);
+          const Summary sa = summarise(a), sb = summarise(b);
           group.push_back({{"set", set.name},
-                           {"quantity", quantity},
+                           {"quantity", q.first},
                            {"a", set.cases[i]},
                            {"b", set.cases[k]},
-                           {"difference", diff},
+                           {"difference", sa.mean - sb.mean},
+                           {"median_difference", sa.median - sb.median},
                            {"t", std::isfinite(w.t) ? json(w.t) : json(nullptr)},
                            {"df", w.df},
                            {"p", w.p},
-                           {"degenerate", w.degenerate}});
+                           {"degenerate", w.degenerate},
+                           {"u", rs.u},
+                           {"p_rank", rs.p},
+                           {"rank_exact", rs.exact}});
           ps.push_back(w.p);
+          ps_rank.push_back(rs.p);
         }
       const auto adj = holm_adjust(ps);
+      const auto adj_rank = holm_adjust(ps_rank);
       for (std::size_t i = 0; i < group.size(); ++i) {
         group[i]["p_holm"] = adj[i];
         group[i]["significant"] = adj[i] < options.alpha;
+        group[i]["p_rank_holm"] = adj_rank[i];
+        group[i]["significant_rank"] = adj_rank[i] < options.alpha;
         comparisons.push_back(group[i]);
       }
     }
@@ -1145,7 +1271,8 @@ std::vector<fs::path> aggregate(const fs::path& sweep_dir, const Plan& plan,
   j["overrides"] = plan.overrides;
   j["alpha"] = options.alpha;
   j["tests"] =
-      "Welch two-sided t-test between each pair of cases of a set, Holm-Bonferroni "
+      "Welch two-sided t-test and Wilcoxon-Mann-Whitney rank-sum test (exact permutation "
+      "distribution with mid-ranks) between each pair of cases of a set, each Holm-Bonferroni "
       "adjusted over the pairs of the set for each quantity; CI: Student t, 95 %";
   json sets = json::array();
   for (const auto& s : plan.sets)
@@ -1167,7 +1294,8 @@ std::vector<fs::path> aggregate(const fs::path& sweep_dir, const Plan& plan,
   {
     std::ostringstream c;
     c << "case,set,n";
-    for (const char* q : {"tensile", "shear", "total", "wall_connected", "max_depth_m"})
+    for (const char* q : {"tensile", "shear", "total", "before_excavation", "since_excavation",
+                          "wall_connected", "max_depth_m"})
       c << "," << q << "_mean," << q << "_sd," << q << "_ci95_low," << q << "_ci95_high";
     for (const char* h : kHours) c << ",depth_" << h << "h_mean";
     for (const char* h : kHours) c << ",depth_" << h << "h_sd";
@@ -1182,6 +1310,8 @@ std::vector<fs::path> aggregate(const fs::path& sweep_dir, const Plan& plan,
       put(cj["failures"]["tensile"]);
       put(cj["failures"]["shear"]);
       put(cj["failures"]["total"]);
+      put(cj["failures"]["before_excavation"]);
+      put(cj["failures"]["since_excavation"]["total"]);
       put(cj["wall_connected"]);
       if (cj["tunnels"].empty()) {
         c << ",,,,";

@@ -30,6 +30,7 @@ struct Summary {
   double mean = 0.0;
   double sd = 0.0;  // sample standard deviation (n - 1); 0 for n < 2
   double min = 0.0, max = 0.0;
+  double median = 0.0;  // the middle value (the mean of the two middle ones for even n)
   // Two-sided 95 % Student t interval mean +- t(0.975, n-1) sd / sqrt(n); only for n >= 2.
   bool has_ci = false;
   double ci_low = 0.0, ci_high = 0.0, half_width = 0.0;
@@ -44,6 +45,18 @@ struct Welch {
   bool degenerate = false;
 };
 Welch welch_test(const std::vector<double>& a, const std::vector<double>& b);
+
+// Wilcoxon–Mann–Whitney rank-sum test of a against b (two-sided), ties given mid-ranks. Robust
+// where a few realisations are far from the rest (a failure cascade), where the t-test is not.
+// p: the exact permutation distribution of a's rank sum (given the ties) when
+// na + nb <= max_exact, else the normal approximation with the tie correction (`exact` false).
+// u = a's rank sum - na (na + 1) / 2. All values equal: p = 1. Needs n >= 1 in both samples.
+struct RankSum {
+  double u = 0.0, p = 1.0;
+  bool exact = true;
+};
+RankSum rank_sum_test(const std::vector<double>& a, const std::vector<double>& b,
+                      std::size_t max_exact = 100);
 
 // Holm–Bonferroni adjusted p-values (same order as the input), each capped at 1.
 std::vector<double> holm_adjust(const std::vector<double>& p);
