@@ -83,6 +83,7 @@ def counts_plot(plt, members, title):
     fig, ax = plt.subplots(figsize=(max(6.0, 1.6 * len(members) + 2), 4.5), dpi=120)
     modes = (("tensile", "tab:blue"), ("shear", "tab:red"), ("total", "dimgrey"))
     width = 0.26
+    peak, medians = 0.0, []
     for k, (mode, col) in enumerate(modes):
         xs, means, lo, hi = [], [], [], []
         for i, c in enumerate(members):
@@ -97,11 +98,23 @@ def counts_plot(plt, members, title):
                 hi.append(0.0)
         ax.bar(xs, means, width=width * 0.95, color=col, label=mode, yerr=[lo, hi], capsize=3,
                edgecolor="black", linewidth=0.5)
+        # Every realisation as a dot: a cascade in one of them shows as what it is.
+        for x, c in zip(xs, members):
+            vals = [r[mode] for r in c["realisations"]]
+            ax.plot([x] * len(vals), vals, "o", ms=3, mfc="white", mec="black", mew=0.7,
+                    zorder=3, label="realisations" if (k == 0 and c is members[0]) else None)
+            peak = max(peak, max(vals, default=0.0))
+            medians.append(sorted(vals)[len(vals) // 2] if vals else 0.0)
     ax.set_xticks(range(len(members)))
     ax.set_xticklabels([f"{c['name']}\n(n = {c['n']})" for c in members])
     ax.set_ylabel("failed particles at the end")
-    ax.set_ylim(bottom=0)
-    ax.set_title(f"{title}: final failures, mean with 95 % CI (Student t)", fontsize=10)
+    if peak > 10.0 * max(max(medians, default=0.0), 1.0):
+        ax.set_yscale("symlog", linthresh=10.0)  # a cascade would flatten the other bars
+        ax.set_ylabel("failed particles at the end (symlog scale)")
+    else:
+        ax.set_ylim(bottom=0)
+    ax.set_title(f"{title}\nfinal failures: mean with 95 % CI (Student t), dots: realisations",
+                 fontsize=10)
     ax.grid(True, axis="y", alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
