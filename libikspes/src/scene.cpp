@@ -472,7 +472,9 @@ void read_fissures(Section s, Scene& sc) {
       s.choice<FissureSource>("source", FissureSource::Random,
                               {{"random", FissureSource::Random}, {"file", FissureSource::File}});
   if (f.source == FissureSource::File) {
-    s.hint("with source \"file\" the keys are: source, file, mark_distance");
+    s.hint(
+        "with source \"file\" the keys are: source, file, mark_distance, behaviour, "
+        "friction_angle");
     const std::string file = s.string("file", "");
     if (file.empty()) s.fail("file", "source \"file\" needs a file of segments");
     f.file = fs::path(file).is_absolute() ? fs::path(file) : sc.base_dir / file;
@@ -480,7 +482,7 @@ void read_fissures(Section s, Scene& sc) {
   } else {
     s.hint(
         "with source \"random\" the keys are: source, count, length_mean, length_std, "
-        "dip_mean, dip_std, seed, lcg, region, mark_distance");
+        "dip_mean, dip_std, seed, lcg, region, mark_distance, behaviour, friction_angle");
     const int def_count = sc.domain.kind == DomainKind::RockMass ? 20 : 0;
     f.count = static_cast<int>(s.integer("count", def_count, "", 0, 1000000));
     f.length_mean = s.number("length_mean", 9.0, "m", Range::positive());
@@ -531,6 +533,10 @@ void read_fissures(Section s, Scene& sc) {
                                 fmt(10 * sc.discretisation.spacing) + " m), got " +
                                 fmt(f.mark_distance));
   s.set_resolved("mark_distance", f.mark_distance);
+  f.behaviour = s.choice<FissureBehaviour>(
+      "behaviour", FissureBehaviour::Frictional,
+      {{"frictional", FissureBehaviour::Frictional}, {"open", FissureBehaviour::Open}});
+  f.friction_angle_deg = s.number("friction_angle", 30.0, "deg", Range::closed(0.0, 89.0));
   s.finish();
 }
 
@@ -648,6 +654,10 @@ void read_stage(Section& s, std::size_t k, Scene& sc) {
     st.tolerance = s.number("tolerance", 1e-4, "1", Range::positive());
     st.window = static_cast<int>(s.integer("window", 50, "", 1, 1000000000));
     st.fissure_opening = static_cast<int>(s.integer("fissure_opening", 0, "", 0, 1000000000));
+    if (st.fissure_opening > 0 && sc.fissures.behaviour != FissureBehaviour::Open)
+      s.fail("fissure_opening",
+             "opens the fissures gradually, so it needs fissures.behaviour \"open\" "
+             "(frictional fissures stay closed)");
     if (st.fissure_opening > st.steps)
       s.fail("fissure_opening", "must not exceed the stage's steps (" + std::to_string(st.steps) +
                                     "), got " + std::to_string(st.fissure_opening));

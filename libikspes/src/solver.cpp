@@ -595,6 +595,12 @@ Solver::Solver(const Scene& scene, Particles particles) : s_(std::make_unique<St
     if (s.state[i] == static_cast<std::uint8_t>(ParticleState::TensileFailed)) ++s.tensile;
     if (s.state[i] == static_cast<std::uint8_t>(ParticleState::ShearFailed)) ++s.shear;
   }
+  // Frictional fissures are closed joints: they take part in the motion (mark 1) and never fail
+  // as rock (their state stays "fissure"); update_stress limits their stress. Open ones keep the
+  // mark 0 they were seeded with.
+  if (scene.fissures.behaviour == FissureBehaviour::Frictional)
+    for (std::size_t i = 0; i < n; ++i)
+      if (s.state[i] == static_cast<std::uint8_t>(ParticleState::Fissure)) s.xi[i] = 1.0;
   s.fracture = sol.fracture;  // for step() outside of stages; each stage sets its own
   s.refresh_lists();
   s.nbr.build(s.x, s.y, std::sqrt(s.support2), s.skin);
@@ -756,6 +762,8 @@ void Solver::State::update_stress() {
   const auto n = static_cast<std::ptrdiff_t>(active.size());
   const bool energy = scene.solver.eos == EquationOfState::MieGruneisen;
   const double g2 = 2.0 * G;
+  const bool frictional = scene.fissures.behaviour == FissureBehaviour::Frictional;
+  const double sin_phi = std::sin(scene.fissures.friction_angle_deg * std::numbers::pi / 180.0);
 #pragma omp parallel for schedule(static)
   for (std::ptrdiff_t k = 0; k < n; ++k) {
     const Index i = active[k];
@@ -775,6 +783,15 @@ void Solver::State::update_stress() {
     Sxx += dt * dSxx, Syy += dt * dSyy, Szz += dt * dSzz, Sxy += dt * dSxy;
     const double pnew = pressure_eos(rho[i], energy ? e[i] : 0.0);
     sxx[i] = Sxx - pnew, syy[i] = Syy - pnew, szz[i] = Szz - pnew, sxy[i] = Sxy;
+    if (frictional && state[i] == static_cast<std::uint8_t>(ParticleState::Fissure)) {
+      // A closed joint: friction without cohesion, no tension (frictional_fissure_stress).
+      const FissureStress f = frictional_fissure_stress(sxx[i], syy[i], sxy[i], sin_phi);
+      sxx[i] = f.xx, syy[i] = f.yy, sxy[i] = f.xy;
+      if (f.open) {
+        szz[i] = 0.0;
+        rho[i] = density_for_pressure(0.0, energy ? e[i] : 0.0);
+      }
+    }
   }
 }
 

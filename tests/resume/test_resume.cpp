@@ -35,13 +35,12 @@ namespace {
 const std::string kTools = IKSPES_TOOLS_DIR;
 
 // A small scene, long enough that a signal sent at the first checkpoint lands mid-stage.
-const std::vector<std::string> kSets = {"discretisation.particles_per_side=30",
-                                        "solver.threads=1",
-                                        "output.every=40",
-                                        "output.history_every=10",
-                                        "output.checkpoint_every=40",
-                                        "stages.0.steps=200",
-                                        "stages.2.steps=400"};
+const std::vector<std::string> kSets = {"discretisation.particles_per_side=30", "solver.threads=1",
+                                        "output.every=40", "output.history_every=10",
+                                        "output.checkpoint_every=40", "stages.0.steps=200",
+                                        // the balance runs its 200 steps: the in-situ start is
+                                        // at rest at once, and a stage would stop after 50
+                                        "stages.0.window=1000", "stages.2.steps=400"};
 
 std::string read_file(const fs::path& p) {
   std::ifstream f(p, std::ios::binary);
@@ -294,7 +293,7 @@ TEST(Checkpoint, ASnapshotInsideTheFissureOpeningContinuesBitForBit) {
   const Scene scene =
       default_scene({"domain.size=[40,40]", "discretisation.particles_per_side=30",
                      "tunnels=[{\"name\":\"t\",\"diameter\":6}]", "fissures.count=3",
-                     "solver.threads=1", "output.checkpoint_every=15",
+                     "solver.threads=1", "output.checkpoint_every=15", "fissures.behaviour=open",
                      "stages=[{\"kind\":\"balance\",\"name\":\"b\",\"steps\":60,"
                      "\"fissure_opening\":40},{\"kind\":\"excavate\",\"name\":\"e\"},"
                      "{\"kind\":\"run\",\"name\":\"r\",\"steps\":20}]"});

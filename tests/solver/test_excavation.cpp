@@ -153,8 +153,8 @@ TEST(SolverDeterminism, FissuredRunWithFractureIsIdenticalForOneAndTwoThreads) {
 TEST(SolverStages, FissuresOpenGraduallyOverTheirSteps) {
   const Scene sc = default_scene(
       {"domain.size=[30,30]", "discretisation.spacing=0.5", "tunnels.0.diameter=5",
-       "fissures.count=6", "fissures.length_mean=6", "solver.fracture.enabled=false",
-       "output.history_every=5",
+       "fissures.count=6", "fissures.length_mean=6", "fissures.behaviour=open",
+       "solver.fracture.enabled=false", "output.history_every=5",
        R"(stages=[{"kind":"balance","name":"b","steps":60,"fissure_opening":40,"tolerance":1e9,"window":5}])"});
   Solver s(sc, seed(sc));
   const auto& p = s.particles();
@@ -185,4 +185,92 @@ TEST(SolverStages, FissuresOpenGraduallyOverTheirSteps) {
     moved_before = moved_before || p.real(Field::Displacement, 0)[fissure[k]] != 0.0;
   }
   EXPECT_TRUE(moved_before);  // while the fissures opened, their particles moved with the rock
+}
+
+// fissures.behaviour "frictional": the stress limit of a closed, cohesionless joint, by hand.
+TEST(FissureStress, FrictionalLimitByHand) {
+  const double sp = 0.5;  // sin 30 deg
+  auto radius = [](const FissureStress& f) { return std::hypot(0.5 * (f.xx - f.yy), f.xy); };
+  // Inside the limit (centre -40, radius 5 <= 20): unchanged.
+  FissureStress f = frictional_fissure_stress(-40, -40, 5, sp);
+  EXPECT_FALSE(f.open || f.slipped);
+  EXPECT_EQ(f.xx, -40.0);
+  EXPECT_EQ(f.xy, 5.0);
+  // Slip: centre -30, radius 20 > 15, shrunk to 15 about the centre.
+  f = frictional_fissure_stress(-10, -50, 0, sp);
+  EXPECT_TRUE(f.slipped);
+  EXPECT_DOUBLE_EQ(f.xx, -15.0);
+  EXPECT_DOUBLE_EQ(f.yy, -45.0);
+  EXPECT_DOUBLE_EQ(radius(f), 15.0);
+  // Pure shear on a compressed joint: 8 > 5 becomes 5.
+  f = frictional_fissure_stress(-10, -10, 8, sp);
+  EXPECT_DOUBLE_EQ(f.xy, 5.0);
+  EXPECT_DOUBLE_EQ(f.xx, -10.0);
+  // A trial state with a tensile principal stress but a compressive centre slips back into
+  // compression: no tension remains.
+  f = frictional_fissure_stress(10, -30, 0, sp);
+  EXPECT_TRUE(f.slipped);
+  EXPECT_LT(0.5 * (f.xx + f.yy) + radius(f), 0.0);
+  // In-plane tension of the centre opens the joint.
+  f = frictional_fissure_stress(5, -3, 1, sp);
+  EXPECT_TRUE(f.open);
+  EXPECT_EQ(f.xx, 0.0);
+  EXPECT_EQ(f.yy, 0.0);
+  EXPECT_EQ(f.xy, 0.0);
+  // Frictionless: only the isotropic in-plane part remains.
+  f = frictional_fissure_stress(-10, -30, 4, 0.0);
+  EXPECT_DOUBLE_EQ(f.xx, -20.0);
+  EXPECT_DOUBLE_EQ(f.yy, -20.0);
+  EXPECT_DOUBLE_EQ(f.xy, 0.0);
+}
+
+// The default frictional fissures in a run: the in-situ start is at rest (the balance stops at
+// once, nothing fails), the fissure particles move with the rock after the excavation (mark 1,
+// state still "fissure") and their stress never leaves the friction limit; open fissures (the
+// article's) make the same start break rock before the excavation.
+TEST(SolverFissures, FrictionalFissuresStartAtRestAndSlipAtTheirLimit) {
+  const std::vector<std::string> base = {
+      "domain.size=[30,30]",
+      "discretisation.spacing=0.5",
+      "tunnels.0.diameter=5",
+      "fissures.count=4",
+      "fissures.length_mean=6",
+      "fissures.region=[-5,-5,5,5]",
+      "output.history_every=10",
+      R"(stages=[{"kind":"balance","name":"b","steps":400},{"kind":"excavate","name":"e"},{"kind":"run","name":"r","steps":400}])"};
+  const Scene sc = default_scene(base);
+  ASSERT_EQ(sc.fissures.behaviour, FissureBehaviour::Frictional);
+  Solver s(sc, seed(sc));
+  const auto res = s.run();
+  ASSERT_EQ(res.size(), 3u);
+  EXPECT_TRUE(res[0].stopped_early);
+  EXPECT_EQ(res[0].steps, 50);
+  EXPECT_EQ(res[0].tensile + res[0].shear, 0u);
+  const auto& p = s.particles();
+  const double sp = std::sin(sc.fissures.friction_angle_deg * std::numbers::pi / 180.0);
+  std::size_t fissures = 0, moved = 0, at_limit = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (p.state(i) != ParticleState::Fissure) continue;
+    ++fissures;
+    EXPECT_EQ(p.real(Field::Mark)[i], 1.0);
+    moved +=
+        std::hypot(p.real(Field::Displacement, 0)[i], p.real(Field::Displacement, 1)[i]) > 1e-5;
+    const double sxx = p.real(Field::Stress, 0)[i], syy = p.real(Field::Stress, 1)[i];
+    const double sxy = p.real(Field::Stress, 3)[i];
+    const double c = 0.5 * (sxx + syy), r = std::hypot(0.5 * (sxx - syy), sxy);
+    EXPECT_LE(c, 0.0) << i;
+    EXPECT_LE(r, -c * sp * (1 + 1e-9) + 1e-6) << i;
+    at_limit += c < 0 && r > -c * sp * (1 - 1e-9);
+  }
+  ASSERT_GT(fissures, 20u);
+  EXPECT_GT(moved, fissures / 4);
+  EXPECT_GT(at_limit, 0u) << "no fissure particle reached its friction limit";
+
+  std::vector<std::string> open = base;
+  open.push_back("fissures.behaviour=open");
+  const Scene so = default_scene(open);
+  Solver o(so, seed(so));
+  const auto ro = o.run();
+  EXPECT_FALSE(ro[0].stopped_early);
+  EXPECT_GT(ro[0].tensile + ro[0].shear, 0u);
 }

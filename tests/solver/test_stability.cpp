@@ -311,34 +311,46 @@ TEST(StabilityFarField, HydrostaticFollowsKirsch) {
 TEST(StabilityFracture, FailureCountsStopGrowingAfterTheExcavation) {
   // The base case (default scene) scaled down: a 40 m model at dx = 1 m around the 12.4 m
   // tunnel, 4 fissures of 9 m, Weibull strengths, fracture on; a short balance, the sudden
-  // excavation, then 3000 steps of local damping.
-  const Scene sc = default_scene(
-      {"domain.size=[40,40]", "discretisation.spacing=1", "fissures.count=4",
-       "output.history_every=100",
-       R"(stages=[{"kind":"balance","name":"balance","steps":1000},{"kind":"excavate","name":"exc"},)"
-       R"({"kind":"run","name":"run","steps":3000}])"});
-  Solver s(sc, seed(sc));
-  std::vector<std::pair<long, std::size_t>> total;  // (step, failures) during the run stage
-  std::size_t after_balance = 0;
-  SolverHooks hooks;
-  hooks.history = [&](const HistoryRow& r) {
-    if (r.stage == "balance") after_balance = r.tensile + r.shear;
-    if (r.stage == "run") total.emplace_back(r.step, r.tensile + r.shear);
-  };
-  const auto res = s.run(hooks);
-  ASSERT_EQ(res.size(), 3u);
-  ASSERT_GE(total.size(), 30u);
-  const long start = res[2].first_step;
-  auto at = [&](long k) {  // failures k steps into the run stage
-    for (const auto& [step, n] : total)
-      if (step >= start + k) return n;
-    return total.back().second;
-  };
-  const std::size_t end = total.back().second;
-  // The excavation breaks rock around the opening...
-  EXPECT_GT(end, after_balance + 20) << "balance " << after_balance << ", end " << end;
-  // ...within the first third of the run: the last third adds at most 2 % (no creep of
-  // failures from numerical noise).
-  EXPECT_LE(end - at(2000), std::max<std::size_t>(2, end / 50))
-      << "after 1000 steps " << at(1000) << ", 2000 " << at(2000) << ", 3000 " << end;
+  // excavation, then 3000 steps of local damping. Both fissure behaviours: the default
+  // frictional joints (the balance is at rest at once, and nothing fails before the excavation)
+  // and the article's open slits (they break rock at their tips during the balance).
+  for (const char* behaviour : {"frictional", "open"}) {
+    SCOPED_TRACE(behaviour);
+    const bool open = std::string(behaviour) == "open";
+    const Scene sc = default_scene(
+        {"domain.size=[40,40]", "discretisation.spacing=1", "fissures.count=4",
+         std::string("fissures.behaviour=") + behaviour, "output.history_every=100",
+         R"(stages=[{"kind":"balance","name":"balance","steps":1000},{"kind":"excavate","name":"exc"},)"
+         R"({"kind":"run","name":"run","steps":3000}])"});
+    Solver s(sc, seed(sc));
+    std::vector<std::pair<long, std::size_t>> total;  // (step, failures) during the run stage
+    std::size_t after_balance = 0;
+    SolverHooks hooks;
+    hooks.history = [&](const HistoryRow& r) {
+      if (r.stage == "balance") after_balance = r.tensile + r.shear;
+      if (r.stage == "run") total.emplace_back(r.step, r.tensile + r.shear);
+    };
+    const auto res = s.run(hooks);
+    ASSERT_EQ(res.size(), 3u);
+    ASSERT_GE(total.size(), 30u);
+    if (!open) {
+      EXPECT_TRUE(res[0].stopped_early);  // the in-situ start is an equilibrium
+      EXPECT_EQ(after_balance, 0u);
+    }
+    const long start = res[2].first_step;
+    auto at = [&](long k) {  // failures k steps into the run stage
+      for (const auto& [step, n] : total)
+        if (step >= start + k) return n;
+      return total.back().second;
+    };
+    const std::size_t end = total.back().second;
+    // The excavation breaks rock around the opening (a ring of the 40-odd wall particles at
+    // this resolution: at least 10 of them, 20 with open fissures)...
+    EXPECT_GT(end, after_balance + (open ? 20 : 10))
+        << "balance " << after_balance << ", end " << end;
+    // ...within the first third of the run: the last third adds at most 2 % (no creep of
+    // failures from numerical noise).
+    EXPECT_LE(end - at(2000), std::max<std::size_t>(2, end / 50))
+        << "after 1000 steps " << at(1000) << ", 2000 " << at(2000) << ", 3000 " << end;
+  }
 }

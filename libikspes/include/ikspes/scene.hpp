@@ -20,6 +20,10 @@ enum class KernelKind { CubicSpline, WendlandC2 };
 enum class StressConvention { CompressionPositive, TensionPositive };
 enum class TunnelShape { Circular, UShaped, Horseshoe, Polygon };
 enum class FissureSource { Random, File };
+// How fissure particles behave (docs/SCENE.md "fissures"): closed joints that carry normal
+// compression and friction but no tension (the default), or the article's open slits (mark 0:
+// they carry nothing, also under compression).
+enum class FissureBehaviour { Frictional, Open };
 enum class WeibullParameter { Scale, Mean };
 
 // rock_mass: the article's model, a square of rock under the in-situ stress with far-field
@@ -93,6 +97,8 @@ struct FissureSpec {
   Box region;                   // midpoints uniform over this box (default: the model)
   std::filesystem::path file;   // source = file: segments "x1 y1 x2 y2" per line
   double mark_distance = 0.25;  // particles within this distance get mark 0 [m] (default dx/2)
+  FissureBehaviour behaviour = FissureBehaviour::Frictional;
+  double friction_angle_deg = 30.0;  // of a frictional fissure (cohesionless Mohr-Coulomb)
 };
 
 struct HeterogeneitySpec {

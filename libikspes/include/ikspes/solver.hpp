@@ -69,6 +69,25 @@ inline ArtificialStress monaghan_gray_stress(double sxx, double syy, double sxy,
   return {r1 * cs * cs + r2 * sn * sn, r1 * sn * sn + r2 * cs * cs, (r1 - r2) * cs * sn};
 }
 
+// The stress of a frictional fissure particle (scene fissures.behaviour "frictional"), a closed
+// cohesionless joint, from its tension-positive trial stress. Mohr's circle in the plane has the
+// centre c = (sxx + syy) / 2 and the radius r. No tension: c >= 0 opens the joint (`open`: the
+// caller sets the whole stress to 0). Friction: r <= -c sin(phi) (Mohr-Coulomb without cohesion,
+// the circle touching the friction line); a larger circle is shrunk about its centre (perfectly
+// plastic slip, `slipped`), so sxx + syy, and with sigma_zz the pressure, stay as they are.
+struct FissureStress {
+  double xx = 0.0, yy = 0.0, xy = 0.0;
+  bool open = false, slipped = false;
+};
+inline FissureStress frictional_fissure_stress(double sxx, double syy, double sxy, double sin_phi) {
+  const double c = 0.5 * (sxx + syy), d = 0.5 * (sxx - syy);
+  if (c >= 0.0) return {0.0, 0.0, 0.0, true, false};
+  const double r = std::hypot(d, sxy), rmax = -c * sin_phi;
+  if (r <= rmax) return {sxx, syy, sxy, false, false};
+  const double k = rmax / r;
+  return {c + k * d, c - k * d, k * sxy, false, true};
+}
+
 // What a boundary region (scene.boundaries) measures.
 struct RegionReading {
   std::string name;
