@@ -154,6 +154,24 @@ TEST(SweepStats, RankSumTestOfKnownSamples) {
   EXPECT_THROW(sweep::rank_sum_test({}, {1}), std::invalid_argument);
 }
 
+TEST(SweepStats, PairedTTestOfAKnownPair) {
+  // R: t.test(1:5, c(2, 4, 6, 8, 10), paired = TRUE): t = -4.2426, df = 4, p-value = 0.01324
+  // (by hand: I_x(2, 1/2) = 1 - 1.5 sqrt(1 - x) + 0.5 (1 - x)^1.5 at x = 4 / 22).
+  const sweep::Welch w = sweep::paired_t_test({1, 2, 3, 4, 5}, {2, 4, 6, 8, 10});
+  EXPECT_NEAR(w.t, -4.2426407, 1e-6);
+  EXPECT_EQ(w.df, 4.0);
+  EXPECT_NEAR(w.p, 0.0132356, 1e-6);
+  // A common shift with realisation noise: Welch sees the noise, the pairs see the shift.
+  const std::vector<double> a = {100, 400, 250, 900, 40}, b = {110, 412, 258, 915, 49};
+  EXPECT_GT(sweep::welch_test(a, b).p, 0.9);
+  EXPECT_LT(sweep::paired_t_test(a, b).p, 0.01);
+  // Identical realisations: no difference at all.
+  EXPECT_TRUE(sweep::paired_t_test({3, 5}, {3, 5}).degenerate);
+  EXPECT_EQ(sweep::paired_t_test({3, 5}, {3, 5}).p, 1.0);
+  EXPECT_EQ(sweep::paired_t_test({3, 5}, {4, 6}).p, 0.0);  // the same shift, no spread
+  EXPECT_THROW(sweep::paired_t_test({1, 2}, {1}), std::invalid_argument);
+}
+
 TEST(SweepStats, HolmAdjustment) {
   const auto adj = sweep::holm_adjust({0.01, 0.04, 0.03, 0.005});
   ASSERT_EQ(adj.size(), 4u);
@@ -283,6 +301,8 @@ TEST_F(SweepDir, TinySweepRunsAggregatesAndResumes) {
   for (const auto& cmp : j["comparisons"]) {
     EXPECT_TRUE(cmp.contains("p_rank_holm")) << cmp.dump();
     EXPECT_TRUE(cmp["rank_exact"].get<bool>());
+    EXPECT_EQ(cmp["pairs"], 2);  // both realisations of each case
+    EXPECT_TRUE(cmp.contains("p_paired_holm"));
   }
   const std::string md = [&] {
     std::ifstream f(out / "sweep.md");

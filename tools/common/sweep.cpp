@@ -156,6 +156,25 @@ Welch welch_test(const std::vector<double>& a, const std::vector<double>& b) {
   return w;
 }
 
+Welch paired_t_test(const std::vector<double>& a, const std::vector<double>& b) {
+  if (a.size() != b.size() || a.size() < 2)
+    throw std::invalid_argument("paired_t_test: needs two samples of the same size >= 2");
+  std::vector<double> d(a.size());
+  for (std::size_t k = 0; k < a.size(); ++k) d[k] = a[k] - b[k];
+  const Summary s = summarise(d);
+  Welch w;
+  w.df = double(d.size() - 1);
+  if (s.sd == 0.0) {
+    w.degenerate = true;
+    w.p = s.mean == 0.0 ? 1.0 : 0.0;
+    w.t = s.mean == 0.0 ? 0.0 : std::copysign(INFINITY, s.mean);
+    return w;
+  }
+  w.t = s.mean / (s.sd / std::sqrt(double(d.size())));
+  w.p = incomplete_beta(0.5 * w.df, 0.5, w.df / (w.df + w.t * w.t));
+  return w;
+}
+
 RankSum rank_sum_test(const std::vector<double>& a, const std::vector<double>& b,
                       std::size_t max_exact) {
   if (a.empty() || b.empty())
@@ -966,11 +985,13 @@ std::string to_markdown(const json& j, const std::vector<std::string>& plots,
     m << ".";
   }
   m << "\n\nMeans with 95 % Student t confidence intervals, mean ± t(0.975, n−1)·s/√n. Differences "
-       "between the cases of a set: Welch's unequal-variance t-test and the Wilcoxon–Mann–Whitney "
-       "rank-sum test (exact, mid-ranks for ties; robust where a few realisations cascade far "
-       "beyond the others), both two-sided, p-values Holm–Bonferroni-adjusted over the pairs of "
-       "the "
-       "set for each quantity; significant when the adjusted p < "
+       "between the cases of a set, three tests, each two-sided with p-values Holm–Bonferroni-"
+       "adjusted over the pairs of the set for each quantity: Welch's unequal-variance t-test; the "
+       "Wilcoxon–Mann–Whitney rank-sum test (exact, mid-ranks for ties; robust where a few "
+       "realisations cascade far beyond the others); and the paired t-test on the differences "
+       "between realisations with the same seeds (realisation k has the same fissure and strength "
+       "seeds in every case, so what the realisations share cancels: the sharpest of the three "
+       "when the cases differ by a shift). Significant when the adjusted p < "
     << j["alpha"] << ". Failures before the excavation are the balance stage's (around the "
     << "fissures, before the tunnel exists); since the excavation, the rest. Damage depth: the "
        "deepest damage connected to the tunnel wall, measured "
@@ -1068,8 +1089,9 @@ std::string to_markdown(const json& j, const std::vector<std::string>& plots,
         m << "\nDifferences (Welch t-test and rank-sum test, each Holm-adjusted within the set and "
              "quantity)\n\n"
              "| quantity | case a | case b | mean a − b | median a − b | t | df | p | p (Holm) | "
-             "significant | p (rank) | p (rank, Holm) | significant (rank) |\n"
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+             "significant | p (rank) | p (rank, Holm) | significant (rank) | p (paired) | "
+             "p (paired, Holm) | significant (paired) |\n"
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
         any = true;
       }
       m << "| " << cmp["quantity"].get<std::string>() << " | " << cmp["a"].get<std::string>()
@@ -1083,7 +1105,14 @@ std::string to_markdown(const json& j, const std::vector<std::string>& plots,
         << (cmp["degenerate"].get<bool>() ? " (no spread)" : "") << " | "
         << fmt("%.3g", cmp["p_rank"].get<double>()) << " | "
         << fmt("%.3g", cmp["p_rank_holm"].get<double>()) << " | "
-        << (cmp["significant_rank"].get<bool>() ? "**yes**" : "no") << " |\n";
+        << (cmp["significant_rank"].get<bool>() ? "**yes**" : "no") << " | ";
+      if (cmp["pairs"].get<std::size_t>() >= 2)
+        m << fmt("%.3g", cmp["p_paired"].get<double>()) << " | "
+          << fmt("%.3g", cmp["p_paired_holm"].get<double>()) << " | "
+          << (cmp["significant_paired"].get<bool>() ? "**yes**" : "no")
+          << (cmp["paired_degenerate"].get<bool>() ? " (no spread)" : "") << " |\n";
+      else
+        m << "– | – | – |\n";
     }
     if (!any && set["cases"].size() > 1)
       m << "\nNo tests: they need at least two finished realisations per case.\n";
@@ -1227,8 +1256,13 @@ std::vector<fs::path> aggregate(const fs::path& sweep_dir, const Plan& plan,
         for (const auto& r : *runs_of[cn]) v.push_back(q.second(r));
         return v;
       };
+      auto by_seed = [&](const std::string& cn) {
+        std::map<int, double> v;
+        for (const auto& r : *runs_of[cn]) v[r.seed] = q.second(r);
+        return v;
+      };
       json group = json::array();
-      std::vector<double> ps, ps_rank;
+      std::vector<double> ps, ps_rank, ps_paired;
       for (std::size_t i = 0; i < set.cases.size(); ++i)
         for (std::size_t k = i + 1; k < set.cases.size(); ++k) {
           const auto a = values(set.cases[i]), b = values(set.cases[k]);
@@ -1236,6 +1270,16 @@ std::vector<fs::path> aggregate(const fs::path& sweep_dir, const Plan& plan,
           const Welch w = welch_test(a, b);
           const RankSum rs = rank_sum_test(a, b);
           const Summary sa = summarise(a), sb = summarise(b);
+          // Paired on the realisations both cases have (the same seeds).
+          std::vector<double> pa, pb;
+          {
+            const auto ma = by_seed(set.cases[i]), mb = by_seed(set.cases[k]);
+            for (const auto& [seed, v] : ma)
+              if (const auto it = mb.find(seed); it != mb.end())
+                pa.push_back(v), pb.push_back(it->second);
+          }
+          const bool paired = pa.size() >= 2;
+          const Welch pt = paired ? paired_t_test(pa, pb) : Welch{};
           group.push_back({{"set", set.name},
                            {"quantity", q.first},
                            {"a", set.cases[i]},
@@ -1248,17 +1292,26 @@ std::vector<fs::path> aggregate(const fs::path& sweep_dir, const Plan& plan,
                            {"degenerate", w.degenerate},
                            {"u", rs.u},
                            {"p_rank", rs.p},
-                           {"rank_exact", rs.exact}});
+                           {"rank_exact", rs.exact},
+                           {"pairs", pa.size()},
+                           {"t_paired", std::isfinite(pt.t) ? json(pt.t) : json(nullptr)},
+                           {"p_paired", pt.p},
+                           {"paired_degenerate", pt.degenerate}});
           ps.push_back(w.p);
           ps_rank.push_back(rs.p);
+          ps_paired.push_back(pt.p);
         }
       const auto adj = holm_adjust(ps);
       const auto adj_rank = holm_adjust(ps_rank);
+      const auto adj_paired = holm_adjust(ps_paired);
       for (std::size_t i = 0; i < group.size(); ++i) {
         group[i]["p_holm"] = adj[i];
         group[i]["significant"] = adj[i] < options.alpha;
         group[i]["p_rank_holm"] = adj_rank[i];
         group[i]["significant_rank"] = adj_rank[i] < options.alpha;
+        group[i]["p_paired_holm"] = adj_paired[i];
+        group[i]["significant_paired"] =
+            group[i]["pairs"].get<std::size_t>() >= 2 && adj_paired[i] < options.alpha;
         comparisons.push_back(group[i]);
       }
     }
@@ -1271,9 +1324,10 @@ std::vector<fs::path> aggregate(const fs::path& sweep_dir, const Plan& plan,
   j["overrides"] = plan.overrides;
   j["alpha"] = options.alpha;
   j["tests"] =
-      "Welch two-sided t-test and Wilcoxon-Mann-Whitney rank-sum test (exact permutation "
-      "distribution with mid-ranks) between each pair of cases of a set, each Holm-Bonferroni "
-      "adjusted over the pairs of the set for each quantity; CI: Student t, 95 %";
+      "Welch two-sided t-test, Wilcoxon-Mann-Whitney rank-sum test (exact permutation "
+      "distribution with mid-ranks) and paired t-test over the realisations with the same seeds, "
+      "between each pair of cases of a set, each Holm-Bonferroni adjusted over the pairs of the "
+      "set for each quantity; CI: Student t, 95 %";
   json sets = json::array();
   for (const auto& s : plan.sets)
     sets.push_back({{"name", s.name}, {"varies", s.varies}, {"cases", s.cases}});

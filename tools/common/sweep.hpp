@@ -46,6 +46,12 @@ struct Welch {
 };
 Welch welch_test(const std::vector<double>& a, const std::vector<double>& b);
 
+// Paired t-test of equal means (two-sided) on the differences a[k] - b[k] of matched
+// realisations (realisation k has the same seeds in every case, so much of the spread between
+// realisations cancels). Needs n >= 2 pairs of equal-length samples. No spread of the
+// differences: degenerate, p = 1 if they are all 0, else 0.
+Welch paired_t_test(const std::vector<double>& a, const std::vector<double>& b);
+
 // Wilcoxon–Mann–Whitney rank-sum test of a against b (two-sided), ties given mid-ranks. Robust
 // where a few realisations are far from the rest (a failure cascade), where the t-test is not.
 // p: the exact permutation distribution of a's rank sum (given the ties) when
