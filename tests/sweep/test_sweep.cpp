@@ -282,6 +282,8 @@ TEST_F(SweepDir, TinySweepRunsAggregatesAndResumes) {
       EXPECT_EQ(c["realisations"][k - 1]["before_excavation"].get<double>(), before);
       EXPECT_EQ(c["realisations"][k - 1]["since_excavation"].get<double>(),
                 rep["failures"]["total"].get<double>() - before);
+      EXPECT_GE(c["realisations"][k - 1]["late_failures"].get<double>(), 0.0);
+      EXPECT_TRUE(c["realisations"][k - 1]["settled"].is_boolean());
     }
     const auto s = sweep::summarise(totals);
     EXPECT_DOUBLE_EQ(t["mean"].get<double>(), s.mean);

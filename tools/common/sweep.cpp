@@ -857,6 +857,10 @@ struct RunData {
   double since_tensile() const { return tensile - before_tensile; }
   double since_shear() const { return shear - before_shear; }
   double since_total() const { return total - before_tensile - before_shear; }
+  // Failures in the last 10 % of the steps since the excavation (of all steps without one), and
+  // whether the run settled: at most 2, or 1 % of its failures, came in that last tenth.
+  double late_failures = 0;
+  bool settled() const { return late_failures <= std::max(2.0, 0.01 * total); }
   std::vector<std::string> tunnel_names;
   std::vector<double> max_depth;                // per tunnel
   std::vector<std::array<double, 12>> sectors;  // per tunnel, index hour % 12
@@ -866,6 +870,8 @@ struct RunData {
   long particles = 0, steps = 0;
   json in_situ;  // the report's in_situ_stress (principal directions, Kirsch hoop peak hours)
 };
+
+double at_step(const std::vector<long>& steps, const std::vector<double>& v, long s);
 
 RunData read_run(const fs::path& dir, const Run& run) {
   const fs::path f = dir / "report.json";
@@ -899,6 +905,11 @@ RunData read_run(const fs::path& dir, const Run& run) {
       d.h_tensile.push_back(h.at("tensile").get<double>());
       d.h_shear.push_back(h.at("shear").get<double>());
       d.h_total.push_back(h.at("total").get<double>());
+    }
+    if (!d.rel_step.empty()) {
+      const long first = std::max(0L, d.rel_step.front()), last = d.rel_step.back();
+      const long from = first + (last - first) * 9 / 10;
+      d.late_failures = d.h_total.back() - at_step(d.rel_step, d.h_total, from);
     }
     d.in_situ = j.at("in_situ_stress");
     d.wall_time_s = j.at("run").at("wall_time_s").get<double>();
@@ -1008,8 +1019,8 @@ std::string to_markdown(const json& j, const std::vector<std::string>& plots,
     m << "\n## Set " << sn;
     if (!set["varies"].get<std::string>().empty()) m << ": " << set["varies"].get<std::string>();
     m << "\n\n| case | scene | n | tensile | shear | total | before excavation | since excavation "
-         "| wall-connected | max depth (m) | deepest sector (mean) |\n"
-         "|---|---|---|---|---|---|---|---|---|---|---|\n";
+         "| wall-connected | max depth (m) | deepest sector (mean) | settled |\n"
+         "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const auto& n : set["cases"]) {
       const json& c = find_case(n.get<std::string>());
       m << "| " << c["name"].get<std::string>() << " | " << c["description"].get<std::string>();
@@ -1039,10 +1050,11 @@ std::string to_markdown(const json& j, const std::vector<std::string>& plots,
       } else {
         m << " | ";
       }
-      m << " |\n";
+      m << " | " << c["settled"] << " / " << c["n"] << " |\n";
     }
     m << "\nPer realisation: tensile / shear failures (before → since the excavation), "
-         "max depth\n\n| case | realisations |\n|---|---|\n";
+         "max depth; a run is settled when the last tenth of its steps since the excavation added "
+         "at most 2 failures or 1 % of them\n\n| case | realisations |\n|---|---|\n";
     for (const auto& n : set["cases"]) {
       const json& c = find_case(n.get<std::string>());
       m << "| " << c["name"].get<std::string>() << " |";
@@ -1053,6 +1065,8 @@ std::string to_markdown(const json& j, const std::vector<std::string>& plots,
           << count("before_excavation") << " → " << count("since_excavation") << ")";
         if (!r["max_depth_m"].empty())
           m << ", " << fmt("%.1f", r["max_depth_m"][0].get<double>()) << " m";
+        if (!r["settled"].get<bool>())
+          m << ", **still failing** (+" << count("late_failures") << " in the last tenth)";
         sep = "; ";
       }
       m << " |\n";
@@ -1197,6 +1211,11 @@ std::vector<fs::path> aggregate(const fs::path& sweep_dir, const Plan& plan,
          {{"tensile", summary_json(summarise(col([](auto& r) { return r.since_tensile(); })))},
           {"shear", summary_json(summarise(col([](auto& r) { return r.since_shear(); })))},
           {"total", summary_json(summarise(col([](auto& r) { return r.since_total(); })))}}}};
+    {
+      std::size_t settled = 0;
+      for (const auto& r : runs) settled += r.settled();
+      cj["settled"] = settled;
+    }
     cj["wall_connected"] = summary_json(summarise(col([](auto& r) { return r.wall_connected; })));
     json tunnels = json::array();
     for (std::size_t t = 0; t < runs.front().tunnel_names.size(); ++t) {
@@ -1229,6 +1248,8 @@ std::vector<fs::path> aggregate(const fs::path& sweep_dir, const Plan& plan,
                  {"total", r.total},
                  {"before_excavation", r.before_tensile + r.before_shear},
                  {"since_excavation", r.since_total()},
+                 {"late_failures", r.late_failures},
+                 {"settled", r.settled()},
                  {"wall_connected", r.wall_connected},
                  {"max_depth_m", r.max_depth},
                  {"particles", r.particles},
