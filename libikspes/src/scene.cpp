@@ -724,6 +724,14 @@ void read_solver(Section s, Scene& sc) {
     v.mark = f.choice<MarkMode>("mark", MarkMode::Pair,
                                 {{"pair", MarkMode::Pair}, {"one_sided", MarkMode::OneSided}});
     v.free_fragments = f.boolean("free_fragments", false);
+    v.residual_frictional =
+        f.choice<bool>("residual", false, {{"none", false}, {"frictional", true}});
+    v.residual_friction_angle_deg =
+        f.number("residual_friction_angle", 30.0, "deg", Range::closed(0.0, 89.0));
+    if (v.residual_frictional && v.free_fragments)
+      f.fail("residual",
+             "\"frictional\" keeps failed particles in the rock; it excludes "
+             "free_fragments");
     f.finish();
   }
   v.neighbour_skin = s.number("neighbour_skin", 0.2, "1", Range{0.0, 2.0, false, false});

@@ -764,6 +764,9 @@ void Solver::State::update_stress() {
   const double g2 = 2.0 * G;
   const bool frictional = scene.fissures.behaviour == FissureBehaviour::Frictional;
   const double sin_phi = std::sin(scene.fissures.friction_angle_deg * std::numbers::pi / 180.0);
+  const bool residual = scene.solver.residual_frictional;
+  const double sin_phi_r =
+      std::sin(scene.solver.residual_friction_angle_deg * std::numbers::pi / 180.0);
 #pragma omp parallel for schedule(static)
   for (std::ptrdiff_t k = 0; k < n; ++k) {
     const Index i = active[k];
@@ -783,9 +786,15 @@ void Solver::State::update_stress() {
     Sxx += dt * dSxx, Syy += dt * dSyy, Szz += dt * dSzz, Sxy += dt * dSxy;
     const double pnew = pressure_eos(rho[i], energy ? e[i] : 0.0);
     sxx[i] = Sxx - pnew, syy[i] = Syy - pnew, szz[i] = Szz - pnew, sxy[i] = Sxy;
-    if (frictional && state[i] == static_cast<std::uint8_t>(ParticleState::Fissure)) {
-      // A closed joint: friction without cohesion, no tension (frictional_fissure_stress).
-      const FissureStress f = frictional_fissure_stress(sxx[i], syy[i], sxy[i], sin_phi);
+    const auto st = static_cast<ParticleState>(state[i]);
+    const bool joint = frictional && st == ParticleState::Fissure;
+    const bool broken =
+        residual && (st == ParticleState::TensileFailed || st == ParticleState::ShearFailed);
+    if (joint || broken) {
+      // A closed joint, or broken rock with a residual strength: friction without cohesion, no
+      // tension (frictional_fissure_stress).
+      const FissureStress f =
+          frictional_fissure_stress(sxx[i], syy[i], sxy[i], joint ? sin_phi : sin_phi_r);
       sxx[i] = f.xx, syy[i] = f.yy, sxy[i] = f.xy;
       if (f.open) {
         szz[i] = 0.0;
@@ -817,10 +826,11 @@ void Solver::State::check_fracture() {
                                                     : ParticleState::ShearFailed);
     mode[i] = static_cast<std::uint8_t>(in_tension ? FailureMode::Tensile : FailureMode::Shear);
     fstep[i] = static_cast<std::int32_t>(step + 1);
-    xi[i] = 0.0;
     (in_tension ? tensile : shear) += 1;
-    if (!scene.solver.free_fragments) vx[i] = vy[i] = 0.0;  // frozen in place
     failed_now[i] = 0;
+    if (scene.solver.residual_frictional) continue;  // stays in the rock, mark 1 (update_stress)
+    xi[i] = 0.0;
+    if (!scene.solver.free_fragments) vx[i] = vy[i] = 0.0;  // frozen in place
   }
   refresh_lists();
 }

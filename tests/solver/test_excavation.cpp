@@ -274,3 +274,50 @@ TEST(SolverFissures, FrictionalFissuresStartAtRestAndSlipAtTheirLimit) {
   EXPECT_FALSE(ro[0].stopped_early);
   EXPECT_GT(ro[0].tensile + ro[0].shear, 0u);
 }
+
+// solver.fracture.residual "frictional": a failed particle stays in the rock with mark 1, and its
+// stress is held to the residual friction limit (no cohesion, no tension), where the default
+// (SPEC §2) gives it mark 0 and freezes it.
+TEST(SolverFracture, ResidualFrictionalStrengthKeepsFailedParticlesInTheRock) {
+  const std::vector<std::string> base = {
+      "domain.size=[30,30]",
+      "discretisation.spacing=0.5",
+      "tunnels.0.diameter=5",
+      "fissures.count=0",
+      "material.ucs=100e6",
+      "solver.fracture.residual=frictional",
+      "solver.fracture.residual_friction_angle=25",
+      R"(stages=[{"kind":"balance","name":"b","steps":100},{"kind":"excavate","name":"e"},{"kind":"run","name":"r","steps":400}])"};
+  const Scene sc = default_scene(base);
+  ASSERT_TRUE(sc.solver.residual_frictional);
+  Solver s(sc, seed(sc));
+  s.run();
+  const auto& p = s.particles();
+  const double sp = std::sin(25.0 * std::numbers::pi / 180.0);
+  std::size_t failed = 0, moved = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const auto st = p.state(i);
+    if (st != ParticleState::TensileFailed && st != ParticleState::ShearFailed) continue;
+    ++failed;
+    EXPECT_EQ(p.real(Field::Mark)[i], 1.0);
+    const double sxx = p.real(Field::Stress, 0)[i], syy = p.real(Field::Stress, 1)[i];
+    const double sxy = p.real(Field::Stress, 3)[i];
+    const double c = 0.5 * (sxx + syy), r = std::hypot(0.5 * (sxx - syy), sxy);
+    EXPECT_LE(c, 0.0) << i;
+    EXPECT_LE(r, -c * sp * (1 + 1e-9) + 1e-6) << i;
+    moved += std::hypot(p.real(Field::Velocity, 0)[i], p.real(Field::Velocity, 1)[i]) > 0.0;
+  }
+  ASSERT_GT(failed, 5u) << "the excavation should break some wall particles";
+  EXPECT_GT(moved, 0u) << "failed particles should keep moving with the rock";
+  // The default: failed particles have mark 0 and are frozen.
+  std::vector<std::string> none = base;
+  none.push_back("solver.fracture.residual=none");
+  const Scene sn = default_scene(none);
+  Solver n(sn, seed(sn));
+  n.run();
+  for (std::size_t i = 0; i < n.particles().size(); ++i) {
+    if (n.particles().state(i) == ParticleState::TensileFailed) {
+      ASSERT_EQ(n.particles().real(Field::Mark)[i], 0.0);
+    }
+  }
+}

@@ -154,9 +154,14 @@ struct SolverSpec {
   bool fracture = true;
   MarkMode mark = MarkMode::Pair;  // xi_ij = xi_i xi_j, or the article's literal xi_i
   bool free_fragments = false;     // failed particles keep moving (default: frozen)
-  double neighbour_skin = 0.2;     // Verlet skin in units of dx
-  double max_speed = 0.0;          // blow-up bound [m/s] (resolved; default c_p)
-  int threads = 0;                 // OpenMP threads; 0 = OMP_NUM_THREADS or all cores
+  // Residual strength of a failed particle: none (SPEC §2: mark 0, it carries nothing), or a
+  // frictional one: it keeps mark 1 and its stress is held to cohesionless Mohr-Coulomb with
+  // this friction angle, without tension (frictional_fissure_stress), like a frictional fissure.
+  bool residual_frictional = false;
+  double residual_friction_angle_deg = 30.0;
+  double neighbour_skin = 0.2;  // Verlet skin in units of dx
+  double max_speed = 0.0;       // blow-up bound [m/s] (resolved; default c_p)
+  int threads = 0;              // OpenMP threads; 0 = OMP_NUM_THREADS or all cores
 };
 
 struct OutputSpec {
