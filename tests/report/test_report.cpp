@@ -20,6 +20,7 @@
 #include "ikspes/particles.hpp"
 #include "ikspes/scene.hpp"
 #include "report.hpp"
+#include "run_command.hpp"
 
 namespace fs = std::filesystem;
 using namespace ikspes;
@@ -518,13 +519,17 @@ TEST(ReportEndToEnd, SmallRealRun) {
       fs::temp_directory_path() / ("ikspes-report-e2e-" + std::to_string(::getpid()));
   fs::remove_all(dir);
   const std::string scene = std::string(IKSPES_SOURCE_DIR) + "/examples/small.json";
-  ASSERT_EQ(run((tools / "ikspes").string() + " run '" + scene + "' -o '" + dir.string() +
-                "' --set stages.0.steps=60 --set stages.2.steps=60 --set output.every=50"),
-            0);
+  // The tools' output is kept so that a failure shows their own message.
+  const auto ran = ikspes::testing::run_command(
+      (tools / "ikspes").string() + " run '" + scene + "' -o '" + dir.string() +
+      "' --set stages.0.steps=60 --set stages.2.steps=60 --set output.every=50");
+  ASSERT_EQ(ran.code, 0) << ikspes::testing::output_tail(ran.out);
   const bool plots = have_matplotlib();
-  ASSERT_EQ(run((tools / "ikspes-report").string() + " '" + dir.string() + "' -o '" +
-                (dir / "report").string() + "'" + (plots ? "" : " --no-plots")),
-            0);
+  const auto reported =
+      ikspes::testing::run_command((tools / "ikspes-report").string() + " '" + dir.string() +
+                                   "' -o '" + (dir / "report").string() + "'" +
+                                   (plots ? "" : " --no-plots"));
+  ASSERT_EQ(reported.code, 0) << ikspes::testing::output_tail(reported.out);
   const auto j = nlohmann::json::parse(slurp(dir / "report/report.json"));
   const auto s = nlohmann::json::parse(slurp(dir / "summary.json"));
   EXPECT_EQ(j["failures"]["total"], s["failures"]["total"]);

@@ -25,20 +25,9 @@ using namespace ikspes;
 
 namespace {
 
-struct Result {
-  int code;
-  std::string out;
-};
-
-Result run(const std::string& cmd) {
-  FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
-  if (!p) return {-1, "popen failed"};
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (std::fgets(buf.data(), buf.size(), p)) out += buf.data();
-  const int status = ::pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
+using Result = ikspes::testing::CommandResult;
+using ikspes::testing::run_command;
+Result run(const std::string& cmd) { return run_command(cmd); }
 
 std::string tool() {
   return std::string(IKSPES_TOOLS_DIR) + "/ikspes-sweep";

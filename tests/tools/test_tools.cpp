@@ -15,6 +15,7 @@
 
 #include "ikspes/io/vtk_files.hpp"
 #include "ikspes/scene.hpp"
+#include "run_command.hpp"
 #include "test_dir.hpp"
 
 namespace fs = std::filesystem;
@@ -22,20 +23,10 @@ using ::testing::HasSubstr;
 
 namespace {
 
-struct Result {
-  int code;
-  std::string out;  // stdout and stderr
-};
+using Result = ikspes::testing::CommandResult;
 
 Result run(const std::string& tool, const std::string& args) {
-  const std::string cmd = std::string(IKSPES_TOOLS_DIR) + "/" + tool + " " + args + " 2>&1";
-  FILE* p = ::popen(cmd.c_str(), "r");
-  if (!p) return {-1, "popen failed"};
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (std::fgets(buf.data(), buf.size(), p)) out += buf.data();
-  const int status = ::pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+  return ikspes::testing::run_command(std::string(IKSPES_TOOLS_DIR) + "/" + tool + " " + args);
 }
 
 std::string example(const std::string& name) {

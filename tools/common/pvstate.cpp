@@ -208,13 +208,15 @@ Result write_paraview_states(const fs::path& run_dir_in, const Options& options)
          " --save-state " + shell_quote(pvsm_tmp.string());
   if (options.screenshots) cmd += " --screenshots " + shell_quote(shots_tmp.string());
 
-  // Xvfb under xvfb-run now and then is not ready when pvbatch connects ("bad X server
-  // connection", then SIGABRT): that, and only that, is retried.
+  // The X server, not the state, fails now and then when several pvbatch start together:
+  // Xvfb is not ready when pvbatch connects ("bad X server connection", then SIGABRT), or
+  // xvfb-run gives up on finding a display. Those, and only those, are retried.
+  auto x_server_failed = [](const Ran& r) {
+    return r.status != 0 && (r.output.find("bad X server connection") != std::string::npos ||
+                             r.output.find("Xvfb failed to start") != std::string::npos);
+  };
   Ran ran = run_command(cmd);
-  for (int retry = 0; retry < 3 && ran.status != 0 &&
-                      ran.output.find("bad X server connection") != std::string::npos;
-       ++retry)
-    ran = run_command(cmd);
+  for (int retry = 0; retry < 3 && x_server_failed(ran); ++retry) ran = run_command(cmd);
   auto cleanup = [&] {
     std::error_code ec;
     fs::remove(pvsm_tmp, ec);
