@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "ikspes/error.hpp"
+#include "run_command.hpp"
 #include "sweep.hpp"
 #include "test_dir.hpp"
 
