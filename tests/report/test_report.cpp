@@ -494,9 +494,9 @@ TEST_F(ConstructedRun, BadInputRefused) {
 
 #ifdef IKSPES_TOOLS_DIR
 namespace {
+// The exit code of a command (for the tests that check only that).
 int run(const std::string& command) {
-  const int rc = std::system((command + " >/dev/null 2>&1").c_str());
-  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+  return ikspes::testing::run_command(command).code;
 }
 }  // namespace
 
@@ -525,10 +525,9 @@ TEST(ReportEndToEnd, SmallRealRun) {
       "' --set stages.0.steps=60 --set stages.2.steps=60 --set output.every=50");
   ASSERT_EQ(ran.code, 0) << ikspes::testing::output_tail(ran.out);
   const bool plots = have_matplotlib();
-  const auto reported =
-      ikspes::testing::run_command((tools / "ikspes-report").string() + " '" + dir.string() +
-                                   "' -o '" + (dir / "report").string() + "'" +
-                                   (plots ? "" : " --no-plots"));
+  const auto reported = ikspes::testing::run_command(
+      (tools / "ikspes-report").string() + " '" + dir.string() + "' -o '" +
+      (dir / "report").string() + "'" + (plots ? "" : " --no-plots"));
   ASSERT_EQ(reported.code, 0) << ikspes::testing::output_tail(reported.out);
   const auto j = nlohmann::json::parse(slurp(dir / "report/report.json"));
   const auto s = nlohmann::json::parse(slurp(dir / "summary.json"));

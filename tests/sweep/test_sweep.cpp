@@ -2,12 +2,9 @@
 // input), and a tiny sweep of 2 scenes x 2 realisations end to end (runs, aggregate, resume).
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
-#include <array>
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -28,7 +25,6 @@ namespace {
 
 using Result = ikspes::testing::CommandResult;
 using ikspes::testing::run_command;
-Result run(const std::string& cmd) { return run_command(cmd); }
 
 std::string tool() {
   return std::string(IKSPES_TOOLS_DIR) + "/ikspes-sweep";
@@ -240,12 +236,12 @@ TEST_F(SweepDir, TinySweepRunsAggregatesAndResumes) {
                           " IKSPES_PYTHON=" + (dir_ / "no-python").string() + " ";
   const fs::path out = dir_ / "sw";
 
-  Result r = run(env + tool() + " " + scenes + " -n 2 -o " + out.string() + " --dry-run");
+  Result r = run_command(env + tool() + " " + scenes + " -n 2 -o " + out.string() + " --dry-run");
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_THAT(r.out, HasSubstr("would run 4"));
   EXPECT_FALSE(fs::exists(out));
 
-  r = run(env + tool() + " " + scenes + " -n 2 -j 2 -o " + out.string());
+  r = run_command(env + tool() + " " + scenes + " -n 2 -j 2 -o " + out.string());
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_THAT(r.out, HasSubstr("4 to run"));
   for (const char* f : {"sweep.md", "sweep.json", "sweep.csv", "plan.json"})
@@ -309,24 +305,25 @@ TEST_F(SweepDir, TinySweepRunsAggregatesAndResumes) {
 
   // Resume: nothing runs again, the run folders are untouched.
   const auto stamp = fs::last_write_time(out / "tiny_circle" / "seed-1" / "summary.json");
-  r = run(env + tool() + " " + scenes + " -n 2 -o " + out.string() + " --no-plots");
+  r = run_command(env + tool() + " " + scenes + " -n 2 -o " + out.string() + " --no-plots");
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_THAT(r.out, HasSubstr("4 finished before, 0 to run"));
   EXPECT_EQ(fs::last_write_time(out / "tiny_circle" / "seed-1" / "summary.json"), stamp);
-  r = run(env + tool() + " -o " + out.string() + " --no-plots");  // no scenes: the plan on disk
+  // No scenes: the plan on disk.
+  r = run_command(env + tool() + " -o " + out.string() + " --no-plots");
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_THAT(r.out, HasSubstr("0 to run"));
   EXPECT_EQ(read_json(out / "sweep.json")["cases"], j["cases"]);
 
   // A killed run (no summary.json) is run again, alone.
   fs::remove(out / "tiny_fissures" / "seed-2" / "summary.json");
-  r = run(env + tool() + " -o " + out.string() + " --no-plots");
+  r = run_command(env + tool() + " -o " + out.string() + " --no-plots");
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_THAT(r.out, HasSubstr("3 finished before, 1 to run"));
   EXPECT_EQ(read_json(out / "sweep.json")["cases"], j["cases"]);  // deterministic
 
   // The plots of the aggregate (matplotlib, as installed by scripts/install-deps.sh).
-  r = run(tool() + " -o " + out.string() + " --aggregate-only");
+  r = run_command(tool() + " -o " + out.string() + " --aggregate-only");
   ASSERT_EQ(r.code, 0) << r.out;
   for (const char* f : {"plots/failures_all.png", "plots/counts_all.png", "plots/rose_all.png"}) {
     EXPECT_TRUE(fs::is_regular_file(out / f)) << f << "\n" << r.out;
@@ -334,24 +331,24 @@ TEST_F(SweepDir, TinySweepRunsAggregatesAndResumes) {
   }
 
   // Another sweep into the same folder is refused, naming plan.json.
-  r = run(env + tool() + " " + src("tests/data/sweep/tiny_circle.json") + " -n 2 -o " +
-          out.string());
+  r = run_command(env + tool() + " " + src("tests/data/sweep/tiny_circle.json") + " -n 2 -o " +
+                  out.string());
   EXPECT_EQ(r.code, 1) << r.out;
   EXPECT_THAT(r.out, HasSubstr("plan.json: this folder holds another sweep"));
 }
 
 TEST(SweepTool, HelpAndUsage) {
-  Result r = run(tool() + " --help");
+  Result r = run_command(tool() + " --help");
   EXPECT_EQ(r.code, 0);
   EXPECT_THAT(r.out, HasSubstr("Example"));
   EXPECT_THAT(r.out, HasSubstr("Exit codes"));
-  r = run(tool() + " " + src("tests/data/sweep/tiny_circle.json"));
+  r = run_command(tool() + " " + src("tests/data/sweep/tiny_circle.json"));
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_THAT(r.out, HasSubstr("-o SWEEP_DIR"));
-  r = run(tool() + " -o /tmp/ikspes-sweep-does-not-exist-" + std::to_string(::getpid()));
+  r = run_command(tool() + " -o /tmp/ikspes-sweep-does-not-exist-" + std::to_string(::getpid()));
   EXPECT_EQ(r.code, 1) << r.out;
   EXPECT_THAT(r.out, HasSubstr("plan.json: no such file"));
-  r = run(tool() + " " + src("tests/data/sweep/tiny_circle.json") + " -o /tmp/x --jobs 0");
+  r = run_command(tool() + " " + src("tests/data/sweep/tiny_circle.json") + " -o /tmp/x --jobs 0");
   EXPECT_EQ(r.code, 2) << r.out;
 }
 
@@ -359,15 +356,16 @@ TEST(SweepTool, EveryExampleSweepFileValidates) {
   std::size_t files = 0;
   for (const auto& e : fs::recursive_directory_iterator(src("examples"))) {
     if (!e.path().string().ends_with(".sweep.json")) continue;
-    const Result r = run(tool() + " " + e.path().string() + " -o /tmp/ikspes-sweep-dry-" +
-                         std::to_string(::getpid()) + " --dry-run");
+    const Result r = run_command(tool() + " " + e.path().string() + " -o /tmp/ikspes-sweep-dry-" +
+                                 std::to_string(::getpid()) + " --dry-run");
     EXPECT_EQ(r.code, 0) << e.path() << "\n" << r.out;
     EXPECT_THAT(r.out, HasSubstr("Every scene is valid")) << e.path();
     ++files;
   }
   EXPECT_GE(files, 2u);
-  const Result r = run(tool() + " " + src("examples/article/article.sweep.json") +
-                       " -o /tmp/ikspes-sweep-dry-" + std::to_string(::getpid()) + " --dry-run");
+  const Result r =
+      run_command(tool() + " " + src("examples/article/article.sweep.json") +
+                  " -o /tmp/ikspes-sweep-dry-" + std::to_string(::getpid()) + " --dry-run");
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_THAT(r.out, HasSubstr("18 case(s), 5 realisation(s) each, 70 run(s)"));
   EXPECT_THAT(r.out, HasSubstr("B2 has the same scene as A1"));
