@@ -1,9 +1,10 @@
 # libikspes: the solver library. `ikspes_core` is plain C++ (no VTK, no CGAL); `ikspes_io` holds
 # the VTK readers and writers (VTK at the edges).
-file(GLOB IKSPES_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+file(GLOB IKSPES_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/solver/*.cpp)
 add_library(ikspes_core STATIC ${IKSPES_CORE_SOURCES})
 target_include_directories(ikspes_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(ikspes_core PUBLIC OpenMP::OpenMP_CXX Eigen3::Eigen
+target_link_libraries(ikspes_core PUBLIC OpenMP::OpenMP_CXX
   PRIVATE ikspes_flags nlohmann_json::nlohmann_json)
 target_compile_definitions(ikspes_core PRIVATE IKSPES_VERSION="${PROJECT_VERSION}")
 

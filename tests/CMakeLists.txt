@@ -19,6 +19,8 @@ function(ikspes_test_suite name dir)
 endfunction()
 
 ikspes_test_suite(test_libikspes libikspes ikspes_core nlohmann_json::nlohmann_json)
+# One test file per physical model (libikspes/include/ikspes/models/), against hand values.
+ikspes_test_suite(test_models models ikspes_core)
 ikspes_test_suite(test_io io ikspes_io VTK::CommonCore VTK::CommonDataModel VTK::IOXML)
 ikspes_test_suite(test_geometry geometry ikspes_geometry)
 ikspes_test_suite(test_solver solver ikspes_cli)

@@ -19,6 +19,7 @@
 #include "ikspes/geometry/outline.hpp"
 #include "ikspes/geometry/random.hpp"
 #include "ikspes/kernel.hpp"
+#include "ikspes/models/strength.hpp"
 
 namespace ikspes::geometry {
 
@@ -231,9 +232,9 @@ void assign_strengths(const Scene& scene, Particles& parts) {
     std::fill(ucs.begin(), ucs.end(), mat.ucs);
   }
   for (std::size_t k = 0; k < ucs.size(); ++k) {
-    const double ratio = ucs[k] / mat.ucs;
-    ten[k] = mat.tensile_strength * ratio;
-    coh[k] = mat.cohesion * ratio;
+    const ParticleStrength st = scaled_strength(mat, ucs[k]);
+    ten[k] = st.tensile;
+    coh[k] = st.cohesion;
   }
 }
 

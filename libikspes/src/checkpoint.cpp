@@ -134,6 +134,24 @@ void put_stage(Out& o, const StageResult& r) {
   for (const auto& [p, u] : r.ground_reaction) o.pod<double>(p), o.pod<double>(u);
 }
 
+// Writes one member of SolverPersistent (its visit() gives the order).
+struct PutMember {
+  Out& o;
+  template <typename T>
+  void operator()(const char*, const std::vector<T>& v) {
+    o.vec(v);
+  }
+  void operator()(const char*, const std::vector<StageResult>& v) {
+    o.pod<std::uint64_t>(v.size());
+    for (const auto& r : v) put_stage(o, r);
+  }
+  void operator()(const char*, const StageResult& r) { put_stage(o, r); }
+  void operator()(const char*, bool b) { o.pod<std::uint8_t>(b); }
+  template <typename T>
+  requires std::is_arithmetic_v<T>
+  void operator()(const char*, T v) { o.pod<T>(v); }
+};
+
 void put_payload(Out& o, const Checkpoint& ck) {
   const SolverSnapshot& c = ck.solver;
   const Particles& p = c.particles;
@@ -155,26 +173,8 @@ void put_payload(Out& o, const Checkpoint& ck) {
         o.vec(p.uint8(f.id));
     }
   }
-  o.vec(c.ax), o.vec(c.ay), o.vec(c.isolated), o.vec(c.prescribed);
-  o.vec(c.bxx), o.vec(c.bxy), o.vec(c.byx), o.vec(c.byy);
-  o.vec(c.reference_x), o.vec(c.reference_y);
+  SolverPersistent::visit(c, PutMember{o});
   o.vec(c.neighbour_x), o.vec(c.neighbour_y);
-  o.pod<std::int64_t>(c.step);
-  o.pod<double>(c.time), o.pod<double>(c.dt), o.pod<double>(c.fixed_dt);
-  o.pod<std::uint64_t>(c.tensile), o.pod<std::uint64_t>(c.shear);
-  o.vec(c.ramp), o.vec(c.ramp_sxx), o.vec(c.ramp_syy), o.vec(c.ramp_szz), o.vec(c.ramp_sxy);
-  o.pod<double>(c.ramp_ps);
-  o.pod<std::int64_t>(c.ramp_steps), o.pod<std::int64_t>(c.ramp_done);
-  o.vec(c.opened);
-  o.vec(c.wall), o.vec(c.wall_nx), o.vec(c.wall_ny), o.vec(c.wall_x0), o.vec(c.wall_y0);
-  o.pod<double>(c.wall_p0);
-  o.pod<std::uint64_t>(c.stage_index);
-  o.pod<std::int64_t>(c.stage_step);
-  o.pod<std::uint8_t>(c.in_stage);
-  o.pod<std::int32_t>(c.quiet);
-  put_stage(o, c.partial);
-  o.pod<std::uint64_t>(c.done.size());
-  for (const auto& r : c.done) put_stage(o, r);
   o.pod<std::uint64_t>(ck.history_rows);
   o.pod<std::uint64_t>(ck.frames.size());
   for (const auto& f : ck.frames) {
@@ -256,6 +256,25 @@ StageResult get_stage(In& in) {
   return r;
 }
 
+// Reads one member of SolverPersistent, in the order PutMember wrote it.
+struct GetMember {
+  In& in;
+  template <typename T>
+  void operator()(const char*, std::vector<T>& v) {
+    v = in.vec<T>();
+  }
+  void operator()(const char*, std::vector<StageResult>& v) {
+    const auto n = in.count(1);
+    v.clear();
+    for (std::uint64_t k = 0; k < n; ++k) v.push_back(get_stage(in));
+  }
+  void operator()(const char*, StageResult& r) { r = get_stage(in); }
+  void operator()(const char*, bool& b) { b = in.pod<std::uint8_t>() != 0; }
+  template <typename T>
+  requires std::is_arithmetic_v<T>
+  void operator()(const char*, T& v) { v = in.pod<T>(); }
+};
+
 void get_payload(In& in, std::uint64_t particles, Checkpoint& ck) {
   SolverSnapshot& c = ck.solver;
   Particles& p = c.particles;
@@ -280,32 +299,8 @@ void get_payload(In& in, std::uint64_t particles, Checkpoint& ck) {
         in.into(p.uint8(f.id), "field " + name);
     }
   }
-  c.ax = in.vec<double>(), c.ay = in.vec<double>();
-  c.isolated = in.vec<std::uint8_t>(), c.prescribed = in.vec<std::uint8_t>();
-  c.bxx = in.vec<double>(), c.bxy = in.vec<double>(), c.byx = in.vec<double>();
-  c.byy = in.vec<double>();
-  c.reference_x = in.vec<double>(), c.reference_y = in.vec<double>();
+  SolverPersistent::visit(c, GetMember{in});
   c.neighbour_x = in.vec<double>(), c.neighbour_y = in.vec<double>();
-  c.step = in.pod<std::int64_t>();
-  c.time = in.pod<double>(), c.dt = in.pod<double>(), c.fixed_dt = in.pod<double>();
-  c.tensile = in.pod<std::uint64_t>(), c.shear = in.pod<std::uint64_t>();
-  c.ramp = in.vec<std::uint32_t>();
-  c.ramp_sxx = in.vec<double>(), c.ramp_syy = in.vec<double>();
-  c.ramp_szz = in.vec<double>(), c.ramp_sxy = in.vec<double>();
-  c.ramp_ps = in.pod<double>();
-  c.ramp_steps = in.pod<std::int64_t>(), c.ramp_done = in.pod<std::int64_t>();
-  c.opened = in.vec<std::uint8_t>();
-  c.wall = in.vec<std::uint32_t>();
-  c.wall_nx = in.vec<double>(), c.wall_ny = in.vec<double>();
-  c.wall_x0 = in.vec<double>(), c.wall_y0 = in.vec<double>();
-  c.wall_p0 = in.pod<double>();
-  c.stage_index = in.pod<std::uint64_t>();
-  c.stage_step = in.pod<std::int64_t>();
-  c.in_stage = in.pod<std::uint8_t>() != 0;
-  c.quiet = in.pod<std::int32_t>();
-  c.partial = get_stage(in);
-  const auto nd = in.count(1);
-  for (std::uint64_t k = 0; k < nd; ++k) c.done.push_back(get_stage(in));
   ck.history_rows = in.pod<std::uint64_t>();
   const auto nf = in.count(1);
   for (std::uint64_t k = 0; k < nf; ++k) {

@@ -18,6 +18,11 @@ namespace {
 // Below this many particles a parallel region costs more than it saves.
 constexpr std::size_t kParallelMin = 2048;
 
+// The threads of a parallel loop: the caller's count, or OpenMP's default for 0.
+int thread_count(int threads) {
+  return threads > 0 ? threads : omp_get_max_threads();
+}
+
 // Cells are widened by this factor so that round-off in (x - x0) / cell can never put two
 // particles closer than the radius two cells apart (it stays far below 1e-6 for any cell count
 // that fits in memory).
@@ -110,7 +115,9 @@ inline void sort_short(std::uint32_t* a, std::uint32_t k) {
 
 }  // namespace
 
-void CellList::build(std::span<const double> x, std::span<const double> y, double min_cell_size) {
+void CellList::build(std::span<const double> x, std::span<const double> y, double min_cell_size,
+                     int threads) {
+  const int nt = thread_count(threads);
   check_sizes(x, y, "CellList::build");
   check_radius(min_cell_size, "CellList::build");
   const std::size_t n = x.size();
@@ -120,7 +127,7 @@ void CellList::build(std::span<const double> x, std::span<const double> y, doubl
   bool bad = false;
   // clang-format off
 #pragma omp parallel for reduction(min : xmin, ymin) reduction(max : xmax, ymax) \
-    reduction(|| : bad) if (n >= kParallelMin)
+    reduction(|| : bad) if (n >= kParallelMin) num_threads(nt)
   // clang-format on
   for (std::size_t i = 0; i < n; ++i) {
     bad = bad || !std::isfinite(x[i]) || !std::isfinite(y[i]);
@@ -154,7 +161,7 @@ void CellList::build(std::span<const double> x, std::span<const double> y, doubl
   cell_.resize(n);
   const double inv_cell = 1.0 / cell;
   const std::uint32_t nx = nx_, ny = ny_;
-#pragma omp parallel for if (n >= kParallelMin)
+#pragma omp parallel for if (n >= kParallelMin) num_threads(nt)
   for (std::size_t i = 0; i < n; ++i) {
     // Clamped: the last row and column may round up to nx or ny at the box edge.
     const auto cx = std::min(static_cast<std::uint32_t>((x[i] - xmin) * inv_cell), nx - 1);
@@ -172,7 +179,7 @@ void CellList::build(std::span<const double> x, std::span<const double> y, doubl
 
   xs_.resize(n);
   ys_.resize(n);
-#pragma omp parallel for if (n >= kParallelMin)
+#pragma omp parallel for if (n >= kParallelMin) num_threads(nt)
   for (std::size_t p = 0; p < n; ++p) {
     xs_[p] = x[order_[p]];
     ys_[p] = y[order_[p]];
@@ -180,7 +187,8 @@ void CellList::build(std::span<const double> x, std::span<const double> y, doubl
 }
 
 void build_neighbour_list(const CellList& cells, double radius, NeighbourList& out,
-                          NeighbourScratch& scratch) {
+                          NeighbourScratch& scratch, int threads) {
+  const int nt = thread_count(threads);
   check_radius(radius, "build_neighbour_list");
   const std::size_t n = cells.particles();
   if (n > 0 && radius > cells.cell_size())
@@ -200,10 +208,10 @@ void build_neighbour_list(const CellList& cells, double radius, NeighbourList& o
   std::uint32_t* offsets = out.offsets.data();
   scratch.where.resize(n);
   scratch.owner.resize(n);
-  scratch.stores.resize(static_cast<std::size_t>(parallel ? omp_get_max_threads() : 1));
+  scratch.stores.resize(static_cast<std::size_t>(parallel ? nt : 1));
   std::uint32_t* where = scratch.where.data();
   std::uint32_t* owner = scratch.owner.data();
-#pragma omp parallel if (parallel)
+#pragma omp parallel if (parallel) num_threads(nt)
   {
     const auto t = static_cast<std::uint32_t>(omp_get_thread_num());
     std::vector<std::uint32_t>& store = scratch.stores[t];
@@ -246,7 +254,7 @@ void build_neighbour_list(const CellList& cells, double radius, NeighbourList& o
   // Into place, in particle order.
   out.indices.resize(offsets[n]);
   std::uint32_t* indices = out.indices.data();
-#pragma omp parallel for schedule(static, 1024) if (parallel)
+#pragma omp parallel for schedule(static, 1024) if (parallel) num_threads(nt)
   for (std::size_t i = 0; i < n; ++i) {
     const std::uint32_t* from = scratch.stores[owner[i]].data() + where[i];
     std::copy(from, from + (offsets[i + 1] - offsets[i]), indices + offsets[i]);
@@ -292,9 +300,9 @@ void NeighbourSearch::build(std::span<const double> x, std::span<const double> y
     throw std::invalid_argument("NeighbourSearch::build: skin must be >= 0 and finite, got " +
                                 std::to_string(skin));
   const double reach = radius + skin;
-  cells_.build(x, y, reach);
+  cells_.build(x, y, reach, threads_);
   NeighbourScratch scratch;  // released after the build: up to twice the list's size, and
-  build_neighbour_list(cells_, reach, list_, scratch);  // rebuilds are rare (skin)
+  build_neighbour_list(cells_, reach, list_, scratch, threads_);  // rebuilds are rare (skin)
   x_built_.assign(x.begin(), x.end());
   y_built_.assign(y.begin(), y.end());
   radius_ = radius;
@@ -309,7 +317,9 @@ bool NeighbourSearch::needs_rebuild(std::span<const double> x, std::span<const d
   const double* x0 = x_built_.data();
   const double* y0 = y_built_.data();
   bool moved = false;
-#pragma omp parallel for reduction(|| : moved) if (n >= kParallelMin)
+#pragma omp parallel for reduction(||                              \
+                                   : moved) if (n >= kParallelMin) \
+    num_threads(thread_count(threads_))
   for (std::size_t i = 0; i < n; ++i) {
     // Written as !(d2 <= limit) so that a NaN position asks for a rebuild too.
     if (!(distance2(x[i], y[i], x0[i], y0[i]) <= limit2)) moved = true;

@@ -18,6 +18,8 @@
 
 #include "ikspes/atomic_file.hpp"
 #include "ikspes/error.hpp"
+#include "ikspes/models/hoek_brown.hpp"
+#include "ikspes/models/mohr_coulomb.hpp"
 #include "ikspes/particles.hpp"
 
 namespace ikspes {
@@ -363,11 +365,10 @@ void read_material(Section s, Scene& sc) {
   m.poisson_ratio = s.number("poisson_ratio", 0.2, "1", Range::open(-1.0, 0.5));
   m.ucs = s.number("ucs", 155e6, "Pa", Range::positive());
   m.friction_angle_deg = s.number("friction_angle", 40.0, "deg", Range::open(0.0, 90.0));
-  const double phi = m.friction_angle_deg * M_PI / 180.0;
-  // SPEC §5: c = sigma_c (1 - sin phi) / (2 cos phi), so that Mohr-Coulomb's uniaxial strength
-  // equals sigma_c; sigma_t = sigma_c / 10. Neither is stated in the article.
+  // SPEC §5: the cohesion whose Mohr-Coulomb uniaxial strength is sigma_c; sigma_t = sigma_c / 10.
+  // Neither is stated in the article.
   m.cohesion = s.number_or_auto("cohesion", "Pa", Range::positive())
-                   .value_or(m.ucs * (1.0 - std::sin(phi)) / (2.0 * std::cos(phi)));
+                   .value_or(MohrCoulomb::cohesion_for_ucs(m.ucs, m.friction_angle_deg));
   m.tensile_strength =
       s.number_or_auto("tensile_strength", "Pa", Range::positive()).value_or(m.ucs / 10.0);
   s.set_resolved("cohesion", m.cohesion);
@@ -687,6 +688,30 @@ void read_stage(Section& s, std::size_t k, Scene& sc) {
   sc.stages.push_back(std::move(st));
 }
 
+// solver.fracture.hoek_brown: m_b, s, a directly, or m_i, gsi, disturbance (the default).
+void read_hoek_brown(Section s, HoekBrownSpec& h) {
+  const bool direct = s.has("m_b") || s.has("s") || s.has("a");
+  if (direct) {
+    for (const char* k : {"m_i", "gsi", "disturbance"})
+      if (s.has(k))
+        s.fail(k, "give either m_b, s and a, or m_i, gsi and disturbance, not keys of both");
+    h.from_gsi = false;
+    h.m_b = s.number("m_b", 1.0, "1", Range::positive());
+    h.s = s.number("s", 1.0, "1", Range::closed(0.0, 1.0));
+    h.a = s.number("a", 0.5, "1", Range::closed(0.5, 0.7));
+  } else {
+    h.m_i = s.number("m_i", 9.0, "1", Range::positive());
+    h.gsi = s.number("gsi", 75.0, "1", Range::closed(10.0, 100.0));
+    h.disturbance = s.number("disturbance", 0.0, "1", Range::closed(0.0, 1.0));
+    const HoekBrown hb = HoekBrown::from_gsi(h.m_i, h.gsi, h.disturbance);
+    h.m_b = hb.m_b, h.s = hb.s, h.a = hb.a;
+    s.set_resolved("m_b", h.m_b);
+    s.set_resolved("s", h.s);
+    s.set_resolved("a", h.a);
+  }
+  s.finish();
+}
+
 void read_solver(Section s, Scene& sc) {
   auto& v = sc.solver;
   const auto& m = sc.material;
@@ -721,6 +746,15 @@ void read_solver(Section s, Scene& sc) {
   {
     Section f = s.child("fracture");
     v.fracture = f.boolean("enabled", true);
+    v.criterion =
+        f.choice<FailureCriterionKind>("criterion", FailureCriterionKind::MohrCoulomb,
+                                       {{"mohr_coulomb", FailureCriterionKind::MohrCoulomb},
+                                        {"hoek_brown", FailureCriterionKind::HoekBrown}});
+    if (v.criterion == FailureCriterionKind::HoekBrown)
+      read_hoek_brown(f.child("hoek_brown"), v.hoek_brown);
+    else if (f.has("hoek_brown"))
+      f.fail("hoek_brown",
+             "is read with criterion \"hoek_brown\" only (criterion is \"mohr_coulomb\")");
     v.mark = f.choice<MarkMode>("mark", MarkMode::Pair,
                                 {{"pair", MarkMode::Pair}, {"one_sided", MarkMode::OneSided}});
     v.free_fragments = f.boolean("free_fragments", false);

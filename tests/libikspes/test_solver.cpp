@@ -150,32 +150,6 @@ TEST(SolverKinematics, RigidRotationKeepsStressInvariants) {
   EXPECT_NEAR(th1 - th0, omega * 1e-5, 1e-3 * omega * 1e-5);
 }
 
-TEST(SolverFracture, CriteriaOnExactBoundaryValues) {
-  const FailureCriterion mc(40.0);
-  const double phi = 40.0 * std::numbers::pi / 180.0;
-  EXPECT_NEAR(mc.n_phi, (1 + std::sin(phi)) / (1 - std::sin(phi)), 1e-15);
-  const double st = 15.5e6, c = 36.1e6, sc = mc.c_factor * c;
-  // Tension: largest tension-positive principal stress exactly at sigma_t fails; just below not.
-  EXPECT_EQ(mc.test(st, 0, 0, st, c), FailureMode::Tensile);
-  EXPECT_EQ(mc.test(std::nextafter(st, 0.0), 0, 0, st, c), FailureMode::None);
-  EXPECT_EQ(mc.test(0, st, 0, st, c), FailureMode::Tensile);
-  // Tension wins over shear when both hold.
-  EXPECT_EQ(mc.test(st, -10 * sc, 0, st, c), FailureMode::Tensile);
-  // Shear: s1 = sigma_c + N s3 exactly (compression positive s3 = 10 MPa).
-  const double s3 = 10e6, s1 = sc + mc.n_phi * s3;
-  EXPECT_EQ(mc.test(-s3, -s1, 0, st, c), FailureMode::Shear);
-  EXPECT_EQ(mc.test(-s3, -s1 * (1 - 1e-12), 0, st, c), FailureMode::None);
-  // Rotated: the same state expressed with a shear component fails the same way.
-  const double th = 0.3, cs = std::cos(th), sn = std::sin(th);
-  const double a = -s3, b = -s1 * (1 + 1e-9);
-  EXPECT_EQ(mc.test(a * cs * cs + b * sn * sn, a * sn * sn + b * cs * cs, (a - b) * cs * sn, st, c),
-            FailureMode::Shear);
-  // Neither: the in-situ state of the article.
-  EXPECT_EQ(mc.test(-38.89e6, -42.15e6, -5.85e6, st, c), FailureMode::None);
-  // Uniaxial compression at exactly sigma_c fails in shear.
-  EXPECT_EQ(mc.test(0, -sc, 0, st, c), FailureMode::Shear);
-}
-
 TEST(SolverFracture, ABrokenParticleNeitherSendsNorReceives) {
   const Scene sc = scene_for(1.0, 20.0);
   // A non-uniform stress so that forces are not zero by symmetry.
@@ -229,6 +203,21 @@ TEST(SolverFracture, TensionBreaksParticlesAndCountsThem) {
     EXPECT_EQ(p.int32(Field::FailureStep)[i], 1);
     EXPECT_EQ(p.real(Field::Mark)[i], 0.0);
     EXPECT_EQ(p.real(Field::Velocity, 0)[i], 0.0);
+  }
+}
+
+// solver.fracture.criterion selects the model of the fracture check: a uniform compression of
+// s3 = 10 MPa, s1 = 120 MPa is inside Mohr-Coulomb (40 deg: 201 MPa) and outside the default
+// Hoek-Brown rock mass (GSI 75: 94.8 MPa, tests/models/test_hoek_brown.cpp).
+TEST(SolverFracture, TheSceneChoosesTheFailureCriterion) {
+  for (const bool hb : {false, true}) {
+    const Scene sc = scene_for(
+        1.0, 20.0,
+        {std::string("solver.fracture.criterion=") + (hb ? "hoek_brown" : "mohr_coulomb")});
+    Solver s(sc, block(10, 1.0, 3, -10e6, -120e6, 0, -26e6));
+    s.step();
+    EXPECT_EQ(s.shear_failures(), hb ? 100u : 0u) << (hb ? "hoek_brown" : "mohr_coulomb");
+    EXPECT_EQ(s.tensile_failures(), 0u);
   }
 }
 

@@ -187,43 +187,6 @@ TEST(SolverStages, FissuresOpenGraduallyOverTheirSteps) {
   EXPECT_TRUE(moved_before);  // while the fissures opened, their particles moved with the rock
 }
 
-// fissures.behaviour "frictional": the stress limit of a closed, cohesionless joint, by hand.
-TEST(FissureStress, FrictionalLimitByHand) {
-  const double sp = 0.5;  // sin 30 deg
-  auto radius = [](const FissureStress& f) { return std::hypot(0.5 * (f.xx - f.yy), f.xy); };
-  // Inside the limit (centre -40, radius 5 <= 20): unchanged.
-  FissureStress f = frictional_fissure_stress(-40, -40, 5, sp);
-  EXPECT_FALSE(f.open || f.slipped);
-  EXPECT_EQ(f.xx, -40.0);
-  EXPECT_EQ(f.xy, 5.0);
-  // Slip: centre -30, radius 20 > 15, shrunk to 15 about the centre.
-  f = frictional_fissure_stress(-10, -50, 0, sp);
-  EXPECT_TRUE(f.slipped);
-  EXPECT_DOUBLE_EQ(f.xx, -15.0);
-  EXPECT_DOUBLE_EQ(f.yy, -45.0);
-  EXPECT_DOUBLE_EQ(radius(f), 15.0);
-  // Pure shear on a compressed joint: 8 > 5 becomes 5.
-  f = frictional_fissure_stress(-10, -10, 8, sp);
-  EXPECT_DOUBLE_EQ(f.xy, 5.0);
-  EXPECT_DOUBLE_EQ(f.xx, -10.0);
-  // A trial state with a tensile principal stress but a compressive centre slips back into
-  // compression: no tension remains.
-  f = frictional_fissure_stress(10, -30, 0, sp);
-  EXPECT_TRUE(f.slipped);
-  EXPECT_LT(0.5 * (f.xx + f.yy) + radius(f), 0.0);
-  // In-plane tension of the centre opens the joint.
-  f = frictional_fissure_stress(5, -3, 1, sp);
-  EXPECT_TRUE(f.open);
-  EXPECT_EQ(f.xx, 0.0);
-  EXPECT_EQ(f.yy, 0.0);
-  EXPECT_EQ(f.xy, 0.0);
-  // Frictionless: only the isotropic in-plane part remains.
-  f = frictional_fissure_stress(-10, -30, 4, 0.0);
-  EXPECT_DOUBLE_EQ(f.xx, -20.0);
-  EXPECT_DOUBLE_EQ(f.yy, -20.0);
-  EXPECT_DOUBLE_EQ(f.xy, 0.0);
-}
-
 // The default frictional fissures in a run: the in-situ start is at rest (the balance stops at
 // once, nothing fails), the fissure particles move with the rock after the excavation (mark 1,
 // state still "fissure") and their stress never leaves the friction limit; open fissures (the

@@ -14,28 +14,30 @@
 
 namespace ikspes {
 
-inline constexpr std::uint32_t kCheckpointFormat = 2;
+inline constexpr std::uint32_t kCheckpointFormat = 3;
 
-// The solver's state between two steps (Solver::snapshot, Solver::restore).
-struct SolverSnapshot {
-  Particles particles;  // every stored field (derived fields are recomputed for output)
+// The solver's persistent state between two steps, described once: Solver::State holds it (as
+// its base), Solver::snapshot() copies it out, Solver::restore() takes it back, and the
+// checkpoint file writes and reads it by walking visit(). Everything else in the solver is a
+// constant of the scene or recomputed from this (tests/libikspes/test_checkpoint.cpp fails when
+// a member is added here but not to visit()).
+struct SolverPersistent {
   // Accelerations of the last step (the next half kick uses them), the loose-fragment flags
   // of the last rates pass (the next kick reads them), and the particles whose stress the
   // excavation ramp prescribes.
   std::vector<double> ax, ay;
   std::vector<std::uint8_t> isolated, prescribed;
-  // The kernel correction matrix of the last rates pass (cache_stress_terms reads it and a
+  // The kernel correction matrix of the last rates pass (the stress cache reads it and a
   // particle that stopped being integrated keeps its last one); empty when the correction is off.
   std::vector<double> bxx, bxy, byx, byy;
-  // solver.formulation "total_lagrangian": the initial positions (empty otherwise).
-  std::vector<double> reference_x, reference_y;
-  // Positions the Verlet list was last built at: rebuilt from them, the list and its next
-  // rebuild are those of the uninterrupted run.
-  std::vector<double> neighbour_x, neighbour_y;
+  // solver.formulation "total_lagrangian": the initial positions (empty otherwise; x - u is not
+  // bit-exact after many steps).
+  std::vector<double> x0, y0;
   long step = 0;
   double time = 0.0, dt = 0.0, fixed_dt = 0.0;
-  std::uint64_t tensile = 0, shear = 0;
-  // Gradual excavation ramp.
+  std::size_t tensile = 0, shear = 0;
+  // Gradual excavation ramp: its particles, their stress when it began, the final support
+  // pressure, its length and progress; which tunnels are open.
   std::vector<std::uint32_t> ramp;
   std::vector<double> ramp_sxx, ramp_syy, ramp_szz, ramp_sxy;
   double ramp_ps = 0.0;
@@ -47,12 +49,38 @@ struct SolverSnapshot {
   double wall_p0 = 0.0;
   // Where the run is: stage index, steps done in it (in_stage: its set-up is done), the
   // balance stage's count of quiet steps, the stage's result so far, the finished stages.
-  std::uint64_t stage_index = 0;
+  std::size_t stage_index = 0;
   long stage_step = 0;
   bool in_stage = false;
   int quiet = 0;
   StageResult partial;
   std::vector<StageResult> done;
+
+  // Calls f(name, member) for every member above, in the checkpoint's order.
+  template <typename Self, typename F>
+  static void visit(Self& s, F&& f) {
+    f("ax", s.ax), f("ay", s.ay), f("isolated", s.isolated), f("prescribed", s.prescribed);
+    f("bxx", s.bxx), f("bxy", s.bxy), f("byx", s.byx), f("byy", s.byy);
+    f("x0", s.x0), f("y0", s.y0);
+    f("step", s.step), f("time", s.time), f("dt", s.dt), f("fixed_dt", s.fixed_dt);
+    f("tensile", s.tensile), f("shear", s.shear);
+    f("ramp", s.ramp), f("ramp_sxx", s.ramp_sxx), f("ramp_syy", s.ramp_syy);
+    f("ramp_szz", s.ramp_szz), f("ramp_sxy", s.ramp_sxy), f("ramp_ps", s.ramp_ps);
+    f("ramp_steps", s.ramp_steps), f("ramp_done", s.ramp_done), f("opened", s.opened);
+    f("wall", s.wall), f("wall_nx", s.wall_nx), f("wall_ny", s.wall_ny);
+    f("wall_x0", s.wall_x0), f("wall_y0", s.wall_y0), f("wall_p0", s.wall_p0);
+    f("stage_index", s.stage_index), f("stage_step", s.stage_step), f("in_stage", s.in_stage);
+    f("quiet", s.quiet), f("partial", s.partial), f("done", s.done);
+  }
+};
+
+// The solver's state between two steps (Solver::snapshot, Solver::restore): the persistent
+// state, every stored particle field (derived fields are recomputed for output), and the
+// positions the Verlet list was last built at (rebuilt from them, the list and its next rebuild
+// are those of the uninterrupted run).
+struct SolverSnapshot : SolverPersistent {
+  Particles particles;
+  std::vector<double> neighbour_x, neighbour_y;
 };
 
 // A frame the run folder lists (io::RunWriter).

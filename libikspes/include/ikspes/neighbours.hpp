@@ -40,7 +40,9 @@ class CellList {
   // wider when points far apart would need more cells than about four per particle).
   // Throws std::invalid_argument for x, y of different sizes, non-finite positions, a bad cell
   // size or more than 2^32 - 2 particles.
-  void build(std::span<const double> x, std::span<const double> y, double min_cell_size);
+  // `threads`: of its parallel loops (0: OpenMP's default).
+  void build(std::span<const double> x, std::span<const double> y, double min_cell_size,
+             int threads = 0);
 
   std::size_t particles() const { return order_.size(); }
   double cell_size() const { return cell_size_; }
@@ -81,8 +83,9 @@ struct NeighbourScratch {
 // radius). One OpenMP sweep over the cells finds and sorts each particle's list in one thread,
 // then the lists are copied into place in particle order. `out` is overwritten; its storage is
 // reused. Throws std::invalid_argument for a bad radius or one above the cell size.
+// `threads`: of the sweep (0: OpenMP's default); the list is the same for any count.
 void build_neighbour_list(const CellList& cells, double radius, NeighbourList& out,
-                          NeighbourScratch& scratch);
+                          NeighbourScratch& scratch, int threads = 0);
 void build_neighbour_list(const CellList& cells, double radius, NeighbourList& out);
 // Convenience: cell list and neighbour list in one call.
 NeighbourList find_neighbours(std::span<const double> x, std::span<const double> y, double radius);
@@ -101,6 +104,9 @@ class NeighbourSearch {
   // True before the first build, when the particle count changed, or when any particle moved
   // more than skin / 2 (any motion at all for skin = 0; a non-finite position also counts).
   bool needs_rebuild(std::span<const double> x, std::span<const double> y) const;
+  // Threads of its parallel loops (0, the default: OpenMP's default). A parameter, not global
+  // state: the library never sets OpenMP's thread count.
+  void set_threads(int threads) { threads_ = threads; }
   const NeighbourList& list() const { return list_; }
   const CellList& cells() const { return cells_; }
   double radius() const { return radius_; }
@@ -116,6 +122,7 @@ class NeighbourSearch {
   double radius_ = 0.0;
   double skin_ = 0.0;
   bool built_ = false;
+  int threads_ = 0;
 };
 
 }  // namespace ikspes

@@ -134,6 +134,19 @@ struct StageSpec {
 
 enum class EquationOfState { Linear, MieGruneisen };
 enum class MarkMode { Pair, OneSided };
+// The failure criterion of intact rock (solver.fracture.criterion), each with the tension
+// cut-off first: models/mohr_coulomb.hpp (SPEC §2, the default), models/hoek_brown.hpp.
+enum class FailureCriterionKind { MohrCoulomb, HoekBrown };
+
+// The generalised Hoek-Brown constants (solver.fracture.hoek_brown, models/hoek_brown.hpp):
+// given as m_b, s, a, or derived from the intact rock's m_i, GSI and the disturbance D.
+struct HoekBrownSpec {
+  bool from_gsi = true;                // m_b, s, a derived from m_i, gsi, disturbance
+  double m_i = 9.0;                    // intact rock constant [1] (marble: 9 +- 3, Hoek 2007)
+  double gsi = 75.0;                   // Geological Strength Index [1]
+  double disturbance = 0.0;            // D [1]: 0 undisturbed (TBM), up to 1 (heavy blasting)
+  double m_b = 0.0, s = 0.0, a = 0.5;  // [1] (resolved)
+};
 enum class Formulation { UpdatedLagrangian, TotalLagrangian };
 
 struct SolverSpec {
@@ -152,6 +165,8 @@ struct SolverSpec {
   double artificial_stress_epsilon = 0.3;
   double artificial_stress_exponent = 4.0;
   bool fracture = true;
+  FailureCriterionKind criterion = FailureCriterionKind::MohrCoulomb;
+  HoekBrownSpec hoek_brown;        // read with criterion hoek_brown only
   MarkMode mark = MarkMode::Pair;  // xi_ij = xi_i xi_j, or the article's literal xi_i
   bool free_fragments = false;     // failed particles keep moving (default: frozen)
   // Residual strength of a failed particle: none (SPEC §2: mark 0, it carries nothing), or a

@@ -1,6 +1,8 @@
 // The IKSPH-2D solver (SPEC §1-§2, §5): updated Lagrangian SPH in plane strain with the fracture
 // mark, stress balance and excavation stages. Plain C++: no VTK, no CGAL; outputs go through
-// the hooks, so a solver test runs without writing a file.
+// the hooks, so a solver test runs without writing a file. Its rooms are in src/solver/ (the
+// state, the pair loops, the two formulations, the phases, the stages); the physical models it
+// uses are in include/ikspes/models/ (docs/ARCHITECTURE.md).
 #pragma once
 
 #include <array>
@@ -30,63 +32,6 @@ class BlowUpError : public InputError {
   long step_;
   std::size_t particle_;
 };
-
-// The fracture test of SPEC §2 with one particle's strengths, on a tension-positive stress:
-// tension first (largest principal stress >= sigma_t), else Mohr-Coulomb
-// s1 >= sigma_c + N_phi s3 (compression positive), sigma_c = 2 c cos(phi) / (1 - sin(phi)).
-struct FailureCriterion {
-  double n_phi = 1.0;     // (1 + sin phi) / (1 - sin phi)
-  double c_factor = 2.0;  // 2 cos phi / (1 - sin phi): sigma_c = c_factor * cohesion
-  explicit FailureCriterion(double friction_angle_deg);
-  FailureMode test(double sxx, double syy, double sxy, double tensile_strength,
-                   double cohesion) const {
-    const double c = 0.5 * (sxx + syy);
-    const double dx = 0.5 * (sxx - syy);
-    const double r = std::sqrt(dx * dx + sxy * sxy);
-    const double smax = c + r, smin = c - r;
-    if (smax >= tensile_strength) return FailureMode::Tensile;
-    if (-smin >= c_factor * cohesion + n_phi * (-smax)) return FailureMode::Shear;
-    return FailureMode::None;
-  }
-};
-
-// The Monaghan-Gray artificial stress of one particle (SPEC §1; Gray, Monaghan and Swift 2001)
-// from its tension-positive stress: in the principal frame R_k = -eps sigma_k / rho^2 for each
-// tensile principal stress sigma_k > 0 (0 for a compressive one), rotated back to x, y. The
-// momentum equation adds (R_i + R_j) f_ij^n, f_ij = W(r_ij) / W(dx), a repulsion between
-// particles in tension. One function, so that a unit test pins it (tests/solver/test_specimen).
-struct ArtificialStress {
-  double xx = 0.0, yy = 0.0, xy = 0.0;
-};
-inline ArtificialStress monaghan_gray_stress(double sxx, double syy, double sxy, double inv_rho2,
-                                             double epsilon) {
-  const double c = 0.5 * (sxx + syy), r = std::hypot(0.5 * (sxx - syy), sxy);
-  const double th = 0.5 * std::atan2(2.0 * sxy, sxx - syy);  // direction of s1 = c + r
-  const double s1 = c + r, s2 = c - r;
-  const double r1 = s1 > 0 ? -epsilon * s1 * inv_rho2 : 0.0;
-  const double r2 = s2 > 0 ? -epsilon * s2 * inv_rho2 : 0.0;
-  const double cs = std::cos(th), sn = std::sin(th);
-  return {r1 * cs * cs + r2 * sn * sn, r1 * sn * sn + r2 * cs * cs, (r1 - r2) * cs * sn};
-}
-
-// The stress of a frictional fissure particle (scene fissures.behaviour "frictional"), a closed
-// cohesionless joint, from its tension-positive trial stress. Mohr's circle in the plane has the
-// centre c = (sxx + syy) / 2 and the radius r. No tension: c >= 0 opens the joint (`open`: the
-// caller sets the whole stress to 0). Friction: r <= -c sin(phi) (Mohr-Coulomb without cohesion,
-// the circle touching the friction line); a larger circle is shrunk about its centre (perfectly
-// plastic slip, `slipped`), so sxx + syy, and with sigma_zz the pressure, stay as they are.
-struct FissureStress {
-  double xx = 0.0, yy = 0.0, xy = 0.0;
-  bool open = false, slipped = false;
-};
-inline FissureStress frictional_fissure_stress(double sxx, double syy, double sxy, double sin_phi) {
-  const double c = 0.5 * (sxx + syy), d = 0.5 * (sxx - syy);
-  if (c >= 0.0) return {0.0, 0.0, 0.0, true, false};
-  const double r = std::hypot(d, sxy), rmax = -c * sin_phi;
-  if (r <= rmax) return {sxx, syy, sxy, false, false};
-  const double k = rmax / r;
-  return {c + k * d, c - k * d, k * sxy, false, true};
-}
 
 // What a boundary region (scene.boundaries) measures.
 struct RegionReading {
@@ -192,7 +137,8 @@ class Solver {
   // Runs one stage (the building block of run()).
   StageResult run_stage(const StageSpec& stage, const SolverHooks& hooks = {});
 
-  // One explicit time step (SPEC §1): the phases in order, see solver.cpp.
+  // One explicit time step (SPEC §1): the phases of the scene's formulation in order
+  // (solver/updated_lagrangian.cpp, solver/total_lagrangian.cpp).
   void step();
 
   // Excavates tunnel particles at once (state excavated, mark 0): those of the named tunnels,
@@ -228,6 +174,7 @@ class Solver {
   struct State;
 
  private:
+  class StageRun;  // one stage being run (solver/stages.cpp)
   std::unique_ptr<State> s_;
 };
 

@@ -1,0 +1,210 @@
+// The phases both formulations share: the leapfrog's kick and drift (with the stage's damping),
+// the neighbour update, the fracture check (a template over the failure criterion and the
+// residual strength), the excavation ramp, the fissure opening, the blow-up check and the time
+// step. Determinism: per-particle loops write only their own particle; reductions are max/min
+// or integer sums (order-free) or serial.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "models.hpp"
+
+namespace ikspes {
+
+// The mark split by role, and the lists of particles each loop visits. Called when states
+// change (fracture, excavation), not every step.
+void Solver::State::refresh_lists() {
+  const std::size_t n = p.size();
+  const bool one_sided = scene.solver.mark == MarkMode::OneSided;
+  active.clear();
+  drifting.clear();
+  for (std::size_t i = 0; i < n; ++i) {
+    recv[i] = xi[i];
+    send[i] = one_sided ? 1.0 : xi[i];  // SPEC §2: pair mark xi_i xi_j, or literal xi_i
+    if (!held[i] && xi[i] != 0.0) active.push_back(static_cast<Index>(i));
+    const auto st = static_cast<ParticleState>(state[i]);
+    if (scene.solver.free_fragments && xi[i] == 0.0 &&
+        (st == ParticleState::TensileFailed || st == ParticleState::ShearFailed))
+      drifting.push_back(static_cast<Index>(i));
+  }
+}
+
+void Solver::State::update_neighbours() {
+  if (nbr.needs_rebuild(x, y)) nbr.build(x, y, std::sqrt(support2), skin);
+}
+
+void Solver::State::kick(double half_dt) {
+  detail::with_damping(damping, viscous_omega, [&](const auto damp) {
+    const auto n = static_cast<std::ptrdiff_t>(active.size());
+    const bool freeze = !scene.solver.free_fragments;
+#pragma omp parallel for schedule(static) num_threads(threads)
+    for (std::ptrdiff_t k = 0; k < n; ++k) {
+      const Index i = active[k];
+      vx[i] += half_dt * damp.force(ax[i], vx[i]);
+      vy[i] += half_dt * damp.force(ay[i], vy[i]);
+      if (freeze && isolated[i]) vx[i] = vy[i] = 0.0;  // a fragment cut loose stays in place
+    }
+  });
+}
+
+void Solver::State::drift() {
+  for (const auto* list : {&active, &drifting}) {
+    const auto n = static_cast<std::ptrdiff_t>(list->size());
+#pragma omp parallel for schedule(static) num_threads(threads)
+    for (std::ptrdiff_t k = 0; k < n; ++k) {
+      const Index i = (*list)[k];
+      x[i] += dt * vx[i];
+      y[i] += dt * vy[i];
+      ux[i] += dt * vx[i];
+      uy[i] += dt * vy[i];
+    }
+  }
+}
+
+double Solver::State::density_for_pressure(double pressure, double energy) const {
+  return detail::with_equation_of_state(scene, [&]<typename Eos>(std::type_identity<Eos>) {
+    return std::get<Eos>(models).density_for_pressure(pressure, energy);
+  });
+}
+
+void Solver::State::apply_ramp() {
+  if (ramp.empty() || ramp_done >= ramp_steps) return;
+  ramp_done += 1;
+  const double lam = 1.0 - double(ramp_done) / double(ramp_steps);  // 1 -> 0 over the stage
+  for (std::size_t k = 0; k < ramp.size(); ++k) {
+    const Index i = ramp[k];
+    sxx[i] = lam * ramp_sxx[k] - (1 - lam) * ramp_ps;
+    syy[i] = lam * ramp_syy[k] - (1 - lam) * ramp_ps;
+    szz[i] = lam * ramp_szz[k] - (1 - lam) * ramp_ps;
+    sxy[i] = lam * ramp_sxy[k];
+    rho[i] = density_for_pressure(-(sxx[i] + syy[i] + szz[i]) / 3.0, e[i]);
+  }
+}
+
+// A balance stage's gradual fissure opening (StageSpec::fissure_opening): every fissure
+// particle carries the mark `mark` (1 -> 0 over the opening), so its pairs pass a fraction of
+// the stress; at 0 they stop interacting and are frozen, as fissures seeded open are.
+void Solver::State::open_fissures(double mark) {
+  bool changed = false;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (state[i] == static_cast<std::uint8_t>(ParticleState::Fissure) && xi[i] != mark)
+      xi[i] = mark, changed = true;
+  if (changed) refresh_lists();
+}
+
+// The accelerations of the present state (the first half kick's): at construction, and after
+// the marks changed between steps. The rates loop fills the pair cache the forces loop reads;
+// dt is held at 0 so nothing is advanced (the energy equation's half update).
+void Solver::State::recompute_accelerations() {
+  const double keep = dt;
+  dt = 0.0;
+  rates(*this);
+  cache_stress(*this);
+  forces(*this);
+  dt = keep;
+}
+
+double Solver::State::max_speed_now() const {
+  double v2 = 0.0;
+  const auto n = static_cast<std::ptrdiff_t>(active.size());
+#pragma omp parallel for schedule(static) num_threads(threads) reduction(max : v2)
+  for (std::ptrdiff_t k = 0; k < n; ++k) {
+    const Index i = active[k];
+    v2 = std::max(v2, vx[i] * vx[i] + vy[i] * vy[i]);
+  }
+  return std::sqrt(v2);
+}
+
+double Solver::State::next_dt() const {
+  if (fixed_dt > 0) return fixed_dt;
+  return scene.solver.courant * h / (cp + max_speed_now());
+}
+
+void Solver::State::advance_time() {
+  step += 1;
+  time += dt;
+  dt = next_dt();
+}
+
+void Solver::State::check_blowup() const {
+  const auto n = static_cast<std::ptrdiff_t>(active.size());
+  std::size_t bad = std::numeric_limits<std::size_t>::max();
+  const double vmax2 = max_speed * max_speed;
+#pragma omp parallel for schedule(static) num_threads(threads) reduction(min : bad)
+  for (std::ptrdiff_t k = 0; k < n; ++k) {
+    const Index i = active[k];
+    const double v2 = vx[i] * vx[i] + vy[i] * vy[i];
+    if (!(v2 <= vmax2) || !std::isfinite(sxx[i] + syy[i] + sxy[i] + szz[i] + rho[i]))
+      bad = std::min<std::size_t>(bad, i);
+  }
+  if (bad == std::numeric_limits<std::size_t>::max()) return;
+  std::ostringstream msg;
+  msg << "numerical blow-up at step " << step + 1 << ": particle " << bad << " at (" << x[bad]
+      << ", " << y[bad] << "): ";
+  const double v = std::hypot(vx[bad], vy[bad]);
+  if (!std::isfinite(v))
+    msg << "velocity is not finite";
+  else if (v > max_speed)
+    msg << "speed " << v << " m/s exceeds the bound " << max_speed << " m/s (solver.max_speed)";
+  else if (!std::isfinite(rho[bad]))
+    msg << "density is not finite";
+  else
+    msg << "stress is not finite";
+  msg << "; dt = " << dt << " s (solver.courant = " << scene.solver.courant << ")";
+  throw BlowUpError(msg.str(), step + 1, bad);
+}
+
+namespace detail {
+
+namespace {
+
+// SPEC §2 with each particle's strengths: the criterion (tension cut-off first, then its shear
+// envelope) finds the failures in parallel; they are applied in index order. A failed particle
+// keeps mark 1 with a residual strength, else gets mark 0 and stays in place (unless free
+// fragments).
+template <typename Criterion, typename Residual>
+void check_fracture(Solver::State& s) {
+  const Criterion& crit = std::get<Criterion>(s.models);
+  const auto n = static_cast<std::ptrdiff_t>(s.active.size());
+  std::size_t failures = 0;
+#pragma omp parallel for schedule(static) num_threads(s.threads) reduction(+ : failures)
+  for (std::ptrdiff_t k = 0; k < n; ++k) {
+    const Index i = s.active[k];
+    s.failed_now[i] = 0;
+    if (s.state[i] != static_cast<std::uint8_t>(ParticleState::Intact)) continue;
+    const FailureMode mode = crit.test(in_plane_principal(s.sxx[i], s.syy[i], s.sxy[i]),
+                                       {s.ucs[i], s.sigt[i], s.coh[i]});
+    s.failed_now[i] = static_cast<std::uint8_t>(mode);
+    failures += s.failed_now[i] != 0;
+  }
+  if (failures == 0) return;
+  for (const Index i : s.active) {
+    if (!s.failed_now[i]) continue;
+    const bool in_tension = s.failed_now[i] == 1;
+    s.state[i] = static_cast<std::uint8_t>(in_tension ? ParticleState::TensileFailed
+                                                      : ParticleState::ShearFailed);
+    s.mode[i] = static_cast<std::uint8_t>(in_tension ? FailureMode::Tensile : FailureMode::Shear);
+    s.fstep[i] = static_cast<std::int32_t>(s.step + 1);
+    (in_tension ? s.tensile : s.shear) += 1;
+    s.failed_now[i] = 0;
+    if constexpr (Residual::kKeepsMark) continue;  // stays in the rock, mark 1 (update_stress)
+    s.xi[i] = 0.0;
+    if (!s.scene.solver.free_fragments) s.vx[i] = s.vy[i] = 0.0;  // frozen in place
+  }
+  s.refresh_lists();
+}
+
+}  // namespace
+
+void select_fracture(Solver::State& s) {
+  with_failure_criterion(s.scene, [&]<typename Criterion>(std::type_identity<Criterion>) {
+    with_residual_strength(s.scene, [&]<typename Residual>(std::type_identity<Residual>) {
+      s.check_fracture = &check_fracture<Criterion, Residual>;
+    });
+  });
+}
+
+}  // namespace detail
+
+}  // namespace ikspes

@@ -1,0 +1,297 @@
+// The solver's construction (the scene's constants, models and phases, the start at the in-situ
+// stress), its accessors, the history row, and the snapshot and restore of its persistent state.
+#include "ikspes/solver.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "ikspes/kernel.hpp"
+#include "models.hpp"
+
+namespace ikspes {
+
+namespace {
+
+ModelSet derive_models(const Scene& scene) {
+  const double w_dx = with_kernel(scene.discretisation.kernel, [&]<typename K>(K) {
+    return KernelEval<K>(scene.discretisation.smoothing_length()).W(scene.discretisation.spacing);
+  });
+  return {LinearEos::from(scene),          MieGruneisen::from(scene),
+          MohrCoulomb::from(scene),        HoekBrown::from(scene),
+          FrictionalJoint::from(scene),    OpenFissure::from(scene),
+          NoResidualStrength::from(scene), FrictionalResidualStrength::from(scene),
+          MonaghanGray::from(scene, w_dx)};
+}
+
+// The constants of the material and the method.
+void set_constants(Solver::State& s) {
+  const Scene& scene = s.scene;
+  const auto& mat = scene.material;
+  const auto& sol = scene.solver;
+  s.threads = sol.threads > 0 ? sol.threads : omp_get_max_threads();
+  s.K = mat.bulk_modulus();
+  s.G = mat.shear_modulus();
+  s.rho0 = mat.density;
+  s.cp = std::sqrt((s.K + 4.0 * s.G / 3.0) / s.rho0);
+  s.dx = scene.discretisation.spacing;
+  s.h = scene.discretisation.smoothing_length();
+  s.support2 = std::pow(scene.discretisation.support_radius(), 2);
+  s.max_speed = sol.max_speed;
+  s.alpha = sol.viscosity_alpha;
+  s.beta = sol.viscosity_beta;
+  s.skin = sol.neighbour_skin * s.dx;
+  s.viscous_omega = ViscousDamping::lowest_mode(scene, s.cp);
+  const auto& st = scene.in_situ;
+  const double c = 0.5 * (st.sxx + st.syy), r = std::hypot(0.5 * (st.sxx - st.syy), st.sxy);
+  const double mag = std::max({std::abs(c + r), std::abs(c - r), 1e-6 * mat.youngs_modulus});
+  s.vref = mag / (s.rho0 * s.cp);  // v_ref = |sigma_in-situ| / (rho0 c_p)
+  s.models = derive_models(scene);
+}
+
+void set_views(Solver::State& s) {
+  Particles& p = s.p;
+  s.x = p.real(Field::Position, 0), s.y = p.real(Field::Position, 1);
+  s.vx = p.real(Field::Velocity, 0), s.vy = p.real(Field::Velocity, 1);
+  s.ux = p.real(Field::Displacement, 0), s.uy = p.real(Field::Displacement, 1);
+  s.sxx = p.real(Field::Stress, kXX), s.syy = p.real(Field::Stress, kYY);
+  s.szz = p.real(Field::Stress, kZZ), s.sxy = p.real(Field::Stress, kXY);
+  s.rho = p.real(Field::Density), s.m = p.real(Field::Mass), s.xi = p.real(Field::Mark);
+  s.e = p.real(Field::InternalEnergy);
+  s.state = p.uint8(Field::State), s.mode = p.uint8(Field::FailureMode);
+  s.fstep = p.int32(Field::FailureStep), s.tunnel = p.int32(Field::Tunnel);
+  s.ucs = p.real(Field::Ucs), s.sigt = p.real(Field::TensileStrength);
+  s.coh = p.real(Field::Cohesion);
+}
+
+void allocate(Solver::State& s) {
+  const auto& sol = s.scene.solver;
+  const std::size_t n = s.p.size();
+  for (auto* v : {&s.ax, &s.ay, &s.drho, &s.de, &s.lxx, &s.lxy, &s.lyx, &s.lyy, &s.srxx, &s.sryy,
+                  &s.srxy, &s.recv, &s.send})
+    v->assign(n, 0.0);
+  if (sol.kernel_correction) {
+    // The identity until a rates pass computes it (held particles keep it: they send sigma).
+    for (auto* v : {&s.bxx, &s.byy}) v->assign(n, 1.0);
+    for (auto* v : {&s.bxy, &s.byx, &s.sryx}) v->assign(n, 0.0);
+  }
+  if (sol.artificial_stress)
+    for (auto* v : {&s.rxx, &s.ryy, &s.rxy}) v->assign(n, 0.0);
+  s.held.assign(n, 0);
+  s.failed_now.assign(n, 0);
+  s.isolated.assign(n, 0);
+  s.vol.assign(n, 0.0);
+  s.prescribed.assign(n, 0);
+  s.opened.assign(s.scene.tunnels.size(), 0);
+  if (sol.formulation == Formulation::TotalLagrangian) {
+    for (auto* v : {&s.l0xx, &s.l0xy, &s.l0yx, &s.l0yy, &s.gxx, &s.gyy, &s.gxy, &s.sryx})
+      v->assign(n, 0.0);
+    s.x0.resize(n), s.y0.resize(n);
+  }
+}
+
+}  // namespace
+
+Solver::Solver(const Scene& scene, Particles particles) : s_(std::make_unique<State>()) {
+  State& s = *s_;
+  s.scene = scene;
+  s.p = std::move(particles);
+  set_constants(s);
+  set_views(s);
+  allocate(s);
+  const std::size_t n = s.p.size();
+  s.nbr.set_threads(s.threads);
+  s.nbr0.set_threads(s.threads);
+
+  // Boundary regions: their particles are integrated (stress and forces) with the velocity
+  // prescribed; only far-field boundary particles are held.
+  s.bc = detail::BoundaryConditions(scene, s.x, s.y, s.state);
+  s.bc.apply(0.0, s.vx, s.vy);
+  // The rock starts at its stress: density from the equation of state (SPEC §5).
+  for (std::size_t i = 0; i < n; ++i) {
+    const double pr = -(s.sxx[i] + s.syy[i] + s.szz[i]) / 3.0;
+    if (scene.solver.eos == EquationOfState::Linear) s.e[i] = 0.0;
+    s.rho[i] = s.density_for_pressure(pr, s.e[i]);
+    s.held[i] =
+        s.state[i] == static_cast<std::uint8_t>(ParticleState::Boundary) && !s.bc.constrained(i);
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    if (s.state[i] == static_cast<std::uint8_t>(ParticleState::TensileFailed)) ++s.tensile;
+    if (s.state[i] == static_cast<std::uint8_t>(ParticleState::ShearFailed)) ++s.shear;
+  }
+  // Frictional fissures are closed joints: they take part in the motion (mark 1) and never fail
+  // as rock (their state stays "fissure"); the stress update limits their stress. Open ones keep
+  // the mark 0 they were seeded with.
+  if (scene.fissures.behaviour == FissureBehaviour::Frictional)
+    for (std::size_t i = 0; i < n; ++i)
+      if (s.state[i] == static_cast<std::uint8_t>(ParticleState::Fissure)) s.xi[i] = 1.0;
+  s.fracture = scene.solver.fracture;  // for step() outside of stages; each stage sets its own
+  s.refresh_lists();
+  s.nbr.build(s.x, s.y, std::sqrt(s.support2), s.skin);
+  if (scene.solver.formulation == Formulation::TotalLagrangian) {
+    s.tl = true;
+    s.lame = s.K - 2.0 * s.G / 3.0;
+    for (std::size_t i = 0; i < n; ++i) s.x0[i] = s.x[i] - s.ux[i], s.y0[i] = s.y[i] - s.uy[i];
+    detail::select_total_lagrangian(s);
+    s.reference(s);
+  } else {
+    detail::select_updated_lagrangian(s);
+  }
+  // Accelerations of the initial state, for the first half kick (total Lagrangian: from the
+  // stress of the initial displacement, 0 for a fresh seed).
+  s.recompute_accelerations();
+  s.dt = s.next_dt();
+}
+
+Solver::~Solver() = default;
+
+void Solver::step() {
+  s_->time_step(*s_);
+}
+
+// ---- Accessors ------------------------------------------------------------------------------
+
+HistoryRow Solver::history_row(const std::string& stage) const {
+  const State& s = *s_;
+  HistoryRow r;
+  r.step = s.step, r.time = s.time, r.dt = s.dt, r.stage = stage;
+  double ke = 0.0;  // serial: the same sum for any thread count
+  for (std::size_t i = 0; i < s.p.size(); ++i)
+    ke += 0.5 * s.m[i] * (s.vx[i] * s.vx[i] + s.vy[i] * s.vy[i]);
+  r.kinetic_energy = ke;
+  r.max_speed = s.max_speed_now();
+  r.tensile = s.tensile, r.shear = s.shear;
+  if (!s.ramp.empty()) {
+    const double lam = 1.0 - double(s.ramp_done) / double(s.ramp_steps);
+    r.support_pressure = lam * s.wall_p0 + (1 - lam) * s.ramp_ps;
+  } else {
+    r.support_pressure = 0.0;
+  }
+  r.convergence = detail::wall_convergence(s);
+  std::vector<std::uint8_t> moving(s.p.size());
+  for (std::size_t i = 0; i < s.p.size(); ++i) moving[i] = !s.held[i] && s.xi[i] != 0.0;
+  if (s.tl) {  // Saint Venant-Kirchhoff: V0 (lambda/2 tr(E)^2 + G E:E), the energy F derives from
+    double w = 0.0;  // serial: the same sum for any thread count
+    for (std::size_t i = 0; i < s.p.size(); ++i) {
+      if (!moving[i]) continue;
+      const double tr = s.gxx[i] + s.gyy[i];
+      const double ee = s.gxx[i] * s.gxx[i] + s.gyy[i] * s.gyy[i] + 2.0 * s.gxy[i] * s.gxy[i];
+      w += s.m[i] / s.rho0 * (0.5 * s.lame * tr * tr + s.G * ee);
+    }
+    r.strain_energy = w;
+  } else {
+    r.strain_energy =
+        detail::strain_energy(s.m, s.rho, s.sxx, s.syy, s.szz, s.sxy, s.K, s.G, moving);
+  }
+  if (!s.bc.empty()) r.regions = s.bc.read(s.m, s.ax, s.ay, s.ux, s.uy, s.xi);
+  return r;
+}
+
+const Particles& Solver::particles() const {
+  return s_->p;
+}
+Particles& Solver::particles() {
+  return s_->p;
+}
+const StepProfile& Solver::profile() const {
+  return s_->profile;
+}
+long Solver::step_count() const {
+  return s_->step;
+}
+double Solver::time() const {
+  return s_->time;
+}
+double Solver::dt() const {
+  return s_->dt;
+}
+std::size_t Solver::tensile_failures() const {
+  return s_->tensile;
+}
+std::size_t Solver::shear_failures() const {
+  return s_->shear;
+}
+double Solver::reference_speed() const {
+  return s_->vref;
+}
+double Solver::p_wave_speed() const {
+  return s_->cp;
+}
+void Solver::set_fixed_dt(double dt) {
+  s_->fixed_dt = dt;
+  s_->dt = s_->next_dt();
+}
+std::vector<double> Solver::acceleration(int component) const {
+  return component == 0 ? s_->ax : s_->ay;
+}
+std::array<double, 4> Solver::velocity_gradient(std::size_t i) {
+  s_->rates(*s_);
+  return {s_->lxx[i], s_->lxy[i], s_->lyx[i], s_->lyy[i]};
+}
+
+// ---- Checkpoints (checkpoint.hpp) -----------------------------------------------------------
+
+SolverSnapshot Solver::snapshot() const {
+  const State& s = *s_;
+  SolverSnapshot c;
+  static_cast<SolverPersistent&>(c) = s;
+  c.particles = s.p;
+  const auto bx = s.nbr.built_x(), by = s.nbr.built_y();
+  c.neighbour_x.assign(bx.begin(), bx.end()), c.neighbour_y.assign(by.begin(), by.end());
+  return c;
+}
+
+void Solver::restore(const SolverSnapshot& c) {
+  State& s = *s_;
+  const std::size_t n = s.p.size();
+  auto need = [&](bool ok, const std::string& what) {
+    if (!ok) throw InputError("checkpoint does not fit the scene: " + what);
+  };
+  need(c.particles.size() == n, "particle count " + std::to_string(c.particles.size()) +
+                                    ", the solver has " + std::to_string(n));
+  need(c.ax.size() == n && c.ay.size() == n && c.isolated.size() == n && c.prescribed.size() == n &&
+           c.neighbour_x.size() == n && c.neighbour_y.size() == n,
+       "per-particle arrays of the wrong length");
+  need(c.bxx.size() == s.bxx.size() && c.bxy.size() == s.bxx.size() &&
+           c.byx.size() == s.bxx.size() && c.byy.size() == s.bxx.size(),
+       "kernel correction arrays of the wrong length");
+  need(c.x0.size() == s.x0.size() && c.y0.size() == s.x0.size(),
+       "total-Lagrangian reference positions of the wrong length");
+  need(c.ramp_sxx.size() == c.ramp.size() && c.ramp_syy.size() == c.ramp.size() &&
+           c.ramp_szz.size() == c.ramp.size() && c.ramp_sxy.size() == c.ramp.size(),
+       "excavation ramp arrays of different lengths");
+  need(c.wall_nx.size() == c.wall.size() && c.wall_ny.size() == c.wall.size() &&
+           c.wall_x0.size() == c.wall.size() && c.wall_y0.size() == c.wall.size(),
+       "wall arrays of different lengths");
+  for (const auto i : c.ramp) need(i < n, "excavation ramp particle out of range");
+  for (const auto i : c.wall) need(i < n, "wall particle out of range");
+  need(c.opened.size() == s.opened.size(), "tunnel count");
+  need(c.stage_index <= s.scene.stages.size(), "stage index");
+  // Copy into the existing arrays: the solver's views point at them.
+  for (const auto& f : field_registry()) {
+    if (f.type == ValueType::Float64) {
+      for (int k = 0; k < stored_components(f.shape); ++k) {
+        const auto from = c.particles.real(f.id, k);
+        std::copy(from.begin(), from.end(), s.p.real(f.id, k).begin());
+      }
+    } else if (f.type == ValueType::Int32) {
+      const auto from = c.particles.int32(f.id);
+      std::copy(from.begin(), from.end(), s.p.int32(f.id).begin());
+    } else {
+      const auto from = c.particles.uint8(f.id);
+      std::copy(from.begin(), from.end(), s.p.uint8(f.id).begin());
+    }
+  }
+  static_cast<SolverPersistent&>(s) = c;
+  s.nbr.build(c.neighbour_x, c.neighbour_y, std::sqrt(s.support2), s.skin);
+  s.resumed = true;
+  s.refresh_lists();  // active and drifting particles, mark roles
+  s.cache_stress(s);  // sigma / rho^2 as the last step left them
+  if (s.tl) {
+    s.reference(s);  // the initial neighbours and L0, from the stored initial positions
+    s.rates(s);      // F, the stress and P L0 / rho0^2 from the restored displacement
+  }
+}
+
+}  // namespace ikspes

@@ -1,0 +1,313 @@
+// The stages of a run (SPEC §5): the stress balance (up to a step budget, stopping early at
+// rest), the excavation (sudden, or gradual: a ramp of the stress the tunnel particles carry)
+// and the run after it; the wall whose convergence the history follows; and the resume points
+// (checkpoints, a requested stop) inside a stage.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "state.hpp"
+
+namespace ikspes {
+
+namespace {
+
+std::vector<char> tunnel_selection(const Scene& scene, const std::vector<std::string>& names,
+                                   const std::vector<std::uint8_t>& opened) {
+  std::vector<char> sel(scene.tunnels.size(), 0);
+  for (std::size_t t = 0; t < scene.tunnels.size(); ++t) {
+    const bool named = names.empty() ||
+                       std::find(names.begin(), names.end(), scene.tunnels[t].name) != names.end();
+    sel[t] = named && !opened[t];
+  }
+  return sel;
+}
+
+bool selected(const std::vector<char>& sel, std::int32_t t) {
+  return t >= 0 && static_cast<std::size_t>(t) < sel.size() && sel[t];
+}
+
+bool is_selected_tunnel(const Solver::State& s, const std::vector<char>& sel, std::size_t i) {
+  return s.state[i] == static_cast<std::uint8_t>(ParticleState::Tunnel) &&
+         selected(sel, s.tunnel[i]);
+}
+
+// Rock particles next to the opening (within 1.5 dx of one of its particles), with the outward
+// normal from the centroid of the tunnel they border.
+void find_wall(Solver::State& s, const std::vector<char>& sel) {
+  const std::size_t nt = sel.size();
+  std::vector<double> cx(nt, 0.0), cy(nt, 0.0), cnt(nt, 0.0);
+  for (std::size_t i = 0; i < s.p.size(); ++i) {
+    if (!is_selected_tunnel(s, sel, i)) continue;
+    cx[s.tunnel[i]] += s.x[i], cy[s.tunnel[i]] += s.y[i], cnt[s.tunnel[i]] += 1;
+  }
+  s.wall.clear(), s.wall_nx.clear(), s.wall_ny.clear(), s.wall_x0.clear(), s.wall_y0.clear();
+  const double lim2 = 2.25 * s.dx * s.dx;
+  const auto& list = s.nbr.list();
+  for (std::size_t i = 0; i < s.p.size(); ++i) {
+    const auto st = static_cast<ParticleState>(s.state[i]);
+    if (st == ParticleState::Tunnel || st == ParticleState::Boundary ||
+        st == ParticleState::Excavated)
+      continue;
+    for (const Index j : list.of(i)) {
+      if (!is_selected_tunnel(s, sel, j)) continue;
+      const double ddx = s.x[i] - s.x[j], ddy = s.y[i] - s.y[j];
+      if (ddx * ddx + ddy * ddy > lim2) continue;
+      const auto t = static_cast<std::size_t>(s.tunnel[j]);
+      const double nx = s.x[i] - cx[t] / cnt[t], ny = s.y[i] - cy[t] / cnt[t];
+      const double len = std::hypot(nx, ny);
+      s.wall.push_back(static_cast<Index>(i));
+      s.wall_nx.push_back(nx / len), s.wall_ny.push_back(ny / len);
+      s.wall_x0.push_back(s.x[i]), s.wall_y0.push_back(s.y[i]);
+      break;
+    }
+  }
+}
+
+// Tunnel particles of the selected tunnels become excavated (mark 0, at rest).
+std::size_t remove_tunnel_particles(Solver::State& s, const std::vector<char>& sel) {
+  std::size_t count = 0;
+  for (std::size_t i = 0; i < s.p.size(); ++i) {
+    if (!is_selected_tunnel(s, sel, i)) continue;
+    s.state[i] = static_cast<std::uint8_t>(ParticleState::Excavated);
+    s.xi[i] = 0.0;
+    s.vx[i] = s.vy[i] = 0.0;
+    s.prescribed[i] = 0;
+    ++count;
+  }
+  for (std::size_t t = 0; t < sel.size(); ++t)
+    if (sel[t]) s.opened[t] = 1;
+  s.ramp.clear();
+  s.refresh_lists();
+  return count;
+}
+
+// A gradual excavation begins: the selected tunnel particles carry a stress that ramps from
+// its value now to -support_pressure I over the stage (a fictitious support pressure without
+// stiffness: they move with the wall and their stress is prescribed).
+void begin_ramp(Solver::State& s, const std::vector<char>& sel, const StageSpec& stage) {
+  find_wall(s, sel);
+  s.ramp.clear(), s.ramp_sxx.clear(), s.ramp_syy.clear(), s.ramp_szz.clear();
+  s.ramp_sxy.clear();
+  double p0 = 0.0;
+  for (std::size_t i = 0; i < s.p.size(); ++i) {
+    if (!is_selected_tunnel(s, sel, i)) continue;
+    s.ramp.push_back(static_cast<Index>(i));
+    s.ramp_sxx.push_back(s.sxx[i]), s.ramp_syy.push_back(s.syy[i]);
+    s.ramp_szz.push_back(s.szz[i]), s.ramp_sxy.push_back(s.sxy[i]);
+    p0 -= 0.5 * (s.sxx[i] + s.syy[i]);
+    s.prescribed[i] = 1;
+  }
+  s.wall_p0 = s.ramp.empty() ? 0.0 : p0 / double(s.ramp.size());
+  s.ramp_ps = stage.support_pressure;
+  s.ramp_steps = stage.steps, s.ramp_done = 0;
+}
+
+// At the end of the ramp the tunnel particles are removed, or stay as the support.
+std::size_t end_ramp(Solver::State& s, const std::vector<char>& sel, const StageSpec& stage) {
+  if (stage.support_pressure == 0.0) {
+    for (const Index i : s.ramp) s.prescribed[i] = 0;
+    return remove_tunnel_particles(s, sel);
+  }
+  for (std::size_t t = 0; t < sel.size(); ++t)
+    if (sel[t]) s.opened[t] = 1;
+  return s.ramp.size();
+}
+
+}  // namespace
+
+double detail::wall_convergence(const Solver::State& s) {
+  if (s.wall.empty()) return 0.0;
+  double sum = 0.0;
+  for (std::size_t k = 0; k < s.wall.size(); ++k) {
+    const Index i = s.wall[k];
+    sum -= (s.x[i] - s.wall_x0[k]) * s.wall_nx[k] + (s.y[i] - s.wall_y0[k]) * s.wall_ny[k];
+  }
+  return sum / double(s.wall.size());
+}
+
+std::size_t Solver::excavate(const std::vector<std::string>& tunnels) {
+  State& s = *s_;
+  const auto sel = tunnel_selection(s.scene, tunnels, s.opened);
+  find_wall(s, sel);
+  s.wall_p0 = 0.0;
+  return remove_tunnel_particles(s, sel);
+}
+
+// One stage being run: its result so far, and what happens after each step (history rows,
+// frames, progress, resume points).
+class Solver::StageRun {
+ public:
+  StageRun(Solver& solver, const StageSpec& stage, const SolverHooks& hooks)
+      : solver_(solver), s_(*solver.s_), stage_(stage), hooks_(hooks) {
+    // A run resumed inside this stage continues it: set-up done, result so far from the snapshot.
+    resuming_ = s_.in_stage;
+    s_.in_stage = false;
+    first_ = resuming_ ? s_.stage_step + 1 : 1;
+    if (resuming_) {
+      res_ = s_.partial;
+    } else {
+      res_.name = stage.name, res_.kind = stage.kind, res_.first_step = s_.step;
+      res_.start_time = s_.time;
+    }
+    s_.damping = stage.damping;
+    s_.fracture = s_.scene.solver.fracture && stage.fracture;
+  }
+
+  StageResult run() {
+    if (stage_.kind == StageKind::Excavate && stage_.steps == 0)
+      res_.excavated = solver_.excavate(stage_.tunnels);  // sudden, as in the article
+    else if (stage_.kind == StageKind::Excavate)
+      gradual_excavation();
+    else
+      steps();
+    res_.tensile = s_.tensile;
+    res_.shear = s_.shear;
+    res_.convergence = detail::wall_convergence(s_);
+    res_.seconds += elapsed();
+    if (hooks_.history) hooks_.history(solver_.history_row(stage_.name));
+    if (hooks_.frame) hooks_.frame(stage_.name);
+    if (hooks_.stage_end) hooks_.stage_end(res_);
+    return res_;
+  }
+
+ private:
+  void gradual_excavation() {
+    const auto sel = tunnel_selection(s_.scene, stage_.tunnels, s_.opened);
+    if (!resuming_) begin_ramp(s_, sel, stage_);
+    guarded([&] {
+      for (long k = first_; k <= stage_.steps; ++k) {
+        solver_.step();
+        res_.steps = k;
+        after_step(k);
+        resume_point(k, 0);
+      }
+    });
+    const HistoryRow row = solver_.history_row(stage_.name);  // the end of the ramp
+    res_.ground_reaction.emplace_back(row.support_pressure, row.convergence);
+    res_.excavated = end_ramp(s_, sel, stage_);
+  }
+
+  // A balance stage (at rest: stops early) or a run stage (stops at its duration).
+  void steps() {
+    const long opening = stage_.kind == StageKind::Balance ? stage_.fissure_opening : 0;
+    if (opening > 0 && !resuming_) {  // the fissures start closed: the in-situ state at rest
+      s_.open_fissures(1.0);
+      s_.recompute_accelerations();
+    }
+    guarded([&] {
+      int quiet = resuming_ ? s_.quiet : 0;
+      const double t_end = res_.start_time + stage_.duration;
+      for (long k = first_; k <= stage_.steps; ++k) {
+        if (k <= opening) s_.open_fissures(1.0 - double(k) / double(opening));
+        solver_.step();
+        res_.steps = k;
+        after_step(k);
+        if (stage_.duration > 0.0 && s_.time >= t_end) break;     // run: its simulated time is up
+        if (stage_.kind == StageKind::Balance && k >= opening) {  // at rest once fissures open
+          quiet = s_.max_speed_now() < stage_.tolerance * s_.vref ? quiet + 1 : 0;
+          if (quiet >= stage_.window) {
+            res_.stopped_early = k < stage_.steps;
+            break;
+          }
+        }
+        resume_point(k, quiet);
+      }
+    });
+  }
+
+  // Output time (StepProfile::output): history rows, frames, progress and checkpoints.
+  struct OutputTimer {
+    double& acc;
+    std::chrono::steady_clock::time_point t0 = std::chrono::steady_clock::now();
+    ~OutputTimer() {
+      acc += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    }
+  };
+
+  double elapsed() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+  }
+
+  void progress(long k) const {
+    if (hooks_.progress)
+      hooks_.progress({&stage_, k, stage_.steps, s_.step, s_.time, s_.tensile, s_.shear});
+  }
+
+  // Periodic rows and frames; the last step of a stage gets its row and frame in run().
+  void after_step(long k) {
+    const OutputTimer timer{s_.profile.output};
+    if (k == stage_.steps) return progress(k);
+    if (s_.step % s_.scene.output.history_every == 0 && (hooks_.history || !s_.ramp.empty())) {
+      const HistoryRow row = solver_.history_row(stage_.name);
+      if (hooks_.history) hooks_.history(row);
+      if (!s_.ramp.empty())
+        res_.ground_reaction.emplace_back(row.support_pressure, row.convergence);
+    }
+    if (hooks_.frame && s_.step % s_.scene.output.every == 0) hooks_.frame(stage_.name);
+    if (k % std::max<long>(1, stage_.steps / 100) == 0) progress(k);  // about every 1 %
+  }
+
+  // Every output.checkpoint_every steps, or when a stop is requested: checkpoint (and stop).
+  void resume_point(long k, int quiet) {
+    if (k == stage_.steps) return;  // the end of the stage is one (Solver::run)
+    const long every = s_.scene.output.checkpoint_every;
+    const int sig = hooks_.stop ? hooks_.stop() : 0;
+    if (sig == 0 && (every <= 0 || s_.step % every != 0)) return;
+    const OutputTimer timer{s_.profile.output};
+    s_.in_stage = true, s_.stage_step = k, s_.quiet = quiet, s_.partial = res_;
+    s_.partial.seconds = res_.seconds + elapsed();
+    if (hooks_.checkpoint) hooks_.checkpoint();
+    s_.in_stage = false;
+    if (sig == 0) return;
+    if (hooks_.frame) hooks_.frame("interrupted");
+    throw Interrupted("interrupted by signal " + std::to_string(sig) + " at step " +
+                          std::to_string(s_.step) + " (stage " + stage_.name + ")",
+                      sig, s_.step);
+  }
+
+  // On a blow-up: a frame of the state ("blowup"), then the error goes on.
+  template <typename Body>
+  void guarded(Body&& body) {
+    try {
+      body();
+    } catch (const BlowUpError&) {
+      if (hooks_.frame) hooks_.frame("blowup");
+      throw;
+    }
+  }
+
+  Solver& solver_;
+  State& s_;
+  const StageSpec& stage_;
+  const SolverHooks& hooks_;
+  const std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
+  bool resuming_ = false;
+  long first_ = 1;
+  StageResult res_;
+};
+
+StageResult Solver::run_stage(const StageSpec& stage, const SolverHooks& hooks) {
+  return StageRun(*this, stage, hooks).run();
+}
+
+std::vector<StageResult> Solver::run(const SolverHooks& hooks) {
+  State& s = *s_;
+  if (!s.resumed) {
+    if (hooks.frame) hooks.frame("initial");
+    if (hooks.history) hooks.history(history_row("initial"));
+  }
+  const auto& stages = s.scene.stages;
+  while (s.stage_index < stages.size()) {
+    s.done.push_back(run_stage(stages[s.stage_index], hooks));
+    s.stage_index += 1;
+    if (hooks.checkpoint) hooks.checkpoint();  // the end of every stage is a resume point
+    if (const int sig = hooks.stop ? hooks.stop() : 0; sig != 0)
+      throw Interrupted("interrupted by signal " + std::to_string(sig) + " at step " +
+                            std::to_string(s.step) + " (end of stage " + s.done.back().name + ")",
+                        sig, s.step);
+  }
+  return s.done;
+}
+
+}  // namespace ikspes

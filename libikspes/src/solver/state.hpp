@@ -1,0 +1,141 @@
+// The solver's state (Solver::State): the persistent part (SolverPersistent, checkpoint.hpp,
+// described once), the scene's constants and models, views of the particle fields, the
+// per-step scratch, and the phases chosen for the scene when the solver is built.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <span>
+#include <tuple>
+#include <vector>
+
+#include "../boundary_conditions.hpp"
+#include "ikspes/checkpoint.hpp"
+#include "ikspes/models/frictional_joint.hpp"
+#include "ikspes/models/hoek_brown.hpp"
+#include "ikspes/models/linear_eos.hpp"
+#include "ikspes/models/mie_gruneisen.hpp"
+#include "ikspes/models/mohr_coulomb.hpp"
+#include "ikspes/models/monaghan_gray.hpp"
+#include "ikspes/models/residual_strength.hpp"
+#include "ikspes/neighbours.hpp"
+#include "ikspes/solver.hpp"
+
+namespace ikspes {
+
+using Index = std::uint32_t;
+
+// The models a scene may use, with the parameters derived from it (each model's from()); the
+// phases read the one they were instantiated for with std::get.
+using ModelSet =
+    std::tuple<LinearEos, MieGruneisen, MohrCoulomb, HoekBrown, FrictionalJoint, OpenFissure,
+               NoResidualStrength, FrictionalResidualStrength, MonaghanGray>;
+
+struct Solver::State : SolverPersistent {
+  using Phase = void (*)(State&);
+
+  Scene scene;
+  Particles p;
+  ModelSet models;
+
+  // Material and method constants.
+  double K = 0, G = 0, rho0 = 0, cp = 0, h = 0, dx = 0, support2 = 0;
+  double vref = 0, max_speed = 0;
+  double alpha = 0, beta = 0;
+  double viscous_omega = 0;  // ViscousDamping::lowest_mode
+  int threads = 1;           // of every parallel region (solver.threads, or OpenMP's default)
+
+  // Views of the particle fields (stable: Particles is not resized while the solver runs).
+  std::span<double> x, y, vx, vy, ux, uy, sxx, syy, szz, sxy, rho, m, xi, e;
+  std::span<std::uint8_t> state, mode;
+  std::span<std::int32_t> fstep, tunnel;
+  std::span<const double> ucs, sigt, coh;
+
+  // Per-particle scratch of the step.
+  std::vector<double> drho, de, lxx, lxy, lyx, lyy;
+  std::vector<double> srxx, sryy, srxy;  // sigma / rho^2, cached once per step
+  std::vector<double> sryx;              // kernel correction: sigma L / rho^2 is not symmetric
+  std::vector<double> rxx, ryy, rxy;     // Monaghan-Gray artificial stress
+  std::vector<double> recv, send;        // the mark split by role: xi_ij = recv_i * send_j
+  // Pair cache of one step, parallel to the neighbour list: the kernel gradient factor of each
+  // pair the rates loop used (0: outside the support or a broken pair), reused by the forces.
+  std::vector<double> gf;
+  std::vector<double> vol;  // m / rho of each particle at the start of the step
+  std::vector<std::uint8_t> held, failed_now;
+  std::vector<Index> active;    // particles that are integrated: not held, receive forces
+  std::vector<Index> drifting;  // free fragments: failed, still moving
+  NeighbourSearch nbr;
+  double skin = 0;
+  detail::BoundaryConditions bc;  // scene.boundaries: prescribed velocities, reactions
+
+  DampingSpec damping{DampingKind::None, 0.0};  // the stage's
+  bool fracture = false;                        // this stage checks fracture
+  bool resumed = false;                         // restored from a snapshot
+
+  StepProfile profile;
+
+  // Total Lagrangian (solver.formulation): the initial positions are x0, y0 (persistent), their
+  // neighbour list and corrected-gradient matrix L0, and the Green strain of the last rates pass
+  // (for the strain energy).
+  bool tl = false;
+  double lame = 0;  // lambda = K - 2G/3
+  std::vector<double> l0xx, l0xy, l0yx, l0yy, gxx, gyy, gxy;
+  NeighbourSearch nbr0;
+  // Per pair of nbr0's list (which holds exactly the pairs inside the support): m_j g_ij and
+  // V0_j L0_i g_ij. Functions of the initial configuration only, so computed once (and again
+  // after a restore, from the stored x0, y0), exactly the numbers the loops would compute.
+  std::vector<double> tl_mgx, tl_mgy, tl_vcx, tl_vcy;
+
+  // The phases, chosen once for the scene's formulation, kernel, features and models
+  // (updated_lagrangian.cpp, total_lagrangian.cpp, phases.cpp): templates instantiated for
+  // them, so a feature that is off costs nothing.
+  Phase time_step = nullptr;      // one time step of the formulation
+  Phase rates = nullptr;          // the first pair loop
+  Phase update_stress = nullptr;  // continuity, Jaumann, equation of state, joints, residual
+  Phase check_fracture = nullptr;
+  Phase cache_stress = nullptr;  // the stress terms of the second pair loop
+  Phase forces = nullptr;        // the second pair loop
+  Phase reference = nullptr;     // total Lagrangian: the initial configuration's neighbours, L0
+
+  // Phases shared by both formulations (phases.cpp).
+  void refresh_lists();
+  void update_neighbours();
+  void kick(double half_dt);
+  void drift();
+  void apply_ramp();
+  void open_fissures(double mark);
+  void recompute_accelerations();
+  void check_blowup() const;
+  void advance_time();  // step, time, the next dt
+  double next_dt() const;
+  double max_speed_now() const;
+  // Density of the scene's equation of state for a pressure (and internal energy).
+  double density_for_pressure(double pressure, double energy) const;
+};
+
+// Adds the wall time since the last lap to a phase of the step profile.
+class PhaseClock {
+ public:
+  explicit PhaseClock(StepProfile& profile) : profile_(profile) {}
+  void lap(double StepProfile::*phase) {
+    const auto now = std::chrono::steady_clock::now();
+    profile_.*phase += std::chrono::duration<double>(now - t_).count();
+    t_ = now;
+  }
+
+ private:
+  StepProfile& profile_;
+  std::chrono::steady_clock::time_point t_ = std::chrono::steady_clock::now();
+};
+
+namespace detail {
+// Choose the phases of a formulation for the scene (updated_lagrangian.cpp,
+// total_lagrangian.cpp), and the fracture check (phases.cpp).
+void select_updated_lagrangian(Solver::State& s);
+void select_total_lagrangian(Solver::State& s);
+void select_fracture(Solver::State& s);
+// Mean inward radial displacement of the wall of the tunnels opened last (stages.cpp).
+double wall_convergence(const Solver::State& s);
+}  // namespace detail
+
+}  // namespace ikspes

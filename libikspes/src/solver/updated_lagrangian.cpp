@@ -1,0 +1,251 @@
+// The updated-Lagrangian formulation (SPEC §1, the article's method and the default): the
+// kernel and the neighbours in the current configuration, a velocity gradient, a density rate
+// and a Jaumann stress rate per particle, then the momentum equation. Its pair loops are
+// templates over the kernel and the features a scene can switch (viscosity, energy equation,
+// kernel correction, artificial stress), its stress update over the equation of state, the
+// joint and the residual strength; all chosen once, in select_updated_lagrangian.
+#include <cmath>
+
+#include "models.hpp"
+#include "pair_loops.hpp"
+
+namespace ikspes::detail {
+
+namespace {
+
+// One time step, kick-drift-kick leapfrog, the phases in the order of SPEC §1-§2.
+void updated_lagrangian_step(Solver::State& s) {
+  PhaseClock clock(s.profile);
+  s.kick(0.5 * s.dt);                           // v(n+1/2) = v(n) + dt/2 a(n)
+  s.bc.apply(s.time + 0.5 * s.dt, s.vx, s.vy);  // boundary regions: prescribed velocities
+  s.drift();                                    // x(n+1) = x(n) + dt v(n+1/2)
+  clock.lap(&StepProfile::integrate);
+  s.update_neighbours();  // cell-linked Verlet lists, rebuilt when particles moved skin/2
+  clock.lap(&StepProfile::neighbours);
+  s.apply_ramp();  // gradual excavation: the stress the tunnel particles carry
+  clock.lap(&StepProfile::stress);
+  s.rates(s);  // velocity gradient, density rate (eq. 5), energy rate
+  clock.lap(&StepProfile::rates);
+  s.update_stress(s);  // continuity, Jaumann deviatoric update (eq. 3-4), EOS (eq. 2), joints
+  clock.lap(&StepProfile::stress);
+  if (s.fracture) s.check_fracture(s);  // tension cut-off, then the shear criterion
+  clock.lap(&StepProfile::fracture);
+  s.cache_stress(s);  // sigma / rho^2 and the artificial stress, once per particle
+  s.forces(s);        // momentum (eq. 6) with viscosity (eq. 8)
+  clock.lap(&StepProfile::forces);
+  s.kick(0.5 * s.dt);  // v(n+1) = v(n+1/2) + dt/2 a(n+1)
+  s.bc.apply(s.time + s.dt, s.vx, s.vy);
+  s.check_blowup();
+  s.advance_time();  // CFL with the P-wave speed
+  clock.lap(&StepProfile::integrate);
+  s.profile.steps += 1;
+}
+
+// Velocity gradient, density rate (eq. 5) and, with the energy equation, its pair part.
+template <typename K, bool Visc, bool Energy, bool Corr, bool Art>
+void rates_loop(Solver::State& s) {
+  const KernelEval<K> kern(s.h);
+  s.gf.resize(s.nbr.list().pairs());  // the pair cache of this step (forces_loop)
+  const auto np = static_cast<std::ptrdiff_t>(s.p.size());
+#pragma omp parallel for schedule(static) num_threads(s.threads)
+  for (std::ptrdiff_t i = 0; i < np; ++i) s.vol[i] = s.m[i] / s.rho[i];  // V_j, once a step
+  const auto n = static_cast<std::ptrdiff_t>(s.active.size());
+#pragma omp parallel for schedule(static) num_threads(s.threads)
+  for (std::ptrdiff_t k = 0; k < n; ++k) {
+    const Index i = s.active[k];
+    double bxx = 1, bxy = 0, byx = 0, byy = 1;
+    if constexpr (Corr) {
+      // L_i = [sum_j V_j gradW_ij (x) (x_j - x_i)]^-1 (Randles-Libersky / Bonet-Lok).
+      double mxx = 0, mxy = 0, myx = 0, myy = 0;
+      for_each_pair(s, kern, i,
+                    [&](std::uint32_t pk, Index j, double dx, double dy, double r2, double w) {
+                      const double g = kern.grad_factor(std::sqrt(r2));
+                      s.gf[pk] = g;
+                      const double f = g * w * s.vol[j];
+                      mxx -= f * dx * dx;
+                      mxy -= f * dx * dy;
+                      myx -= f * dy * dx;
+                      myy -= f * dy * dy;
+                    });
+      const double det = mxx * myy - mxy * myx;
+      if (std::abs(det) > 1e-3) {  // too few neighbours: keep the plain gradient
+        bxx = myy / det;
+        bxy = -mxy / det;
+        byx = -myx / det;
+        byy = mxx / det;
+      }
+      s.bxx[i] = bxx, s.bxy[i] = bxy, s.byx[i] = byx, s.byy[i] = byy;
+    }
+    const double vxi = s.vx[i], vyi = s.vy[i];
+    double lxx = 0, lxy = 0, lyx = 0, lyy = 0, drho = 0, de = 0;
+    int links = 0;
+    auto pair = [&](Index j, double dx, double dy, double r2, double w, double f) {
+      ++links;
+      double gx = f * dx, gy = f * dy;
+      if constexpr (Corr) {
+        const double cx = bxx * gx + bxy * gy;
+        gy = byx * gx + byy * gy;
+        gx = cx;
+      }
+      const double vijx = vxi - s.vx[j], vijy = vyi - s.vy[j];
+      const double mw = s.m[j] * w;
+      drho += mw * (vijx * gx + vijy * gy);  // eq. 5
+      const double vol = w * s.vol[j];       // (grad v)_i = -sum_j V_j v_ij (x) grad W_ij
+      lxx -= vol * vijx * gx;
+      lxy -= vol * vijx * gy;
+      lyx -= vol * vijy * gx;
+      lyy -= vol * vijy * gy;
+      // The pair work with the plain gradient, as in forces_loop (the correction is in the tensor).
+      if constexpr (Energy)
+        de += pair_work(pair_tensor<K, Visc, Art, Corr>(s, kern, i, j, dx, dy, r2, vijx, vijy), mw,
+                        vijx, vijy, f * dx, f * dy);
+    };
+    if constexpr (Corr) {  // the factors are cached already
+      for_each_cached_pair(s, i, [&](Index j, double dx, double dy, double f, double w) {
+        pair(j, dx, dy, dx * dx + dy * dy, w, f);
+      });
+    } else {
+      for_each_pair(s, kern, i,
+                    [&](std::uint32_t pk, Index j, double dx, double dy, double r2, double w) {
+                      const double f = kern.grad_factor(std::sqrt(r2));
+                      s.gf[pk] = f;
+                      pair(j, dx, dy, r2, w, f);
+                    });
+    }
+    s.lxx[i] = lxx, s.lxy[i] = lxy, s.lyx[i] = lyx, s.lyy[i] = lyy;
+    s.drho[i] = drho;
+    if constexpr (Energy) s.de[i] = de;
+    s.isolated[i] = links == 0;
+  }
+}
+
+// Momentum (eq. 6): dv_i/dt = sum_j m_j xi_ij (sigma_i/rho_i^2 + sigma_j/rho_j^2 - Pi_ij I
+// [+ (R_i + R_j) f_ij^n]) . grad_i W_ij.
+template <typename K, bool Visc, bool Energy, bool Corr, bool Art>
+void forces_loop(Solver::State& s) {
+  const KernelEval<K> kern(s.h);
+  const auto n = static_cast<std::ptrdiff_t>(s.active.size());
+#pragma omp parallel for schedule(static) num_threads(s.threads)
+  for (std::ptrdiff_t k = 0; k < n; ++k) {
+    const Index i = s.active[k];
+    const double vxi = s.vx[i], vyi = s.vy[i];
+    double ax = 0, ay = 0, de = 0;
+    for_each_cached_pair(s, i, [&](Index j, double dx, double dy, double f, double w) {
+      const double r2 = dx * dx + dy * dy;
+      const double gx = f * dx, gy = f * dy;
+      const double vijx = vxi - s.vx[j], vijy = vyi - s.vy[j];
+      const PairTensor t = pair_tensor<K, Visc, Art, Corr>(s, kern, i, j, dx, dy, r2, vijx, vijy);
+      const double mw = s.m[j] * w;
+      ax += mw * (t.xx * gx + t.xy * gy);
+      ay += mw * (t.yx * gx + t.yy * gy);
+      // The same pair work as in rates_loop, with the updated stress: the internal energy is
+      // advanced with the mean of the two (second order, like the leapfrog).
+      if constexpr (Energy) de += pair_work(t, mw, vijx, vijy, gx, gy);
+    });
+    s.ax[i] = ax;
+    s.ay[i] = ay;
+    if constexpr (Energy) s.e[i] += 0.5 * s.dt * (de - s.de[i]);
+  }
+}
+
+// Continuity (eq. 5), the Jaumann deviatoric update (eq. 3-4) and the equation of state; then a
+// closed joint's or a failed particle's stress law (models/frictional_joint.hpp,
+// models/residual_strength.hpp).
+template <typename Eos, typename Joint, typename Residual>
+void update_stress(Solver::State& s) {
+  const Eos& eos = std::get<Eos>(s.models);
+  const Joint& joint_law = std::get<Joint>(s.models);
+  const Residual& residual = std::get<Residual>(s.models);
+  constexpr bool energy = Eos::kEnergy;
+  const auto n = static_cast<std::ptrdiff_t>(s.active.size());
+  const double g2 = 2.0 * s.G;
+#pragma omp parallel for schedule(static) num_threads(s.threads)
+  for (std::ptrdiff_t k = 0; k < n; ++k) {
+    const Index i = s.active[k];
+    if (s.prescribed[i]) continue;  // a tunnel particle of a gradual excavation (apply_ramp)
+    s.rho[i] += s.dt * s.drho[i];   // continuity (eq. 5)
+    const double p_old = -(s.sxx[i] + s.syy[i] + s.szz[i]) / 3.0;
+    double Sxx = s.sxx[i] + p_old, Syy = s.syy[i] + p_old, Szz = s.szz[i] + p_old, Sxy = s.sxy[i];
+    const double exx = s.lxx[i], eyy = s.lyy[i], exy = 0.5 * (s.lxy[i] + s.lyx[i]);
+    const double w = 0.5 * (s.lxy[i] - s.lyx[i]);  // spin Omega_xy
+    const double tr3 = (exx + eyy) / 3.0;          // plane strain: eps_zz rate = 0
+    if constexpr (energy) s.e[i] += s.dt * s.de[i];
+    // Jaumann rate (eq. 3-4): dS/dt = 2G (eps - tr/3 I) + S Omega^T + Omega S.
+    const double dSxx = g2 * (exx - tr3) + 2.0 * w * Sxy;
+    const double dSyy = g2 * (eyy - tr3) - 2.0 * w * Sxy;
+    const double dSzz = g2 * (-tr3);
+    const double dSxy = g2 * exy + w * (Syy - Sxx);
+    Sxx += s.dt * dSxx, Syy += s.dt * dSyy, Szz += s.dt * dSzz, Sxy += s.dt * dSxy;
+    const double pnew = eos.pressure(s.rho[i], energy ? s.e[i] : 0.0);
+    s.sxx[i] = Sxx - pnew, s.syy[i] = Syy - pnew, s.szz[i] = Szz - pnew, s.sxy[i] = Sxy;
+    const auto st = static_cast<ParticleState>(s.state[i]);
+    const bool joint = Joint::kLimitsStress && st == ParticleState::Fissure;
+    const bool broken = Residual::kKeepsMark &&
+                        (st == ParticleState::TensileFailed || st == ParticleState::ShearFailed);
+    if (joint || broken) {
+      // A closed joint, or broken rock with a residual strength: friction without cohesion, no
+      // tension (frictional_fissure_stress).
+      const FissureStress f = joint ? joint_law.stress(s.sxx[i], s.syy[i], s.sxy[i])
+                                    : residual.stress(s.sxx[i], s.syy[i], s.sxy[i]);
+      s.sxx[i] = f.xx, s.syy[i] = f.yy, s.sxy[i] = f.xy;
+      if (f.open) {
+        s.szz[i] = 0.0;
+        s.rho[i] = eos.density_for_pressure(0.0, energy ? s.e[i] : 0.0);
+      }
+    }
+  }
+}
+
+// sigma / rho^2 (with the kernel correction sigma L / rho^2, the adjoint of the corrected
+// velocity gradient: pair_tensor) and the Monaghan-Gray artificial stress, once per particle.
+template <bool Corr, bool Art>
+void cache_stress(Solver::State& s) {
+  const auto n = static_cast<std::ptrdiff_t>(s.p.size());
+  const MonaghanGray& art = std::get<MonaghanGray>(s.models);
+#pragma omp parallel for schedule(static) num_threads(s.threads)
+  for (std::ptrdiff_t i = 0; i < n; ++i) {
+    const double inv = 1.0 / (s.rho[i] * s.rho[i]);
+    if constexpr (Corr) {
+      s.srxx[i] = (s.sxx[i] * s.bxx[i] + s.sxy[i] * s.byx[i]) * inv;
+      s.srxy[i] = (s.sxx[i] * s.bxy[i] + s.sxy[i] * s.byy[i]) * inv;
+      s.sryx[i] = (s.sxy[i] * s.bxx[i] + s.syy[i] * s.byx[i]) * inv;
+      s.sryy[i] = (s.sxy[i] * s.bxy[i] + s.syy[i] * s.byy[i]) * inv;
+    } else {
+      s.srxx[i] = s.sxx[i] * inv, s.sryy[i] = s.syy[i] * inv, s.srxy[i] = s.sxy[i] * inv;
+    }
+    if constexpr (Art) {
+      // R = -eps sigma'/rho^2 on the tensile principal components, rotated back.
+      const ArtificialStress a = art.stress(s.sxx[i], s.syy[i], s.sxy[i], inv);
+      s.rxx[i] = a.xx, s.ryy[i] = a.yy, s.rxy[i] = a.xy;
+    }
+  }
+}
+
+}  // namespace
+
+void select_updated_lagrangian(Solver::State& s) {
+  const auto& sol = s.scene.solver;
+  s.time_step = &updated_lagrangian_step;
+  const bool visc = s.alpha > 0 || s.beta > 0;
+  const bool energy = sol.eos == EquationOfState::MieGruneisen;
+  // The one kernel dispatch of the updated-Lagrangian step.
+  with_kernel(s.scene.discretisation.kernel, [&]<typename K>(K) {
+    dispatch_flags(
+        [&]<bool Visc, bool Energy, bool Corr, bool Art>() {
+          s.rates = &rates_loop<K, Visc, Energy, Corr, Art>;
+          s.forces = &forces_loop<K, Visc, Energy, Corr, Art>;
+          s.cache_stress = &cache_stress<Corr, Art>;
+        },
+        visc, energy, sol.kernel_correction, sol.artificial_stress);
+  });
+  with_equation_of_state(s.scene, [&]<typename Eos>(std::type_identity<Eos>) {
+    with_joint(s.scene, [&]<typename Joint>(std::type_identity<Joint>) {
+      with_residual_strength(s.scene, [&]<typename Residual>(std::type_identity<Residual>) {
+        s.update_stress = &update_stress<Eos, Joint, Residual>;
+      });
+    });
+  });
+  select_fracture(s);
+}
+
+}  // namespace ikspes::detail
