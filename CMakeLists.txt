@@ -66,6 +66,7 @@ endif()
 
 add_subdirectory(libikspes)
 add_subdirectory(geometry)
+add_subdirectory(post)
 add_subdirectory(tools)
 
 if(IKSPES_BUILD_TESTS)

@@ -20,9 +20,9 @@
 #include <vector>
 
 #include "ikspes/error.hpp"
+#include "ikspes/post/specimen.hpp"
 #include "ikspes/solver.hpp"
 #include "pipeline.hpp"
-#include "specimen.hpp"
 #include "timed_run.hpp"
 
 using namespace ikspes;

@@ -31,9 +31,9 @@
 
 #include "ikspes/error.hpp"
 #include "ikspes/io/vtk_files.hpp"
+#include "ikspes/post/specimen.hpp"
 #include "ikspes/solver.hpp"
 #include "pipeline.hpp"
-#include "specimen.hpp"
 #include "timed_run.hpp"
 
 using namespace ikspes;

@@ -6,8 +6,8 @@
 
 #include "cli.hpp"
 #include "ikspes/error.hpp"
+#include "ikspes/post/report.hpp"
 #include "pipeline.hpp"
-#include "report.hpp"
 
 using namespace ikspes;
 

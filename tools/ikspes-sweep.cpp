@@ -7,8 +7,9 @@
 
 #include "cli.hpp"
 #include "ikspes/error.hpp"
+#include "ikspes/post/sweep.hpp"
 #include "pipeline.hpp"
-#include "sweep.hpp"
+#include "pvstate.hpp"
 
 using namespace ikspes;
 namespace fs = std::filesystem;
@@ -24,24 +25,6 @@ int positive_int(const cli::Args& a, const std::string& name, int lo, int hi, in
     throw UsageError("--" + name + ": expected an integer from " + std::to_string(lo) + " to " +
                      std::to_string(hi) + ", got '" + *v + "'");
   return int(n);
-}
-
-void print_plan(const sweep::Plan& plan, const fs::path& dir) {
-  std::printf("Sweep %s%s\n", dir.string().c_str(),
-              plan.description.empty() ? "" : (": " + plan.description).c_str());
-  std::printf("  %zu case(s), %d realisation(s) each, %zu run(s)\n", plan.cases.size(), plan.seeds,
-              plan.runs.size());
-  for (const auto& s : plan.sets) {
-    std::printf("  set %s%s:", s.name.c_str(),
-                s.varies.empty() ? "" : (" (" + s.varies + ")").c_str());
-    for (const auto& c : s.cases) std::printf(" %s", c.c_str());
-    std::printf("\n");
-  }
-  for (const auto& c : plan.cases)
-    if (!c.shares_runs_with.empty())
-      std::printf("  %s has the same scene as %s: it shares its runs\n", c.name.c_str(),
-                  c.shares_runs_with.c_str());
-  for (const auto& o : plan.overrides) std::printf("  every run: --set %s\n", o.c_str());
 }
 
 }  // namespace
@@ -122,7 +105,7 @@ int main(int argc, char** argv) {
       plan = sweep::make_plan(inputs, seeds, a.all("set"));
     }
     if (a.has("dry-run")) {
-      print_plan(plan, dir);
+      sweep::print_plan(plan, dir);
       std::size_t finished = 0;
       for (const auto& r : plan.runs) finished += sweep::run_finished(dir, plan, r) ? 1 : 0;
       std::printf("%zu of %zu runs finished; would run %zu. Every scene is valid.\n", finished,
@@ -140,7 +123,12 @@ int main(int argc, char** argv) {
     sweep::write_plan(dir, plan);
     sweep::AggregateOptions ao;
     ao.plots = !a.has("no-plots");
-    ao.screenshots = a.has("screenshots");
+    if (a.has("screenshots"))
+      ao.screenshot = [](const fs::path& run) {
+        pvstate::Options po;
+        po.screenshots = true;
+        return pvstate::write_paraview_states(run, po).missing;
+      };
     if (a.has("slurm")) {
       sweep::SlurmOptions so;
       std::error_code ec;
@@ -150,7 +138,7 @@ int main(int argc, char** argv) {
       so.sbatch_args = a.all("sbatch");
       so.wait = a.has("wait");
       so.plots = ao.plots;
-      print_plan(plan, dir);
+      sweep::print_plan(plan, dir);
       const sweep::SlurmJobs j = sweep::submit_slurm(dir, plan, so);
       if (!j.array_job.empty())
         std::printf("Submitted the runs as job array %s (%s)\n", j.array_job.c_str(),
@@ -167,7 +155,7 @@ int main(int argc, char** argv) {
     }
     int failed = 0;
     if (!a.has("aggregate-only")) {
-      print_plan(plan, dir);
+      sweep::print_plan(plan, dir);
       const fs::path driver = a.get("driver") ? fs::path(*a.get("driver")) : sweep::find_driver();
       for (const auto& o : sweep::run_local(dir, plan, jobs, driver, threads))
         failed += o.ok ? 0 : 1;

@@ -7,9 +7,9 @@
 #include "ikspes/error.hpp"
 #include "ikspes/geometry/outline.hpp"
 #include "ikspes/geometry/seed.hpp"
+#include "ikspes/post/report.hpp"
 #include "pipeline.hpp"
 #include "pvstate.hpp"
-#include "report.hpp"
 #include "solve.hpp"
 
 using namespace ikspes;

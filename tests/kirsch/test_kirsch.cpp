@@ -10,7 +10,7 @@
 #include <filesystem>
 #include <numbers>
 
-#include "kirsch.hpp"
+#include "ikspes/post/kirsch.hpp"
 
 using namespace ikspes;
 using ::testing::HasSubstr;

@@ -18,8 +18,8 @@
 #include "ikspes/geometry/fissures.hpp"
 #include "ikspes/io/vtk_files.hpp"
 #include "ikspes/particles.hpp"
+#include "ikspes/post/report.hpp"
 #include "ikspes/scene.hpp"
-#include "report.hpp"
 #include "run_command.hpp"
 
 namespace fs = std::filesystem;

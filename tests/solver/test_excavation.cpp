@@ -11,8 +11,8 @@
 #include "ikspes/geometry/fissures.hpp"
 #include "ikspes/geometry/outline.hpp"
 #include "ikspes/geometry/seed.hpp"
+#include "ikspes/post/kirsch.hpp"
 #include "ikspes/solver.hpp"
-#include "kirsch.hpp"
 
 using namespace ikspes;
 

@@ -9,10 +9,10 @@
 #include <numbers>
 
 #include "ikspes/checkpoint.hpp"
+#include "ikspes/post/specimen.hpp"
 #include "ikspes/solver.hpp"
 #include "input_error.hpp"
 #include "pipeline.hpp"
-#include "specimen.hpp"
 
 using namespace ikspes;
 using ikspes::testing::input_error;

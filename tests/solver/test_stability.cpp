@@ -15,9 +15,9 @@
 #include "ikspes/geometry/fissures.hpp"
 #include "ikspes/geometry/outline.hpp"
 #include "ikspes/geometry/seed.hpp"
+#include "ikspes/post/kirsch.hpp"
 #include "ikspes/solver.hpp"
 #include "input_error.hpp"
-#include "kirsch.hpp"
 
 using namespace ikspes;
 using ikspes::testing::input_error;

@@ -13,8 +13,8 @@
 #include <nlohmann/json.hpp>
 
 #include "ikspes/error.hpp"
+#include "ikspes/post/sweep.hpp"
 #include "run_command.hpp"
-#include "sweep.hpp"
 #include "test_dir.hpp"
 
 namespace fs = std::filesystem;

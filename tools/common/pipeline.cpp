@@ -2,7 +2,6 @@
 
 #include <chrono>
 #include <cmath>
-#include <iostream>
 #include <sstream>
 
 #include "ikspes/atomic_file.hpp"
@@ -102,11 +101,6 @@ void check_particles(const Scene& scene, const Particles& particles, const fs::p
   geometry::check_memory(scene, n);
 }
 
-void check_output_dir(const fs::path& dir) {
-  if (fs::exists(dir) && !fs::is_directory(dir))
-    throw InputError(dir.string() + ": exists and is not a directory");
-}
-
 std::vector<Written> write_seeded(const fs::path& dir, const Scene& scene, const Seeded& s) {
   check_output_dir(dir);
   std::error_code ec;
@@ -136,11 +130,6 @@ std::string describe_counts(const Seeded& s) {
     o << "; " << s.counts.wall << " in wall layers, relaxed: max |sum V grad W| h "
       << s.counts.relax_before << " -> " << s.counts.relax_after;
   return o.str();
-}
-
-void print_written(const std::vector<Written>& files) {
-  std::cout << "Wrote:\n";
-  for (const auto& f : files) std::cout << "  " << f.path.string() << "  " << f.what << "\n";
 }
 
 }  // namespace ikspes::pipeline

@@ -12,6 +12,7 @@
 #include "ikspes/geometry/seed.hpp"
 #include "ikspes/geometry_types.hpp"
 #include "ikspes/particles.hpp"
+#include "ikspes/post/written.hpp"
 #include "ikspes/scene.hpp"
 
 namespace ikspes::pipeline {
@@ -35,10 +36,8 @@ struct Seeded {
 };
 Seeded seed(const Scene& scene, const std::optional<std::filesystem::path>& geometry_file = {});
 
-struct Written {
-  std::filesystem::path path;
-  std::string what;
-};
+// Written, check_output_dir and print_written live in post/ (the analyses list their files too).
+using post::Written;
 // Writes scene.json, geometry.vtp and particles.vtu into dir (created if needed), atomically.
 std::vector<Written> write_seeded(const std::filesystem::path& dir, const Scene& scene,
                                   const Seeded& seeded);
@@ -48,10 +47,9 @@ std::vector<Written> write_seeded(const std::filesystem::path& dir, const Scene&
 // the memory the run needs (geometry::check_memory).
 void check_particles(const Scene& scene, const Particles& particles,
                      const std::filesystem::path& file);
-// Refuses an output folder path that exists and is not a directory.
-void check_output_dir(const std::filesystem::path& dir);
+using post::check_output_dir;
 
 std::string describe_counts(const Seeded& seeded);
-void print_written(const std::vector<Written>& files);
+using post::print_written;
 
 }  // namespace ikspes::pipeline

@@ -5,7 +5,7 @@
 //
 // analyse_run() reads and checks the whole run folder in memory (nothing is written; bad input
 // throws InputError naming the file); write_report() then writes report.md, report.json and the
-// PNG plots (matplotlib, through tools/common/report_plots.py), each atomically.
+// PNG plots (matplotlib, through post/plots/report_plots.py), each atomically.
 #pragma once
 
 #include <array>
@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "ikspes/geometry_types.hpp"
-#include "pipeline.hpp"
+#include "ikspes/post/written.hpp"
 
 namespace ikspes::report {
 
@@ -163,15 +163,15 @@ std::string brief(const Report& report);
 
 // Writes report.md, report.json and (per options.plots) failures.png and damage_rose.png into
 // out_dir (created if needed). Checks for matplotlib before writing anything. Throws InputError.
-std::vector<pipeline::Written> write_report(Report& report, const std::filesystem::path& out_dir,
-                                            const Options& options = {});
+std::vector<post::Written> write_report(Report& report, const std::filesystem::path& out_dir,
+                                        const Options& options = {});
 
 // analyse_run + write_report, printing brief() and the files written (the driver's last step).
 Report report_run(const std::filesystem::path& run_dir, const std::filesystem::path& out_dir,
                   const Options& options = {});
 
 // The plot script: $IKSPES_REPORT_PLOTS if set, else report_plots.py beside the executable, in
-// ../share/ikspes/ beside it, or in the source folder this file was compiled from.
+// ../share/ikspes/ beside it, or in the source tree's post/plots/.
 std::filesystem::path plot_script();
 
 // Clock helpers (exposed for tests): clock angle of a direction (degrees clockwise from +y,

@@ -63,4 +63,11 @@ UniaxialResult analyse_uniaxial(const Scene& scene, const std::vector<HistoryRow
 // Writes the curve as CSV: step,time,strain,stress_pa,tensile,shear.
 void write_stress_strain_csv(const std::filesystem::path& file, const UniaxialResult& r);
 
+// ikspes-uniaxial: the uniaxial compression test of a run folder. Writes uniaxial.csv (the
+// curve), uniaxial_pattern.csv (x,y,mode of the last frame), uniaxial.json and with `plots`
+// uniaxial.png (post/plots/uniaxial_plot.py) into out_dir, and prints a summary. InputError on
+// bad input (fewer than 3 rows of history: not a loading run).
+void uniaxial_report(const std::filesystem::path& run_dir, const std::filesystem::path& out_dir,
+                     const std::string& platen, const std::string& base, bool plots);
+
 }  // namespace ikspes::specimen

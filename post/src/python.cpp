@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <cstring>
 
+#include "ikspes/atomic_file.hpp"
 #include "ikspes/error.hpp"
 
 extern char** environ;
@@ -71,13 +72,37 @@ fs::path find_script(const std::string& name, const char* env_var) {
     candidates.push_back(exe.parent_path() / name);
     candidates.push_back(exe.parent_path() / ".." / "share" / "ikspes" / name);
   }
-  candidates.push_back(fs::path(__FILE__).parent_path() / name);
+  candidates.push_back(fs::path(IKSPES_PLOTS_DIR) / name);
   for (const auto& c : candidates)
     if (fs::is_regular_file(c)) return c;
   std::string where;
   for (const auto& c : candidates) where += " " + c.string();
   throw InputError(name + " not found (looked at:" + where + "); set " + env_var +
                    " or pass --no-plots");
+}
+
+void draw(const std::string& name, const char* env_var, const std::vector<fs::path>& inputs,
+          const std::vector<fs::path>& outputs) {
+  const std::string py = interpreter();
+  if (!have_matplotlib(py))
+    throw InputError("matplotlib not found by " + py +
+                     " (Debian: apt-get install python3-matplotlib); pass --no-plots");
+  const fs::path script = find_script(name, env_var);
+  std::vector<std::string> args = {py, script.string()};
+  for (const auto& f : inputs) args.push_back(f.string());
+  std::vector<fs::path> tmp;
+  for (const auto& f : outputs) {
+    tmp.push_back(temporary_path_for(f));
+    args.push_back(tmp.back().string());
+  }
+  const int rc = run(args, false);
+  if (rc != 0) {
+    std::error_code ec;
+    for (const auto& t : tmp) fs::remove(t, ec);
+    throw InputError(script.string() + ": the plot script failed (exit " + std::to_string(rc) +
+                     ")");
+  }
+  for (std::size_t k = 0; k < outputs.size(); ++k) fs::rename(tmp[k], outputs[k]);
 }
 
 }  // namespace ikspes::python

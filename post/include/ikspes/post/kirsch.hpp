@@ -76,4 +76,12 @@ struct Thresholds {
 // "PASS ..." or "FAIL: ..." with the figures.
 std::string verdict(const Comparison& c, const Thresholds& t, bool* pass);
 
+// ikspes-kirsch: compares the elastic excavation of a run folder (one circular tunnel) with
+// SPEC §7, stresses at the last frame, displacements since the frame written just before the
+// last excavation began. Writes kirsch.csv and kirsch.json (and with `plots` kirsch_wall.png and
+// kirsch_radial.png, through post/plots/kirsch_plots.py) into out_dir, prints the errors and
+// the verdict; returns whether the run is within the thresholds. InputError on bad input.
+bool check_run(const std::filesystem::path& run_dir, const std::filesystem::path& out_dir,
+               const Thresholds& thresholds, bool plots);
+
 }  // namespace ikspes::kirsch

@@ -1,4 +1,4 @@
-#include "specimen.hpp"
+#include "ikspes/post/specimen.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -9,7 +9,7 @@
 
 #include "ikspes/atomic_file.hpp"
 #include "ikspes/error.hpp"
-#include "report.hpp"
+#include "ikspes/post/report.hpp"
 
 namespace ikspes::specimen {
 

@@ -1,4 +1,4 @@
-#include "kirsch.hpp"
+#include "ikspes/post/kirsch.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,0 +1,23 @@
+// Reading a run folder's files for the report: result.pvd, history.csv, summary.json.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "ikspes/post/report.hpp"
+
+namespace ikspes::report {
+
+struct PvdEntry {
+  double time = 0.0;
+  std::string file;
+};
+
+// The DataSet entries of a PVD written by the project (or by ParaView): attributes in any order.
+std::vector<PvdEntry> read_pvd(const std::filesystem::path& file);
+
+// summary.json: the run statistics, and the failure counts at the end.
+RunStats read_summary(const std::filesystem::path& file, long& tensile, long& shear, long& total);
+
+}  // namespace ikspes::report

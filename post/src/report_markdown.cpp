@@ -1,0 +1,198 @@
+// report.md: one function per section.
+#include <algorithm>
+#include <sstream>
+
+#include "format.hpp"
+#include "ikspes/post/report.hpp"
+
+namespace ikspes::report {
+
+namespace fs = std::filesystem;
+using post::deg;
+using post::fmt;
+using post::hour_name;
+using post::metres;
+using post::mpa;
+
+namespace {
+
+// At most about `rows` rows of the history: evenly spaced, plus every stage's last row and the
+// final row.
+std::vector<std::size_t> history_rows(const std::vector<HistoryPoint>& h, std::size_t rows) {
+  std::vector<std::size_t> out;
+  if (h.empty()) return out;
+  const std::size_t stride = std::max<std::size_t>(1, (h.size() + rows - 1) / rows);
+  for (std::size_t k = 0; k < h.size(); ++k) {
+    const bool stage_end = k + 1 == h.size() || h[k + 1].stage != h[k].stage;
+    if (k % stride == stride - 1 || stage_end || k == 0) out.push_back(k);
+  }
+  return out;
+}
+
+bool has_plot(const Report& r, const char* name) {
+  return std::find(r.plots.begin(), r.plots.end(), name) != r.plots.end();
+}
+
+void title(std::ostream& m, const Report& r) {
+  const std::string run_name = fs::absolute(r.run_dir).lexically_normal().filename().string();
+  m << "# Run report: " << (run_name.empty() ? r.run_dir.string() : run_name) << "\n\n";
+  m << "Run folder `" << r.run_dir.string() << "`, scene `"
+    << (r.stats.scene.empty() ? std::string("scene.json") : r.stats.scene) << "`. Final frame `"
+    << r.stats.frame.generic_string() << "` (t = " << fmt("%.6g", r.stats.final_time)
+    << " s, the last of " << r.stats.frames << " in result.pvd). Definitions: docs/REPORT.md.\n\n";
+  for (const auto& n : r.notes) m << "> Note: " << n << ".\n\n";
+}
+
+void failures_at_end(std::ostream& m, const Report& r) {
+  m << "## Failures at the end\n\n| mode | particles |\n|---|---:|\n"
+    << "| tensile | " << r.tensile << " |\n| shear | " << r.shear << " |\n| total | " << r.total
+    << " |\n\n";
+  m << "| where (final frame) | failed particles |\n|---|---:|\n"
+    << "| connected to a tunnel wall (damage zone) | " << r.wall_connected << " |\n"
+    << "| around pre-existing fissures, not connected to a wall | " << r.near_fissures << " |\n"
+    << "| isolated, away from walls and fissures | " << r.isolated << " |\n"
+    << "| inside an opening (excavated with it) | " << r.failed_inside << " |\n\n"
+    << "Pre-existing fissure particles (not damage): " << r.states[3] << ".\n\n";
+}
+
+void failures_against_step(std::ostream& m, const Report& r) {
+  m << "## Failures against the step\n\n";
+  if (has_plot(r, "failures.png")) m << "![failures against the step](failures.png)\n\n";
+  m << "| step | time (s) | stage | tensile | shear | total |\n|---:|---:|---|---:|---:|---:|\n";
+  for (const std::size_t k : history_rows(r.history, 20)) {
+    const auto& h = r.history[k];
+    m << "| " << h.step << " | " << fmt("%.4g", h.time) << " | " << h.stage << " | " << h.tensile
+      << " | " << h.shear << " | " << h.total << " |\n";
+  }
+  m << "\n(" << r.history.size() << " rows in history.csv; all of them in report.json.)\n\n";
+}
+
+void tunnel_zone(std::ostream& m, const TunnelDamage& t) {
+  m << "### " << t.name << "\n\n"
+    << "Centre (" << metres(t.centre.x) << ", " << metres(t.centre.y) << ") m, area "
+    << metres(t.area) << " m², " << (t.excavated ? "excavated" : "not excavated") << "; "
+    << (t.tensile + t.shear) << " damaged particles (" << t.tensile << " tensile, " << t.shear
+    << " shear).\n\n"
+    << "| sector | depth (m) | tensile | shear |\n|---|---:|---:|---:|\n";
+  for (const auto& s : t.sectors)
+    m << "| " << hour_name(s.hour) << " | " << metres(s.depth) << " | " << s.tensile << " | "
+      << s.shear << " |\n";
+  m << "\n";
+  if (t.deepest.any) {
+    m << "Deepest damage: " << metres(t.deepest.depth) << " m at " << hour_name(t.deepest.hour)
+      << " (clock " << deg(t.deepest.clock_deg) << "°, " << deg(t.deepest.angle_deg)
+      << "° from +x), a " << t.deepest.mode << " failure at (" << metres(t.deepest.position.x)
+      << ", " << metres(t.deepest.position.y) << "); " << deg(t.deepest.to_sigma1_deg)
+      << "° from the σ1 axis, " << deg(t.deepest.to_sigma3_deg) << "° from the σ3 axis.\n\n"
+      << "Damage axis (depth-weighted axial mean): " << deg(t.axis_deg) << "° from +x, "
+      << deg(t.axis_to_sigma1_deg) << "° from the σ1 axis (concentration "
+      << fmt("%.2f", t.axis_concentration) << ").\n\n";
+  } else {
+    m << "No damage connected to this wall.\n\n";
+  }
+}
+
+void damage_zones(std::ostream& m, const Report& r) {
+  m << "## Damage zone depth by clock direction\n\n"
+    << "Depth from the tunnel outline of the failed particles connected to the wall through "
+    << "failed particles closer than " << metres(r.link_distance) << " m ("
+    << fmt("%.3g", r.link_distance / r.spacing) << " dx), crossing at "
+    << "most " << r.fissure_hops << " consecutive fissure particles. 12 o'clock is +y (up), "
+    << "3 o'clock +x; each sector spans 30 degrees centred on its hour.\n\n";
+  if (has_plot(r, "damage_rose.png")) m << "![damage depth per clock sector](damage_rose.png)\n\n";
+  for (const auto& t : r.tunnels) tunnel_zone(m, t);
+}
+
+void principal_stresses(std::ostream& m, const Report& r) {
+  const auto& s = r.stress;
+  m << "## Damage against the in-situ principal stresses\n\n"
+    << "In-situ stress (compression positive): σxx = " << mpa(s.sxx) << ", σyy = " << mpa(s.syy)
+    << ", τxy = " << mpa(s.sxy) << " MPa.\n\n"
+    << "| | MPa | axis (° from +x) | clock sectors |\n|---|---:|---:|---|\n"
+    << "| σ1 (most compressive) | " << mpa(s.sigma1) << " | " << deg(s.sigma1_deg) << " | "
+    << s.sigma1_hours[0] << " and " << s.sigma1_hours[1] << " o'clock |\n"
+    << "| σ3 (least compressive) | " << mpa(s.sigma3) << " | " << deg(s.sigma3_deg) << " | "
+    << s.hoop_peak_hours[0] << " and " << s.hoop_peak_hours[1] << " o'clock |\n\n"
+    << "Kirsch, circular opening: the wall's hoop stress peaks at " << mpa(s.hoop_max)
+    << " MPa (3σ1 − σ3) on the σ3 axis, perpendicular to σ1 (" << s.hoop_peak_hours[0] << " and "
+    << s.hoop_peak_hours[1] << " o'clock), where shear damage is expected; it is lowest, "
+    << mpa(s.hoop_min) << " MPa (3σ3 − σ1), on the σ1 axis.\n\n"
+    << "| tunnel | deepest (m) | sector | angle from +x (°) | to σ1 axis (°) | to σ3 axis (°) | "
+       "damage axis to σ1 (°) |\n|---|---:|---|---:|---:|---:|---:|\n";
+  for (const auto& t : r.tunnels) {
+    if (!t.deepest.any) {
+      m << "| " << t.name << " | 0.00 | | | | | |\n";
+      continue;
+    }
+    m << "| " << t.name << " | " << metres(t.deepest.depth) << " | " << hour_name(t.deepest.hour)
+      << " | " << deg(t.deepest.angle_deg) << " | " << deg(t.deepest.to_sigma1_deg) << " | "
+      << deg(t.deepest.to_sigma3_deg) << " | " << deg(t.axis_to_sigma1_deg) << " |\n";
+  }
+  m << "\n";
+}
+
+void clusters(std::ostream& m, const Report& r) {
+  m << "## Damage away from the tunnel walls\n\n";
+  if (r.clusters.empty()) {
+    m << "None: every failed particle outside the openings is connected to a wall.\n\n";
+  } else {
+    m << r.clusters.size() << " cluster(s): " << r.near_fissures << " particles around fissures, "
+      << r.isolated << " isolated.\n\n"
+      << "| # | particles | tensile | shear | centroid (m) | extent (m) | near fissure | "
+         "distance (m) | to a wall (m) |\n|---:|---:|---:|---:|---|---:|---|---:|---:|\n";
+    for (std::size_t k = 0; k < r.clusters.size() && k < 20; ++k) {
+      const auto& c = r.clusters[k];
+      m << "| " << k + 1 << " | " << c.size() << " | " << c.tensile << " | " << c.shear << " | ("
+        << metres(c.centroid.x) << ", " << metres(c.centroid.y) << ") | " << metres(c.extent)
+        << " | " << (c.fissure >= 0 ? std::to_string(c.fissure) : std::string("none")) << " | "
+        << (c.fissure >= 0 ? metres(c.fissure_distance) : std::string("")) << " | "
+        << metres(c.wall_distance) << " |\n";
+    }
+    if (r.clusters.size() > 20) m << "\n(" << r.clusters.size() - 20 << " more in report.json.)\n";
+    m << "\n";
+  }
+}
+
+void wall_convergence(std::ostream& m, const Report& r) {
+  m << "## Wall convergence\n\nMean inward wall displacement since the excavation began: "
+    << fmt("%.4g", r.wall_convergence_m * 1e3) << " mm at the end.\n\n";
+}
+
+void run_statistics(std::ostream& m, const Report& r) {
+  m << "## Run statistics\n\n| | |\n|---|---:|\n"
+    << "| particles | " << r.stats.particles << " |\n"
+    << "| steps | " << r.stats.steps << " |\n"
+    << "| wall time (s) | " << fmt("%.3f", r.stats.wall_time_s) << " |\n"
+    << "| steps per second | " << fmt("%.1f", r.stats.steps_per_second) << " |\n"
+    << "| particle-steps per second | " << fmt("%.3g", r.stats.particle_steps_per_second) << " |\n"
+    << "| threads | " << r.stats.threads << " |\n"
+    << "| particle spacing dx (m) | " << fmt("%.4g", r.spacing) << " |\n\n";
+  if (!r.stats.stages.empty()) {
+    m << "| stage | kind | first step | steps | stopped early | excavated | tensile | shear | "
+         "wall convergence (mm) | wall time (s) |\n"
+         "|---|---|---:|---:|---|---:|---:|---:|---:|---:|\n";
+    for (const auto& g : r.stats.stages)
+      m << "| " << g.name << " | " << g.kind << " | " << g.first_step << " | " << g.steps << " | "
+        << (g.stopped_early ? "yes" : "no") << " | " << g.excavated_particles << " | " << g.tensile
+        << " | " << g.shear << " | " << fmt("%.4g", g.wall_convergence_m * 1e3) << " | "
+        << fmt("%.3f", g.wall_time_s) << " |\n";
+    m << "\n";
+  }
+}
+
+}  // namespace
+
+std::string to_markdown(const Report& r) {
+  std::ostringstream m;
+  title(m, r);
+  failures_at_end(m, r);
+  failures_against_step(m, r);
+  damage_zones(m, r);
+  principal_stresses(m, r);
+  clusters(m, r);
+  wall_convergence(m, r);
+  run_statistics(m, r);
+  return m.str();
+}
+
+}  // namespace ikspes::report

@@ -1,0 +1,238 @@
+// report.json, the terminal summary, and writing the report with its plots.
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "format.hpp"
+#include "ikspes/atomic_file.hpp"
+#include "ikspes/error.hpp"
+#include "ikspes/particles.hpp"
+#include "ikspes/post/report.hpp"
+#include "python.hpp"
+
+namespace ikspes::report {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using post::deg;
+using post::fmt;
+using post::hour_name;
+using post::metres;
+
+std::string to_json(const Report& r) {
+  json j;
+  j["run_dir"] = r.run_dir.string();
+  j["frame"] = r.stats.frame.generic_string();
+  j["final_time_s"] = r.stats.final_time;
+  j["definitions"] = {{"spacing_m", r.spacing},
+                      {"link_distance_m", r.link_distance},
+                      {"fissure_hops", r.fissure_hops},
+                      {"depth", "distance from the tunnel outline to the particle centre [m]"},
+                      {"clock", "12 o'clock +y, 3 o'clock +x, sectors of 30 deg centred on hours"},
+                      {"angles", "deg counter-clockwise from +x; stresses compression positive"}};
+  j["failures"] = {{"tensile", r.tensile}, {"shear", r.shear}, {"total", r.total}};
+  json states = json::object();
+  for (std::size_t k = 0; k < kStateCount; ++k) states[std::string(kStateNames[k])] = r.states[k];
+  j["final_states"] = states;
+  j["damage"] = {{"wall_connected", r.wall_connected},
+                 {"near_fissures", r.near_fissures},
+                 {"isolated", r.isolated},
+                 {"inside_openings", r.failed_inside}};
+  json hist = json::array();
+  for (const auto& h : r.history)
+    hist.push_back({{"step", h.step},
+                    {"time", h.time},
+                    {"stage", h.stage},
+                    {"tensile", h.tensile},
+                    {"shear", h.shear},
+                    {"total", h.total},
+                    {"convergence_m", h.convergence}});
+  j["failures_vs_step"] = hist;
+  json tunnels = json::array();
+  for (const auto& t : r.tunnels) {
+    json sectors = json::array();
+    for (const auto& s : t.sectors)
+      sectors.push_back({{"hour", s.hour},
+                         {"clock_deg", 30.0 * (s.hour % 12)},
+                         {"depth_m", s.depth},
+                         {"tensile", s.tensile},
+                         {"shear", s.shear}});
+    json tj = {{"name", t.name},
+               {"index", t.index},
+               {"centre", {t.centre.x, t.centre.y}},
+               {"area_m2", t.area},
+               {"excavated", t.excavated},
+               {"tensile", t.tensile},
+               {"shear", t.shear},
+               {"sectors", sectors},
+               {"max_depth_m", t.deepest.depth},
+               {"axis_deg", t.axis_deg},
+               {"axis_to_sigma1_deg", t.axis_to_sigma1_deg},
+               {"axis_concentration", t.axis_concentration}};
+    if (t.deepest.any)
+      tj["deepest"] = {{"depth_m", t.deepest.depth},
+                       {"position", {t.deepest.position.x, t.deepest.position.y}},
+                       {"hour", t.deepest.hour},
+                       {"clock_deg", t.deepest.clock_deg},
+                       {"angle_deg", t.deepest.angle_deg},
+                       {"to_sigma1_deg", t.deepest.to_sigma1_deg},
+                       {"to_sigma3_deg", t.deepest.to_sigma3_deg},
+                       {"mode", t.deepest.mode}};
+    else
+      tj["deepest"] = nullptr;
+    tunnels.push_back(tj);
+  }
+  j["tunnels"] = tunnels;
+  const auto& s = r.stress;
+  j["in_situ_stress"] = {{"sxx_pa", s.sxx},
+                         {"syy_pa", s.syy},
+                         {"sxy_pa", s.sxy},
+                         {"sigma1_pa", s.sigma1},
+                         {"sigma3_pa", s.sigma3},
+                         {"sigma1_deg", s.sigma1_deg},
+                         {"sigma3_deg", s.sigma3_deg},
+                         {"sigma1_hours", s.sigma1_hours},
+                         {"kirsch_hoop_max_pa", s.hoop_max},
+                         {"kirsch_hoop_min_pa", s.hoop_min},
+                         {"kirsch_hoop_peak_hours", s.hoop_peak_hours}};
+  json clusters = json::array();
+  for (const auto& c : r.clusters)
+    clusters.push_back(
+        {{"particles", c.size()},
+         {"tensile", c.tensile},
+         {"shear", c.shear},
+         {"centroid", {c.centroid.x, c.centroid.y}},
+         {"bounds", {c.bounds.min.x, c.bounds.min.y, c.bounds.max.x, c.bounds.max.y}},
+         {"extent_m", c.extent},
+         {"fissure", c.fissure >= 0 ? json(c.fissure) : json(nullptr)},
+         {"fissure_distance_m", c.fissure >= 0 ? json(c.fissure_distance) : json(nullptr)},
+         {"wall_distance_m", c.wall_distance}});
+  j["clusters"] = clusters;
+  j["wall_convergence_m"] = r.wall_convergence_m;
+  json stages = json::array();
+  for (const auto& g : r.stats.stages)
+    stages.push_back({{"name", g.name},
+                      {"kind", g.kind},
+                      {"first_step", g.first_step},
+                      {"steps", g.steps},
+                      {"stopped_early", g.stopped_early},
+                      {"excavated_particles", g.excavated_particles},
+                      {"tensile", g.tensile},
+                      {"shear", g.shear},
+                      {"wall_convergence_m", g.wall_convergence_m},
+                      {"wall_time_s", g.wall_time_s}});
+  j["run"] = {{"scene", r.stats.scene},
+              {"particles", r.stats.particles},
+              {"steps", r.stats.steps},
+              {"wall_time_s", r.stats.wall_time_s},
+              {"steps_per_second", r.stats.steps_per_second},
+              {"particle_steps_per_second", r.stats.particle_steps_per_second},
+              {"threads", r.stats.threads},
+              {"frames", r.stats.frames},
+              {"stages", stages}};
+  j["notes"] = r.notes;
+  j["plots"] = r.plots;
+  return j.dump(2) + "\n";
+}
+
+std::string brief(const Report& r) {
+  std::ostringstream b;
+  b << "Report: " << r.tensile << " tensile, " << r.shear << " shear failures; " << r.wall_connected
+    << " connected to the walls, " << r.near_fissures << " around fissures, " << r.isolated
+    << " isolated\n";
+  for (const auto& t : r.tunnels) {
+    b << "  " << t.name << ": damage depth (m) by clock hour 12..11:";
+    for (const auto& s : t.sectors) b << " " << fmt("%.1f", s.depth);
+    b << "\n";
+    if (t.deepest.any)
+      b << "    deepest " << metres(t.deepest.depth) << " m at " << hour_name(t.deepest.hour)
+        << ", " << deg(t.deepest.to_sigma1_deg) << " deg from the sigma1 axis\n";
+  }
+  b << "  wall convergence " << fmt("%.4g", r.wall_convergence_m * 1e3) << " mm\n";
+  return b.str();
+}
+
+// ---------------------------------------------------------------------------------------------
+// Plots
+
+fs::path plot_script() {
+  return python::find_script("report_plots.py", "IKSPES_REPORT_PLOTS");
+}
+
+std::vector<post::Written> write_report(Report& r, const fs::path& out_dir,
+                                        const Options& options) {
+  post::check_output_dir(out_dir);
+  const std::string python = python::interpreter(options.python);
+  bool plots = options.plots != Plots::None;
+  fs::path script;
+  if (plots) {
+    if (!python::have_matplotlib(python)) {
+      const std::string why =
+          "matplotlib not found by " + python + " (Debian: apt-get install python3-matplotlib)";
+      if (options.plots == Plots::Required)
+        throw InputError(why + "; pass --no-plots to write the report without plots");
+      r.notes.push_back("plots skipped: " + why);
+      plots = false;
+    } else {
+      script = plot_script();
+    }
+  }
+  r.plots.clear();
+  if (plots) r.plots = {"failures.png", "damage_rose.png"};
+  const std::string md = to_markdown(r);
+  const std::string js = to_json(r);
+
+  fs::create_directories(out_dir);
+  std::vector<post::Written> written;
+  if (plots) {
+    // The script reads the report's JSON and writes both PNGs under temporary names; all three
+    // are renamed into place only when it succeeded.
+    const fs::path json_tmp = temporary_path_for(out_dir / "report.json");
+    const fs::path fail_tmp = temporary_path_for(out_dir / "failures.png");
+    const fs::path rose_tmp = temporary_path_for(out_dir / "damage_rose.png");
+    auto cleanup = [&] {
+      std::error_code ec;
+      for (const auto& t : {json_tmp, fail_tmp, rose_tmp}) fs::remove(t, ec);
+    };
+    try {
+      {
+        std::ofstream o(json_tmp, std::ios::binary);
+        o << js;
+        if (!o.flush()) throw InputError((out_dir / "report.json").string() + ": write failed");
+      }
+      const int rc = python::run(
+          {python, script.string(), json_tmp.string(), fail_tmp.string(), rose_tmp.string()},
+          false);
+      if (rc != 0 || !fs::is_regular_file(fail_tmp) || !fs::is_regular_file(rose_tmp))
+        throw InputError(script.string() + ": plotting failed (exit code " + std::to_string(rc) +
+                         "); pass --no-plots to write the report without plots");
+      fs::rename(fail_tmp, out_dir / "failures.png");
+      fs::rename(rose_tmp, out_dir / "damage_rose.png");
+      fs::rename(json_tmp, out_dir / "report.json");
+    } catch (...) {
+      cleanup();
+      throw;
+    }
+    written.push_back({out_dir / "failures.png", "tensile, shear and total failures against step"});
+    written.push_back(
+        {out_dir / "damage_rose.png", "rose diagram of damage depth per clock sector"});
+  } else {
+    write_text_file(out_dir / "report.json", js);
+  }
+  write_text_file(out_dir / "report.md", md);
+  written.insert(written.begin(), {out_dir / "report.json", "the report's numbers as JSON"});
+  written.insert(written.begin(), {out_dir / "report.md", "the run report (Markdown tables)"});
+  return written;
+}
+
+Report report_run(const fs::path& run_dir, const fs::path& out_dir, const Options& options) {
+  Report r = analyse_run(run_dir, options);
+  const auto files = write_report(r, out_dir, options);
+  std::cout << "\n" << brief(r);
+  for (const auto& n : r.notes) std::cout << "  note: " << n << "\n";
+  post::print_written(files);
+  return r;
+}
+
+}  // namespace ikspes::report

@@ -1,0 +1,222 @@
+#include "sweep_markdown.hpp"
+
+#include <sstream>
+#include <stdexcept>
+
+#include "format.hpp"
+
+namespace ikspes::sweep {
+
+using json = nlohmann::json;
+using post::fmt;
+
+namespace {
+
+std::string mean_ci(const json& s, const char* f = "%.1f") {
+  std::string out = fmt(f, s["mean"].get<double>());
+  if (!s["ci95"].is_null())
+    out +=
+        " [" + fmt(f, s["ci95"][0].get<double>()) + ", " + fmt(f, s["ci95"][1].get<double>()) + "]";
+  return out;
+}
+
+void introduction(std::ostream& m, const json& j) {
+  m << "# Sweep"
+    << (j["description"].get<std::string>().empty() ? ""
+                                                    : ": " + j["description"].get<std::string>())
+    << "\n\n";
+  m << "Realisations per case: " << j["seeds"] << " (fissure and strength seeds per realisation in "
+    << "`sweep.json`; realisation k uses the same seeds in every case).";
+  if (!j["overrides"].empty()) {
+    m << " Overrides for every run:";
+    for (const auto& o : j["overrides"]) m << " `--set " << o.get<std::string>() << "`";
+    m << ".";
+  }
+  m << "\n\nMeans with 95 % Student t confidence intervals, mean ± t(0.975, n−1)·s/√n. Differences "
+       "between the cases of a set, three tests, each two-sided with p-values Holm–Bonferroni-"
+       "adjusted over the pairs of the set for each quantity: Welch's unequal-variance t-test; the "
+       "Wilcoxon–Mann–Whitney rank-sum test (exact, mid-ranks for ties; robust where a few "
+       "realisations cascade far beyond the others); and the paired t-test on the differences "
+       "between realisations with the same seeds (realisation k has the same fissure and strength "
+       "seeds in every case, so what the realisations share cancels: the sharpest of the three "
+       "when the cases differ by a shift). Significant when the adjusted p < "
+    << j["alpha"] << ". Failures before the excavation are the balance stage's (around the "
+    << "fissures, before the tunnel exists); since the excavation, the rest. Damage depth: the "
+       "deepest damage connected to the tunnel wall, measured "
+    << "from the outline, per 30° clock sector (12 o'clock up, 3 o'clock right; `docs/REPORT.md`). "
+       "Failures against the step: steps counted from the start of the excavation.\n";
+}
+
+const json& find_case(const json& cases, const std::string& n) {
+  for (const auto& c : cases)
+    if (c["name"] == n) return c;
+  throw std::logic_error("case " + n);
+}
+
+// The cases of a set: failures and depths with their confidence intervals.
+void case_table(std::ostream& m, const json& cases, const json& set) {
+  m << "\n\n| case | scene | n | tensile | shear | total | before excavation | since excavation "
+       "| wall-connected | max depth (m) | deepest sector (mean) | settled |\n"
+       "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& n : set["cases"]) {
+    const json& c = find_case(cases, n.get<std::string>());
+    m << "| " << c["name"].get<std::string>() << " | " << c["description"].get<std::string>();
+    if (!c["shares_runs_with"].get<std::string>().empty())
+      m << " (same scene as " << c["shares_runs_with"].get<std::string>() << ": its runs)";
+    m << " | " << c["n"] << " | " << mean_ci(c["failures"]["tensile"]) << " | "
+      << mean_ci(c["failures"]["shear"]) << " | " << mean_ci(c["failures"]["total"]) << " | "
+      << mean_ci(c["failures"]["before_excavation"]) << " | "
+      << mean_ci(c["failures"]["since_excavation"]["total"]) << " | "
+      << mean_ci(c["wall_connected"]) << " | ";
+    if (!c["tunnels"].empty()) {
+      m << mean_ci(c["tunnels"][0]["max_depth_m"], "%.2f") << " | ";
+      int best = -1;
+      double deepest = 0.0;
+      for (int h = 0; h < 12; ++h) {
+        const double d =
+            c["tunnels"][0]["sectors"][std::size_t(h)]["depth_m"]["mean"].get<double>();
+        if (d > deepest) {
+          deepest = d;
+          best = h;
+        }
+      }
+      if (best >= 0)
+        m << kHours[best] << " o'clock (" << fmt("%.2f", deepest) << " m)";
+      else
+        m << "none";
+    } else {
+      m << " | ";
+    }
+    m << " | " << c["settled"] << " / " << c["n"] << " |\n";
+  }
+}
+
+void realisations_table(std::ostream& m, const json& cases, const json& set) {
+  m << "\nPer realisation: tensile / shear failures (before → since the excavation), "
+       "max depth; a run is settled when the last tenth of its steps since the excavation added "
+       "at most 2 failures or 1 % of them\n\n| case | realisations |\n|---|---|\n";
+  for (const auto& n : set["cases"]) {
+    const json& c = find_case(cases, n.get<std::string>());
+    m << "| " << c["name"].get<std::string>() << " |";
+    const char* sep = " ";
+    for (const auto& r : c["realisations"]) {
+      auto count = [&](const char* k) { return fmt("%.0f", r[k].get<double>()); };
+      m << sep << r["seed"] << ": " << count("tensile") << " / " << count("shear") << " ("
+        << count("before_excavation") << " → " << count("since_excavation") << ")";
+      if (!r["max_depth_m"].empty())
+        m << ", " << fmt("%.1f", r["max_depth_m"][0].get<double>()) << " m";
+      if (!r["settled"].get<bool>())
+        m << ", **still failing** (+" << count("late_failures") << " in the last tenth)";
+      sep = "; ";
+    }
+    m << " |\n";
+  }
+}
+
+void in_situ_stress(std::ostream& m, const json& cases, const json& set) {
+  const json& st = find_case(cases, set["cases"][0].get<std::string>())["in_situ_stress"];
+  m << "\nIn-situ stress: σ1 axis at " << fmt("%.1f", st["sigma1_deg"].get<double>())
+    << "° from +x (clock sectors " << st["sigma1_hours"][0] << " and " << st["sigma1_hours"][1]
+    << "); Kirsch's hoop stress peaks on the σ3 axis (sectors " << st["kirsch_hoop_peak_hours"][0]
+    << " and " << st["kirsch_hoop_peak_hours"][1] << ").\n";
+}
+
+void depth_table(std::ostream& m, const json& cases, const json& set) {
+  m << "\nDamage depth (m) per clock hour, first tunnel: mean ± sd over the realisations\n\n| "
+       "case |";
+  for (const char* h : kHours) m << " " << h << " |";
+  m << "\n|---|";
+  for (int h = 0; h < 12; ++h) m << "---|";
+  m << "\n";
+  for (const auto& n : set["cases"]) {
+    const json& c = find_case(cases, n.get<std::string>());
+    m << "| " << c["name"].get<std::string>() << " |";
+    if (c["tunnels"].empty()) {
+      m << "\n";
+      continue;
+    }
+    for (const auto& s : c["tunnels"][0]["sectors"])
+      m << " " << fmt("%.2f", s["depth_m"]["mean"].get<double>()) << " ± "
+        << fmt("%.2f", s["depth_m"]["sd"].get<double>()) << " |";
+    m << "\n";
+  }
+}
+
+// The tests between the cases of the set.
+void comparisons_table(std::ostream& m, const json& j, const json& set) {
+  const std::string sn = set["name"].get<std::string>();
+  bool any = false;
+  for (const auto& cmp : j["comparisons"]) {
+    if (cmp["set"] != sn) continue;
+    if (!any) {
+      m << "\nDifferences (Welch t-test and rank-sum test, each Holm-adjusted within the set and "
+           "quantity)\n\n"
+           "| quantity | case a | case b | mean a − b | median a − b | t | df | p | p (Holm) | "
+           "significant | p (rank) | p (rank, Holm) | significant (rank) | p (paired) | "
+           "p (paired, Holm) | significant (paired) |\n"
+           "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+      any = true;
+    }
+    m << "| " << cmp["quantity"].get<std::string>() << " | " << cmp["a"].get<std::string>() << " | "
+      << cmp["b"].get<std::string>() << " | " << fmt("%.3g", cmp["difference"].get<double>())
+      << " | " << fmt("%.3g", cmp["median_difference"].get<double>()) << " | "
+      << (cmp["t"].is_null() ? std::string("∞") : fmt("%.3g", cmp["t"].get<double>())) << " | "
+      << fmt("%.3g", cmp["df"].get<double>()) << " | " << fmt("%.3g", cmp["p"].get<double>())
+      << " | " << fmt("%.3g", cmp["p_holm"].get<double>()) << " | "
+      << (cmp["significant"].get<bool>() ? "**yes**" : "no")
+      << (cmp["degenerate"].get<bool>() ? " (no spread)" : "") << " | "
+      << fmt("%.3g", cmp["p_rank"].get<double>()) << " | "
+      << fmt("%.3g", cmp["p_rank_holm"].get<double>()) << " | "
+      << (cmp["significant_rank"].get<bool>() ? "**yes**" : "no") << " | ";
+    if (cmp["pairs"].get<std::size_t>() >= 2)
+      m << fmt("%.3g", cmp["p_paired"].get<double>()) << " | "
+        << fmt("%.3g", cmp["p_paired_holm"].get<double>()) << " | "
+        << (cmp["significant_paired"].get<bool>() ? "**yes**" : "no")
+        << (cmp["paired_degenerate"].get<bool>() ? " (no spread)" : "") << " |\n";
+    else
+      m << "– | – | – |\n";
+  }
+  if (!any && set["cases"].size() > 1)
+    m << "\nNo tests: they need at least two finished realisations per case.\n";
+}
+
+void runs_section(std::ostream& m, const json& j) {
+  m << "\n## Runs\n\n"
+    << j["finished_runs"] << " of " << j["planned_runs"] << " runs finished; total run time "
+    << fmt("%.0f", j["cost"]["run_seconds"].get<double>())
+    << " s (sum over runs, as reported by the solver).\n";
+  if (!j["missing"].empty()) {
+    m << "\nMissing (not finished, left out of the statistics):";
+    for (const auto& x : j["missing"]) m << " `" << x.get<std::string>() << "`";
+    m << "\n";
+  }
+}
+
+}  // namespace
+
+std::string sweep_markdown(const json& j, const std::vector<std::string>& plots,
+                           const std::vector<std::string>& shots) {
+  std::ostringstream m;
+  introduction(m, j);
+  const auto& cases = j["cases"];
+  for (const auto& set : j["sets"]) {
+    const std::string sn = set["name"].get<std::string>();
+    m << "\n## Set " << sn;
+    if (!set["varies"].get<std::string>().empty()) m << ": " << set["varies"].get<std::string>();
+    case_table(m, cases, set);
+    realisations_table(m, cases, set);
+    in_situ_stress(m, cases, set);
+    depth_table(m, cases, set);
+    comparisons_table(m, j, set);
+    for (const auto& p : plots)
+      if (p.find("_" + sn + ".png") != std::string::npos) m << "\n![" << p << "](" << p << ")\n";
+  }
+  if (!shots.empty()) {
+    m << "\n## Final fracture fields (ParaView, first realisation)\n";
+    for (const auto& s : shots) m << "\n![" << s << "](" << s << ")\n";
+  }
+  runs_section(m, j);
+  return m.str();
+}
+
+}  // namespace ikspes::sweep
