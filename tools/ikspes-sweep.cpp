@@ -105,11 +105,7 @@ int main(int argc, char** argv) {
       plan = sweep::make_plan(inputs, seeds, a.all("set"));
     }
     if (a.has("dry-run")) {
-      sweep::print_plan(plan, dir);
-      std::size_t finished = 0;
-      for (const auto& r : plan.runs) finished += sweep::run_finished(dir, plan, r) ? 1 : 0;
-      std::printf("%zu of %zu runs finished; would run %zu. Every scene is valid.\n", finished,
-                  plan.runs.size(), plan.runs.size() - finished);
+      sweep::print_dry_run(plan, dir);
       return cli::kExitOk;
     }
     if (a.has("task")) {
@@ -139,18 +135,7 @@ int main(int argc, char** argv) {
       so.wait = a.has("wait");
       so.plots = ao.plots;
       sweep::print_plan(plan, dir);
-      const sweep::SlurmJobs j = sweep::submit_slurm(dir, plan, so);
-      if (!j.array_job.empty())
-        std::printf("Submitted the runs as job array %s (%s)\n", j.array_job.c_str(),
-                    j.array_script.c_str());
-      else
-        std::printf("Every run is finished: only the aggregation is submitted\n");
-      std::printf("Submitted the aggregation as job %s, after the array succeeds (%s)\n",
-                  j.aggregate_job.c_str(), j.aggregate_script.c_str());
-      if (so.wait)
-        std::printf("The aggregation finished: %s\n", (dir / "sweep.md").c_str());
-      else
-        std::printf("When it has run: %s\n", (dir / "sweep.md").c_str());
+      sweep::print_submitted(sweep::submit_slurm(dir, plan, so), dir, so.wait);
       return cli::kExitOk;
     }
     int failed = 0;

@@ -20,6 +20,69 @@ using post::fmt;
 using post::hour_name;
 using post::metres;
 
+namespace {
+
+json tunnel_json(const TunnelDamage& t) {
+  json sectors = json::array();
+  for (const auto& s : t.sectors)
+    sectors.push_back({{"hour", s.hour},
+                       {"clock_deg", 30.0 * (s.hour % 12)},
+                       {"depth_m", s.depth},
+                       {"tensile", s.tensile},
+                       {"shear", s.shear}});
+  json tj = {{"name", t.name},
+             {"index", t.index},
+             {"centre", {t.centre.x, t.centre.y}},
+             {"area_m2", t.area},
+             {"excavated", t.excavated},
+             {"tensile", t.tensile},
+             {"shear", t.shear},
+             {"sectors", sectors},
+             {"max_depth_m", t.deepest.depth},
+             {"axis_deg", t.axis_deg},
+             {"axis_to_sigma1_deg", t.axis_to_sigma1_deg},
+             {"axis_concentration", t.axis_concentration}};
+  if (t.deepest.any)
+    tj["deepest"] = {{"depth_m", t.deepest.depth},
+                     {"position", {t.deepest.position.x, t.deepest.position.y}},
+                     {"hour", t.deepest.hour},
+                     {"clock_deg", t.deepest.clock_deg},
+                     {"angle_deg", t.deepest.angle_deg},
+                     {"to_sigma1_deg", t.deepest.to_sigma1_deg},
+                     {"to_sigma3_deg", t.deepest.to_sigma3_deg},
+                     {"mode", t.deepest.mode}};
+  else
+    tj["deepest"] = nullptr;
+  return tj;
+}
+
+json run_json(const RunStats& st) {
+  json stages = json::array();
+  for (const auto& g : st.stages)
+    stages.push_back({{"name", g.name},
+                      {"kind", g.kind},
+                      {"first_step", g.first_step},
+                      {"steps", g.steps},
+                      {"stopped_early", g.stopped_early},
+                      {"excavated_particles", g.excavated_particles},
+                      {"tensile", g.tensile},
+                      {"shear", g.shear},
+                      {"wall_convergence_m", g.wall_convergence_m},
+                      {"wall_time_s", g.wall_time_s}});
+  const json run = {{"scene", st.scene},
+                    {"particles", st.particles},
+                    {"steps", st.steps},
+                    {"wall_time_s", st.wall_time_s},
+                    {"steps_per_second", st.steps_per_second},
+                    {"particle_steps_per_second", st.particle_steps_per_second},
+                    {"threads", st.threads},
+                    {"frames", st.frames},
+                    {"stages", stages}};
+  return run;
+}
+
+}  // namespace
+
 std::string to_json(const Report& r) {
   json j;
   j["run_dir"] = r.run_dir.string();
@@ -50,39 +113,7 @@ std::string to_json(const Report& r) {
                     {"convergence_m", h.convergence}});
   j["failures_vs_step"] = hist;
   json tunnels = json::array();
-  for (const auto& t : r.tunnels) {
-    json sectors = json::array();
-    for (const auto& s : t.sectors)
-      sectors.push_back({{"hour", s.hour},
-                         {"clock_deg", 30.0 * (s.hour % 12)},
-                         {"depth_m", s.depth},
-                         {"tensile", s.tensile},
-                         {"shear", s.shear}});
-    json tj = {{"name", t.name},
-               {"index", t.index},
-               {"centre", {t.centre.x, t.centre.y}},
-               {"area_m2", t.area},
-               {"excavated", t.excavated},
-               {"tensile", t.tensile},
-               {"shear", t.shear},
-               {"sectors", sectors},
-               {"max_depth_m", t.deepest.depth},
-               {"axis_deg", t.axis_deg},
-               {"axis_to_sigma1_deg", t.axis_to_sigma1_deg},
-               {"axis_concentration", t.axis_concentration}};
-    if (t.deepest.any)
-      tj["deepest"] = {{"depth_m", t.deepest.depth},
-                       {"position", {t.deepest.position.x, t.deepest.position.y}},
-                       {"hour", t.deepest.hour},
-                       {"clock_deg", t.deepest.clock_deg},
-                       {"angle_deg", t.deepest.angle_deg},
-                       {"to_sigma1_deg", t.deepest.to_sigma1_deg},
-                       {"to_sigma3_deg", t.deepest.to_sigma3_deg},
-                       {"mode", t.deepest.mode}};
-    else
-      tj["deepest"] = nullptr;
-    tunnels.push_back(tj);
-  }
+  for (const auto& t : r.tunnels) tunnels.push_back(tunnel_json(t));
   j["tunnels"] = tunnels;
   const auto& s = r.stress;
   j["in_situ_stress"] = {{"sxx_pa", s.sxx},
@@ -110,27 +141,7 @@ std::string to_json(const Report& r) {
          {"wall_distance_m", c.wall_distance}});
   j["clusters"] = clusters;
   j["wall_convergence_m"] = r.wall_convergence_m;
-  json stages = json::array();
-  for (const auto& g : r.stats.stages)
-    stages.push_back({{"name", g.name},
-                      {"kind", g.kind},
-                      {"first_step", g.first_step},
-                      {"steps", g.steps},
-                      {"stopped_early", g.stopped_early},
-                      {"excavated_particles", g.excavated_particles},
-                      {"tensile", g.tensile},
-                      {"shear", g.shear},
-                      {"wall_convergence_m", g.wall_convergence_m},
-                      {"wall_time_s", g.wall_time_s}});
-  j["run"] = {{"scene", r.stats.scene},
-              {"particles", r.stats.particles},
-              {"steps", r.stats.steps},
-              {"wall_time_s", r.stats.wall_time_s},
-              {"steps_per_second", r.stats.steps_per_second},
-              {"particle_steps_per_second", r.stats.particle_steps_per_second},
-              {"threads", r.stats.threads},
-              {"frames", r.stats.frames},
-              {"stages", stages}};
+  j["run"] = run_json(r.stats);
   j["notes"] = r.notes;
   j["plots"] = r.plots;
   return j.dump(2) + "\n";

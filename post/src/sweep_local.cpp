@@ -158,9 +158,13 @@ RunOutcome run_one(const fs::path& sweep_dir, const Plan& plan, std::size_t inde
   return o;
 }
 
-std::vector<RunOutcome> run_local(const fs::path& sweep_dir, const Plan& plan, int jobs,
-                                  const fs::path& driver, int threads, bool verbose) {
-  std::vector<RunOutcome> out;
+namespace {
+
+// The runs left to do, realisation-major: every case's realisation k before any case's k + 1,
+// so a sweep broken off part way has (nearly) the same number of realisations for every case.
+// The finished ones go into `out` as skipped.
+std::vector<std::size_t> runs_to_do(const fs::path& sweep_dir, const Plan& plan,
+                                    std::vector<RunOutcome>& out) {
   std::vector<std::size_t> todo;
   for (std::size_t i = 0; i < plan.runs.size(); ++i) {
     if (run_finished(sweep_dir, plan, plan.runs[i])) {
@@ -172,11 +176,18 @@ std::vector<RunOutcome> run_local(const fs::path& sweep_dir, const Plan& plan, i
       todo.push_back(i);
     }
   }
-  // Realisation-major: every case's realisation k before any case's k + 1, so a sweep broken
-  // off part way has (nearly) the same number of realisations for every case.
   std::stable_sort(todo.begin(), todo.end(), [&](std::size_t a, std::size_t b) {
     return plan.runs[a].seed < plan.runs[b].seed;
   });
+  return todo;
+}
+
+}  // namespace
+
+std::vector<RunOutcome> run_local(const fs::path& sweep_dir, const Plan& plan, int jobs,
+                                  const fs::path& driver, int threads, bool verbose) {
+  std::vector<RunOutcome> out;
+  const std::vector<std::size_t> todo = runs_to_do(sweep_dir, plan, out);
   if (verbose)
     std::printf("%zu runs: %zu finished before, %zu to run, %d at a time (%d thread%s each)\n",
                 plan.runs.size(), plan.runs.size() - todo.size(), todo.size(), jobs, threads,

@@ -79,6 +79,40 @@ struct Input {
   std::string set, varies;
 };
 
+// Set i of a sweep file (`s`); its scenes, relative to the file's folder `base`, go into inputs.
+Set read_set(const json& s, std::size_t i, const std::string& src, const fs::path& base,
+             const std::vector<Set>& sets, std::vector<Input>& inputs) {
+  const std::string key = "sets." + std::to_string(i);
+  if (!s.is_object()) throw InputError(src + ": " + key + ": expected an object");
+  for (const auto& [k, v] : s.items())
+    if (!k.starts_with("_") && k != "name" && k != "varies" && k != "scenes")
+      throw InputError(src + ": " + key + "." + k +
+                       ": unknown key (expected name, varies, scenes)");
+  if (!s.contains("name") || !s["name"].is_string() || s["name"].get<std::string>().empty())
+    throw InputError(src + ": " + key + ".name: expected a non-empty string");
+  Set set;
+  set.name = s["name"].get<std::string>();
+  for (const auto& other : sets)
+    if (other.name == set.name)
+      throw InputError(src + ": " + key + ".name: set \"" + set.name + "\" given twice");
+  if (s.contains("varies")) {
+    if (!s["varies"].is_string()) throw InputError(src + ": " + key + ".varies: expected a string");
+    set.varies = s["varies"].get<std::string>();
+  }
+  if (!s.contains("scenes") || !s["scenes"].is_array() || s["scenes"].empty())
+    throw InputError(src + ": " + key + ".scenes: expected a non-empty array of scene files");
+  for (const auto& f : s["scenes"]) {
+    if (!f.is_string()) throw InputError(src + ": " + key + ".scenes: expected file names");
+    fs::path p = f.get<std::string>();
+    if (p.is_relative()) p = base / p;
+    p = p.lexically_normal();
+    if (!fs::is_regular_file(p))
+      throw InputError(src + ": " + key + ".scenes: " + p.string() + ": no such scene file");
+    inputs.push_back({p, set.name, set.varies});
+  }
+  return set;
+}
+
 // Reads a sweep file: {"description", "seeds", "set": ["K=V", ...], "sets": [{"name", "varies",
 // "scenes": [...]}]}; keys starting with '_' are comments.
 void read_sweep_file(const fs::path& file, std::vector<Input>& inputs, std::string& description,
@@ -125,39 +159,8 @@ void read_sweep_file(const fs::path& file, std::vector<Input>& inputs, std::stri
   if (!j.contains("sets") || !j["sets"].is_array() || j["sets"].empty())
     throw InputError(src + ": sets: expected a non-empty array of {name, varies, scenes}");
   const fs::path base = fs::absolute(file).parent_path();
-  for (std::size_t i = 0; i < j["sets"].size(); ++i) {
-    const json& s = j["sets"][i];
-    const std::string key = "sets." + std::to_string(i);
-    if (!s.is_object()) throw InputError(src + ": " + key + ": expected an object");
-    for (const auto& [k, v] : s.items())
-      if (!k.starts_with("_") && k != "name" && k != "varies" && k != "scenes")
-        throw InputError(src + ": " + key + "." + k +
-                         ": unknown key (expected name, varies, scenes)");
-    if (!s.contains("name") || !s["name"].is_string() || s["name"].get<std::string>().empty())
-      throw InputError(src + ": " + key + ".name: expected a non-empty string");
-    Set set;
-    set.name = s["name"].get<std::string>();
-    for (const auto& other : sets)
-      if (other.name == set.name)
-        throw InputError(src + ": " + key + ".name: set \"" + set.name + "\" given twice");
-    if (s.contains("varies")) {
-      if (!s["varies"].is_string())
-        throw InputError(src + ": " + key + ".varies: expected a string");
-      set.varies = s["varies"].get<std::string>();
-    }
-    if (!s.contains("scenes") || !s["scenes"].is_array() || s["scenes"].empty())
-      throw InputError(src + ": " + key + ".scenes: expected a non-empty array of scene files");
-    for (const auto& f : s["scenes"]) {
-      if (!f.is_string()) throw InputError(src + ": " + key + ".scenes: expected file names");
-      fs::path p = f.get<std::string>();
-      if (p.is_relative()) p = base / p;
-      p = p.lexically_normal();
-      if (!fs::is_regular_file(p))
-        throw InputError(src + ": " + key + ".scenes: " + p.string() + ": no such scene file");
-      inputs.push_back({p, set.name, set.varies});
-    }
-    sets.push_back(set);
-  }
+  for (std::size_t i = 0; i < j["sets"].size(); ++i)
+    sets.push_back(read_set(j["sets"][i], i, src, base, sets, inputs));
 }
 
 // The scenes of the inputs, each with its set: sweep files' sets, and the scene files given
@@ -417,6 +420,14 @@ void print_plan(const Plan& plan, const fs::path& dir) {
       std::printf("  %s has the same scene as %s: it shares its runs\n", c.name.c_str(),
                   c.shares_runs_with.c_str());
   for (const auto& o : plan.overrides) std::printf("  every run: --set %s\n", o.c_str());
+}
+
+void print_dry_run(const Plan& plan, const fs::path& dir) {
+  print_plan(plan, dir);
+  std::size_t finished = 0;
+  for (const auto& r : plan.runs) finished += run_finished(dir, plan, r) ? 1 : 0;
+  std::printf("%zu of %zu runs finished; would run %zu. Every scene is valid.\n", finished,
+              plan.runs.size(), plan.runs.size() - finished);
 }
 
 }  // namespace ikspes::sweep

@@ -163,4 +163,18 @@ SlurmJobs submit_slurm(const fs::path& sweep_dir_in, const Plan& plan, const Slu
   return jobs;
 }
 
+void print_submitted(const SlurmJobs& j, const fs::path& dir, bool waited) {
+  if (!j.array_job.empty())
+    std::printf("Submitted the runs as job array %s (%s)\n", j.array_job.c_str(),
+                j.array_script.c_str());
+  else
+    std::printf("Every run is finished: only the aggregation is submitted\n");
+  std::printf("Submitted the aggregation as job %s, after the array succeeds (%s)\n",
+              j.aggregate_job.c_str(), j.aggregate_script.c_str());
+  if (waited)
+    std::printf("The aggregation finished: %s\n", (dir / "sweep.md").c_str());
+  else
+    std::printf("When it has run: %s\n", (dir / "sweep.md").c_str());
+}
+
 }  // namespace ikspes::sweep

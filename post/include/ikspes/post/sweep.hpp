@@ -70,6 +70,8 @@ Plan make_plan(const std::vector<std::filesystem::path>& inputs, int seeds,
 
 // What a plan runs, on stdout: cases, sets, shared runs, overrides.
 void print_plan(const Plan& plan, const std::filesystem::path& sweep_dir);
+// print_plan, and how many of its runs are finished (ikspes-sweep --dry-run).
+void print_dry_run(const Plan& plan, const std::filesystem::path& sweep_dir);
 
 // plan.json in the sweep folder: written on the first invocation; a later one with a different
 // plan is refused (InputError), one without inputs reads it (resume, Slurm tasks, aggregation).
@@ -144,5 +146,7 @@ struct SlurmJobs {
 // only the aggregation is submitted. Throws InputError if sbatch fails.
 SlurmJobs submit_slurm(const std::filesystem::path& sweep_dir, const Plan& plan,
                        const SlurmOptions& options);
+// The jobs submitted and where sweep.md will be (`waited`: the aggregation has run).
+void print_submitted(const SlurmJobs& jobs, const std::filesystem::path& sweep_dir, bool waited);
 
 }  // namespace ikspes::sweep
