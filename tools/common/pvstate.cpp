@@ -3,6 +3,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <array>
+#include <cctype>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -12,6 +14,7 @@
 #include "ikspes/atomic_file.hpp"
 #include "ikspes/error.hpp"
 #include "ikspes/io/vtk_files.hpp"
+#include "ikspes/particles.hpp"
 #include "ikspes/scene.hpp"
 
 namespace fs = std::filesystem;
@@ -114,6 +117,53 @@ std::string tail(const std::string& s, std::size_t lines) {
   return at == std::string::npos ? s : s.substr(at + 1);
 }
 
+// The particle states as the template draws them: value, name, legend label, colour, hidden.
+nlohmann::json state_table() {
+  nlohmann::json states = nlohmann::json::array();
+  for (std::size_t k = 0; k < kStateCount; ++k) {
+    const StateStyle& st = kStateStyles[k];
+    states.push_back({{"value", k},
+                      {"name", kStateNames[k]},
+                      {"label", st.label},
+                      {"rgb", st.rgb},
+                      {"hidden", st.hidden}});
+  }
+  return states;
+}
+
+// Sign convention of a stress field as its registry description states it, for the colour bar.
+std::string sign_note(const FieldInfo& f) {
+  if (f.description.find("compression positive") != std::string_view::npos)
+    return ", compression +";
+  if (f.description.find("tension positive") != std::string_view::npos) return ", tension +";
+  return "";
+}
+
+// The stress arrays the stress view shows in MPa, from the registry: every derived scalar in Pa
+// (sigma1, sigma3, von Mises, ...), then the in-plane components of every stored tensor in Pa
+// (stress XX, YY, XY; ZZ is out of plane). Material strengths (stored scalars in Pa) are not
+// stresses and are left out. Component names are the files' (particles.hpp, Shape).
+nlohmann::json stress_fields() {
+  constexpr std::array<const char*, 3> kInPlane = {"XX", "YY", "XY"};
+  nlohmann::json out = nlohmann::json::array();
+  auto add = [&](const FieldInfo& f, const std::string& component) {
+    std::string lower = component;
+    for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    const std::string name(f.name);
+    out.push_back({{"result", name + (component.empty() ? "" : "_" + lower) + "_MPa"},
+                   {"array", name},
+                   {"component", component},
+                   {"title", name + (component.empty() ? "" : " " + component) + " (MPa" +
+                                 sign_note(f) + ")"}});
+  };
+  for (const FieldInfo& f : field_registry())
+    if (f.output && f.unit == "Pa" && f.derived && f.shape == Shape::Scalar) add(f, "");
+  for (const FieldInfo& f : field_registry())
+    if (f.output && f.unit == "Pa" && !f.derived && f.shape == Shape::SymTensor)
+      for (const char* c : kInPlane) add(f, c);
+  return out;
+}
+
 }  // namespace
 
 std::optional<fs::path> paraview_pythonpath() {
@@ -137,6 +187,11 @@ Result write_paraview_states(const fs::path& run_dir_in, const Options& options)
   const Scene scene = load_scene(scene_file);
   const GeometrySet geometry = io::read_geometry_vtp(geometry_file);
 
+  // The stress view opens on sigma1, the article's field.
+  const nlohmann::json stress = stress_fields();
+  std::string shown;
+  for (const auto& f : stress)
+    if (f["array"] == info(Field::Sigma1).name && f["component"] == "") shown = f["result"];
   nlohmann::json config = {
       {"run_dir", run_dir.string()},
       {"run_name", run_dir.filename().string()},
@@ -149,6 +204,13 @@ Result write_paraview_states(const fs::path& run_dir_in, const Options& options)
       {"fracture", scene.solver.fracture},
       {"frames", frames},
       {"fields", scene.output.fields},
+      // What the views show, from the field registry and the state table (particles.hpp).
+      {"state_array", info(Field::State).name},
+      {"states", state_table()},
+      {"displacement_array", info(Field::Displacement).name},
+      {"displacement_unit", info(Field::Displacement).unit},
+      {"stress_fields", stress},
+      {"stress_shown", shown},
       {"generator", std::string("ikspes-pvstate ") + IKSPES_VERSION},
   };
 

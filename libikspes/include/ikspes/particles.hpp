@@ -6,6 +6,7 @@
 // never by string.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -27,8 +28,33 @@ enum class ParticleState : std::uint8_t {
   Boundary = 6,  // far-field layer outside the model, held at the in-situ stress
 };
 inline constexpr std::size_t kStateCount = 7;
+static_assert(static_cast<std::size_t>(ParticleState::Boundary) + 1 == kStateCount,
+              "kStateCount and the tables below follow ParticleState");
 inline constexpr std::array<std::string_view, kStateCount> kStateNames = {
     "intact", "tensile_failed", "shear_failed", "fissure", "tunnel", "excavated", "boundary"};
+
+// How viewers draw a state (the ParaView states, docs/PARAVIEW.md): the legend label, the colour
+// (RGB in [0, 1]; tensile white and shear red are the article's) and whether the state is hidden
+// (excavated particles are openings, not rock). Kept here, indexed like kStateNames, so that a
+// new state is described in one place.
+struct StateStyle {
+  std::string_view label;
+  std::array<double, 3> rgb;
+  bool hidden = false;
+};
+inline constexpr std::array<StateStyle, kStateCount> kStateStyles = {{
+    {"intact", {0.55, 0.55, 0.55}},
+    {"tensile failure", {1.0, 1.0, 1.0}},
+    {"shear failure", {1.0, 0.0, 0.0}},
+    {"fissure", {0.05, 0.1, 0.55}},
+    {"tunnel (not yet excavated)", {0.45, 0.38, 0.25}},
+    {"excavated (hidden)", {0.0, 0.0, 0.0}, true},
+    {"boundary", {0.22, 0.22, 0.26}},  // faint, just above the dark background
+}};
+// std::array zero-fills missing entries: a state added without its style has an empty label.
+static_assert(std::all_of(kStateStyles.begin(), kStateStyles.end(),
+                          [](const StateStyle& s) { return !s.label.empty(); }),
+              "every ParticleState needs its StateStyle");
 
 std::string_view to_string(ParticleState s);
 std::optional<ParticleState> parse_state(std::string_view name);
