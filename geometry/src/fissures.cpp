@@ -11,6 +11,7 @@
 #include <fstream>
 #include <numbers>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 
@@ -71,8 +72,21 @@ std::string box_text(const Box& b) {
   return o.str();
 }
 
-void require_finite(double v, const char* key) {
-  if (!std::isfinite(v)) throw InputError(std::string(key) + ": must be finite");
+// The keys are validated, with messages for the user, where the scene is read (load_scene,
+// read_fissures); a spec that breaks this is a programming error. It guards what the generator
+// relies on: the length redraw ends, and every midpoint (hence every clipped fissure) is inside.
+void require_valid(const FissureSpec& spec, const Box& domain) {
+  const Box& r = spec.region;
+  const bool ok = spec.count >= 0 && std::isfinite(spec.length_mean) && spec.length_mean > 0.0 &&
+                  std::isfinite(spec.length_std) && spec.length_std >= 0.0 &&
+                  std::isfinite(spec.dip_mean_deg) && std::isfinite(spec.dip_std_deg) &&
+                  spec.dip_std_deg >= 0.0 && r.min.x <= r.max.x && r.min.y <= r.max.y &&
+                  inside(r.min, domain) && inside(r.max, domain);
+  if (!ok)
+    throw std::invalid_argument(
+        "generate_fissures: the fissure spec is not one load_scene accepts (count >= 0, "
+        "length_mean > 0, length_std and dip_std >= 0, region " +
+        box_text(r) + " inside the domain " + box_text(domain) + ")");
 }
 
 }  // namespace
@@ -116,30 +130,12 @@ double squared_distance(Vec2 p, const Segment& s) {
 }
 
 std::vector<Segment> generate_fissures(const FissureSpec& spec, const Box& domain) {
-  if (spec.count < 0)
-    throw InputError("fissures.count: must be >= 0, got " + std::to_string(spec.count));
   if (spec.count == 0) return {};
-  require_finite(spec.length_mean, "fissures.length_mean");
-  require_finite(spec.length_std, "fissures.length_std");
-  require_finite(spec.dip_mean_deg, "fissures.dip_mean");
-  require_finite(spec.dip_std_deg, "fissures.dip_std");
-  // A positive mean bounds the chance of redrawing a length below 1/2 per draw.
-  if (!(spec.length_mean > 0.0))
-    throw InputError("fissures.length_mean: must be > 0, got " + std::to_string(spec.length_mean));
-  if (spec.length_std < 0.0)
-    throw InputError("fissures.length_std: must be >= 0, got " + std::to_string(spec.length_std));
-  if (spec.dip_std_deg < 0.0)
-    throw InputError("fissures.dip_std: must be >= 0, got " + std::to_string(spec.dip_std_deg));
+  // A positive mean length bounds the chance of redrawing a length below 1/2 per draw.
+  require_valid(spec, domain);
   const Box& region = spec.region;
-  for (double v : {region.min.x, region.min.y, region.max.x, region.max.y})
-    require_finite(v, "fissures.region");
-  if (region.min.x > region.max.x || region.min.y > region.max.y)
-    throw InputError("fissures.region: min must not exceed max, got " + box_text(region));
-  if (!inside(region.min, domain) || !inside(region.max, domain))
-    throw InputError("fissures.region: " + box_text(region) + " is not inside the model domain " +
-                     box_text(domain));
 
-  Lcg rng(spec.seed, spec.lcg);
+  Lcg rng(spec.seed, spec.lcg);  // its own checks name fissures.seed and fissures.lcg
   std::vector<Segment> out;
   out.reserve(static_cast<std::size_t>(spec.count));
   for (int k = 0; k < spec.count; ++k) {
@@ -201,11 +197,10 @@ std::vector<Segment> read_fissure_file(const std::filesystem::path& file, const 
 std::vector<Segment> build_fissures(const Scene& scene) {
   const Box domain = scene.domain.box();
   if (scene.fissures.source == FissureSource::File) {
+    // load_scene has checked the key and resolved the path against the scene's folder.
     if (scene.fissures.file.empty())
-      throw InputError(scene.source + ": fissures.file: required when fissures.source is \"file\"");
-    std::filesystem::path f = scene.fissures.file;
-    if (f.is_relative()) f = scene.base_dir / f;
-    return read_fissure_file(f, domain);  // its messages name the fissure file and line
+      throw std::invalid_argument("build_fissures: fissures.file is empty (not a loaded scene)");
+    return read_fissure_file(scene.fissures.file, domain);  // messages name the file and line
   }
   // Refused before anything is allocated when memory does not hold them.
   const double bytes = static_cast<double>(scene.fissures.count) * kBytesPerFissure;

@@ -10,6 +10,7 @@
 #include <limits>
 #include <optional>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -108,21 +109,18 @@ Plan plan_lattice(const Scene& scene) {
   return p;
 }
 
-void check_inputs(const Scene& scene) {
-  const std::string& src = scene.source;
+// What seeding divides by or draws with. load_scene validates these keys, with messages for the
+// user; a scene that breaks them was built by hand wrongly (a programming error).
+void require_seedable(const Scene& scene) {
   const auto& m = scene.material;
-  if (!std::isfinite(m.density) || !(m.density > 0.0))
-    throw InputError(src + ": material.density: must be > 0, got " + num(m.density));
-  // Strengths scale with ucs_i / ucs (SPEC §4).
-  if (!std::isfinite(m.ucs) || !(m.ucs > 0.0))
-    throw InputError(src + ": material.ucs: must be > 0, got " + num(m.ucs));
-  const double md = scene.fissures.mark_distance;
-  if (!std::isfinite(md) || md < 0.0)
-    throw InputError(src + ": fissures.mark_distance: must be >= 0, got " + num(md));
   const auto& h = scene.heterogeneity;
-  if (h.enabled && !(h.weibull_modulus > 0.0))  // +inf is allowed: homogeneous
-    throw InputError(src + ": heterogeneity.weibull_modulus: must be > 0, got " +
-                     num(h.weibull_modulus));
+  const double md = scene.fissures.mark_distance;
+  // Strengths scale with ucs_i / ucs (SPEC §4); +inf is a valid (homogeneous) Weibull modulus.
+  if (!(std::isfinite(m.density) && m.density > 0.0 && std::isfinite(m.ucs) && m.ucs > 0.0 &&
+        std::isfinite(md) && md >= 0.0 && (!h.enabled || h.weibull_modulus > 0.0)))
+    throw std::invalid_argument(
+        "seed_particles: the scene is not one load_scene accepts (material.density and "
+        "material.ucs > 0, fissures.mark_distance >= 0, heterogeneity.weibull_modulus > 0)");
 }
 
 // Node index range [lo, hi] along one axis covering the coordinate interval [a, b] for nodes
@@ -664,7 +662,7 @@ void check_memory(const Scene& scene, std::size_t particles) {
 Particles seed_particles(const Scene& scene, const GeometrySet& geometry, SeedCounts* counts) {
   const Plan p = plan_lattice(scene);
   check_memory(scene, estimate_particle_count(scene));
-  check_inputs(scene);
+  require_seedable(scene);
 
   // Wall layers replace the lattice nodes near the outlines (discretisation.wall_layers).
   const int layers = scene.discretisation.wall_layers;

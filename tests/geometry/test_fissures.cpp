@@ -6,6 +6,7 @@
 #include <fstream>
 #include <numbers>
 #include <random>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -245,19 +246,17 @@ TEST(FissureGenerate, StatisticsMatchTheSpec) {
   EXPECT_NEAR(sy / n, 0, 4 * 100 / std::sqrt(12 * n));
 }
 
+// The keys are validated, with the user's messages, where the scene is read (test_scene.cpp,
+// SceneErrors.FissureAndSeedingKeys); a spec load_scene refuses is a precondition failure here.
 TEST(FissureGenerate, InvalidSpecRejected) {
   FissureSpec spec = spec_in({{-60, -50}, {50, 50}});
-  const std::string msg = input_error([&] { generate_fissures(spec, kDomain); });
-  EXPECT_NE(msg.find("fissures.region"), std::string::npos) << msg;
-  EXPECT_NE(msg.find("not inside"), std::string::npos) << msg;
+  EXPECT_THROW(generate_fissures(spec, kDomain), std::invalid_argument);
   spec = spec_in(kDomain);
   spec.length_mean = 0;
-  EXPECT_NE(input_error([&] { generate_fissures(spec, kDomain); }).find("fissures.length_mean"),
-            std::string::npos);
+  EXPECT_THROW(generate_fissures(spec, kDomain), std::invalid_argument);
   spec = spec_in(kDomain);
   spec.count = -1;
-  EXPECT_NE(input_error([&] { generate_fissures(spec, kDomain); }).find("fissures.count"),
-            std::string::npos);
+  EXPECT_THROW(generate_fissures(spec, kDomain), std::invalid_argument);
   spec = spec_in(kDomain);
   spec.seed = 0;  // MINSTD with c = 0
   EXPECT_NE(input_error([&] { generate_fissures(spec, kDomain); }).find("fissures.seed"),
@@ -297,15 +296,20 @@ TEST(FissureBuild, RandomOrFile) {
   s.domain = {{-50, -50}, {100, 100}};
   s.fissures.region = s.domain.box();
   EXPECT_EQ(build_fissures(s), generate_fissures(s.fissures, kDomain));
-  s.fissures.region = {{-60, -50}, {50, 50}};
-  EXPECT_EQ(input_error([&] { build_fissures(s); }).rfind("test: fissures.region", 0), 0u);
+  s.fissures.region = {{-60, -50}, {50, 50}};  // load_scene refuses it
+  EXPECT_THROW(build_fissures(s), std::invalid_argument);
+  s.fissures.region = s.domain.box();
+  s.fissures.seed = 0;  // the LCG's own check, named and prefixed with the scene
+  EXPECT_EQ(input_error([&] { build_fissures(s); }).rfind("test: fissures.seed", 0), 0u);
 
   s.fissures.source = FissureSource::File;
   s.fissures.file = data("good.txt");
   EXPECT_EQ(build_fissures(s), read_fissure_file(data("good.txt"), kDomain));
-  s.fissures.file = "good.txt";  // relative: against base_dir
-  s.base_dir = data("");
-  EXPECT_EQ(build_fissures(s).size(), 4u);
-  s.fissures.file.clear();
-  EXPECT_NE(input_error([&] { build_fissures(s); }).find("fissures.file"), std::string::npos);
+  s.fissures.file.clear();  // load_scene refuses source "file" without a file
+  EXPECT_THROW(build_fissures(s), std::invalid_argument);
+  // A relative file is resolved by the scene, against its folder, and read as resolved.
+  const Scene loaded =
+      parse_scene(R"({"fissures": {"source": "file", "file": "good.txt"}})", "x.json", data(""));
+  EXPECT_EQ(loaded.fissures.file, data("good.txt"));
+  EXPECT_EQ(build_fissures(loaded), read_fissure_file(data("good.txt"), loaded.domain.box()));
 }

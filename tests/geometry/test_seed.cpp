@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <numbers>
 #include <set>
+#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
@@ -447,15 +448,17 @@ TEST(SeedInvalid, OtherBadInputs) {
   s = model_scene();
   s.discretisation.boundary_layers = -1;
   EXPECT_TRUE(has(input_error([&] { seed_particles(s, {}); }), "discretisation.boundary_layers"));
+  // Keys load_scene validates (test_scene.cpp, SceneErrors.FissureAndSeedingKeys): a scene built
+  // by hand that breaks them is a precondition failure, not bad input.
   s = model_scene();
   s.heterogeneity.weibull_modulus = 0;
-  EXPECT_TRUE(has(input_error([&] { seed_particles(s, {}); }), "heterogeneity.weibull_modulus"));
+  EXPECT_THROW(seed_particles(s, {}), std::invalid_argument);
   s = model_scene();
   s.material.ucs = 0;
-  EXPECT_TRUE(has(input_error([&] { seed_particles(s, {}); }), "material.ucs"));
+  EXPECT_THROW(seed_particles(s, {}), std::invalid_argument);
   s = model_scene();
   s.fissures.mark_distance = -1;
-  EXPECT_TRUE(has(input_error([&] { seed_particles(s, {}); }), "fissures.mark_distance"));
+  EXPECT_THROW(seed_particles(s, {}), std::invalid_argument);
 }
 
 // Absurd sizes are refused before anything is allocated, with the count and the memory.

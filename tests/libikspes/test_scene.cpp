@@ -147,6 +147,25 @@ TEST(SceneErrors, NameTheKey) {
   EXPECT_THAT(error_of(""), HasSubstr("s.json: invalid JSON"));
 }
 
+// The keys geometry/ relies on without checking them again (generate_fissures, seed_particles).
+TEST(SceneErrors, FissureAndSeedingKeys) {
+  EXPECT_THAT(error_of(R"({"fissures": {"length_mean": 0}})"),
+              HasSubstr("fissures.length_mean: must be > 0, got 0"));
+  EXPECT_THAT(error_of(R"({"fissures": {"length_std": -1}})"),
+              HasSubstr("fissures.length_std: must be >= 0, got -1"));
+  EXPECT_THAT(error_of(R"({"fissures": {"dip_std": -1}})"),
+              HasSubstr("fissures.dip_std: must be >= 0, got -1"));
+  EXPECT_THAT(error_of(R"({"fissures": {"region": [10, 0, 0, 10]}})"),
+              HasSubstr("fissures.region: needs xmin < xmax and ymin < ymax"));
+  EXPECT_THAT(error_of(R"({"fissures": {"mark_distance": -1}})"),
+              HasSubstr("fissures.mark_distance: must be >= 0, got -1"));
+  EXPECT_THAT(error_of(R"({"heterogeneity": {"weibull_modulus": 0}})"),
+              HasSubstr("heterogeneity.weibull_modulus: must be in (0, 1000], got 0"));
+  EXPECT_THAT(error_of(R"({"material": {"ucs": 0}})"), HasSubstr("material.ucs: must be > 0"));
+  EXPECT_THAT(error_of(R"({"material": {"density": 0}})"),
+              HasSubstr("material.density: must be > 0"));
+}
+
 TEST(SceneErrors, CommentsAreIgnored) {
   EXPECT_NO_THROW(parse(R"({"_comment": "hi", "material": {"_note": "marble"}})"));
 }

@@ -22,7 +22,10 @@ double squared_distance(Vec2 p, const Segment& s);
 
 // A random fissure set: for each fissure, in order, the midpoint x, y (two uniforms over the
 // region), then the length and the dip (Box-Muller, two uniforms each; a non-positive length is
-// drawn again), then the segment is clipped to `domain`. Reproducible from spec.seed.
+// drawn again), then the segment is clipped to `domain`. Reproducible from spec.seed. The keys
+// are load_scene's to validate (read_fissures): std::invalid_argument for a spec it would refuse
+// (count < 0, length_mean not > 0, a negative std, region not inside `domain`); InputError from
+// Lcg for a seed or generator the LCG cannot use.
 std::vector<Segment> generate_fissures(const FissureSpec& spec, const Box& domain);
 
 // Reads segments "x1 y1 x2 y2" (whitespace or commas), one per line, '#' comments; errors name
@@ -32,8 +35,9 @@ std::vector<Segment> read_fissure_file(const std::filesystem::path& file, const 
 // Memory per fissure: the segment, and its two points and line cell in geometry.vtp.
 inline constexpr double kBytesPerFissure = 128;
 
-// The scene's fissures: generated, or read from the scene's file. Random ones are refused
-// (InputError naming fissures.count) when count * kBytesPerFissure exceeds available_memory().
+// The scene's fissures: generated, or read from the scene's file (fissures.file, resolved by
+// load_scene; used as it is). Random ones are refused (InputError naming fissures.count) when
+// count * kBytesPerFissure exceeds available_memory().
 std::vector<Segment> build_fissures(const Scene& scene);
 
 }  // namespace ikspes::geometry

@@ -41,7 +41,9 @@ struct SeedCounts {
 //   material value; tensile strength and cohesion scaled by ucs_i / ucs_material.
 // Throws InputError if the spacing does not tile the model (its width; on the square lattice its
 // height too), the model holds fewer than 2 particles per side, or needs more memory than
-// available_memory() (check_memory, before anything is allocated).
+// available_memory() (check_memory, before anything is allocated). The material, heterogeneity
+// and fissure keys are load_scene's to validate: std::invalid_argument for a hand-built scene
+// that breaks them (ucs or density not > 0, mark_distance < 0, Weibull modulus not > 0).
 Particles seed_particles(const Scene& scene, const GeometrySet& geometry,
                          SeedCounts* counts = nullptr);
 
