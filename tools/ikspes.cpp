@@ -82,8 +82,11 @@ int run(int argc, char** argv) {
       .example("ikspes run -o out --resume",
                "continue a run that was killed or stopped (Ctrl-C) from its last checkpoint")
       .note(
-          "The chain now: tunnel outlines -> fissures -> particle seeding. The solver stages "
-          "(balance, excavation, run) are listed in the scene and come with the solver.");
+          "The chain: tunnel outlines and fissures (geometry.vtp) -> particle seeding "
+          "(particles.vtu) -> the solver's stages as the scene lists them (balance, excavation, "
+          "run: frames/, result.pvd, history.csv, summary.json, checkpoint.bin) -> the ParaView "
+          "state (ikspes.pvsm) -> the run report (report.md). Each step is also its own tool "
+          "(ikspes-outline, -fissures, -seed, -solve, -pvstate, -report).");
 
   cli::Args a = p.parse(argc, argv, 2);
   if (a.has("print-scene")) {

@@ -164,7 +164,10 @@ Solved run_solver(const Scene& scene, Solver& solver, io::RunWriter& writer, con
   Solved out;
   out.resumed_at = resumed_at;
   out.particles = solver.particles().size();
-  out.threads = omp_get_max_threads();
+  // The solver takes its thread count as a parameter; the tool makes it the process's default
+  // too, for the output's parallel loops (derived fields).
+  out.threads = solver.threads();
+  omp_set_num_threads(out.threads);
   const bool tty = cli::stdout_is_terminal();
   const auto t0 = std::chrono::steady_clock::now();
 

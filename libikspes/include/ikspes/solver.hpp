@@ -155,6 +155,7 @@ class Solver {
   HistoryRow history_row(const std::string& stage) const;
   double reference_speed() const;  // v_ref = |sigma_in-situ| / (rho0 c_p)
   double p_wave_speed() const;
+  int threads() const;  // of its parallel regions (solver.threads, or OpenMP's default)
   // Forces dt for the following steps (tests; 0 restores the CFL step).
   void set_fixed_dt(double dt);
   // Accelerations of the last step (tests).

@@ -218,6 +218,9 @@ double Solver::reference_speed() const {
 double Solver::p_wave_speed() const {
   return s_->cp;
 }
+int Solver::threads() const {
+  return s_->threads;
+}
 void Solver::set_fixed_dt(double dt) {
   s_->fixed_dt = dt;
   s_->dt = s_->next_dt();
