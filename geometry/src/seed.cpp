@@ -17,10 +17,10 @@
 
 #include "ikspes/error.hpp"
 #include "ikspes/geometry/fissures.hpp"
+#include "ikspes/geometry/heterogeneity.hpp"
 #include "ikspes/geometry/outline.hpp"
 #include "ikspes/geometry/random.hpp"
 #include "ikspes/kernel.hpp"
-#include "ikspes/models/strength.hpp"
 
 namespace ikspes::geometry {
 
@@ -208,31 +208,6 @@ void mark_fissures(const Plan& p, const std::vector<Segment>& fissures, double r
         }
       }
     }
-  }
-}
-
-// SPEC §4: ucs_i from Weibull, one draw per particle in index order (boundary too, so the
-// stream does not depend on the geometry); tensile strength and cohesion in fixed ratio to it.
-void assign_strengths(const Scene& scene, Particles& parts) {
-  const auto& mat = scene.material;
-  const auto& het = scene.heterogeneity;
-  const auto ucs = parts.real(Field::Ucs);
-  const auto ten = parts.real(Field::TensileStrength);
-  const auto coh = parts.real(Field::Cohesion);
-  if (het.enabled) {
-    const double m = het.weibull_modulus;
-    // The mean of Weibull(x0, m) is x0 Gamma(1 + 1/m).
-    const double scale =
-        het.ucs_is == WeibullParameter::Scale ? mat.ucs : mat.ucs / std::tgamma(1.0 + 1.0 / m);
-    StrengthRng rng(het.seed);
-    for (double& u : ucs) u = weibull_inverse(rng.uniform(), scale, m);  // eq. 18
-  } else {
-    std::fill(ucs.begin(), ucs.end(), mat.ucs);
-  }
-  for (std::size_t k = 0; k < ucs.size(); ++k) {
-    const ParticleStrength st = scaled_strength(mat, ucs[k]);
-    ten[k] = st.tensile;
-    coh[k] = st.cohesion;
   }
 }
 

@@ -297,6 +297,31 @@ void read_heterogeneity(Section s, Scene& sc) {
       "ucs_is", WeibullParameter::Scale,
       {{"scale", WeibullParameter::Scale}, {"mean", WeibullParameter::Mean}});
   h.seed = s.unsigned_integer("seed", 2);
+  using M = HeterogeneityModel;
+  const std::string names[] = {"per_particle", "volume_scaled", "random_field"};  // enum order
+  h.model = s.choice<M>(
+      "model", M::PerParticle,
+      {{names[0], M::PerParticle}, {names[1], M::VolumeScaled}, {names[2], M::RandomField}});
+  const auto name = [&](M m) { return "\"" + names[static_cast<int>(m)] + "\""; };
+  // Each model's own key has no default: no value suits every rock and resolution.
+  const auto own = [&](const std::string& key, M m, const std::string& unit, const char* what) {
+    if (h.model != m) {
+      if (s.has(key))
+        s.fail(key, "is read with model " + name(m) + " only (model is " + name(h.model) + ")");
+      return 0.0;
+    }
+    if (!s.has(key)) s.fail(key, "missing: model " + name(m) + " needs " + what);
+    return s.number(key, 0.0, unit, Range::positive());
+  };
+  h.reference_volume = own("reference_volume", M::VolumeScaled, "m^2",
+                           "the area (m^2 per unit thickness) at which material.ucs holds");
+  h.correlation_length =
+      own("correlation_length", M::RandomField, "m", "the field's correlation length (m)");
+  const double dx = sc.discretisation.spacing;
+  if (h.model == M::RandomField && h.correlation_length < dx)
+    s.fail("correlation_length", "must be at least the particle spacing (" + fmt(dx) +
+                                     " m) for the particles to resolve the field, got " +
+                                     fmt(h.correlation_length));
   s.finish();
 }
 

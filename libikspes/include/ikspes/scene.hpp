@@ -101,11 +101,19 @@ struct FissureSpec {
   double friction_angle_deg = 30.0;  // of a frictional fissure (cohesionless Mohr-Coulomb)
 };
 
+// How the strengths vary (docs/SCENE.md "heterogeneity"): one Weibull draw per particle (SPEC §4,
+// the article), the same with each particle's scale set by its volume (weakest link), or the
+// Weibull quantile of a Gaussian random field defined in space (geometry/heterogeneity.hpp).
+enum class HeterogeneityModel { PerParticle, VolumeScaled, RandomField };
+
 struct HeterogeneitySpec {
   bool enabled = true;           // false: homogeneous (Weibull modulus m = infinity)
   double weibull_modulus = 5.0;  // m
   WeibullParameter ucs_is = WeibullParameter::Scale;  // what material.ucs means
   std::uint64_t seed = 2;
+  HeterogeneityModel model = HeterogeneityModel::PerParticle;
+  double reference_volume = 0.0;    // volume_scaled: the area at which material.ucs holds [m^2]
+  double correlation_length = 0.0;  // random_field: l of rho(r) = exp(-r^2 / (2 l^2)) [m]
 };
 
 enum class StageKind { Balance, Excavate, Run };

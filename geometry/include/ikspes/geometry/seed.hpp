@@ -37,8 +37,9 @@ struct SeedCounts {
 //   fissure: state fissure, mark 0; every other particle mark 1 (boundary ones are never marked);
 // - volume = lattice cell area, mass = density * volume, density = rho0, velocity and
 //   displacement 0, stress = the in-situ stress, failure mode none, failure step -1;
-// - strengths: ucs from Weibull (heterogeneity, one draw per particle in index order) or the
-//   material value; tensile strength and cohesion scaled by ucs_i / ucs_material.
+// - strengths: ucs by heterogeneity.model (assign_strengths in heterogeneity.hpp: by default one
+//   Weibull draw per particle in index order) or the material value; tensile strength and
+//   cohesion scaled by ucs_i / ucs_material.
 // Throws InputError if the spacing does not tile the model (its width; on the square lattice its
 // height too), the model holds fewer than 2 particles per side, or needs more memory than
 // available_memory() (check_memory, before anything is allocated). The material, heterogeneity
