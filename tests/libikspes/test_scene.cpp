@@ -166,6 +166,51 @@ TEST(SceneErrors, FissureAndSeedingKeys) {
               HasSubstr("material.density: must be > 0"));
 }
 
+// heterogeneity.model: the default is the article's per-particle draw; each other model's own key
+// is required with it and refused without it.
+TEST(SceneHeterogeneity, ModelsAndTheirKeys) {
+  const Scene d = parse("{}");
+  EXPECT_EQ(d.heterogeneity.model, HeterogeneityModel::PerParticle);
+  const auto h = nlohmann::json::parse(d.resolved_json).at("heterogeneity");
+  EXPECT_EQ(h.at("model"), "per_particle");
+  EXPECT_FALSE(h.contains("reference_volume") || h.contains("correlation_length"));
+  const Scene v =
+      parse(R"({"heterogeneity": {"model": "volume_scaled", "reference_volume": 0.01}})");
+  EXPECT_EQ(v.heterogeneity.model, HeterogeneityModel::VolumeScaled);
+  EXPECT_DOUBLE_EQ(v.heterogeneity.reference_volume, 0.01);
+  const Scene r =
+      parse(R"({"heterogeneity": {"model": "random_field", "correlation_length": 0.5}})");
+  EXPECT_EQ(r.heterogeneity.model, HeterogeneityModel::RandomField);
+  EXPECT_DOUBLE_EQ(r.heterogeneity.correlation_length, 0.5);  // = the default spacing: allowed
+  EXPECT_DOUBLE_EQ(nlohmann::json::parse(r.resolved_json)["heterogeneity"]["correlation_length"],
+                   0.5);
+}
+
+TEST(SceneErrors, HeterogeneityModelKeys) {
+  EXPECT_THAT(error_of(R"({"heterogeneity": {"model": "grid"}})"),
+              HasSubstr("s.json: heterogeneity.model: unknown value \"grid\"; expected one of "
+                        "\"per_particle\", \"volume_scaled\", \"random_field\""));
+  EXPECT_EQ(error_of(R"({"heterogeneity": {"model": "volume_scaled"}})"),
+            "s.json: heterogeneity.reference_volume: missing: model \"volume_scaled\" needs the "
+            "area (m^2 per unit thickness) at which material.ucs holds");
+  EXPECT_EQ(error_of(R"({"heterogeneity": {"model": "random_field"}})"),
+            "s.json: heterogeneity.correlation_length: missing: model \"random_field\" needs the "
+            "field's correlation length (m)");
+  EXPECT_EQ(error_of(R"({"heterogeneity": {"reference_volume": 1}})"),
+            "s.json: heterogeneity.reference_volume: is read with model \"volume_scaled\" only "
+            "(model is \"per_particle\")");
+  EXPECT_EQ(error_of(R"({"heterogeneity": {"model": "volume_scaled", "correlation_length": 1,
+                                           "reference_volume": 1}})"),
+            "s.json: heterogeneity.correlation_length: is read with model \"random_field\" only "
+            "(model is \"volume_scaled\")");
+  EXPECT_EQ(error_of(R"({"heterogeneity": {"model": "volume_scaled", "reference_volume": 0}})"),
+            "s.json: heterogeneity.reference_volume: must be > 0, got 0");
+  EXPECT_EQ(error_of(R"({"heterogeneity": {"model": "random_field", "correlation_length": 1}})",
+                     {"discretisation.spacing=2"}),
+            "s.json: heterogeneity.correlation_length: must be at least the particle spacing (2 m) "
+            "for the particles to resolve the field, got 1");
+}
+
 TEST(SceneErrors, CommentsAreIgnored) {
   EXPECT_NO_THROW(parse(R"({"_comment": "hi", "material": {"_note": "marble"}})"));
 }

@@ -13,9 +13,10 @@
 namespace ikspes::geometry {
 
 // Fourier modes of GaussianField. The field at a point is a normalised sum of this many
-// independent cos(uniform phase) terms: its marginal has excess kurtosis -1.5 / N and lies
-// within about 0.034 / N of the normal CDF (Edgeworth), 1.3e-4 for N = 256; the weak tail
-// P(z < -3) is 1.4 % thin (3.7 / N). The cost is N cosines per particle (docs/SOLVER.md).
+// independent cos(uniform phase) terms: its marginal has excess kurtosis -1.5 / N and, measured
+// from its characteristic function J0(t sqrt(2/N))^N, lies within 1.35e-4 of the normal CDF for
+// N = 256 (about 0.035 / N); the weak tail is thin: P(z < -3) 1.5 % and P(z < -4) 5 % low. The
+// cost is N cosines per particle (docs/SOLVER.md "Heterogeneity").
 inline constexpr int kFieldModes = 256;
 
 // A stationary Gaussian random field of zero mean, unit variance and correlation
