@@ -31,6 +31,7 @@
 #include <limits>
 #include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "ikspes/derived.hpp"
@@ -408,6 +409,40 @@ TEST_F(BadVtu, OtherStateNumbering) {
   EXPECT_THAT(refuse(), HasSubstr("'state_names' entry 1 is 'broken', expected 'tensile_failed'"));
 }
 
+// Found by fuzzing (fuzz/regressions/vtu/leak-vtk-types-array-too-short.vtu): VTK 9.1 leaks a
+// cell "types" array shorter than NumberOfCells, so the ascii cell arrays are counted first, and
+// a value that is not a number (where VTK stops parsing) is refused too.
+TEST_F(BadVtu, AsciiCellTypesTooShortOrNotANumber) {
+  auto writer = vtkSmartPointer<vtkXMLUnstructuredGridWriter>::New();
+  writer->SetInputData(grid_);
+  writer->SetDataModeToAscii();
+  writer->SetFileName(path("ascii.vtu").c_str());
+  ASSERT_EQ(writer->Write(), 1);
+  EXPECT_NO_THROW(read_particles_vtu(path("ascii.vtu")));  // the control
+  const std::string good = slurp(path("ascii.vtu"));
+  const auto types = good.find("Name=\"types\"");
+  ASSERT_NE(types, std::string::npos);
+  const auto value = good.find_first_not_of(" \n", good.find('>', types) + 1);
+  const std::string prefix =
+      path("bad.vtu").string() + ": not a readable VTK unstructured grid: corrupt data (";
+  std::string bad = good;
+  bad.erase(value, bad.find(' ', value) + 1 - value);  // the first type and its space
+  std::ofstream(path("bad.vtu"), std::ios::binary) << bad;
+  std::string err;
+  EXPECT_EQ(refusal([&] { read_particles_vtu(path("bad.vtu")); }, &err),
+            prefix + "the ascii cells array \"types\" holds 11 values, fewer than 1 components x " +
+                "12 cells)");
+  EXPECT_EQ(err, "");
+  bad = good;
+  bad.insert(bad.find(' ', value), "@");
+  std::ofstream(path("bad.vtu"), std::ios::binary) << bad;
+  EXPECT_EQ(refusal([&] { read_particles_vtu(path("bad.vtu")); }, &err),
+            prefix + "an ascii DataArray at byte " +
+                std::to_string(good.rfind("<DataArray", types)) +
+                " holds a value that is not a number: \"1@\")");
+  EXPECT_EQ(err, "");
+}
+
 TEST_F(VtkFiles, NonExistentVtu) {
   const fs::path file = path("nothing.vtu");
   EXPECT_THAT(refusal([&] { read_particles_vtu(file); }),
@@ -682,6 +717,47 @@ TEST_F(BadVtp, PolygonCells) {
   poly_->SetPolys(polys);
   kind_->InsertNextValue(0);
   EXPECT_THAT(refuse(), HasSubstr("lines only"));
+}
+
+// VTK's ascii writer puts <InformationKey> elements after the values of a vector array (the
+// Points): the checks of ascii values must stop there.
+TEST_F(VtkFiles, AsciiGeometryWrittenByVtkIsAccepted) {
+  write_geometry_vtp(path("g.vtp"), sample_geometry());
+  auto writer = vtkSmartPointer<vtkXMLPolyDataWriter>::New();
+  writer->SetInputData(vtk_read_vtp(path("g.vtp")));
+  writer->SetDataModeToAscii();
+  writer->SetFileName(path("ascii.vtp").c_str());
+  ASSERT_EQ(writer->Write(), 1);
+  ASSERT_THAT(slurp(path("ascii.vtp")), HasSubstr("<InformationKey"));
+  EXPECT_EQ(read_geometry_vtp(path("ascii.vtp")).tunnels.size(), sample_geometry().tunnels.size());
+}
+
+// Found by fuzzing (fuzz/regressions/vtp/leak-vtk-appended-data-without-marker.vtp): VTK 9.1
+// takes whatever character starts the appended data as its "_" marker, so a file that lost it
+// has every block header read one byte off.
+TEST_F(VtkFiles, AppendedDataWithoutItsMarker) {
+  write_particles_vtu(path("p.vtu"), sample_particles(20));
+  write_geometry_vtp(path("g.vtp"), sample_geometry());
+  for (const auto& [file, what] : {std::pair{path("p.vtu"), "VTK unstructured grid"},
+                                   std::pair{path("g.vtp"), "VTK polydata file"}}) {
+    std::string bytes = slurp(file);
+    const auto mark = bytes.find('_', bytes.find("<AppendedData encoding=\"raw\">"));
+    ASSERT_NE(mark, std::string::npos);
+    bytes[mark] = 'x';
+    std::ofstream(file, std::ios::binary) << bytes;
+    std::string err;
+    EXPECT_EQ(refusal(
+                  [&] {
+                    if (file.extension() == ".vtu")
+                      read_particles_vtu(file);
+                    else
+                      read_geometry_vtp(file);
+                  },
+                  &err),
+              file.string() + ": not a readable " + what +
+                  ": corrupt data (the AppendedData does not start with \"_\")");
+    EXPECT_EQ(err, "");
+  }
 }
 
 TEST_F(VtkFiles, NonExistentEmptyAndTruncatedVtp) {
