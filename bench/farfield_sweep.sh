@@ -9,6 +9,8 @@
 # k0_0.3_as = k0_0.3 with solver.artificial_stress.enabled=true. The run stage lasts 3000 / DX
 # steps, a frame every 500. OUT_DIR gets per case the tools' output (CASE.kirsch.txt,
 # CASE.tensile.txt, CASE.kirsch.json) and summary.csv.
+# Environment: SETS, more KEY=VALUE settings (space-separated) applied after those above, e.g.
+# CI's smoke size (scripts/bench-smoke.sh): SETS="stages.0.steps=5 stages.2.steps=5".
 set -euo pipefail
 build=${1:?build dir}; outdir=${2:?output dir}; dx=${3:?dx}; shift 3
 cases=("$@")
@@ -36,6 +38,7 @@ for case in "${cases[@]}"; do
   sets=(--set "discretisation.spacing=$dx" --set "stages.2.steps=$steps" --set output.every=500
         --set "in_situ_stress.sxx=${s[0]}" --set "in_situ_stress.syy=${s[1]}"
         --set "in_situ_stress.sxy=${s[2]}" "${extra[@]}")
+  for kv in ${SETS:-}; do sets+=(--set "$kv"); done
   "$build/tools/ikspes-seed" "$root/examples/kirsch.json" -o "$run" "${sets[@]}" > "$work/log" 2>&1 ||
     { cat "$work/log"; exit 1; }
   /usr/bin/time -f "%e" -o "$work/time" "$build/tools/ikspes-solve" -o "$run" > "$work/log" 2>&1 ||

@@ -8,13 +8,15 @@
 //
 //   cmake -S . -B build-rel -G Ninja -DCMAKE_BUILD_TYPE=Release -DIKSPES_BUILD_BENCH=ON
 //   cmake --build build-rel --target ikspes-bench-neighbours &&
-//   build-rel/bench/ikspes-bench-neighbours
+//   build-rel/bench/ikspes-bench-neighbours [--per-side N]   (N x N particles, default 316)
 #include <omp.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "ikspes/kernel.hpp"
@@ -113,9 +115,17 @@ void run(const Cloud& c, double h, int threads) {
 
 }  // namespace
 
-int main() {
+int main(int argc, char** argv) {
   const double dx = 0.1, h = 1.3 * dx;
-  const int side = 316;  // ~100 000 particles
+  int side = 316;  // ~100 000 particles
+  // --per-side N: another cloud size (CI's smoke run, scripts/bench-smoke.sh, uses a tiny one).
+  if (argc == 3 && std::string(argv[1]) == "--per-side" && std::atoi(argv[2]) > 0) {
+    side = std::atoi(argv[2]);
+  } else if (argc > 1) {
+    std::fprintf(stderr, "usage: %s [--per-side N]   (default 316: about 100 000 particles)\n",
+                 argv[0]);
+    return 2;
+  }
   const int max_threads = omp_get_max_threads();
   for (const Cloud& c : {lattice(side, dx, 1), uniform(side, dx, 2)}) {
     run(c, h, 1);

@@ -3,6 +3,9 @@
 # against the thread count: the base case at several lattices, min / median / max of 3 runs.
 #   bench/scaling.sh [BUILD_DIR] [OUT.csv]
 # Needs -DIKSPES_BUILD_BENCH=ON. Not part of the tests (about 3 minutes on 2 idle cores).
+# Environment (defaults: the measurement): SIDES, the particles per side to run ("100 141 200
+# 300 424 600"); STEPS, steps per run (about 2e7 particle-steps per run, at least 20); REPEAT,
+# runs per point (3). CI's smoke run (scripts/bench-smoke.sh) sets them tiny.
 set -euo pipefail
 build=${1:-build}
 out=${2:-/dev/stdout}
@@ -11,11 +14,12 @@ bench="$build/bench/ikspes-bench-solver"
 {
   echo "# $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), $(date -u +%FT%TZ)"
   echo "per_side,particles,threads,steps,min,median,max,per_cpu_second,ms_per_step,rates_pct,forces_pct"
-  for n in 100 141 200 300 424 600; do
+  for n in ${SIDES:-100 141 200 300 424 600}; do
     # About 2e7 particle-steps per run, at least 20 steps.
     steps=$(( 20000000 / (n * n) )); [ "$steps" -ge 20 ] || steps=20
+    steps=${STEPS:-$steps}
     for t in 1 2; do
-      "$bench" --per-side "$n" --steps "$steps" --repeat 3 --threads "$t" | python3 -c "
+      "$bench" --per-side "$n" --steps "$steps" --repeat "${REPEAT:-3}" --threads "$t" | python3 -c "
 import re, sys
 lines = sys.stdin.read().splitlines()
 m = re.search(r'(\d+) particles\s+([\d.e+]+) / ([\d.e+]+) / ([\d.e+]+) particle-steps/s.*?([\d.e+]+) per CPU second', lines[1])

@@ -4,6 +4,8 @@
 //
 //   cmake -S . -B build-rel -G Ninja -DCMAKE_BUILD_TYPE=Release -DIKSPES_BUILD_BENCH=ON
 //   cmake --build build-rel --target ikspes-bench-seed && build-rel/bench/ikspes-bench-seed
+//   ikspes-bench-seed --quick     one 30 x 30 case with 2 fissures (CI's smoke run,
+//                                 scripts/bench-smoke.sh: checks it runs, measures nothing)
 //
 // On a VM the first touch of fresh pages (the zero-fill in Particles(n)) can dominate; to time
 // the seeding work alone, keep freed memory in the heap:
@@ -11,6 +13,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <string>
 #include <vector>
 
 #include "ikspes/geometry/fissures.hpp"
@@ -71,7 +74,15 @@ void run(const Case& c) {
 
 }  // namespace
 
-int main() {
+int main(int argc, char** argv) {
+  if (argc == 2 && std::string(argv[1]) == "--quick") {
+    run({"30 x 30, dx 10/3 m, 2 fissures", 30, 2});
+    return 0;
+  }
+  if (argc > 1) {
+    std::fprintf(stderr, "usage: %s [--quick]\n", argv[0]);
+    return 2;
+  }
   run({"300 x 300, dx 1/3 m, 20 fissures", 300, 20});
   run({"600 x 600, dx 1/6 m, 100 fissures", 600, 100});
   return 0;

@@ -1,0 +1,77 @@
+#!/usr/bin/env bash
+# Smoke run of the benchmarks (CI, .ci/run): builds bench/ in BUILD_DIR (default build; it is
+# configured with -DIKSPES_BUILD_BENCH=ON) and runs every bench executable and every bench/*.sh
+# sweep (and bench/pareto_plot.py on the Kirsch sweep's CSV) once at a tiny size, so that a
+# command behind a figure of the docs cannot rot unnoticed. It checks that each exits 0 and
+# writes what it should; at these sizes the numbers mean nothing. A few minutes on 2 cores.
+#   bash scripts/bench-smoke.sh [BUILD_DIR]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+root=$PWD
+build=${1:-build}
+gen=()
+[ -f "$build/CMakeCache.txt" ] || gen=(-G Ninja -DCMAKE_BUILD_TYPE=Release -DIKSPES_WERROR=ON)
+cmake -S . -B "$build" "${gen[@]}" -DIKSPES_BUILD_BENCH=ON >/dev/null
+cmake --build "$build" -j2
+build=$(cd "$build" && pwd)
+b=$build/bench
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+cd "$work"
+
+ran=0
+# Runs a command quietly; on failure prints its output and stops.
+smoke() {
+  local t0=$SECONDS
+  if ! "$@" >"$work/log" 2>&1; then
+    cat "$work/log" >&2
+    echo "bench-smoke: FAILED: $*" >&2
+    exit 1
+  fi
+  ran=$((ran + 1))
+  echo "bench-smoke: ok ($((SECONDS - t0)) s): $*"
+}
+# A file a sweep must have written, with at least LINES lines.
+expect() {
+  [ -s "$1" ] && [ "$(wc -l <"$1")" -ge "${2:-1}" ] ||
+    { echo "bench-smoke: FAILED: $1 missing or shorter than ${2:-1} lines" >&2; exit 1; }
+}
+
+# Balance and run stages of a few steps, frames rare: the tiny size of every scene below.
+few=(--set stages.0.steps=5 --set stages.2.steps=5)
+
+# The executables (bench/*.cpp).
+smoke "$b/ikspes-bench-seed" --quick
+smoke "$b/ikspes-bench-neighbours" --per-side 30
+smoke "$b/ikspes-bench-solver" --per-side 20 --steps 2 --repeat 1 --threads 1 --features
+smoke "$b/ikspes-bench-bandwidth" --mib 4 --repeat 1
+smoke "$b/ikspes-bench-specimen" plate --set stages.0.steps=20 --set stages.0.duration=0.001
+smoke "$b/ikspes-bench-specimen" bar --set stages.0.steps=20
+smoke "$b/ikspes-bench-stability" insitu --steps 5 --set discretisation.spacing=5
+# tensile and fastest read a finished run folder: a tiny Kirsch run (seed and solve; `ikspes
+# run` would add the report and ParaView states, main_job.sh below runs it).
+smoke "$build/tools/ikspes-seed" "$root/examples/kirsch.json" -o run --set discretisation.spacing=5 \
+  "${few[@]}"
+smoke "$build/tools/ikspes-solve" -o run
+smoke "$b/ikspes-bench-stability" tensile run
+smoke "$b/ikspes-bench-stability" fastest run
+
+# The sweeps (bench/*.sh), each at one coarse point.
+smoke bash "$root/bench/courant_sweep.sh" "$build" courant.csv 0.5 -- \
+  --set discretisation.spacing=5 "${few[@]}"
+expect courant.csv 2
+SETS="stages.0.steps=5 stages.2.steps=5" smoke bash "$root/bench/farfield_sweep.sh" "$build" \
+  farfield 5 k0_0.3
+expect farfield/summary.csv 2
+smoke bash "$root/bench/fracture_convergence.sh" "$build" fracture 5 5 --set stages.0.steps=5
+expect fracture/base-5-5.history.csv 2
+smoke bash "$root/bench/kirsch_sweep.sh" "$build" kirsch.csv 5 -- "${few[@]}"
+expect kirsch.csv 2
+# Debian's python3, which has matplotlib (scripts/install-deps.sh), not another one on PATH.
+smoke /usr/bin/python3 "$root/bench/pareto_plot.py" pareto.png kirsch.csv
+expect pareto.png
+smoke bash "$root/bench/main_job.sh" "$build" --set discretisation.spacing=5 "${few[@]}"
+STEPS=2 smoke bash "$root/bench/memory_sweep.sh" "$build" 20
+SIDES=20 STEPS=2 REPEAT=1 smoke bash "$root/bench/scaling.sh" "$build" scaling.csv
+expect scaling.csv 4
+echo "bench-smoke: $ran commands ran at smoke size, all exited 0"
