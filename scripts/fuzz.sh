@@ -2,7 +2,9 @@
 # Fuzzing (docs/FUZZING.md): builds the libFuzzer targets with clang, ASan and UBSan in
 # build-fuzz/, then runs each for SECONDS (default 60) from its seed corpus fuzz/corpus/<target>/
 # (new inputs go to build-fuzz/corpus/<target>/, crashes to build-fuzz/artifacts/<target>/).
-# Exits 1 if any target crashed, leaked, hit a sanitizer report or a timeout; prints, per
+# Exits 1 if any target crashed, leaked, hit a sanitizer report or a timeout (a finding: the
+# input is in build-fuzz/artifacts/<target>/), 2 if a target did not build or a fuzzer failed
+# without writing a finding (CI fails on 2 for every target, docs/FUZZING.md); prints, per
 # target, the inputs executed and the time. `scripts/fuzz.sh 600 vtu` runs one target.
 #   FUZZ_NICE=10 (default) runs the fuzzers at lower priority; FUZZ_JOBS=2 builds with 2 jobs.
 set -euo pipefail
@@ -16,9 +18,11 @@ dir=build-fuzz
 for tool in clang clang++; do
   command -v $tool >/dev/null || { echo "fuzz: $tool not found (scripts/install-deps.sh installs it)" >&2; exit 1; }
 done
+build_failed() { echo "fuzz: the fuzz targets did not build (not a finding)" >&2; exit 2; }
 CC=clang CXX=clang++ cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DIKSPES_FUZZ=ON -DIKSPES_BUILD_TESTS=OFF >/dev/null
-cmake --build "$dir" -j"${FUZZ_JOBS:-2}" --target $(printf 'fuzz_%s ' "${targets[@]}")
+  -DIKSPES_FUZZ=ON -DIKSPES_BUILD_TESTS=OFF >/dev/null || build_failed
+cmake --build "$dir" -j"${FUZZ_JOBS:-2}" --target $(printf 'fuzz_%s ' "${targets[@]}") ||
+  build_failed
 
 # Full stacks on malloc (Debian's VTK has no frame pointers), so that the one suppressed VTK leak
 # (fuzz/lsan.supp) is matched by its function and nothing else is hidden.
@@ -36,6 +40,8 @@ for t in "${targets[@]}"; do
   dict=()
   [ -f "fuzz/$t.dict" ] && dict=(-dict="fuzz/$t.dict")
   log="$dir/fuzz-$t.log"
+  stamp="$dir/fuzz-$t.start"
+  : >"$stamp"
   echo "fuzz: $t for ${seconds} s (log $log)"
   set +e
   nice -n "${FUZZ_NICE:-10}" "$dir/fuzz/fuzz_$t" -max_total_time="$seconds" -timeout=20 \
@@ -46,8 +52,14 @@ for t in "${targets[@]}"; do
   runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo "?")
   line="$t: $runs inputs in ${seconds} s, exit $rc"
   if [ $rc -ne 0 ]; then
-    failed=1
-    line+=" -- CRASH: $(ls "$artifacts" | head -3 | tr '\n' ' ')"
+    found=$(find "$artifacts" -type f -newer "$stamp" -printf '%f ' | head -c 300)
+    if [ -n "$found" ]; then
+      [ $failed -eq 2 ] || failed=1
+      line+=" -- CRASH: $found"
+    else  # no input saved: the fuzzer itself failed (missing, bad option, killed)
+      failed=2
+      line+=" -- FAILED without a finding: $(tail -n 3 "$log" | tr '\n' ' ')"
+    fi
     grep -m3 -E 'ERROR: |runtime error|SUMMARY' "$log" >&2 || true
   fi
   echo "$line" | tee -a "$summary"

@@ -11,10 +11,12 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <string>
 #include <thread>
 
 #include <nlohmann/json.hpp>
@@ -536,15 +538,22 @@ TEST_F(Reliability, AFullDiskEndsTheRunCleanlyAndItResumesLater) {
   expect_same_run(ref, d);
 }
 
-// A real full file system: a small tmpfs (needs root, or is skipped). The run stops with ENOSPC
+// A real full file system: a small tmpfs (needs root, or is skipped; IKSPES_REQUIRE_TMPFS=1, set
+// by CI, makes the skip a failure, so that CI cannot pass without it). The run stops with ENOSPC
 // on whichever file is being written; after a remount with room, the resume ends like the
 // uninterrupted run.
 TEST_F(Reliability, ARealFullFileSystem) {
   const fs::path s = seeded("seeded");
   const fs::path mnt = dir_ / "mnt";
   fs::create_directories(mnt);
-  if (::mount("tmpfs", mnt.c_str(), "tmpfs", 0, "size=2m") != 0)
-    GTEST_SKIP() << "cannot mount a tmpfs here (" << std::strerror(errno) << ")";
+  if (::mount("tmpfs", mnt.c_str(), "tmpfs", 0, "size=2m") != 0) {
+    const std::string why = std::strerror(errno);
+    const char* require = std::getenv("IKSPES_REQUIRE_TMPFS");
+    if (require != nullptr && std::string(require) == "1")
+      FAIL() << "cannot mount a tmpfs here (" << why << "), and IKSPES_REQUIRE_TMPFS=1";
+    GTEST_SKIP() << "cannot mount a tmpfs here (" << why
+                 << "; IKSPES_REQUIRE_TMPFS=1 makes this a failure)";
+  }
   mounted_ = mnt.string();
   const fs::path d = mnt / "run";
   fs::create_directories(d);
