@@ -142,9 +142,9 @@ std::string sign_note(const FieldInfo& f) {
 // The stress arrays the stress view shows in MPa, from the registry: every derived scalar in Pa
 // (sigma1, sigma3, von Mises, ...), then the in-plane components of every stored tensor in Pa
 // (stress XX, YY, XY; ZZ is out of plane). Material strengths (stored scalars in Pa) are not
-// stresses and are left out. Component names are the files' (particles.hpp, Shape).
+// stresses and are left out. Component names are the files' (particles.hpp).
 nlohmann::json stress_fields() {
-  constexpr std::array<const char*, 3> kInPlane = {"XX", "YY", "XY"};
+  constexpr std::array<int, 3> kInPlane = {kXX, kYY, kXY};  // stored = written index
   nlohmann::json out = nlohmann::json::array();
   auto add = [&](const FieldInfo& f, const std::string& component) {
     std::string lower = component;
@@ -160,7 +160,7 @@ nlohmann::json stress_fields() {
     if (f.output && f.unit == "Pa" && f.derived && f.shape == Shape::Scalar) add(f, "");
   for (const FieldInfo& f : field_registry())
     if (f.output && f.unit == "Pa" && !f.derived && f.shape == Shape::SymTensor)
-      for (const char* c : kInPlane) add(f, c);
+      for (const int c : kInPlane) add(f, std::string(kTensorComponentNames[c]));
   return out;
 }
 

@@ -81,6 +81,15 @@ constexpr int written_components(Shape s) {
 // Component indices of a stored SymTensor.
 enum TensorComponent : int { kXX = 0, kYY = 1, kZZ = 2, kXY = 3 };
 
+// Written component names (ParaView's). Stored component c is written component c for every
+// shape (the extra written components are zero), so the stored tensor order xx yy zz xy is
+// ParaView's XX YY ZZ XY and only YZ, XZ are added.
+inline constexpr std::array<std::string_view, 3> kVectorComponentNames = {"X", "Y", "Z"};
+inline constexpr std::array<std::string_view, 6> kTensorComponentNames = {"XX", "YY", "ZZ",
+                                                                          "XY", "YZ", "XZ"};
+static_assert(kXX == 0 && kYY == 1 && kZZ == 2 && kXY == 3,
+              "stored tensor components must match the first four ParaView components");
+
 enum class Field : std::uint8_t {
   Position,
   Velocity,

@@ -93,14 +93,6 @@ class MessageCollector : public vtkCommand {
 // ---------------------------------------------------------------------------------------------
 // How registry fields map to VTK arrays
 
-// Written component names. Stored component c is written component c for every shape (the
-// extra written components are zero), so the stored tensor order xx yy zz xy is ParaView's
-// XX YY ZZ XY and only YZ, XZ are added.
-constexpr std::array<const char*, 3> kVectorNames = {"X", "Y", "Z"};
-constexpr std::array<const char*, 6> kTensorNames = {"XX", "YY", "ZZ", "XY", "YZ", "XZ"};
-static_assert(kXX == 0 && kYY == 1 && kZZ == 2 && kXY == 3,
-              "stored tensor components must match the first four ParaView components");
-
 int vtk_type(ValueType t) {
   switch (t) {
     case ValueType::Float64:
@@ -163,9 +155,11 @@ std::string vtk_type_name(int t) {
 
 void name_components(vtkAbstractArray* a, Shape shape) {
   if (shape == Shape::Vector)
-    for (int c = 0; c < 3; ++c) a->SetComponentName(c, kVectorNames[static_cast<std::size_t>(c)]);
+    for (int c = 0; c < 3; ++c)
+      a->SetComponentName(c, kVectorComponentNames[static_cast<std::size_t>(c)].data());
   if (shape == Shape::SymTensor)
-    for (int c = 0; c < 6; ++c) a->SetComponentName(c, kTensorNames[static_cast<std::size_t>(c)]);
+    for (int c = 0; c < 6; ++c)
+      a->SetComponentName(c, kTensorComponentNames[static_cast<std::size_t>(c)].data());
 }
 
 // Copies a field into a new VTK array with the written component count; components the data

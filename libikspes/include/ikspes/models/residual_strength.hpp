@@ -20,14 +20,11 @@ struct NoResidualStrength {
   FissureStress stress(double sxx, double syy, double sxy) const { return {sxx, syy, sxy}; }
 };
 
-struct FrictionalResidualStrength {
+// The frictional joint's law (stress(), sin_phi) with the residual friction angle.
+struct FrictionalResidualStrength : FrictionalJoint {
   static constexpr bool kKeepsMark = true;
-  double sin_phi = 0.0;
   static FrictionalResidualStrength from(const Scene& scene) {
-    return {std::sin(scene.solver.residual_friction_angle_deg * std::numbers::pi / 180.0)};
-  }
-  FissureStress stress(double sxx, double syy, double sxy) const {
-    return frictional_fissure_stress(sxx, syy, sxy, sin_phi);
+    return {{std::sin(scene.solver.residual_friction_angle_deg * std::numbers::pi / 180.0)}};
   }
 };
 
