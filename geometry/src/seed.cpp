@@ -545,9 +545,10 @@ namespace {
 
 // Per particle, besides the registry fields: the solver's per-step arrays (accelerations, rates,
 // velocity gradient, kernel correction, sigma/rho^2, artificial stress, marks, excavation ramps,
-// wall data: 28 doubles), the cell list (cell, order, sorted x and y, sort scratch: 28 bytes)
-// and the neighbour search's positions at the last build (2 doubles).
-constexpr double kSolverBytes = 28 * 8 + 28 + 2 * 8;
+// wall data: 28 doubles), the damage model's two failure indices (2 floats), the cell list
+// (cell, order, sorted x and y, sort scratch: 28 bytes) and the neighbour search's positions at
+// the last build (2 doubles).
+constexpr double kSolverBytes = 28 * 8 + 2 * 4 + 28 + 2 * 8;
 // The process before any particle (VTK, CGAL, OpenMP runtime), and slack.
 constexpr double kBaseBytes = 64e6;
 

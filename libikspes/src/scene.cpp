@@ -121,6 +121,7 @@ void read_material(Section s, Scene& sc) {
       s.number_or_auto("tensile_strength", "Pa", Range::positive()).value_or(m.ucs / 10.0);
   s.set_resolved("cohesion", m.cohesion);
   s.set_resolved("tensile_strength", m.tensile_strength);
+  m.fracture_energy = s.number("fracture_energy", 19.0, "J/m^2", Range::positive());
   s.finish();
 }
 
@@ -485,6 +486,51 @@ void read_hoek_brown(Section s, HoekBrownSpec& h) {
   s.finish();
 }
 
+// The total-Lagrangian option is an elastic solid from a stress-free initial state.
+void check_total_lagrangian(Section& s, const Scene& sc) {
+  const auto& v = sc.solver;
+  if (v.formulation != Formulation::TotalLagrangian) return;
+  {
+    const char* why = "\"total_lagrangian\" is for elastic specimens only: ";
+    if (sc.domain.kind != DomainKind::Specimen)
+      s.fail("formulation", std::string(why) + "needs domain.kind \"specimen\"");
+    if (v.fracture) s.fail("formulation", std::string(why) + "needs fracture.enabled false");
+    const auto& st = sc.in_situ;
+    if (st.sxx != 0.0 || st.syy != 0.0 || st.sxy != 0.0 || st.szz != 0.0)
+      s.fail("formulation", std::string(why) + "starts stress-free: needs in_situ_stress 0");
+    if (v.eos != EquationOfState::Linear)
+      s.fail("formulation", std::string(why) + "needs eos \"linear\"");
+    if (v.viscosity_alpha != 0.0 || v.viscosity_beta != 0.0)
+      s.fail("formulation", std::string(why) +
+                                "has no artificial viscosity: needs artificial_viscosity.alpha "
+                                "and .beta 0");
+    if (v.artificial_stress)
+      s.fail("formulation", std::string(why) +
+                                "needs artificial_stress.enabled false (it has "
+                                "no tensile instability to cure)");
+  }
+}
+
+// solver.fracture.damage (models/nonlocal_damage.hpp).
+void read_damage(Section s, Scene& sc) {
+  auto& d = sc.solver.damage;
+  const double dx = sc.discretisation.spacing;
+  d.length = s.number("length", 2.0, "m", Range::positive());
+  if (d.length < 1.5 * dx)
+    s.fail("length", "must be at least 1.5 particle spacings (" + fmt(1.5 * dx) +
+                         " m) for the average to hold more than the nearest neighbours, got " +
+                         fmt(d.length) + " (it regularises once it is 3 h or more)");
+  const Vec2 size = sc.domain.size;
+  if (d.length > 0.5 * std::min(size.x, size.y))
+    s.fail("length", "must be at most half the domain's smaller side (" +
+                         fmt(0.5 * std::min(size.x, size.y)) + " m), got " + fmt(d.length) +
+                         ": the default 2 m is a rock-mass length; give a specimen its own");
+  d.initiation = s.number("initiation", 0.4, "1", Range{0.0, 1.0, false, true});
+  d.hardening_exponent = s.number("hardening_exponent", 1.25, "1", Range::closed(1.0, 4.0));
+  d.shear_energy_ratio = s.number("shear_energy_ratio", 5.0, "1", Range::positive());
+  s.finish();
+}
+
 void read_solver(Section s, Scene& sc) {
   auto& v = sc.solver;
   const auto& m = sc.material;
@@ -519,6 +565,17 @@ void read_solver(Section s, Scene& sc) {
   {
     Section f = s.child("fracture");
     v.fracture = f.boolean("enabled", true);
+    check_total_lagrangian(s, sc);
+    v.fracture_model = f.choice<FractureModel>(
+        "model", FractureModel::Damage,
+        {{"damage", FractureModel::Damage}, {"article", FractureModel::Article}});
+    const bool damage = v.fracture_model == FractureModel::Damage;
+    // Read with fracture on, or when given (a scene's own section stays valid with
+    // fracture switched off by --set).
+    if (damage && (v.fracture || f.has("damage")))
+      read_damage(f.child("damage"), sc);
+    else if (f.has("damage"))
+      f.fail("damage", "is read with model \"damage\" only (model is \"article\")");
     v.criterion =
         f.choice<FailureCriterionKind>("criterion", FailureCriterionKind::MohrCoulomb,
                                        {{"mohr_coulomb", FailureCriterionKind::MohrCoulomb},
@@ -539,6 +596,12 @@ void read_solver(Section s, Scene& sc) {
       f.fail("residual",
              "\"frictional\" keeps failed particles in the rock; it excludes "
              "free_fragments");
+    if (damage && v.residual_frictional)
+      f.fail("residual", "is an option of model \"article\": the damage model's broken rock "
+                         "has its own friction (residual_friction_angle)");
+    if (damage && v.free_fragments)
+      f.fail("free_fragments", "is an option of model \"article\": damaged particles stay "
+                               "in the rock");
     f.finish();
   }
   v.neighbour_skin = s.number("neighbour_skin", 0.2, "1", Range{0.0, 2.0, false, false});
@@ -550,26 +613,6 @@ void read_solver(Section s, Scene& sc) {
   v.max_speed = s.number_or_auto("max_speed", "m/s", Range::positive()).value_or(0.1 * cp);
   s.set_resolved("max_speed", v.max_speed);
   v.threads = static_cast<int>(s.integer("threads", 0, "", 0, 4096));
-  if (v.formulation == Formulation::TotalLagrangian) {
-    // The total-Lagrangian option is an elastic solid from a stress-free initial state.
-    const char* why = "\"total_lagrangian\" is for elastic specimens only: ";
-    if (sc.domain.kind != DomainKind::Specimen)
-      s.fail("formulation", std::string(why) + "needs domain.kind \"specimen\"");
-    if (v.fracture) s.fail("formulation", std::string(why) + "needs fracture.enabled false");
-    const auto& st = sc.in_situ;
-    if (st.sxx != 0.0 || st.syy != 0.0 || st.sxy != 0.0 || st.szz != 0.0)
-      s.fail("formulation", std::string(why) + "starts stress-free: needs in_situ_stress 0");
-    if (v.eos != EquationOfState::Linear)
-      s.fail("formulation", std::string(why) + "needs eos \"linear\"");
-    if (v.viscosity_alpha != 0.0 || v.viscosity_beta != 0.0)
-      s.fail("formulation", std::string(why) +
-                                "has no artificial viscosity: needs artificial_viscosity.alpha "
-                                "and .beta 0");
-    if (v.artificial_stress)
-      s.fail("formulation", std::string(why) +
-                                "needs artificial_stress.enabled false (it has "
-                                "no tensile instability to cure)");
-  }
   s.finish();
 }
 

@@ -190,7 +190,7 @@ TEST(SolverFracture, ABrokenParticleNeitherSendsNorReceives) {
 TEST(SolverFracture, TensionBreaksParticlesAndCountsThem) {
   // A block pulled in tension beyond sigma_t everywhere: every intact particle fails in
   // tension at the first step; failures are recorded with mode and step, and they stop moving.
-  const Scene sc = scene_for(1.0, 20.0);
+  const Scene sc = scene_for(1.0, 20.0, {"solver.fracture.model=article"});
   Solver s(sc, block(10, 1.0, 3, 20e6, 0, 0, 4e6));
   s.step();
   const auto& p = s.particles();

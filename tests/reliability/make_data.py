@@ -67,6 +67,7 @@ def particle_arrays():
         ("cohesion", "Float64", 1, [coh] * n),
         ("internal_energy", "Float64", 1, [0.0] * n),
         ("tunnel", "Int32", 1, tunnel),
+        ("damage", "Float64", 1, [0.0] * n),
     ]
     points = []
     for x, y, _ in pts:

@@ -127,10 +127,15 @@ TEST(SolverStages, ExcavationSequenceOpensTheNamedTunnels) {
   for (std::size_t i = 0; i < p.size(); ++i) EXPECT_NE(p.state(i), ParticleState::Tunnel);
 }
 
+// Both fracture models; the damage model's rock is weakened (ucs 40 MPa) so that it breaks.
 TEST(SolverDeterminism, FissuredRunWithFractureIsIdenticalForOneAndTwoThreads) {
+  for (const char* model : {"article", "damage"}) {
+  SCOPED_TRACE(model);
+  const bool damage = std::string(model) == "damage";
   const Scene sc = default_scene(
       {"domain.size=[30,30]", "discretisation.spacing=0.5", "tunnels.0.diameter=5",
-       "fissures.count=6", "fissures.length_mean=6",
+       "fissures.count=6", "fissures.length_mean=6", std::string("solver.fracture.model=") + model,
+       damage ? "material.ucs=40e6" : "material.ucs=155e6",
        R"(stages=[{"kind":"balance","name":"b","steps":150},{"kind":"excavate","name":"e"},{"kind":"run","name":"r","steps":250}])"});
   const Particles start = seed(sc);
   auto run = [&](int threads) {
@@ -146,6 +151,7 @@ TEST(SolverDeterminism, FissuredRunWithFractureIsIdenticalForOneAndTwoThreads) {
   EXPECT_GT(f1, 0u);
   EXPECT_EQ(f1, f2);
   EXPECT_TRUE(one == two);
+  }
 }
 
 // stages[].fissure_opening: the fissure particles' mark goes 1 -> 0 over the opening's steps,
@@ -231,6 +237,7 @@ TEST(SolverFissures, FrictionalFissuresStartAtRestAndSlipAtTheirLimit) {
 
   std::vector<std::string> open = base;
   open.push_back("fissures.behaviour=open");
+  open.push_back("solver.fracture.model=article");
   const Scene so = default_scene(open);
   Solver o(so, seed(so));
   const auto ro = o.run();
@@ -248,6 +255,7 @@ TEST(SolverFracture, ResidualFrictionalStrengthKeepsFailedParticlesInTheRock) {
       "tunnels.0.diameter=5",
       "fissures.count=0",
       "material.ucs=100e6",
+      "solver.fracture.model=article",
       "solver.fracture.residual=frictional",
       "solver.fracture.residual_friction_angle=25",
       R"(stages=[{"kind":"balance","name":"b","steps":100},{"kind":"excavate","name":"e"},{"kind":"run","name":"r","steps":400}])"};

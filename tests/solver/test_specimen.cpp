@@ -34,6 +34,7 @@ const char* kSpecimen = R"({"domain": {"kind": "specimen", "origin": [0, 0], "si
                  {"name": "top", "kind": "velocity", "region": [-1, 0.034, 1, 1],
                   "velocity": ["free", -0.5], "ramp_time": 1e-5},
                  {"name": "mid", "kind": "free", "region": [-1, 0.019, 1, 0.021]}],
+  "solver": {"fracture": {"damage": {"length": 0.006}}},
   "stages": [{"kind": "run", "name": "load", "steps": 200, "damping": {"kind": "none"}}]})";
 
 // Runs the plate scene's stages; per history row: time, the tip's mean y displacement (region

@@ -107,6 +107,7 @@ enum class Field : std::uint8_t {
   Cohesion,
   InternalEnergy,
   Tunnel,
+  Damage,
   // Derived fields: computed from the state for output (compute_derived), never read back.
   Pressure,
   Sigma1,

@@ -60,6 +60,9 @@ struct MaterialSpec {
   double friction_angle_deg = 40.0;  // phi [deg]
   double cohesion = 0.0;             // c [Pa] (resolved)
   double tensile_strength = 0.0;     // sigma_t [Pa] (resolved)
+  // G_f [J/m^2]: mode I fracture energy, from K_IC = 1 MPa sqrt(m) (SPEC §8) by
+  // G_f = K_IC^2 (1 - nu^2) / E. Read by the damage model (models/nonlocal_damage.hpp).
+  double fracture_energy = 19.0;
   double bulk_modulus() const { return youngs_modulus / (3.0 * (1.0 - 2.0 * poisson_ratio)); }
   double shear_modulus() const { return youngs_modulus / (2.0 * (1.0 + poisson_ratio)); }
 };
@@ -157,6 +160,19 @@ struct HoekBrownSpec {
 };
 enum class Formulation { UpdatedLagrangian, TotalLagrangian };
 
+// What failure is (solver.fracture.model): the regularised damage model (SPEC §8, the default,
+// models/nonlocal_damage.hpp), or the article's instantaneous drop (SPEC §2: mark 0, or the
+// frictional residual strength).
+enum class FractureModel { Damage, Article };
+
+// solver.fracture.damage (models/nonlocal_damage.hpp).
+struct DamageSpec {
+  double length = 2.0;              // l: averaging radius and band width [m]
+  double initiation = 0.4;          // crack initiation in compression, ratio of the peak [1]
+  double hardening_exponent = 1.25;  // n of the pre-peak branch [1]
+  double shear_energy_ratio = 5.0;  // G_II / G_I [1]
+};
+
 struct SolverSpec {
   EquationOfState eos = EquationOfState::Linear;
   // updated Lagrangian (SPEC §1, the default), or total Lagrangian (ours, elastic specimens only:
@@ -173,13 +189,16 @@ struct SolverSpec {
   double artificial_stress_epsilon = 0.3;
   double artificial_stress_exponent = 4.0;
   bool fracture = true;
+  FractureModel fracture_model = FractureModel::Damage;
+  DamageSpec damage;  // read with fracture_model Damage only
   FailureCriterionKind criterion = FailureCriterionKind::MohrCoulomb;
   HoekBrownSpec hoek_brown;        // read with criterion hoek_brown only
   MarkMode mark = MarkMode::Pair;  // xi_ij = xi_i xi_j, or the article's literal xi_i
   bool free_fragments = false;     // failed particles keep moving (default: frozen)
-  // Residual strength of a failed particle: none (SPEC §2: mark 0, it carries nothing), or a
-  // frictional one: it keeps mark 1 and its stress is held to cohesionless Mohr-Coulomb with
-  // this friction angle, without tension (frictional_fissure_stress), like a frictional fissure.
+  // Residual strength of a failed particle (model Article): none (SPEC §2: mark 0, it carries
+  // nothing), or a frictional one: it keeps mark 1 and its stress is held to cohesionless
+  // Mohr-Coulomb with this friction angle, without tension (frictional_fissure_stress), like a
+  // frictional fissure. The damage model's broken rock has the same friction angle.
   bool residual_frictional = false;
   double residual_friction_angle_deg = 30.0;
   double neighbour_skin = 0.2;  // Verlet skin in units of dx

@@ -53,6 +53,11 @@ decltype(auto) with_residual_strength(const Scene& s, F&& f) {
   return f(std::type_identity<NoResidualStrength>{});
 }
 
+// The damage model runs (the stress update degrades, the fracture check evolves the damage).
+inline bool damage_model(const Scene& s) {
+  return s.solver.fracture && s.solver.fracture_model == FractureModel::Damage;
+}
+
 // No damping: the force as it is.
 struct NoDamping {
   double force(double f, double /*v*/) const { return f; }

@@ -198,6 +198,7 @@ void check_fracture(Solver::State& s) {
 }  // namespace
 
 void select_fracture(Solver::State& s) {
+  if (damage_model(s.scene)) return select_damage(s);
   with_failure_criterion(s.scene, [&]<typename Criterion>(std::type_identity<Criterion>) {
     with_residual_strength(s.scene, [&]<typename Residual>(std::type_identity<Residual>) {
       s.check_fracture = &check_fracture<Criterion, Residual>;

@@ -22,7 +22,7 @@ ModelSet derive_models(const Scene& scene) {
           MohrCoulomb::from(scene),        HoekBrown::from(scene),
           FrictionalJoint::from(scene),    OpenFissure::from(scene),
           NoResidualStrength::from(scene), FrictionalResidualStrength::from(scene),
-          MonaghanGray::from(scene, w_dx)};
+          MonaghanGray::from(scene, w_dx), NonlocalDamage::from(scene)};
 }
 
 // The constants of the material and the method.
@@ -59,6 +59,7 @@ void set_views(Solver::State& s) {
   s.szz = p.real(Field::Stress, kZZ), s.sxy = p.real(Field::Stress, kXY);
   s.rho = p.real(Field::Density), s.m = p.real(Field::Mass), s.xi = p.real(Field::Mark);
   s.e = p.real(Field::InternalEnergy);
+  s.damage = p.real(Field::Damage);
   s.state = p.uint8(Field::State), s.mode = p.uint8(Field::FailureMode);
   s.fstep = p.int32(Field::FailureStep), s.tunnel = p.int32(Field::Tunnel);
   s.ucs = p.real(Field::Ucs), s.sigt = p.real(Field::TensileStrength);
@@ -78,6 +79,10 @@ void allocate(Solver::State& s) {
   }
   if (sol.artificial_stress)
     for (auto* v : {&s.rxx, &s.ryy, &s.rxy}) v->assign(n, 0.0);
+  if (sol.fracture && sol.fracture_model == FractureModel::Damage) {
+    s.index_t.assign(n, 0.0f);
+    s.index_s.assign(n, 0.0f);
+  }
   s.held.assign(n, 0);
   s.failed_now.assign(n, 0);
   s.isolated.assign(n, 0);

@@ -16,6 +16,7 @@
 #include "ikspes/models/linear_eos.hpp"
 #include "ikspes/models/mie_gruneisen.hpp"
 #include "ikspes/models/mohr_coulomb.hpp"
+#include "ikspes/models/nonlocal_damage.hpp"
 #include "ikspes/models/monaghan_gray.hpp"
 #include "ikspes/models/residual_strength.hpp"
 #include "ikspes/neighbours.hpp"
@@ -29,7 +30,7 @@ using Index = std::uint32_t;
 // phases read the one they were instantiated for with std::get.
 using ModelSet =
     std::tuple<LinearEos, MieGruneisen, MohrCoulomb, HoekBrown, FrictionalJoint, OpenFissure,
-               NoResidualStrength, FrictionalResidualStrength, MonaghanGray>;
+               NoResidualStrength, FrictionalResidualStrength, MonaghanGray, NonlocalDamage>;
 
 struct Solver::State : SolverPersistent {
   using Phase = void (*)(State&);
@@ -46,7 +47,7 @@ struct Solver::State : SolverPersistent {
   int threads = 1;           // of every parallel region (solver.threads, or OpenMP's default)
 
   // Views of the particle fields (stable: Particles is not resized while the solver runs).
-  std::span<double> x, y, vx, vy, ux, uy, sxx, syy, szz, sxy, rho, m, xi, e;
+  std::span<double> x, y, vx, vy, ux, uy, sxx, syy, szz, sxy, rho, m, xi, e, damage;
   std::span<std::uint8_t> state, mode;
   std::span<std::int32_t> fstep, tunnel;
   std::span<const double> ucs, sigt, coh;
@@ -62,6 +63,15 @@ struct Solver::State : SolverPersistent {
   std::vector<double> gf;
   std::vector<double> vol;  // m / rho of each particle at the start of the step
   std::vector<std::uint8_t> held, failed_now;
+  // The damage model (damage.cpp): each particle's failure indices of the step (tensile, shear;
+  // float: they are averaged, not integrated), and the coarse grid of the nonlocal average.
+  std::vector<float> index_t, index_s;
+  struct DamageGrid {
+    double x0 = 0, y0 = 0, cell = 1;
+    int nx = 0, ny = 0;
+    std::vector<Index> start, members;  // counting sort: cell c holds members[start[c], start[c+1])
+    std::vector<std::uint8_t> hot;      // a cell holding a particle past its onset
+  } damage_grid;
   std::vector<Index> active;    // particles that are integrated: not held, receive forces
   std::vector<Index> drifting;  // free fragments: failed, still moving
   NeighbourSearch nbr;
@@ -134,6 +144,7 @@ namespace detail {
 void select_updated_lagrangian(Solver::State& s);
 void select_total_lagrangian(Solver::State& s);
 void select_fracture(Solver::State& s);
+void select_damage(Solver::State& s);  // the damage model's fracture check (damage.cpp)
 // Mean inward radial displacement of the wall of the tunnels opened last (stages.cpp).
 double wall_convergence(const Solver::State& s);
 }  // namespace detail

@@ -150,12 +150,15 @@ void forces_loop(Solver::State& s) {
 
 // Continuity (eq. 5), the Jaumann deviatoric update (eq. 3-4) and the equation of state; then a
 // closed joint's or a failed particle's stress law (models/frictional_joint.hpp,
-// models/residual_strength.hpp).
-template <typename Eos, typename Joint, typename Residual>
+// models/residual_strength.hpp). With the damage model the update is of the effective stress,
+// recovered from the stored (actual) one and degraded again with the particle's damage
+// (models/nonlocal_damage.hpp); the damage itself evolves in the fracture check (damage.cpp).
+template <typename Eos, typename Joint, typename Residual, bool Damage>
 void update_stress(Solver::State& s) {
   const Eos& eos = std::get<Eos>(s.models);
   const Joint& joint_law = std::get<Joint>(s.models);
   const Residual& residual = std::get<Residual>(s.models);
+  const NonlocalDamage& dmg = std::get<NonlocalDamage>(s.models);
   constexpr bool energy = Eos::kEnergy;
   const auto n = static_cast<std::ptrdiff_t>(s.active.size());
   const double g2 = 2.0 * s.G;
@@ -166,6 +169,12 @@ void update_stress(Solver::State& s) {
     s.rho[i] += s.dt * s.drho[i];   // continuity (eq. 5)
     const double p_old = -(s.sxx[i] + s.syy[i] + s.szz[i]) / 3.0;
     double Sxx = s.sxx[i] + p_old, Syy = s.syy[i] + p_old, Szz = s.szz[i] + p_old, Sxy = s.sxy[i];
+    const double D = Damage ? s.damage[i] : 0.0;
+    if (Damage && D > 0.0) {  // the effective deviator of the stored one
+      const double rec = dmg.recovery(D, p_old >= 0.0 ? p_old : p_old / (1.0 - D),
+                                    von_mises(Sxx, Syy, Szz, Sxy));
+      Sxx *= rec, Syy *= rec, Szz *= rec, Sxy *= rec;
+    }
     const double exx = s.lxx[i], eyy = s.lyy[i], exy = 0.5 * (s.lxy[i] + s.lyx[i]);
     const double w = 0.5 * (s.lxy[i] - s.lyx[i]);  // spin Omega_xy
     const double tr3 = (exx + eyy) / 3.0;          // plane strain: eps_zz rate = 0
@@ -176,7 +185,12 @@ void update_stress(Solver::State& s) {
     const double dSzz = g2 * (-tr3);
     const double dSxy = g2 * exy + w * (Syy - Sxx);
     Sxx += s.dt * dSxx, Syy += s.dt * dSyy, Szz += s.dt * dSzz, Sxy += s.dt * dSxy;
-    const double pnew = eos.pressure(s.rho[i], energy ? s.e[i] : 0.0);
+    double pnew = eos.pressure(s.rho[i], energy ? s.e[i] : 0.0);
+    if (Damage && D > 0.0) {  // degraded again: cohesion and tension lost, friction kept
+      const double lam = dmg.deviator_factor(D, pnew, von_mises(Sxx, Syy, Szz, Sxy));
+      Sxx *= lam, Syy *= lam, Szz *= lam, Sxy *= lam;
+      pnew = NonlocalDamage::pressure(D, pnew);
+    }
     s.sxx[i] = Sxx - pnew, s.syy[i] = Syy - pnew, s.szz[i] = Szz - pnew, s.sxy[i] = Sxy;
     const auto st = static_cast<ParticleState>(s.state[i]);
     const bool joint = Joint::kLimitsStress && st == ParticleState::Fissure;
@@ -241,7 +255,10 @@ void select_updated_lagrangian(Solver::State& s) {
   with_equation_of_state(s.scene, [&]<typename Eos>(std::type_identity<Eos>) {
     with_joint(s.scene, [&]<typename Joint>(std::type_identity<Joint>) {
       with_residual_strength(s.scene, [&]<typename Residual>(std::type_identity<Residual>) {
-        s.update_stress = &update_stress<Eos, Joint, Residual>;
+        if (damage_model(s.scene))
+          s.update_stress = &update_stress<Eos, Joint, Residual, true>;
+        else
+          s.update_stress = &update_stress<Eos, Joint, Residual, false>;
       });
     });
   });
