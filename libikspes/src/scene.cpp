@@ -597,11 +597,13 @@ void read_solver(Section s, Scene& sc) {
              "\"frictional\" keeps failed particles in the rock; it excludes "
              "free_fragments");
     if (damage && v.residual_frictional)
-      f.fail("residual", "is an option of model \"article\": the damage model's broken rock "
-                         "has its own friction (residual_friction_angle)");
+      f.fail("residual",
+             "is an option of model \"article\": the damage model's broken rock "
+             "has its own friction (residual_friction_angle)");
     if (damage && v.free_fragments)
-      f.fail("free_fragments", "is an option of model \"article\": damaged particles stay "
-                               "in the rock");
+      f.fail("free_fragments",
+             "is an option of model \"article\": damaged particles stay "
+             "in the rock");
     f.finish();
   }
   v.neighbour_skin = s.number("neighbour_skin", 0.2, "1", Range{0.0, 2.0, false, false});

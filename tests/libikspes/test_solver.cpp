@@ -8,6 +8,7 @@
 #include <numbers>
 
 #include "ikspes/kernel.hpp"
+#include "ikspes/models/nonlocal_damage.hpp"
 #include "ikspes/solver.hpp"
 
 using namespace ikspes;
@@ -445,4 +446,63 @@ TEST(SolverProfile, CountsStepsAndTimesEveryPhase) {
   for (double t : {p.neighbours, p.stress, p.fracture, p.output}) EXPECT_GE(t, 0.0);
   EXPECT_DOUBLE_EQ(p.total(), p.integrate + p.neighbours + p.rates + p.stress + p.fracture +
                                   p.forces + p.output);
+}
+
+// The damage model (models/nonlocal_damage.hpp) on a free block pulled apart by an expanding
+// velocity field (no boundary, no damping): the rock damages and breaks, each particle's damage
+// never decreases and stays in [0, 1), broken particles stay in the rock (mark 1), and the total
+// momentum stays at round-off through the fracture (the pair forces stay antisymmetric).
+TEST(SolverDamage, MonotoneBoundedDamageAndMomentumThroughFracture) {
+  const Scene sc = scene_for(1.0, 20.0);
+  ASSERT_EQ(sc.solver.fracture_model, FractureModel::Damage);
+  Particles start = block(10, 1.0, 0, 0, 0, 0, 0);
+  double scale = 0.0;  // sum of m |v|
+  for (std::size_t i = 0; i < start.size(); ++i) {
+    const double x = start.real(Field::Position, 0)[i], y = start.real(Field::Position, 1)[i];
+    start.real(Field::Velocity, 0)[i] = 0.5 * x;  // 0.5 /s: tension grows uniformly
+    start.real(Field::Velocity, 1)[i] = 0.5 * y;
+    scale += start.real(Field::Mass)[i] * 0.5 * std::hypot(x, y);
+  }
+  Solver s(sc, start);
+  const auto& p = s.particles();
+  std::vector<double> last(p.size(), 0.0);
+  double max_drift = 0.0;
+  for (int k = 0; k < 150; ++k) {
+    s.step();
+    const auto d = p.real(Field::Damage);
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      ASSERT_GE(d[i], last[i]) << "particle " << i << " step " << k;
+      ASSERT_GE(d[i], 0.0);
+      ASSERT_LT(d[i], 1.0);
+      last[i] = d[i];
+    }
+    double px = 0.0, py = 0.0;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      px += p.real(Field::Mass)[i] * p.real(Field::Velocity, 0)[i];
+      py += p.real(Field::Mass)[i] * p.real(Field::Velocity, 1)[i];
+    }
+    max_drift = std::max(max_drift, std::hypot(px, py));
+  }
+  EXPECT_GT(s.tensile_failures(), 0u);
+  EXPECT_EQ(s.shear_failures() + s.tensile_failures(),
+            p.count(ParticleState::TensileFailed) + p.count(ParticleState::ShearFailed));
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    EXPECT_EQ(p.real(Field::Mark)[i], 1.0);  // broken rock stays in the rock
+    if (p.state(i) == ParticleState::TensileFailed) {
+      EXPECT_GE(p.real(Field::Damage)[i], kFailedDamage);
+      EXPECT_EQ(p.int32(Field::FailureStep)[i] > 0, true);
+    }
+  }
+  EXPECT_LT(max_drift, 1e-12 * scale);
+}
+
+// The damage model keeps the in-situ start an exact rest state: no particle damages at the
+// article's in-situ stress (below the crack-initiation threshold everywhere).
+TEST(SolverDamage, InSituStateDoesNotDamage) {
+  const Scene sc = scene_for(1.0, 20.0);
+  const auto& st = sc.in_situ;
+  Solver s(sc, block(20, 1.0, 3, st.sxx, st.syy, st.sxy, st.szz));
+  for (int k = 0; k < 200; ++k) s.step();
+  const auto d = s.particles().real(Field::Damage);
+  EXPECT_EQ(*std::max_element(d.begin(), d.end()), 0.0);
 }

@@ -12,7 +12,9 @@ using namespace ikspes;
 
 namespace {
 
-NonlocalDamage default_damage() { return NonlocalDamage::from(default_scene()); }
+NonlocalDamage default_damage() {
+  return NonlocalDamage::from(default_scene());
+}
 
 }  // namespace
 
@@ -68,7 +70,8 @@ TEST(NonlocalDamage, SofteningDissipatesTheFractureEnergyOverTheBand) {
   const DamageCurve c = d.tensile_curve(s);
   double integral = 0.0;  // of h over f from the peak, by the midpoint rule
   const double df = 1e-4;
-  for (double f = c.peak; f < c.peak + 60 * c.softening; f += df) integral += c.stress(f + df / 2) * df;
+  for (double f = c.peak; f < c.peak + 60 * c.softening; f += df)
+    integral += c.stress(f + df / 2) * df;
   const double energy = 1.5 * s.tensile * s.tensile / sc.material.youngs_modulus * integral;
   EXPECT_NEAR(energy, 2000.0, 2000.0 * 1e-4);
   // Shear: the shear energy over the uniaxial strength.

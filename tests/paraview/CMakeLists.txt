@@ -27,9 +27,11 @@ function(ikspes_paraview_case name failures fissures)
     FIXTURES_REQUIRED pv_${name} TIMEOUT 150)
 endfunction()
 
-ikspes_paraview_case(fracture yes yes)
+# The fracture cases use the article's model: its small run has tensile and shear failures to
+# draw (the damage model's small run damages without failing).
+ikspes_paraview_case(fracture yes yes --set solver.fracture.model=article)
 ikspes_paraview_case(nofracture no yes --set solver.fracture.enabled=false)
-ikspes_paraview_case(nofissures yes no --set fissures.count=0)
+ikspes_paraview_case(nofissures yes no --set fissures.count=0 --set solver.fracture.model=article)
 
 # The tool's errors: a folder that is not a run, bad usage, and --help with an example.
 add_test(NAME paraview.pvstate_usage

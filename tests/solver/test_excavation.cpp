@@ -130,27 +130,28 @@ TEST(SolverStages, ExcavationSequenceOpensTheNamedTunnels) {
 // Both fracture models; the damage model's rock is weakened (ucs 40 MPa) so that it breaks.
 TEST(SolverDeterminism, FissuredRunWithFractureIsIdenticalForOneAndTwoThreads) {
   for (const char* model : {"article", "damage"}) {
-  SCOPED_TRACE(model);
-  const bool damage = std::string(model) == "damage";
-  const Scene sc = default_scene(
-      {"domain.size=[30,30]", "discretisation.spacing=0.5", "tunnels.0.diameter=5",
-       "fissures.count=6", "fissures.length_mean=6", std::string("solver.fracture.model=") + model,
-       damage ? "material.ucs=40e6" : "material.ucs=155e6",
-       R"(stages=[{"kind":"balance","name":"b","steps":150},{"kind":"excavate","name":"e"},{"kind":"run","name":"r","steps":250}])"});
-  const Particles start = seed(sc);
-  auto run = [&](int threads) {
-    omp_set_num_threads(threads);
-    Solver s(sc, start);
-    s.run();
-    return std::make_pair(s.particles(), s.tensile_failures() + s.shear_failures());
-  };
-  const int before = omp_get_max_threads();
-  const auto [one, f1] = run(1);
-  const auto [two, f2] = run(2);
-  omp_set_num_threads(before);
-  EXPECT_GT(f1, 0u);
-  EXPECT_EQ(f1, f2);
-  EXPECT_TRUE(one == two);
+    SCOPED_TRACE(model);
+    const bool damage = std::string(model) == "damage";
+    const Scene sc = default_scene(
+        {"domain.size=[30,30]", "discretisation.spacing=0.5", "tunnels.0.diameter=5",
+         "fissures.count=6", "fissures.length_mean=6",
+         std::string("solver.fracture.model=") + model,
+         damage ? "material.ucs=40e6" : "material.ucs=155e6",
+         R"(stages=[{"kind":"balance","name":"b","steps":150},{"kind":"excavate","name":"e"},{"kind":"run","name":"r","steps":250}])"});
+    const Particles start = seed(sc);
+    auto run = [&](int threads) {
+      omp_set_num_threads(threads);
+      Solver s(sc, start);
+      s.run();
+      return std::make_pair(s.particles(), s.tensile_failures() + s.shear_failures());
+    };
+    const int before = omp_get_max_threads();
+    const auto [one, f1] = run(1);
+    const auto [two, f2] = run(2);
+    omp_set_num_threads(before);
+    EXPECT_GT(f1, 0u);
+    EXPECT_EQ(f1, f2);
+    EXPECT_TRUE(one == two);
   }
 }
 

@@ -309,17 +309,19 @@ TEST(StabilityFarField, HydrostaticFollowsKirsch) {
 // ---- 5. Fracture on: the failure counts settle after the excavation -------------------------
 
 TEST(StabilityFracture, FailureCountsStopGrowingAfterTheExcavation) {
-  // The base case (default scene) scaled down: a 40 m model at dx = 1 m around the 12.4 m
-  // tunnel, 4 fissures of 9 m, Weibull strengths, fracture on; a short balance, the sudden
-  // excavation, then 3000 steps of local damping. Both fissure behaviours: the default
-  // frictional joints (the balance is at rest at once, and nothing fails before the excavation)
-  // and the article's open slits (they break rock at their tips during the balance).
+  // The article's fracture model (SPEC §2) on the base case (default scene) scaled down: a 40 m
+  // model at dx = 1 m around the 12.4 m tunnel, 4 fissures of 9 m, Weibull strengths, fracture on;
+  // a short balance, the sudden excavation, then 3000 steps of local damping. Both fissure
+  // behaviours: the default frictional joints (the balance is at rest at once, and nothing fails
+  // before the excavation) and the article's open slits (they break rock at their tips during the
+  // balance).
   for (const char* behaviour : {"frictional", "open"}) {
     SCOPED_TRACE(behaviour);
     const bool open = std::string(behaviour) == "open";
     const Scene sc = default_scene(
         {"domain.size=[40,40]", "discretisation.spacing=1", "fissures.count=4",
-         std::string("fissures.behaviour=") + behaviour, "output.history_every=100",
+         "solver.fracture.model=article", std::string("fissures.behaviour=") + behaviour,
+         "output.history_every=100",
          R"(stages=[{"kind":"balance","name":"balance","steps":1000},{"kind":"excavate","name":"exc"},)"
          R"({"kind":"run","name":"run","steps":3000}])"});
     Solver s(sc, seed(sc));

@@ -167,10 +167,10 @@ enum class FractureModel { Damage, Article };
 
 // solver.fracture.damage (models/nonlocal_damage.hpp).
 struct DamageSpec {
-  double length = 2.0;              // l: averaging radius and band width [m]
-  double initiation = 0.4;          // crack initiation in compression, ratio of the peak [1]
+  double length = 2.0;               // l: averaging radius and band width [m]
+  double initiation = 0.4;           // crack initiation in compression, ratio of the peak [1]
   double hardening_exponent = 1.25;  // n of the pre-peak branch [1]
-  double shear_energy_ratio = 5.0;  // G_II / G_I [1]
+  double shear_energy_ratio = 5.0;   // G_II / G_I [1]
 };
 
 struct SolverSpec {

@@ -12,8 +12,6 @@
 // fixed order (cells, then members by index).
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 
 #include "models.hpp"
 
@@ -136,8 +134,8 @@ void grow_damage(Solver::State& s) {
     s.sxx[i] = a.xx, s.syy[i] = a.yy, s.szz[i] = a.zz, s.sxy[i] = a.xy;
     s.damage[i] = d_new;
     if (d_new >= kFailedDamage && s.state[i] == static_cast<std::uint8_t>(ParticleState::Intact)) {
-      s.failed_now[i] = static_cast<std::uint8_t>(dt_ >= ds_ ? FailureMode::Tensile
-                                                             : FailureMode::Shear);
+      s.failed_now[i] =
+          static_cast<std::uint8_t>(dt_ >= ds_ ? FailureMode::Tensile : FailureMode::Shear);
       failures += 1;
     }
   }
@@ -156,14 +154,7 @@ void grow_damage(Solver::State& s) {
 
 template <typename Criterion>
 void check_damage(Solver::State& s) {
-  const bool hot = compute_indices<Criterion>(s);
-  if (std::getenv("IKSPES_DDEBUG") && s.step % 100 == 0) {
-    float mt = 0, ms = 0;
-    for (std::size_t i = 0; i < s.p.size(); ++i) mt = std::max(mt, s.index_t[i]), ms = std::max(ms, s.index_s[i]);
-    double md = 0; for (std::size_t i = 0; i < s.p.size(); ++i) md = std::max(md, s.damage[i]);
-    std::fprintf(stderr, "step %ld hot %d max ft %g fs %g D %g\n", (long)s.step, hot, mt, ms, md);
-  }
-  if (!hot) return;
+  if (!compute_indices<Criterion>(s)) return;
   build_grid(s);
   grow_damage(s);
 }

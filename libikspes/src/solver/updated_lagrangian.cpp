@@ -171,8 +171,8 @@ void update_stress(Solver::State& s) {
     double Sxx = s.sxx[i] + p_old, Syy = s.syy[i] + p_old, Szz = s.szz[i] + p_old, Sxy = s.sxy[i];
     const double D = Damage ? s.damage[i] : 0.0;
     if (Damage && D > 0.0) {  // the effective deviator of the stored one
-      const double rec = dmg.recovery(D, p_old >= 0.0 ? p_old : p_old / (1.0 - D),
-                                    von_mises(Sxx, Syy, Szz, Sxy));
+      const double rec =
+          dmg.recovery(D, p_old >= 0.0 ? p_old : p_old / (1.0 - D), von_mises(Sxx, Syy, Szz, Sxy));
       Sxx *= rec, Syy *= rec, Szz *= rec, Sxy *= rec;
     }
     const double exx = s.lxx[i], eyy = s.lyy[i], exy = 0.5 * (s.lxy[i] + s.lyx[i]);

@@ -76,9 +76,9 @@ inline FailureIndex failure_index(const HoekBrown& hb, const InPlanePrincipal& p
 
 // One mode's curve h(f) (above) and its damage.
 struct DamageCurve {
-  double onset = 1.0;     // c
-  double peak = 1.0;      // f_p
-  double exponent = 1.0;  // n
+  double onset = 1.0;      // c
+  double peak = 1.0;       // f_p
+  double exponent = 1.0;   // n
   double softening = 1.0;  // f_s
 
   static DamageCurve make(double onset, double exponent, double softening) {
@@ -96,17 +96,18 @@ struct DamageCurve {
 };
 
 struct NonlocalDamage {
-  double length = 2.0;          // l: the averaging radius and the band width [m]
-  double onset = 0.4;           // c in compression
-  double exponent = 1.25;       // n
-  double youngs = 50.59e9;      // E [Pa]
+  double length = 2.0;           // l: the averaging radius and the band width [m]
+  double onset = 0.4;            // c in compression
+  double exponent = 1.25;        // n
+  double youngs = 50.59e9;       // E [Pa]
   double tensile_energy = 19.0;  // G_f [J/m^2]
   double shear_energy = 190.0;   // [J/m^2]
-  double friction = 0.0;        // M
+  double friction = 0.0;         // M
 
   static NonlocalDamage from(const Scene& scene) {
     const auto& d = scene.solver.damage;
-    const double sin_r = std::sin(scene.solver.residual_friction_angle_deg * std::numbers::pi / 180);
+    const double sin_r =
+        std::sin(scene.solver.residual_friction_angle_deg * std::numbers::pi / 180);
     return {d.length,
             d.initiation,
             d.hardening_exponent,
@@ -165,11 +166,11 @@ struct NonlocalDamage {
   PlaneStress actual(const PlaneStress& e, double damage) const {
     if (damage <= 0.0) return e;
     const double pe = -(e.xx + e.yy + e.zz) / 3.0;
-    const double lam = deviator_factor(damage, pe, von_mises(e.xx + pe, e.yy + pe, e.zz + pe, e.xy));
+    const double lam =
+        deviator_factor(damage, pe, von_mises(e.xx + pe, e.yy + pe, e.zz + pe, e.xy));
     const double p = pressure(damage, pe);
     return {lam * (e.xx + pe) - p, lam * (e.yy + pe) - p, lam * (e.zz + pe) - p, lam * e.xy};
   }
 };
-
 
 }  // namespace ikspes
