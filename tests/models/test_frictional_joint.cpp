@@ -57,9 +57,9 @@ TEST(FrictionalJoint, FromTheScene) {
 TEST(ResidualStrength, TheTwoLaws) {
   EXPECT_FALSE(NoResidualStrength::kKeepsMark);
   EXPECT_TRUE(FrictionalResidualStrength::kKeepsMark);
-  const Scene sc = default_scene(
-      {"solver.fracture.model=article", "solver.fracture.residual=frictional",
-       "solver.fracture.residual_friction_angle=30"});
+  const Scene sc =
+      default_scene({"solver.fracture.model=article", "solver.fracture.residual=frictional",
+                     "solver.fracture.residual_friction_angle=30"});
   const FrictionalResidualStrength r = FrictionalResidualStrength::from(sc);
   EXPECT_NEAR(r.sin_phi, 0.5, 1e-15);
   const FissureStress f = r.stress(-10, -50, 0);  // centre -30, radius 20 > 15: slips to 15
