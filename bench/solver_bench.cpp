@@ -128,8 +128,9 @@ int main(int argc, char** argv) {
     const char* name;
     std::vector<std::string> sets;
   };
-  std::vector<Variant> variants = {{"default (fracture, viscosity)", {}}};
+  std::vector<Variant> variants = {{"default (damage model, viscosity)", {}}};
   if (features) {
+    variants.push_back({"article fracture model", {"solver.fracture.model=article"}});
     variants.push_back({"fracture off", {"solver.fracture.enabled=false"}});
     variants.push_back(
         {"viscosity off",
@@ -146,6 +147,12 @@ int main(int argc, char** argv) {
   Particles base;
   for (const auto& v : variants) {
     std::vector<std::string> sets = {n};
+    // The damage model's 2 m needs at least 1.5 spacings: a smoke-size run widens it.
+    const double dx = 100.0 / per_side;
+    const bool article = std::find(v.sets.begin(), v.sets.end(),
+                                   std::string("solver.fracture.model=article")) != v.sets.end();
+    if (!article && 1.5 * dx > 2.0)
+      sets.push_back("solver.fracture.damage.length=" + std::to_string(1.5 * dx));
     sets.insert(sets.end(), v.sets.begin(), v.sets.end());
     const Scene sc = default_scene(sets);
     if (!base_start) {

@@ -63,14 +63,14 @@ expect courant.csv 2
 SETS="stages.0.steps=5 stages.2.steps=5" smoke bash "$root/bench/farfield_sweep.sh" "$build" \
   farfield 5 k0_0.3
 expect farfield/summary.csv 2
-smoke bash "$root/bench/fracture_convergence.sh" "$build" fracture 5 5 --set stages.0.steps=5
+smoke bash "$root/bench/fracture_convergence.sh" "$build" fracture 5 5 --set stages.0.steps=5 --set solver.fracture.damage.length=8
 expect fracture/base-5-5.history.csv 2
 smoke bash "$root/bench/kirsch_sweep.sh" "$build" kirsch.csv 5 -- "${few[@]}"
 expect kirsch.csv 2
 # Debian's python3, which has matplotlib (scripts/install-deps.sh), not another one on PATH.
 smoke /usr/bin/python3 "$root/bench/pareto_plot.py" pareto.png kirsch.csv
 expect pareto.png
-smoke bash "$root/bench/main_job.sh" "$build" --set discretisation.spacing=5 "${few[@]}"
+smoke bash "$root/bench/main_job.sh" "$build" --set discretisation.spacing=5 --set solver.fracture.damage.length=8 "${few[@]}"
 STEPS=2 smoke bash "$root/bench/memory_sweep.sh" "$build" 20
 SIDES=20 STEPS=2 REPEAT=1 smoke bash "$root/bench/scaling.sh" "$build" scaling.csv
 smoke bash "$root/bench/ab_solver.sh" "$build" "$build" 1 1 2

@@ -14,7 +14,7 @@
 
 namespace ikspes {
 
-inline constexpr std::uint32_t kCheckpointFormat = 3;
+inline constexpr std::uint32_t kCheckpointFormat = 4;
 
 // The solver's persistent state between two steps, described once: Solver::State holds it (as
 // its base), Solver::snapshot() copies it out, Solver::restore() takes it back, and the
@@ -36,6 +36,7 @@ struct SolverPersistent {
   long step = 0;
   double time = 0.0, dt = 0.0, fixed_dt = 0.0;
   std::size_t tensile = 0, shear = 0;
+  double fracture_energy = 0.0;  // dissipated by the damage model since the start [J/m]
   // Gradual excavation ramp: its particles, their stress when it began, the final support
   // pressure, its length and progress; which tunnels are open.
   std::vector<std::uint32_t> ramp;
@@ -63,7 +64,7 @@ struct SolverPersistent {
     f("bxx", s.bxx), f("bxy", s.bxy), f("byx", s.byx), f("byy", s.byy);
     f("x0", s.x0), f("y0", s.y0);
     f("step", s.step), f("time", s.time), f("dt", s.dt), f("fixed_dt", s.fixed_dt);
-    f("tensile", s.tensile), f("shear", s.shear);
+    f("tensile", s.tensile), f("shear", s.shear), f("fracture_energy", s.fracture_energy);
     f("ramp", s.ramp), f("ramp_sxx", s.ramp_sxx), f("ramp_syy", s.ramp_syy);
     f("ramp_szz", s.ramp_szz), f("ramp_sxy", s.ramp_sxy), f("ramp_ps", s.ramp_ps);
     f("ramp_steps", s.ramp_steps), f("ramp_done", s.ramp_done), f("opened", s.opened);

@@ -50,6 +50,7 @@ struct HistoryRow {
   double support_pressure = 0.0;       // mean pressure on the wall of the opening tunnels [Pa]
   double convergence = 0.0;            // mean inward radial wall displacement since excavation [m]
   double strain_energy = 0.0;          // elastic strain energy of the moving body [J/m]
+  double fracture_energy = 0.0;        // dissipated by the damage model since the start [J/m]
   std::vector<RegionReading> regions;  // one per scene boundary, in scene order
 };
 

@@ -96,8 +96,14 @@ void grow_damage(Solver::State& s) {
   const auto& g = s.damage_grid;
   const NonlocalDamage& dmg = std::get<NonlocalDamage>(s.models);
   const auto n = static_cast<std::ptrdiff_t>(s.active.size());
+  // The energy dissipated, summed per block of kBlock particles (a block is one chunk of the
+  // schedule, walked in order by one thread), then over the blocks in order: the same bits
+  // for any thread count.
+  constexpr std::ptrdiff_t kBlock = 256;
+  s.dissipated.assign(static_cast<std::size_t>(n / kBlock + 1), 0.0);
+  const double G = s.G, K = s.K;
   std::size_t failures = 0;
-#pragma omp parallel for schedule(dynamic, 256) num_threads(s.threads) reduction(+ : failures)
+#pragma omp parallel for schedule(dynamic, kBlock) num_threads(s.threads) reduction(+ : failures)
   for (std::ptrdiff_t k = 0; k < n; ++k) {
     const Index i = s.active[k];
     s.failed_now[i] = 0;
@@ -131,6 +137,12 @@ void grow_damage(Solver::State& s) {
     if (d_new <= d_old) continue;
     const PlaneStress e = dmg.effective({s.sxx[i], s.syy[i], s.szz[i], s.sxy[i]}, d_old);
     const PlaneStress a = dmg.actual(e, d_new);
+    // Y dD V: Y the effective elastic energy density of what damage degrades (the deviator and
+    // a tensile pressure), the damage's energy release rate.
+    const double pe = -(e.xx + e.yy + e.zz) / 3.0;
+    const double q = von_mises(e.xx + pe, e.yy + pe, e.zz + pe, e.xy);
+    const double Y = q * q / (6.0 * G) + (pe < 0.0 ? pe * pe / (2.0 * K) : 0.0);
+    s.dissipated[static_cast<std::size_t>(k / kBlock)] += Y * (d_new - d_old) * s.vol[i];
     s.sxx[i] = a.xx, s.syy[i] = a.yy, s.szz[i] = a.zz, s.sxy[i] = a.xy;
     s.damage[i] = d_new;
     if (d_new >= kFailedDamage && s.state[i] == static_cast<std::uint8_t>(ParticleState::Intact)) {
@@ -139,6 +151,7 @@ void grow_damage(Solver::State& s) {
       failures += 1;
     }
   }
+  for (const double e : s.dissipated) s.fracture_energy += e;
   if (failures == 0) return;
   for (const Index i : s.active) {
     if (!s.failed_now[i]) continue;

@@ -165,6 +165,7 @@ HistoryRow Solver::history_row(const std::string& stage) const {
   for (std::size_t i = 0; i < s.p.size(); ++i)
     ke += 0.5 * s.m[i] * (s.vx[i] * s.vx[i] + s.vy[i] * s.vy[i]);
   r.kinetic_energy = ke;
+  r.fracture_energy = s.fracture_energy;
   r.max_speed = s.max_speed_now();
   r.tensile = s.tensile, r.shear = s.shear;
   if (!s.ramp.empty()) {

@@ -66,6 +66,7 @@ struct Solver::State : SolverPersistent {
   // The damage model (damage.cpp): each particle's failure indices of the step (tensile, shear;
   // float: they are averaged, not integrated), and the coarse grid of the nonlocal average.
   std::vector<float> index_t, index_s;
+  std::vector<double> dissipated;  // per block of the damage growth's loop [J/m]
   struct DamageGrid {
     double x0 = 0, y0 = 0, cell = 1;
     int nx = 0, ny = 0;
