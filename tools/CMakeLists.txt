@@ -12,7 +12,7 @@ target_compile_definitions(ikspes_cli PUBLIC IKSPES_VERSION="${PROJECT_VERSION}"
   PRIVATE IKSPES_PARAVIEW_DIR="${PROJECT_SOURCE_DIR}/paraview")
 
 foreach(tool ikspes ikspes-outline ikspes-fissures ikspes-seed ikspes-solve ikspes-pvstate
-    ikspes-kirsch ikspes-uniaxial
+    ikspes-kirsch ikspes-uniaxial ikspes-calibrate
     ikspes-report ikspes-sweep)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${tool}.cpp)
     add_executable(${tool} ${tool}.cpp)

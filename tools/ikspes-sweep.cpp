@@ -14,20 +14,7 @@
 using namespace ikspes;
 namespace fs = std::filesystem;
 
-namespace {
-
-int positive_int(const cli::Args& a, const std::string& name, int lo, int hi, int fallback) {
-  const auto v = a.get(name);
-  if (!v) return fallback;
-  char* end = nullptr;
-  const long n = std::strtol(v->c_str(), &end, 10);
-  if (v->empty() || *end != '\0' || n < lo || n > hi)
-    throw UsageError("--" + name + ": expected an integer from " + std::to_string(lo) + " to " +
-                     std::to_string(hi) + ", got '" + *v + "'");
-  return int(n);
-}
-
-}  // namespace
+namespace {}  // namespace
 
 int main(int argc, char** argv) {
   cli::Parser p("ikspes-sweep",
@@ -86,9 +73,9 @@ int main(int argc, char** argv) {
     if (!out) throw UsageError("missing -o SWEEP_DIR");
     const fs::path dir = *out;
     pipeline::check_output_dir(dir);
-    const int seeds = positive_int(a, "seeds", 1, 10000, 0);
-    const int jobs = positive_int(a, "jobs", 1, 4096, sweep::available_cores());
-    const int threads = positive_int(a, "threads", 1, 4096, 1);
+    const int seeds = cli::positive_int(a, "seeds", 1, 10000, 0);
+    const int jobs = cli::positive_int(a, "jobs", 1, 4096, sweep::available_cores());
+    const int threads = cli::positive_int(a, "threads", 1, 4096, 1);
 
     sweep::Plan plan;
     if (a.positional.empty()) {
@@ -111,7 +98,7 @@ int main(int argc, char** argv) {
     if (a.has("task")) {
       // One Slurm array task: the plan must already be there.
       const sweep::Plan on_disk = sweep::read_plan(dir);
-      const int k = positive_int(a, "task", 0, 1000000, 0);
+      const int k = cli::positive_int(a, "task", 0, 1000000, 0);
       const fs::path driver = a.get("driver") ? fs::path(*a.get("driver")) : sweep::find_driver();
       const sweep::RunOutcome o = sweep::run_one(dir, on_disk, std::size_t(k), driver, threads);
       return o.ok ? cli::kExitOk : cli::kExitFailure;

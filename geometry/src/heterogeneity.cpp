@@ -54,7 +54,8 @@ void assign_strengths(const Scene& scene, Particles& parts) {
     const double m = het.weibull_modulus;
     // The mean of Weibull(x0, m) is x0 Gamma(1 + 1/m).
     const double scale =
-        het.ucs_is == WeibullParameter::Scale ? mat.ucs : mat.ucs / std::tgamma(1.0 + 1.0 / m);
+        het.ucs_factor *
+        (het.ucs_is == WeibullParameter::Scale ? mat.ucs : mat.ucs / std::tgamma(1.0 + 1.0 / m));
     switch (het.model) {
       case HeterogeneityModel::PerParticle: {
         StrengthRng rng(het.seed);
@@ -85,11 +86,13 @@ void assign_strengths(const Scene& scene, Particles& parts) {
       }
     }
   } else {
-    std::fill(ucs.begin(), ucs.end(), mat.ucs);
+    std::fill(ucs.begin(), ucs.end(), het.ucs_factor * mat.ucs);
   }
+  // A calibration table's factors: the cohesion follows the ucs, the tensile strength its own.
+  const double tensile = het.tensile_factor / het.ucs_factor;
   for (std::size_t k = 0; k < ucs.size(); ++k) {
     const ParticleStrength st = scaled_strength(mat, ucs[k]);
-    ten[k] = st.tensile;
+    ten[k] = tensile * st.tensile;
     coh[k] = st.cohesion;
   }
 }

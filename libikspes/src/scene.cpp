@@ -290,7 +290,10 @@ void read_fissures(Section s, Scene& sc) {
   s.finish();
 }
 
-void read_heterogeneity(Section s, Scene& sc) {
+// The default model follows the fracture model: the article's per-particle draw (SPEC §4) with
+// solver.fracture.model "article", so that it reproduces the article; the random field with the
+// damage model (SPEC §8).
+void read_heterogeneity(Section s, Scene& sc, bool article) {
   auto& h = sc.heterogeneity;
   h.enabled = s.boolean("enabled", true);
   h.weibull_modulus = s.number("weibull_modulus", 5.0, "1", Range{0.0, 1000.0, true, false});
@@ -301,29 +304,140 @@ void read_heterogeneity(Section s, Scene& sc) {
   using M = HeterogeneityModel;
   const std::string names[] = {"per_particle", "volume_scaled", "random_field"};  // enum order
   h.model = s.choice<M>(
-      "model", M::PerParticle,
+      "model", article ? M::PerParticle : M::RandomField,
       {{names[0], M::PerParticle}, {names[1], M::VolumeScaled}, {names[2], M::RandomField}});
   const auto name = [&](M m) { return "\"" + names[static_cast<int>(m)] + "\""; };
-  // Each model's own key has no default: no value suits every rock and resolution.
-  const auto own = [&](const std::string& key, M m, const std::string& unit, const char* what) {
+  // Each model's own key. The reference volume has no default (no value suits every rock and
+  // resolution); the random field's correlation length defaults to 1 m, a rock-mass length
+  // (half the damage model's 2 m), which a specimen at another scale sets for itself.
+  const auto own = [&](const std::string& key, M m, const std::string& unit, const char* what,
+                       std::optional<double> fallback) {
     if (h.model != m) {
       if (s.has(key))
         s.fail(key, "is read with model " + name(m) + " only (model is " + name(h.model) + ")");
       return 0.0;
     }
-    if (!s.has(key)) s.fail(key, "missing: model " + name(m) + " needs " + what);
-    return s.number(key, 0.0, unit, Range::positive());
+    if (!s.has(key) && !fallback) s.fail(key, "missing: model " + name(m) + " needs " + what);
+    return s.number(key, fallback.value_or(0.0), unit, Range::positive());
   };
-  h.reference_volume = own("reference_volume", M::VolumeScaled, "m^2",
-                           "the area (m^2 per unit thickness) at which material.ucs holds");
+  if (s.has("calibration")) {
+    const std::string file = s.string("calibration", "");
+    if (file.empty()) s.fail("calibration", "must name a calibration table (ikspes-calibrate)");
+    h.calibration = fs::path(file).is_absolute() ? fs::path(file) : sc.base_dir / file;
+  }
+  h.reference_volume =
+      own("reference_volume", M::VolumeScaled, "m^2",
+          "the area (m^2 per unit thickness) at which material.ucs holds", std::nullopt);
+  // The default: 1 m, or the spacing of a model too coarse to resolve a 1 m field.
   h.correlation_length =
-      own("correlation_length", M::RandomField, "m", "the field's correlation length (m)");
+      own("correlation_length", M::RandomField, "m", "the field's correlation length (m)",
+          std::max(1.0, sc.discretisation.spacing));
   const double dx = sc.discretisation.spacing;
   if (h.model == M::RandomField && h.correlation_length < dx)
     s.fail("correlation_length", "must be at least the particle spacing (" + fmt(dx) +
                                      " m) for the particles to resolve the field, got " +
                                      fmt(h.correlation_length));
   s.finish();
+}
+
+struct Parsed {
+  Scene scene;
+  json tmpl, res;
+};
+
+// The rock of a resolved scene (calibration_rock).
+json rock_of(const json& res) {
+  json rock = json::object();
+  rock["material"] = res.at("material");
+  json h = res.at("heterogeneity");
+  h.erase("seed");
+  h.erase("calibration");
+  h.erase("ucs_factor");
+  h.erase("tensile_factor");
+  rock["heterogeneity"] = h;
+  json f = res.at("solver").at("fracture");
+  for (const char* k : {"enabled", "mark", "free_fragments"}) f.erase(k);
+  rock["fracture"] = f;
+  const json& d = res.at("discretisation");
+  rock["kernel"] = {{"kernel", d.at("kernel")}, {"smoothing_ratio", d.at("smoothing_ratio")}};
+  return rock;
+}
+
+// The first key where two rocks differ, as "section.key" (empty: the same).
+std::string first_difference(const json& a, const json& b, const std::string& path = "") {
+  if (a.is_object() && b.is_object()) {
+    for (auto it = a.begin(); it != a.end(); ++it) {
+      const std::string k = path.empty() ? it.key() : path + "." + it.key();
+      if (!b.contains(it.key())) return k;
+      if (auto d = first_difference(*it, b.at(it.key()), k); !d.empty()) return d;
+    }
+    for (auto it = b.begin(); it != b.end(); ++it)
+      if (!a.contains(it.key())) return path.empty() ? it.key() : path + "." + it.key();
+    return "";
+  }
+  return a == b ? "" : (path.empty() ? "(the rock)" : path);
+}
+
+const json* find_path(const json& j, const std::string& dotted) {
+  const json* at = &j;
+  std::size_t start = 0;
+  while (start <= dotted.size()) {
+    const auto dot = dotted.find('.', start);
+    const std::string k = dotted.substr(start, dot == std::string::npos ? dot : dot - start);
+    if (!at->is_object() || !at->contains(k)) return nullptr;
+    at = &at->at(k);
+    if (dot == std::string::npos) break;
+    start = dot + 1;
+  }
+  return at;
+}
+
+// heterogeneity.calibration: the table of ikspes-calibrate for this rock and resolution.
+void apply_calibration(Parsed& p) {
+  Scene& sc = p.scene;
+  auto& h = sc.heterogeneity;
+  if (h.calibration.empty()) return;
+  // The table as the scene names it (relative to the scene's folder, as written).
+  const fs::path rel = h.calibration.lexically_relative(sc.base_dir);
+  const std::string name =
+      !rel.empty() && *rel.begin() != ".." ? rel.string() : h.calibration.string();
+  const std::string where = sc.source + ": heterogeneity.calibration: " + name;
+  std::ifstream in(h.calibration, std::ios::binary);
+  if (!in) throw InputError(where + ": cannot open the calibration table");
+  json t;
+  try {
+    t = json::parse(in);
+  } catch (const json::exception& e) {
+    throw InputError(where + ": not a calibration table (invalid JSON: " + e.what() + ")");
+  }
+  if (!t.is_object() || !t.contains("ikspes_calibration") || !t.contains("rock"))
+    throw InputError(where +
+                     ": not a calibration table of ikspes-calibrate (no ikspes_calibration "
+                     "and rock keys)");
+  const json rock = rock_of(p.res);
+  if (const auto d = first_difference(t.at("rock"), rock); !d.empty()) {
+    const json* a = find_path(t.at("rock"), d);
+    const json* b = find_path(rock, d);
+    throw InputError(where + ": made for another rock: " + d + " is " + (a ? a->dump() : "absent") +
+                     " in the table, " + (b ? b->dump() : "absent") +
+                     " in the scene (run ikspes-calibrate on this scene)");
+  }
+  auto number = [&](const char* key) {
+    if (!t.contains(key) || !t.at(key).is_number() || !std::isfinite(t.at(key).get<double>()) ||
+        !(t.at(key).get<double>() > 0.0))
+      throw InputError(where + ": " + key + " must be a number > 0");
+    return t.at(key).get<double>();
+  };
+  const double lo = number("spacing_min"), hi = number("spacing_max");
+  const double dx = sc.discretisation.spacing;
+  if (dx < lo * (1 - 1e-9) || dx > hi * (1 + 1e-9))
+    throw InputError(where + ": made for particle spacings " + fmt(lo) + " to " + fmt(hi) +
+                     " m; the scene's is " + fmt(dx) +
+                     " m (run ikspes-calibrate with --spacings covering it)");
+  h.ucs_factor = number("ucs_factor");
+  h.tensile_factor = number("tensile_factor");
+  p.res["heterogeneity"]["ucs_factor"] = h.ucs_factor;
+  p.res["heterogeneity"]["tensile_factor"] = h.tensile_factor;
 }
 
 // [xmin, ymin, xmax, ymax] with xmin < xmax and ymin < ymax.
@@ -641,11 +755,6 @@ void read_output(Section s, Scene& sc) {
   s.finish();
 }
 
-struct Parsed {
-  Scene scene;
-  json tmpl, res;
-};
-
 Parsed parse(const json& in, const std::string& source, const fs::path& base_dir) {
   Parsed p;
   Scene& sc = p.scene;
@@ -664,7 +773,10 @@ Parsed parse(const json& in, const std::string& source, const fs::path& base_dir
     top.fail("tunnels",
              "needs at least one tunnel (a body without one is domain.kind \"specimen\")");
   read_fissures(top.child("fissures"), sc);
-  read_heterogeneity(top.child("heterogeneity"), sc);
+  // Peeked here (read_solver validates it): the fracture model sets heterogeneity's default.
+  const json* model = find_path(in, "solver.fracture.model");
+  read_heterogeneity(top.child("heterogeneity"), sc,
+                     model && model->is_string() && model->get<std::string>() == "article");
   read_array(top, "boundaries", json::array(),
              [&](Section& s, std::size_t k, std::size_t) { read_boundary(s, k, sc); });
   read_initial_velocity(top.child("initial_velocity"), sc);
@@ -673,6 +785,7 @@ Parsed parse(const json& in, const std::string& source, const fs::path& base_dir
              [&](Section& s, std::size_t k, std::size_t) { read_stage(s, k, sc); });
   read_output(top.child("output"), sc);
   top.finish();
+  apply_calibration(p);
   sc.resolved_json = p.res.dump(2) + "\n";
   return p;
 }
@@ -742,6 +855,10 @@ Scene parse_json(json in, const std::string& source, const fs::path& base_dir,
 }
 
 }  // namespace
+
+std::string calibration_rock(const Scene& scene) {
+  return rock_of(json::parse(scene.resolved_json)).dump();
+}
 
 Scene parse_scene(const std::string& text, const std::string& source, const fs::path& base_dir,
                   const std::vector<std::string>& overrides) {

@@ -221,3 +221,26 @@ TEST(HeterogeneityRandomField, CorrelationBelowSpacing) {
   s.heterogeneity.model = HeterogeneityModel::VolumeScaled;
   EXPECT_THROW(seed_particles(s, {}), std::invalid_argument);  // reference_volume 0
 }
+
+// A calibration table's factors (heterogeneity.calibration): the ucs and the cohesion are drawn
+// ucs_factor times the scene's, the tensile strength tensile_factor times; factors of 1 change
+// no bit.
+TEST(HeterogeneityCalibration, FactorsScaleTheDrawnStrengths) {
+  Scene s = block(10, 0.5);
+  s.heterogeneity.seed = 5;
+  const Particles plain = seed_particles(s, {});
+  s.heterogeneity.ucs_factor = 1.5;
+  s.heterogeneity.tensile_factor = 2.0;
+  const Particles cal = seed_particles(s, {});
+  for (std::size_t k = 0; k < plain.size(); ++k) {
+    ASSERT_DOUBLE_EQ(cal.real(Field::Ucs)[k], 1.5 * plain.real(Field::Ucs)[k]) << k;
+    ASSERT_DOUBLE_EQ(cal.real(Field::Cohesion)[k], 1.5 * plain.real(Field::Cohesion)[k]) << k;
+    ASSERT_DOUBLE_EQ(cal.real(Field::TensileStrength)[k],
+                     2.0 * plain.real(Field::TensileStrength)[k])
+        << k;
+  }
+  s.heterogeneity.enabled = false;
+  const Particles hom = seed_particles(s, {});
+  EXPECT_DOUBLE_EQ(hom.real(Field::Ucs)[0], 1.5 * 155e6);
+  EXPECT_DOUBLE_EQ(hom.real(Field::TensileStrength)[0], 2.0 * 15.5e6);
+}

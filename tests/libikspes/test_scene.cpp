@@ -166,14 +166,26 @@ TEST(SceneErrors, FissureAndSeedingKeys) {
               HasSubstr("material.density: must be > 0"));
 }
 
-// heterogeneity.model: the default is the article's per-particle draw; each other model's own key
-// is required with it and refused without it.
+// heterogeneity.model: the default is the random field (SPEC §8) with its 1 m correlation length
+// (the spacing of a coarser model); the volume-scaled model's key is required with it; each
+// model's key is refused without its model.
 TEST(SceneHeterogeneity, ModelsAndTheirKeys) {
   const Scene d = parse("{}");
-  EXPECT_EQ(d.heterogeneity.model, HeterogeneityModel::PerParticle);
+  EXPECT_EQ(d.heterogeneity.model, HeterogeneityModel::RandomField);
   const auto h = nlohmann::json::parse(d.resolved_json).at("heterogeneity");
-  EXPECT_EQ(h.at("model"), "per_particle");
-  EXPECT_FALSE(h.contains("reference_volume") || h.contains("correlation_length"));
+  EXPECT_EQ(h.at("model"), "random_field");
+  EXPECT_EQ(h.at("correlation_length"), 1.0);
+  EXPECT_FALSE(h.contains("reference_volume"));
+  EXPECT_EQ(parse("{}", {"discretisation.spacing=2", "solver.fracture.enabled=false"})
+                .heterogeneity.correlation_length,
+            2.0);
+  const Scene pp = parse(R"({"heterogeneity": {"model": "per_particle"}})");
+  EXPECT_EQ(pp.heterogeneity.model, HeterogeneityModel::PerParticle);
+  // The article's fracture model defaults to the article's per-particle draw (SPEC §4).
+  EXPECT_EQ(parse(R"({"solver": {"fracture": {"model": "article"}}})").heterogeneity.model,
+            HeterogeneityModel::PerParticle);
+  EXPECT_FALSE(
+      nlohmann::json::parse(pp.resolved_json).at("heterogeneity").contains("correlation_length"));
   const Scene v =
       parse(R"({"heterogeneity": {"model": "volume_scaled", "reference_volume": 0.01}})");
   EXPECT_EQ(v.heterogeneity.model, HeterogeneityModel::VolumeScaled);
@@ -193,12 +205,12 @@ TEST(SceneErrors, HeterogeneityModelKeys) {
   EXPECT_EQ(error_of(R"({"heterogeneity": {"model": "volume_scaled"}})"),
             "s.json: heterogeneity.reference_volume: missing: model \"volume_scaled\" needs the "
             "area (m^2 per unit thickness) at which material.ucs holds");
-  EXPECT_EQ(error_of(R"({"heterogeneity": {"model": "random_field"}})"),
-            "s.json: heterogeneity.correlation_length: missing: model \"random_field\" needs the "
-            "field's correlation length (m)");
-  EXPECT_EQ(error_of(R"({"heterogeneity": {"reference_volume": 1}})"),
+  EXPECT_EQ(error_of(R"({"heterogeneity": {"model": "per_particle", "reference_volume": 1}})"),
             "s.json: heterogeneity.reference_volume: is read with model \"volume_scaled\" only "
             "(model is \"per_particle\")");
+  EXPECT_EQ(error_of(R"({"heterogeneity": {"reference_volume": 1}})"),
+            "s.json: heterogeneity.reference_volume: is read with model \"volume_scaled\" only "
+            "(model is \"random_field\")");
   EXPECT_EQ(error_of(R"({"heterogeneity": {"model": "volume_scaled", "correlation_length": 1,
                                            "reference_volume": 1}})"),
             "s.json: heterogeneity.correlation_length: is read with model \"random_field\" only "

@@ -176,7 +176,8 @@ TEST(BadInputTable, RowsNumberedAndEveryDataFileUsed) {
   ASSERT_GE(c.size(), 50u) << "docs/BAD_INPUT.md: the table was not found";
   for (std::size_t k = 0; k < c.size(); ++k)
     EXPECT_EQ(c[k].number, static_cast<int>(k + 1)) << "docs/BAD_INPUT.md:" << c[k].line;
-  const std::set<std::string> controls = {"tiny.json", "particles.vtu", "geometry.vtp", "README"};
+  const std::set<std::string> controls = {"tiny.json", "particles.vtu", "geometry.vtp",
+                                          "calibration_tiny.json", "README"};
   for (const auto& e : fs::recursive_directory_iterator(kData)) {
     if (!e.is_regular_file()) continue;
     const std::string f = e.path().filename().string();
@@ -215,6 +216,10 @@ TEST(BadInputControl, GoodFilesAreAccepted) {
   EXPECT_EQ(run("ikspes-solve data/tiny.json --particles data/particles.vtu -o out"), 0);
   EXPECT_EQ(run("ikspes-seed data/tiny.json --geometry data/geometry.vtp -o out"), 0);
   EXPECT_EQ(run("ikspes run data/tiny.json --dry-run -o out"), 0);
+  // The calibration tables of rows 173-174 differ from this one in their rock or spacings only.
+  EXPECT_EQ(run("ikspes-seed data/tiny.json --set heterogeneity.calibration=calibration_tiny.json "
+                "-o out"),
+            0);
 }
 
 }  // namespace

@@ -203,8 +203,10 @@ TEST(StabilityJitter, DeterministicBoundedAndOnlyOnTheRockLattice) {
 }
 
 TEST(StabilityJitter, VolumesMassesAndStatesStayConsistent) {
-  const auto reg = seeded({"heterogeneity.enabled=true"});
-  const auto jit = seeded({"heterogeneity.enabled=true", "discretisation.jitter=0.3"});
+  // The per-particle draw: its stream is by index (the random field follows the positions).
+  const auto reg = seeded({"heterogeneity.enabled=true", "heterogeneity.model=per_particle"});
+  const auto jit = seeded({"heterogeneity.enabled=true", "heterogeneity.model=per_particle",
+                           "discretisation.jitter=0.3"});
   const Particles &p0 = reg.particles, &p = jit.particles;
   ASSERT_EQ(p.size(), p0.size());
   const double rho0 = jit.scene.material.density;

@@ -194,4 +194,15 @@ bool stdout_is_terminal() {
   return ::isatty(STDOUT_FILENO) != 0;
 }
 
+int positive_int(const Args& a, const std::string& name, int lo, int hi, int fallback) {
+  const auto v = a.get(name);
+  if (!v) return fallback;
+  char* end = nullptr;
+  const long n = std::strtol(v->c_str(), &end, 10);
+  if (v->empty() || *end != '\0' || n < lo || n > hi)
+    throw UsageError("--" + name + ": expected an integer from " + std::to_string(lo) + " to " +
+                     std::to_string(hi) + ", got '" + *v + "'");
+  return int(n);
+}
+
 }  // namespace ikspes::cli

@@ -70,6 +70,9 @@ class Parser {
 // InputError -> 1, UsageError -> 2 (with a pointer to --help), anything else -> 1.
 int run_tool(const std::string& program, const std::function<int()>& body);
 
+// The integer option --NAME in [lo, hi], or `fallback` when it is absent; UsageError otherwise.
+int positive_int(const Args& args, const std::string& name, int lo, int hi, int fallback);
+
 // True if stdout is a terminal (progress output only then).
 bool stdout_is_terminal();
 

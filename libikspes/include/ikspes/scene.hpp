@@ -117,6 +117,12 @@ struct HeterogeneitySpec {
   HeterogeneityModel model = HeterogeneityModel::PerParticle;
   double reference_volume = 0.0;    // volume_scaled: the area at which material.ucs holds [m^2]
   double correlation_length = 0.0;  // random_field: l of rho(r) = exp(-r^2 / (2 l^2)) [m]
+  // A calibration table of ikspes-calibrate (heterogeneity.calibration, resolved against the
+  // scene's folder): the particles' ucs (and cohesion) are drawn at ucs_factor x the scene's,
+  // their tensile strengths at tensile_factor x, so that virtual specimens of this rock at this
+  // resolution show the scene's strengths. 1 without a table.
+  std::filesystem::path calibration;
+  double ucs_factor = 1.0, tensile_factor = 1.0;
 };
 
 enum class StageKind { Balance, Excavate, Run };
@@ -282,5 +288,10 @@ Scene parse_scene(const std::string& text, const std::string& source,
                   const std::vector<std::string>& overrides = {});
 // The full default scene as JSON a user can edit (derived values shown as "auto").
 std::string default_scene_text();
+
+// The scene's rock as a calibration table records it (JSON object text): the material, the
+// heterogeneity (without its seed and calibration), the fracture model with its parameters and
+// the kernel. A table applies to a scene whose rock is this, key for key.
+std::string calibration_rock(const Scene& scene);
 
 }  // namespace ikspes

@@ -1,0 +1,312 @@
+// ikspes-calibrate's work (calibration.hpp): the specimen scenes, their runs, the factors, the
+// verification and the files.
+#include "ikspes/post/calibration.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <numeric>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "ikspes/atomic_file.hpp"
+#include "ikspes/error.hpp"
+#include "ikspes/geometry/seed.hpp"
+#include "ikspes/solver.hpp"
+#include "python.hpp"
+
+namespace ikspes::calibration {
+
+namespace fs = std::filesystem;
+using json = nlohmann::ordered_json;
+
+std::string to_string(Test t) {
+  return t == Test::Compression ? "compression" : "tension";
+}
+
+namespace {
+
+double mean(const std::vector<double>& v) {
+  return v.empty() ? 0.0 : std::accumulate(v.begin(), v.end(), 0.0) / double(v.size());
+}
+
+struct Shape {
+  double width = 0, height = 0, platen = 0;
+};
+Shape shape_of(const Scene& rock, double spacing) {
+  Shape s;
+  s.width = std::max(10.0, 5.0 * rock.solver.damage.length);
+  s.height = 2.0 * s.width;
+  s.platen = std::max(1.5, 3.0 * spacing);
+  return s;
+}
+
+}  // namespace
+
+Scene specimen_scene(const Scene& rock, Test test, double spacing, std::uint64_t seed,
+                     double ucs_factor, double tensile_factor) {
+  const json res = json::parse(rock.resolved_json);
+  const Shape g = shape_of(rock, spacing);
+  const double W = g.width, H = g.height, t = g.platen;
+  const auto& m = rock.material;
+  const double cp = std::sqrt((m.bulk_modulus() + 4.0 * m.shear_modulus() / 3.0) / m.density);
+  const double strain = test == Test::Compression ? 0.005 : 0.0008;
+  const double duration = 57.0 * H / cp;  // the loading takes 57 P-wave transits of H
+  const double speed = strain * H / duration;
+  json s = json::object();
+  s["description"] = "ikspes-calibrate: " + to_string(test) + " specimen of " + rock.source;
+  s["domain"] = {{"kind", "specimen"}, {"origin", {-W / 2, -H / 2 - t}}, {"size", {W, H + 2 * t}}};
+  const json& d = res.at("discretisation");
+  s["discretisation"] = {{"spacing", spacing},
+                         {"lattice", d.at("lattice")},
+                         {"kernel", d.at("kernel")},
+                         {"smoothing_ratio", d.at("smoothing_ratio")}};
+  s["material"] = res.at("material");
+  json h = res.at("heterogeneity");
+  h["seed"] = seed;
+  for (const char* k : {"calibration", "ucs_factor", "tensile_factor"}) h.erase(k);
+  s["heterogeneity"] = h;
+  s["fissures"] = {{"count", 0}};
+  json sol = res.at("solver");
+  sol.erase("threads");
+  s["solver"] = sol;
+  const double v = test == Test::Compression ? -speed : speed;
+  s["boundaries"] = json::array(
+      {{{"name", "bottom"}, {"kind", "fixed"}, {"region", {-W, -H / 2 - t - 1, W, -H / 2}}},
+       {{"name", "top"},
+        {"kind", "velocity"},
+        {"region", {-W, H / 2, W, H / 2 + t + 1}},
+        {"velocity", {0.0, v}},
+        {"ramp_time", 0.04 * duration}}});
+  s["stages"] = json::array({{{"kind", "run"},
+                              {"name", "load"},
+                              {"steps", 100000000},
+                              {"duration", duration},
+                              {"damping", {{"kind", "local"}, {"coefficient", 0.7}}}}});
+  s["output"] = {{"every", 100000000}, {"history_every", 20}, {"checkpoint_every", 0}};
+  Scene sc =
+      parse_scene(s.dump(), rock.source + " (" + to_string(test) + " specimen)", rock.base_dir);
+  sc.heterogeneity.ucs_factor = ucs_factor;
+  sc.heterogeneity.tensile_factor = tensile_factor;
+  return sc;
+}
+
+Run run_specimen(const Scene& specimen, Test test, int threads) {
+  Run r;
+  r.test = test;
+  r.spacing = specimen.discretisation.spacing;
+  r.seed = specimen.heterogeneity.seed;
+  const int before = omp_get_max_threads();
+  if (threads > 0) omp_set_num_threads(threads);
+  const Particles start = geometry::seed_particles(specimen, {});
+  r.particles = start.size();
+  Solver solver(specimen, start);
+  const auto& b = specimen.boundaries;
+  const double top = b[1].region.min.y, base = b[0].region.max.y;
+  const double width = specimen.domain.size.x, height = top - base;
+  const double sign = test == Test::Compression ? 1.0 : -1.0;
+  SolverHooks hooks;
+  hooks.history = [&](const HistoryRow& row) {
+    if (row.regions.size() < 2) return;
+    // The specimen pushes the top platen up in compression and pulls it down in tension.
+    r.stress.push_back(sign * row.regions[1].fy / width);
+    r.strain.push_back(-sign * (row.regions[1].uy - row.regions[0].uy) / height);
+  };
+  const auto t0 = std::chrono::steady_clock::now();
+  solver.run(hooks);
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (threads > 0) omp_set_num_threads(before);
+  const auto it = std::max_element(r.stress.begin(), r.stress.end());
+  if (it != r.stress.end()) {
+    r.peak = *it;
+    r.peak_strain = r.strain[static_cast<std::size_t>(it - r.stress.begin())];
+  }
+  return r;
+}
+
+namespace {
+
+struct Summary {  // of one test at one spacing
+  double spacing = 0, mean = 0, lo = 0, hi = 0;
+};
+
+std::vector<Summary> summarise(const std::vector<Run>& runs, Test test, int fit,
+                               const std::vector<double>& spacings) {
+  std::vector<Summary> out;
+  for (const double s : spacings) {
+    std::vector<double> p;
+    for (const Run& r : runs)
+      if (r.test == test && r.fit == fit && r.spacing == s) p.push_back(r.peak);
+    if (p.empty()) continue;
+    out.push_back(
+        {s, mean(p), *std::min_element(p.begin(), p.end()), *std::max_element(p.begin(), p.end())});
+  }
+  return out;
+}
+
+std::string mpa(double pa) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.1f", pa / 1e6);
+  return b;
+}
+std::string pct(double x) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%+.1f %%", 100.0 * x);
+  return b;
+}
+
+}  // namespace
+
+Result calibrate(const Scene& rock, const fs::path& out, const Options& o) {
+  if (o.spacings.empty()) throw UsageError("ikspes-calibrate: --spacings lists no spacing");
+  if (o.seeds < 1) throw UsageError("ikspes-calibrate: --seeds must be at least 1");
+  Scene raw = rock;  // the rock as drawn, without a table it may name
+  raw.heterogeneity.calibration.clear();
+  raw.heterogeneity.ucs_factor = raw.heterogeneity.tensile_factor = 1.0;
+  for (const double s : o.spacings) {  // every specimen scene is valid before anything runs
+    specimen_scene(raw, Test::Compression, s, 1, 1.0, 1.0);
+    specimen_scene(raw, Test::Tension, s, 1, 1.0, 1.0);
+  }
+  Result res;
+  const std::uint64_t seed0 = rock.heterogeneity.seed;
+  // One pass over spacings, tests and realisations; `fit` 0 is the rock as drawn, 1, 2, ... the
+  // fixed-point iterations on the same realisations, -1 the verification on other ones.
+  auto pass = [&](int fit, double fu, double ft) {
+    const bool calibrated = fit < 0;
+    for (const double s : o.spacings)
+      for (const Test t : {Test::Compression, Test::Tension})
+        for (int k = 0; k < o.seeds; ++k) {
+          // Verification runs are other realisations than the calibration's.
+          const std::uint64_t seed = seed0 + std::uint64_t(k) + (calibrated ? 1000u : 0u);
+          Run r = run_specimen(specimen_scene(raw, t, s, seed, fu, ft), t, o.threads);
+          r.calibrated = calibrated;
+          r.fit = fit;
+          std::printf(
+              "  %-11s dx %-6g seed %-5llu %s: peak %s MPa (%zu particles, %.1f s)\n",
+              to_string(t).c_str(), s, static_cast<unsigned long long>(seed),
+              calibrated ? "verification" : ("fit " + std::to_string(fit) + "       ").c_str(),
+              mpa(r.peak).c_str(), r.particles, r.seconds);
+          std::fflush(stdout);
+          res.runs.push_back(std::move(r));
+        }
+  };
+  std::printf("Calibrating %s: %d realisation(s) per spacing and test\n", rock.source.c_str(),
+              o.seeds);
+  auto peaks = [&](Test t, int fit) {
+    std::vector<double> p;
+    for (const Run& r : res.runs)
+      if (r.test == t && r.fit == fit) p.push_back(r.peak);
+    return mean(p);
+  };
+  // The peaks are not proportional to the factors (the tensile and the shear envelope move
+  // together, and a stronger rock is more brittle at the same fracture energy): a fixed point,
+  // factor <- factor x target / mean peak, from the rock as drawn.
+  for (int fit = 0; fit <= o.iterations; ++fit) {
+    pass(fit, res.ucs_factor, res.tensile_factor);
+    const double pc = peaks(Test::Compression, fit), pt = peaks(Test::Tension, fit);
+    if (!(pc > 0.0) || !(pt > 0.0))
+      throw InputError(rock.source + ": a specimen carried no load (peak " + mpa(pc) + " / " +
+                       mpa(pt) + " MPa): cannot calibrate");
+    if (fit == o.iterations) break;
+    res.ucs_factor *= rock.material.ucs / pc;
+    res.tensile_factor *= rock.material.tensile_strength / pt;
+  }
+  pass(-1, res.ucs_factor, res.tensile_factor);
+
+  // The targets (issue 15): compression within 5 % of ucs at every spacing and the spacings
+  // within 5 % of each other; tension within 10 % of tensile_strength.
+  const auto vc = summarise(res.runs, Test::Compression, -1, o.spacings);
+  const auto vt = summarise(res.runs, Test::Tension, -1, o.spacings);
+  bool met = true;
+  double cmin = 1e300, cmax = 0;
+  for (const auto& s : vc) {
+    met &= std::abs(s.mean / rock.material.ucs - 1.0) <= 0.05;
+    cmin = std::min(cmin, s.mean), cmax = std::max(cmax, s.mean);
+  }
+  met &= cmax <= 1.05 * cmin;
+  for (const auto& s : vt) met &= std::abs(s.mean / rock.material.tensile_strength - 1.0) <= 0.10;
+  res.targets_met = met;
+
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec) throw InputError(out.string() + ": cannot create: " + ec.message());
+  const auto [lo, hi] = std::minmax_element(o.spacings.begin(), o.spacings.end());
+  json table = json::object();
+  table["ikspes_calibration"] = 1;
+  table["description"] = "ikspes-calibrate of " + rock.source +
+                         ": particle strengths at ucs_factor x material.ucs and tensile_factor x "
+                         "material.tensile_strength make virtual specimens of this rock show "
+                         "the scene's strengths at these spacings (docs/CALIBRATION.md)";
+  table["rock"] = json::parse(calibration_rock(raw));
+  table["spacing_min"] = *lo;
+  table["spacing_max"] = *hi;
+  table["ucs_factor"] = res.ucs_factor;
+  table["tensile_factor"] = res.tensile_factor;
+  table["targets_met"] = met;
+  json runs = json::array();
+  for (const Run& r : res.runs)
+    runs.push_back({{"test", to_string(r.test)},
+                    {"spacing", r.spacing},
+                    {"seed", r.seed},
+                    {"calibrated", r.calibrated},
+                    {"fit", r.fit},
+                    {"peak_pa", r.peak},
+                    {"peak_strain", r.peak_strain},
+                    {"particles", r.particles},
+                    {"seconds", r.seconds}});
+  table["runs"] = runs;
+  write_text_file(out / "calibration.json", table.dump(2) + "\n");
+
+  std::ostringstream csv;
+  csv << "test,spacing,seed,calibrated,strain,stress_pa\n";
+  for (const Run& r : res.runs)
+    for (std::size_t k = 0; k < r.strain.size(); ++k)
+      if (r.fit <= 0)  // as drawn and verification curves
+        csv << to_string(r.test) << ',' << r.spacing << ',' << r.seed << ',' << int(r.calibrated)
+            << ',' << r.strain[k] << ',' << r.stress[k] << '\n';
+  write_text_file(out / "calibration.csv", csv.str());
+
+  std::ostringstream md;
+  md << "# Calibration of " << rock.source << "\n\n"
+     << "Virtual specimens of the scene's rock (" << shape_of(rock, *lo).width << " m x "
+     << shape_of(rock, *lo).height
+     << " m between bonded platens, local damping 0.7, loaded over 57 P-wave transits), " << o.seeds
+     << " realisation(s) per spacing and test. Factors: ucs_factor = " << res.ucs_factor
+     << ", tensile_factor = " << res.tensile_factor << " (" << o.iterations
+     << " fixed-point iteration(s) factor x target / mean peak from the rock as drawn, on the "
+        "same realisations), verified on other realisations.\n\n"
+     << "| test | dx (m) | as drawn: mean peak (MPa) | calibrated: mean peak (MPa) | range | "
+        "against the scene | target |\n|---|---:|---:|---:|---|---:|---|\n";
+  for (const Test t : {Test::Compression, Test::Tension}) {
+    const auto a = summarise(res.runs, t, 0, o.spacings);
+    const auto c = summarise(res.runs, t, -1, o.spacings);
+    const double target =
+        t == Test::Compression ? rock.material.ucs : rock.material.tensile_strength;
+    for (std::size_t k = 0; k < c.size(); ++k)
+      md << "| " << to_string(t) << " | " << c[k].spacing << " | " << mpa(a[k].mean) << " | "
+         << mpa(c[k].mean) << " | " << mpa(c[k].lo) << "-" << mpa(c[k].hi) << " | "
+         << pct(c[k].mean / target - 1.0) << " | " << (t == Test::Compression ? "+-5 %" : "+-10 %")
+         << " of " << mpa(target) << " |\n";
+  }
+  md << "\nTargets " << (met ? "met" : "NOT met")
+     << " (compression within 5 % at every spacing and the spacings within 5 % of each other; "
+        "tension within 10 %). Table: `calibration.json`, curves: `calibration.csv`"
+     << (o.plots ? ", `calibration.png`" : "") << ". A scene uses the table as "
+     << "`heterogeneity.calibration`.\n";
+  write_text_file(out / "calibration.md", md.str());
+  if (o.plots)
+    python::draw("calibration_plot.py", "IKSPES_CALIBRATION_PLOT",
+                 {out / "calibration.csv", out / "calibration.json"}, {out / "calibration.png"});
+  std::printf(
+      "ucs_factor %.4f, tensile_factor %.4f; targets %s\nWrote %s/calibration.json, "
+      "calibration.csv, calibration.md%s\n",
+      res.ucs_factor, res.tensile_factor, met ? "met" : "NOT met", out.c_str(),
+      o.plots ? ", calibration.png" : "");
+  return res;
+}
+
+}  // namespace ikspes::calibration

@@ -1,0 +1,80 @@
+// ikspes-calibrate: the calibration table of a scene's rock (post/calibration.hpp): virtual
+// uniaxial compression and direct tension specimens at the given particle spacings, the factors
+// that give the scene's strengths, their verification on other realisations, and a report.
+#include <cstdlib>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "cli.hpp"
+#include "ikspes/error.hpp"
+#include "ikspes/post/calibration.hpp"
+#include "pipeline.hpp"
+
+using namespace ikspes;
+
+namespace {
+
+std::vector<double> parse_spacings(const std::string& text) {
+  std::vector<double> out;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    char* end = nullptr;
+    const double v = std::strtod(item.c_str(), &end);
+    if (item.empty() || end != item.c_str() + item.size() || !(v > 0.0))
+      throw UsageError("--spacings: \"" + item +
+                       "\" is not a spacing > 0 (metres, comma-separated)");
+    out.push_back(v);
+  }
+  return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  cli::Parser p("ikspes-calibrate",
+                "calibrate a scene's rock: virtual uniaxial compression and direct tension "
+                "specimens give the factors that make the simulated rock show the scene's "
+                "material.ucs and tensile_strength",
+                "[SCENE] -o DIR [--spacings DX,...] [--seeds N] [--threads T] [options]");
+  p.positional("SCENE", "scene file (JSON) whose rock to calibrate; the built-in default if absent",
+               false)
+      .option("output", 'o', "DIR",
+              "where calibration.json (the table), calibration.csv, calibration.md and "
+              "calibration.png go (created)")
+      .option("spacings", 0, "DX,...", "particle spacings of the specimens, metres (0.5,0.25)")
+      .option("seeds", 0, "N",
+              "realisations per spacing and test, for the fit and again to verify (3)")
+      .option("threads", 0, "T", "OpenMP threads of each specimen run (OMP_NUM_THREADS)")
+      .option("iterations", 0, "K", "fixed-point iterations of the factors (2)")
+      .flag("no-plots", 0, "no PNG plot (it needs Debian's python3-matplotlib)");
+  pipeline::add_scene_options(p);
+  p.example(
+       "ikspes-calibrate examples/base.json -o cal && ikspes run examples/base.json --set "
+       "heterogeneity.calibration=$PWD/cal/calibration.json -o run",
+       "calibrate the base case's rock at 0.5 and 0.25 m, then run the base case with it")
+      .note(
+          "The specimens: the scene's material, heterogeneity (its seed and the next ones), "
+          "fracture model and kernel, max(10 m, 5 x solver.fracture.damage.length) wide and twice "
+          "as high between bonded platens, loaded over 57 P-wave transits with local damping 0.7 "
+          "(docs/CALIBRATION.md). ucs_factor = material.ucs / the mean compressive peak as "
+          "drawn, then K times factor x target / mean peak on the same realisations; the "
+          "verification runs use seeds 1000 on. Exit 0 also "
+          "when a target is missed: calibration.md says which.");
+
+  return cli::run_tool("ikspes-calibrate", [&] {
+    const cli::Args a = p.parse(argc, argv);
+    const auto out = a.get("output");
+    if (!out) throw UsageError("missing --output DIR");
+    calibration::Options o;
+    if (auto s = a.get("spacings")) o.spacings = parse_spacings(*s);
+    o.seeds = cli::positive_int(a, "seeds", 1, 1000, 3);
+    o.threads = cli::positive_int(a, "threads", 1, 4096, 0);
+    o.iterations = cli::positive_int(a, "iterations", 0, 20, 2);
+    o.plots = !a.has("no-plots");
+    const Scene rock = pipeline::scene_from_args(a);
+    calibration::calibrate(rock, *out, o);
+    return cli::kExitOk;
+  });
+}
