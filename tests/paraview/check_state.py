@@ -28,7 +28,7 @@ EXPECTED_STATES = {
     5: ("excavated (hidden)", None),
     6: ("boundary", None),
 }
-VIEWS = ["stress", "fracture", "displacement", "failures"]
+VIEWS = ["stress", "fracture", "displacement", "damage", "failures"]
 
 checks = 0
 
@@ -195,6 +195,11 @@ def check_loaded(label, run_dir, expect_failures, expect_fissures, out_dir):
     check(list(disp_rep.ColorArrayName) == ["POINTS", "displacement"] and
           disp_rep.LookupTable.VectorMode == "Magnitude",
           label + ": displacement view colours by %s" % list(disp_rep.ColorArrayName))
+    dmg_rep = rep_of("rock (excavated hidden)", "damage")
+    check(list(dmg_rep.ColorArrayName) == ["POINTS", "damage"] and
+          list(dmg_rep.LookupTable.RGBPoints)[0] == 0.0 and
+          list(dmg_rep.LookupTable.RGBPoints)[-4] == 1.0,
+          label + ": damage view colours by %s over [0, 1]" % list(dmg_rep.ColorArrayName))
     chart_rep = rep_of("history.csv", "failures")
     vis = list(chart_rep.SeriesVisibility)
     for s in ("tensile", "shear", "total"):
@@ -246,6 +251,7 @@ def main():
     run_dir = os.path.abspath(a.run_dir)
     for f in ("ikspes_state.py", "ikspes.pvsm", "screenshots/stress.png",
               "screenshots/fracture.png", "screenshots/displacement.png",
+              "screenshots/damage.png",
               "screenshots/failures.png", "screenshots/stress_fracture.png"):
         check(os.path.exists(os.path.join(run_dir, f)), run_dir + "/" + f + ": not written")
     for f in os.listdir(os.path.join(run_dir, "screenshots")):

@@ -49,7 +49,8 @@ class Tools : public ::testing::Test {
   fs::path dir_;
 };
 
-const char* kTools[] = {"ikspes", "ikspes-outline", "ikspes-fissures", "ikspes-seed"};
+const char* kTools[] = {"ikspes", "ikspes-outline", "ikspes-fissures", "ikspes-seed",
+                        "ikspes-calibrate"};
 
 }  // namespace
 
@@ -312,4 +313,37 @@ TEST_F(Tools, SeedRefusesOverlappingOutlinesFromAGeometryFile) {
   EXPECT_EQ(r.code, 1);
   EXPECT_THAT(r.out, HasSubstr("overlap"));
   EXPECT_FALSE(fs::exists(dir_ / "o"));
+}
+
+// ikspes-calibrate at a CI size (the default rock at dx = 1 m, 8 realisations, one iteration;
+// about 40 s): the realisations' peaks spread by about 10 %, so fewer would not pin the mean):
+// the table, the curves and the report are written; the calibrated compressive peak of other
+// realisations is within 10 % of material.ucs (issue 15 item 7) and a scene at that spacing
+// accepts the table while one at another spacing refuses it.
+TEST_F(Tools, CalibrateWritesATableThatGivesTheScenesStrength) {
+  const Result r =
+      run("ikspes-calibrate",
+          "-o " + at("cal") + " --spacings 1 --seeds 8 --iterations 1 --threads 1 --no-plots");
+  ASSERT_EQ(r.code, 0) << r.out;
+  for (const char* f : {"calibration.json", "calibration.csv", "calibration.md"})
+    EXPECT_TRUE(fs::exists(dir_ / "cal" / f)) << f;
+  const auto t = nlohmann::json::parse(read_file(dir_ / "cal" / "calibration.json"));
+  EXPECT_GT(t.at("ucs_factor").get<double>(), 1.0);  // the rock as drawn is weaker than its ucs
+  EXPECT_GT(t.at("tensile_factor").get<double>(), 1.0);
+  std::vector<double> peaks;
+  for (const auto& run : t.at("runs"))
+    if (run.at("calibrated").get<bool>() && run.at("test") == "compression")
+      peaks.push_back(run.at("peak_pa").get<double>());
+  ASSERT_EQ(peaks.size(), 8u);
+  double mean = 0.0;
+  for (const double p : peaks) mean += p / 8.0;
+  EXPECT_NEAR(mean / 155e6, 1.0, 0.10) << r.out;
+  const std::string table = "heterogeneity.calibration=" + at("cal") + "/calibration.json";
+  EXPECT_EQ(run("ikspes",
+                "run --dry-run -o " + at("x") + " --set discretisation.spacing=1 --set " + table)
+                .code,
+            0);
+  const Result other = run("ikspes", "run --dry-run -o " + at("y") + " --set " + table);
+  EXPECT_EQ(other.code, 1);
+  EXPECT_THAT(other.out, HasSubstr("made for particle spacings 1 to 1 m; the scene's is 0.5 m"));
 }

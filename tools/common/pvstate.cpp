@@ -209,6 +209,7 @@ Result write_paraview_states(const fs::path& run_dir_in, const Options& options)
       {"states", state_table()},
       {"displacement_array", info(Field::Displacement).name},
       {"displacement_unit", info(Field::Displacement).unit},
+      {"damage_array", info(Field::Damage).name},
       {"stress_fields", stress},
       {"stress_shown", shown},
       {"generator", std::string("ikspes-pvstate ") + IKSPES_VERSION},
@@ -297,8 +298,9 @@ Result write_paraview_states(const fs::path& run_dir_in, const Options& options)
     cleanup();
     throw InputError(pvsm.string() + ": cannot be written: " + ec.message());
   }
-  result.written.push_back(
-      {pvsm, "ParaView XML state: stress | fracture, displacement, failures (File > Load State)"});
+  result.written.push_back({pvsm,
+                            "ParaView XML state: stress | fracture, displacement, damage, failures "
+                            "(File > Load State)"});
   if (options.screenshots) {
     fs::remove_all(shots, ec);
     fs::rename(shots_tmp, shots, ec);
