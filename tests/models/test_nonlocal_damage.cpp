@@ -61,10 +61,11 @@ TEST(NonlocalDamage, CurveShapeAndMonotoneBoundedDamage) {
   EXPECT_NEAR(t.damage(1.1), 1.0 - std::exp(-1.0) / 1.1, 1e-15);
 }
 
-// The softening dissipates G over a band l wide: l sigma_p^2 / E * integral of h from the peak
-// to infinity (= f_s) is G (the tensile curve is linear to the peak, so that is all of it).
+// A band kBandWidth l wide dissipates G: w sigma_p^2 / E times the area under the normalised
+// tensile curve (1/2 to the peak, where it is linear, then the softening's integral f_s) is G.
 TEST(NonlocalDamage, SofteningDissipatesTheFractureEnergyOverTheBand) {
-  Scene sc = default_scene({"material.fracture_energy=2000", "solver.fracture.damage.length=1.5"});
+  Scene sc = default_scene({"material.fracture_energy=2000", "solver.fracture.damage.length=0.3",
+                            "discretisation.spacing=0.1"});
   const NonlocalDamage d = NonlocalDamage::from(sc);
   const ParticleStrength s{155e6, 15.5e6, 36e6};
   const DamageCurve c = d.tensile_curve(s);
@@ -72,11 +73,16 @@ TEST(NonlocalDamage, SofteningDissipatesTheFractureEnergyOverTheBand) {
   const double df = 1e-4;
   for (double f = c.peak; f < c.peak + 60 * c.softening; f += df)
     integral += c.stress(f + df / 2) * df;
-  const double energy = 1.5 * s.tensile * s.tensile / sc.material.youngs_modulus * integral;
+  const double energy =
+      kBandWidth * 0.3 * s.tensile * s.tensile / sc.material.youngs_modulus * (0.5 + integral);
   EXPECT_NEAR(energy, 2000.0, 2000.0 * 1e-4);
-  // Shear: the shear energy over the uniaxial strength.
-  EXPECT_NEAR(d.shear_curve(s).softening,
-              5 * 2000.0 * sc.material.youngs_modulus / (1.5 * 155e6 * 155e6), 1e-12);
+  EXPECT_GT(c.softening, 0.4);  // resolved: not the snap-back limit
+  // Shear: the shear energy over the uniaxial strength (here below the snap-back limit: ~0).
+  EXPECT_NEAR(
+      d.shear_curve(s).softening,
+      std::max(5 * 2000.0 * sc.material.youngs_modulus / (kBandWidth * 0.3 * 155e6 * 155e6) - 0.5,
+               1e-6),
+      1e-12);
 }
 
 TEST(NonlocalDamage, EffectiveAndActualStressRoundTrip) {
@@ -143,7 +149,10 @@ TEST(NonlocalDamage, FailureIndicesOnTheEnvelopes) {
   EXPECT_EQ(mc.test(-s3, -s1, 0, s.tensile, s.cohesion), FailureMode::Shear);
   EXPECT_NEAR(failure_index(mc, in_plane_principal(-s3, -s1, 0), s).shear, 1.0, 1e-12);
   EXPECT_NEAR(failure_index(mc, in_plane_principal(-s3 / 2, -s1 / 2, 0), s).shear, 0.5, 1e-12);
+  // Uniaxial tension: no shear index (the tension index covers it).
+  EXPECT_EQ(failure_index(mc, in_plane_principal(10e6, 0, 0), s).shear, 0.0);
   const HoekBrown hb = HoekBrown::from_gsi(9, 75, 0);
+  EXPECT_EQ(failure_index(hb, in_plane_principal(10e6, 0, 0), s).shear, 0.0);
   const double hs3 = 5e6, hs1 = hs3 + 155e6 * std::pow(hb.m_b * hs3 / 155e6 + hb.s, hb.a);
   EXPECT_NEAR(failure_index(hb, in_plane_principal(-hs3, -hs1, 0), s).shear, 1.0, 1e-12);
 }

@@ -22,9 +22,12 @@
 //   D = 1 - h / f,  f_p = c + n (1 - c)
 // c is the crack-initiation ratio in compression (damage starts at c times the peak envelope:
 // Martin 1997, Diederichs 2007: 0.3-0.5 of the UCS) and 1 in tension; the peak is the envelope
-// itself, so a uniform specimen peaks at the particle's strength. f_s makes the softening
-// dissipate the fracture energy G over the band: G = l sigma_p^2 / E f_s, sigma_p the particle's
-// tensile strength (tension, G = G_f) or uniaxial strength (shear, G = shear_energy_ratio G_f).
+// itself, so a uniform specimen peaks at the particle's strength. f_s makes a band of broken rock
+// dissipate the fracture energy G: all the work done on it, the elastic energy at the peak and
+// the softening, G = w sigma_p^2 / E (1/2 + f_s), sigma_p the particle's tensile strength
+// (tension, G = G_f) or uniaxial strength (shear, G = shear_energy_ratio G_f), w = kBandWidth l
+// the width of the band the average spreads a crack over (measured). Below G = w sigma_p^2 / (2E)
+// the band cannot dissipate as little as G (snap-back): f_s is then ~0, the drop instantaneous.
 #pragma once
 
 #include <algorithm>
@@ -56,22 +59,24 @@ inline constexpr double kMaxDamage = 1.0 - 1e-9;
 inline constexpr double kFailedDamage = 0.99;
 
 // The failure indices of an effective stress: tension (largest principal / tensile strength)
-// and shear (the criterion's), each 1 on the envelope.
+// and shear (the criterion's), each 1 on the envelope. The shear index reads the confining
+// stress s3 only where it compresses (s3+ = max(s3, 0)): a tensile s3 is the tension index's, so
+// that the crack-initiation onset (a compressive threshold) does not start shear damage in a
+// tensile test (uniaxial tension has shear index 0).
 struct FailureIndex {
   double tensile = 0.0, shear = 0.0;
 };
 
 inline FailureIndex failure_index(const MohrCoulomb& mc, const InPlanePrincipal& p,
                                   const ParticleStrength& s) {
-  const double s1 = -p.smin, s3 = -p.smax;  // compression positive
+  const double s1 = -p.smin, s3 = std::max(-p.smax, 0.0);  // compression positive
   return {p.smax / s.tensile, (s1 - mc.n_phi * s3) / (mc.c_factor * s.cohesion)};
 }
 
 inline FailureIndex failure_index(const HoekBrown& hb, const InPlanePrincipal& p,
                                   const ParticleStrength& s) {
-  const double s1 = -p.smin, s3 = -p.smax;
-  const double base = std::max(hb.m_b * s3 / s.ucs + hb.s, 1e-12);
-  return {p.smax / s.tensile, (s1 - s3) / (s.ucs * std::pow(base, hb.a))};
+  const double s1 = -p.smin, s3 = std::max(-p.smax, 0.0);
+  return {p.smax / s.tensile, (s1 - s3) / (s.ucs * std::pow(hb.m_b * s3 / s.ucs + hb.s, hb.a))};
 }
 
 // One mode's curve h(f) (above) and its damage.
@@ -94,6 +99,11 @@ struct DamageCurve {
     return std::clamp(1.0 - stress(f) / f, 0.0, kMaxDamage);
   }
 };
+
+// The width of a crack's damage band in units of l, measured with the single-edge-notched tension
+// specimen of tests/solver/test_damage_energy.cpp (docs/CALIBRATION.md "Fracture energy"): its
+// dissipated energy gives w = 1.47 l at f_s = 2.1 and 1.41 l at f_s = 1.17.
+inline constexpr double kBandWidth = 1.4;
 
 struct NonlocalDamage {
   double length = 2.0;           // l: the averaging radius and the band width [m]
@@ -131,7 +141,8 @@ struct NonlocalDamage {
     return DamageCurve::make(onset, exponent, softening(shear_energy, s.ucs));
   }
   double softening(double energy, double peak_stress) const {
-    return std::max(energy * youngs / (length * peak_stress * peak_stress), 1e-6);
+    return std::max(energy * youngs / (kBandWidth * length * peak_stress * peak_stress) - 0.5,
+                    1e-6);
   }
 
   // The deviator's factor lambda for an effective pressure p~ (compression positive) and
