@@ -127,7 +127,7 @@ TEST(SolverStages, ExcavationSequenceOpensTheNamedTunnels) {
   for (std::size_t i = 0; i < p.size(); ++i) EXPECT_NE(p.state(i), ParticleState::Tunnel);
 }
 
-// Both fracture models; the damage model's rock is weakened (ucs 40 MPa) so that it breaks.
+// Both fracture models; the damage model's rock is weakened (ucs 25 MPa) so that it breaks.
 TEST(SolverDeterminism, FissuredRunWithFractureIsIdenticalForOneAndTwoThreads) {
   for (const char* model : {"article", "damage"}) {
     SCOPED_TRACE(model);
@@ -136,7 +136,7 @@ TEST(SolverDeterminism, FissuredRunWithFractureIsIdenticalForOneAndTwoThreads) {
         {"domain.size=[30,30]", "discretisation.spacing=0.5", "tunnels.0.diameter=5",
          "fissures.count=6", "fissures.length_mean=6",
          std::string("solver.fracture.model=") + model,
-         damage ? "material.ucs=40e6" : "material.ucs=155e6",
+         damage ? "material.ucs=25e6" : "material.ucs=155e6",
          R"(stages=[{"kind":"balance","name":"b","steps":150},{"kind":"excavate","name":"e"},{"kind":"run","name":"r","steps":250}])"});
     const Particles start = seed(sc);
     auto run = [&](int threads) {

@@ -315,21 +315,23 @@ TEST_F(Tools, SeedRefusesOverlappingOutlinesFromAGeometryFile) {
   EXPECT_FALSE(fs::exists(dir_ / "o"));
 }
 
-// ikspes-calibrate at a CI size (the default rock at dx = 1 m, 8 realisations, one iteration;
-// about 40 s): the realisations' peaks spread by about 10 %, so fewer would not pin the mean):
+// ikspes-calibrate at a CI size (the default rock at dx = 1 m, 8 realisations, the default two
+// iterations; about 45 s): the realisations' peaks spread by about 10 %, so fewer would not pin
+// the mean:
 // the table, the curves and the report are written; the calibrated compressive peak of other
 // realisations is within 10 % of material.ucs (issue 15 item 7) and a scene at that spacing
 // accepts the table while one at another spacing refuses it.
 TEST_F(Tools, CalibrateWritesATableThatGivesTheScenesStrength) {
   const Result r =
-      run("ikspes-calibrate",
-          "-o " + at("cal") + " --spacings 1 --seeds 8 --iterations 1 --threads 1 --no-plots");
+      run("ikspes-calibrate", "-o " + at("cal") + " --spacings 1 --seeds 8 --threads 1 --no-plots");
   ASSERT_EQ(r.code, 0) << r.out;
   for (const char* f : {"calibration.json", "calibration.csv", "calibration.md"})
     EXPECT_TRUE(fs::exists(dir_ / "cal" / f)) << f;
   const auto t = nlohmann::json::parse(read_file(dir_ / "cal" / "calibration.json"));
-  EXPECT_GT(t.at("ucs_factor").get<double>(), 1.0);  // the rock as drawn is weaker than its ucs
-  EXPECT_GT(t.at("tensile_factor").get<double>(), 1.0);
+  // The rock as drawn is far weaker than its tensile strength (its weakest patch fails first),
+  // nearly as strong as its ucs in compression.
+  EXPECT_GT(t.at("tensile_factor").get<double>(), 1.5);
+  EXPECT_NEAR(t.at("ucs_factor").get<double>(), 1.0, 0.3);
   std::vector<double> peaks;
   for (const auto& run : t.at("runs"))
     if (run.at("calibrated").get<bool>() && run.at("test") == "compression")
