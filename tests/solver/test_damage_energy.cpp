@@ -1,24 +1,22 @@
-// The damage model's fracture energy (issue 15 item 7): a single-edge-notched tension specimen
-// of homogeneous rock, 2 m x 4 m between bonded platens, a notch of 0.6 m (an open fissure from
-// the left edge), pulled apart until it has separated; the energy the damage dissipated
-// (history.csv fracture_energy) per unit ligament length must be the scene's fracture energy
-// within 20 % and the same within 10 % at two resolutions (docs/CALIBRATION.md "Fracture
-// energy" has the figures and a third resolution). A model rock of G_f = 2000 J/m^2 and
-// l = 0.2 m, whose softening the particles resolve (E G_f / (l sigma_t^2) = 2.1).
+// The damage model's fracture energy (issue 15 item 7): examples/calibration/notched_tension.json,
+// a single-edge-notched tension specimen of homogeneous rock, 2 m x 4 m between bonded platens, a
+// notch of 0.6 m (an open fissure from the left edge), pulled apart until it has separated; the
+// energy the damage dissipated (history.csv fracture_energy) per unit ligament length must be the
+// scene's fracture energy within 20 % and the same within 10 % at two resolutions
+// (docs/CALIBRATION.md "Fracture energy" has the figures and a third resolution). A model rock of
+// G_f = 2000 J/m^2 and l = 0.2 m, whose softening the particles resolve (E G_f / (l sigma_t^2)
+// = 2.1).
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <sstream>
 #include <string>
 
 #include "ikspes/solver.hpp"
 #include "pipeline.hpp"
-#include "test_dir.hpp"
 
 using namespace ikspes;
-namespace fs = std::filesystem;
 
 namespace {
 
@@ -36,27 +34,11 @@ std::string number(double v) {
   return o.str();
 }
 
+// examples/calibration/notched_tension.json at spacing dx (the notch particles within dx / 2).
 Notched pull_notched(double dx) {
-  const fs::path dir = ikspes::testing::fresh_test_dir("ikspes-notched-");
-  std::ofstream(dir / "notch.txt") << "-1.0 0.0 -0.4 0.0\n";
-  const std::string text = R"({
-    "domain": {"kind": "specimen", "origin": [-1.0, -2.3], "size": [2.0, 4.6]},
-    "discretisation": {"spacing": )" +
-                           number(dx) + R"(},
-    "material": {"fracture_energy": 2000},
-    "heterogeneity": {"enabled": false},
-    "fissures": {"source": "file", "file": "notch.txt", "behaviour": "open",
-                 "mark_distance": )" +
-                           number(dx / 2) + R"(},
-    "solver": {"fracture": {"damage": {"length": 0.2}}},
-    "boundaries": [
-      {"name": "bottom", "kind": "fixed", "region": [-2, -3, 2, -2.0]},
-      {"name": "top", "kind": "velocity", "region": [-2, 2.0, 2, 3], "velocity": [0.0, 0.08],
-       "ramp_time": 0.002}],
-    "stages": [{"kind": "run", "name": "pull", "steps": 100000000, "duration": 0.05,
-                "damping": {"kind": "local", "coefficient": 0.7}}],
-    "output": {"history_every": 50}})";
-  const Scene sc = parse_scene(text, "notched.json", dir);
+  const Scene sc = load_scene(
+      std::string(IKSPES_SOURCE_DIR) + "/examples/calibration/notched_tension.json",
+      {"discretisation.spacing=" + number(dx), "fissures.mark_distance=" + number(dx / 2)});
   const pipeline::Seeded seeded = pipeline::seed(sc, std::nullopt);
   Solver s(sc, seeded.particles);
   Notched n;
@@ -69,7 +51,6 @@ Notched pull_notched(double dx) {
   s.run(hooks);
   n.tensile = s.tensile_failures();
   n.shear = s.shear_failures();
-  fs::remove_all(dir);
   return n;
 }
 

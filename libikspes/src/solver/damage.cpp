@@ -153,16 +153,8 @@ void grow_damage(Solver::State& s) {
   }
   for (const double e : s.dissipated) s.fracture_energy += e;
   if (failures == 0) return;
-  for (const Index i : s.active) {
-    if (!s.failed_now[i]) continue;
-    const bool in_tension = s.failed_now[i] == static_cast<std::uint8_t>(FailureMode::Tensile);
-    s.state[i] = static_cast<std::uint8_t>(in_tension ? ParticleState::TensileFailed
-                                                      : ParticleState::ShearFailed);
-    s.mode[i] = s.failed_now[i];
-    s.fstep[i] = static_cast<std::int32_t>(s.step + 1);
-    (in_tension ? s.tensile : s.shear) += 1;
-    s.failed_now[i] = 0;
-  }
+  for (const Index i : s.active)
+    if (s.failed_now[i]) s.record_failure(i);
 }
 
 template <typename Criterion>

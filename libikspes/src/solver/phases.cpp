@@ -30,6 +30,16 @@ void Solver::State::refresh_lists() {
   }
 }
 
+void Solver::State::record_failure(Index i) {
+  const bool in_tension = failed_now[i] == static_cast<std::uint8_t>(FailureMode::Tensile);
+  state[i] = static_cast<std::uint8_t>(in_tension ? ParticleState::TensileFailed
+                                                  : ParticleState::ShearFailed);
+  mode[i] = static_cast<std::uint8_t>(in_tension ? FailureMode::Tensile : FailureMode::Shear);
+  fstep[i] = static_cast<std::int32_t>(step + 1);
+  (in_tension ? tensile : shear) += 1;
+  failed_now[i] = 0;
+}
+
 void Solver::State::update_neighbours() {
   if (nbr.needs_rebuild(x, y)) nbr.build(x, y, std::sqrt(support2), skin);
 }
@@ -181,13 +191,7 @@ void check_fracture(Solver::State& s) {
   if (failures == 0) return;
   for (const Index i : s.active) {
     if (!s.failed_now[i]) continue;
-    const bool in_tension = s.failed_now[i] == 1;
-    s.state[i] = static_cast<std::uint8_t>(in_tension ? ParticleState::TensileFailed
-                                                      : ParticleState::ShearFailed);
-    s.mode[i] = static_cast<std::uint8_t>(in_tension ? FailureMode::Tensile : FailureMode::Shear);
-    s.fstep[i] = static_cast<std::int32_t>(s.step + 1);
-    (in_tension ? s.tensile : s.shear) += 1;
-    s.failed_now[i] = 0;
+    s.record_failure(i);
     if constexpr (Residual::kKeepsMark) continue;  // stays in the rock, mark 1 (update_stress)
     s.xi[i] = 0.0;
     if (!s.scene.solver.free_fragments) s.vx[i] = s.vy[i] = 0.0;  // frozen in place

@@ -110,6 +110,9 @@ struct Solver::State : SolverPersistent {
 
   // Phases shared by both formulations (phases.cpp).
   void refresh_lists();
+  // Applies the failure failed_now[i] holds (its FailureMode): the failed state and mode, the
+  // step, the count; clears failed_now[i]. Both fracture checks, in index order.
+  void record_failure(Index i);
   void update_neighbours();
   void kick(double half_dt);
   void drift();
