@@ -34,6 +34,8 @@ ikspes_test_suite(test_resume resume ikspes_cli nlohmann_json::nlohmann_json)
 if(TARGET test_resume)
   add_dependencies(test_resume ikspes ikspes-seed ikspes-solve)
 endif()
+# The default rock's calibration at the tunnel spacing (virtual specimens, docs/CALIBRATION.md).
+ikspes_test_suite(test_calibration calibration ikspes_post)
 ikspes_test_suite(test_kirsch kirsch ikspes_post)
 if(TARGET test_kirsch)
   add_dependencies(test_kirsch ikspes ikspes-kirsch)

@@ -324,6 +324,20 @@ void read_heterogeneity(Section s, Scene& sc, bool article) {
     const std::string file = s.string("calibration", "");
     if (file.empty()) s.fail("calibration", "must name a calibration table (ikspes-calibrate)");
     h.calibration = fs::path(file).is_absolute() ? fs::path(file) : sc.base_dir / file;
+    for (const char* k : {"ucs_factor", "tensile_factor"})
+      if (s.has(k))
+        s.fail(k, "is set by the calibration table the scene names; give one or the other");
+  } else {
+    // The particle-level strength factors. With the damage model and the random field, the
+    // default rock's calibration (ikspes-calibrate at 0.5 and 0.25 m, docs/CALIBRATION.md):
+    // the simulated rock then shows material.ucs and tensile_strength. Otherwise 1: the
+    // article's model and per-particle draw are the article's, and a homogeneous rock peaks
+    // at its strengths.
+    const bool calibrated = !article && h.enabled && h.model == M::RandomField;
+    h.ucs_factor = s.number("ucs_factor", calibrated ? kDefaultRockUcsFactor : 1.0, "1",
+                            Range::positive());
+    h.tensile_factor = s.number(
+        "tensile_factor", calibrated ? kDefaultRockTensileFactor : 1.0, "1", Range::positive());
   }
   h.reference_volume =
       own("reference_volume", M::VolumeScaled, "m^2",

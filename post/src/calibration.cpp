@@ -68,7 +68,9 @@ Scene specimen_scene(const Scene& rock, Test test, double spacing, std::uint64_t
   s["material"] = res.at("material");
   json h = res.at("heterogeneity");
   h["seed"] = seed;
-  for (const char* k : {"calibration", "ucs_factor", "tensile_factor"}) h.erase(k);
+  h.erase("calibration");
+  h["ucs_factor"] = ucs_factor;
+  h["tensile_factor"] = tensile_factor;
   s["heterogeneity"] = h;
   s["fissures"] = {{"count", 0}};
   json sol = res.at("solver");
@@ -88,11 +90,7 @@ Scene specimen_scene(const Scene& rock, Test test, double spacing, std::uint64_t
                               {"duration", duration},
                               {"damping", {{"kind", "local"}, {"coefficient", 0.7}}}}});
   s["output"] = {{"every", 100000000}, {"history_every", 20}, {"checkpoint_every", 0}};
-  Scene sc =
-      parse_scene(s.dump(), rock.source + " (" + to_string(test) + " specimen)", rock.base_dir);
-  sc.heterogeneity.ucs_factor = ucs_factor;
-  sc.heterogeneity.tensile_factor = tensile_factor;
-  return sc;
+  return parse_scene(s.dump(), rock.source + " (" + to_string(test) + " specimen)", rock.base_dir);
 }
 
 Run run_specimen(const Scene& specimen, Test test, int threads) {

@@ -203,13 +203,18 @@ void check_tunnel_indices(const Particles& p, int outlines, const fs::path& fram
 struct Frame {
   const Particles& p;
   std::span<const double> xs, ys;
+  std::span<const double> volume, damage;
   std::span<const std::uint8_t> mode;
   explicit Frame(const Particles& particles)
       : p(particles),
         xs(p.real(Field::Position, 0)),
         ys(p.real(Field::Position, 1)),
+        volume(p.real(Field::Volume)),
+        damage(p.real(Field::Damage)),
         mode(p.uint8(Field::FailureMode)) {}
   Vec2 position(std::size_t i) const { return {xs[i], ys[i]}; }
+  // Damaged: D > 0 (the damage model) or failed (either model).
+  bool is_damaged(std::size_t i) const { return damage[i] > 0.0 || is_failed(p.state(i)); }
   bool is_shear(std::size_t i) const {
     return p.state(i) == ParticleState::ShearFailed ||
            (p.state(i) != ParticleState::TensileFailed &&
@@ -237,9 +242,11 @@ std::vector<int> openings(const Frame& f, const GeometrySet& geometry, Report& r
   return inside;
 }
 
-// The damage graph: failed particles, fissure particles and openings, linked closer than
-// r.link_distance. Counts the failed particles inside an opening.
-Graph damage_graph(const Frame& f, const std::vector<int>& inside, Report& r) {
+// The damage graph: the damage nodes (`damaged(i)`: the failed particles, or every damaged
+// one), fissure particles and openings, linked closer than link_distance.
+template <class Damaged>
+Graph damage_graph(const Frame& f, const std::vector<int>& inside, double link_distance,
+                   Damaged damaged) {
   Graph g;
   std::vector<double> gx, gy;
   for (std::size_t i = 0; i < f.p.size(); ++i) {
@@ -247,8 +254,7 @@ Graph damage_graph(const Frame& f, const std::vector<int>& inside, Report& r) {
     Node kind;
     if (inside[i] >= 0) {
       kind = Node::Opening;
-      if (is_failed(s)) ++r.failed_inside;
-    } else if (is_failed(s)) {
+    } else if (damaged(i)) {
       kind = Node::Failed;
     } else if (s == ParticleState::Fissure) {
       kind = Node::Fissure;
@@ -261,8 +267,23 @@ Graph damage_graph(const Frame& f, const std::vector<int>& inside, Report& r) {
     gx.push_back(f.xs[i]);
     gy.push_back(f.ys[i]);
   }
-  g.links = find_neighbours(gx, gy, r.link_distance);
+  g.links = find_neighbours(gx, gy, link_distance);
   return g;
+}
+
+// The particles outside the openings in physical units (Report's areas), and the failed ones
+// inside an opening.
+void measure_areas(const Frame& f, const std::vector<int>& inside, Report& r) {
+  for (std::size_t i = 0; i < f.p.size(); ++i) {
+    const bool failed = is_failed(f.p.state(i));
+    if (inside[i] >= 0) {
+      if (failed) ++r.failed_inside;
+      continue;
+    }
+    const double v = f.volume[i], d = failed ? 1.0 : f.damage[i];
+    if (failed) r.failed_area_m2 += v;
+    if (d > 0.0) r.damaged_area_m2 += v, r.damage_weighted_area_m2 += d * v;
+  }
 }
 
 // One failed particle of a tunnel's damage zone: its sector, the deepest damage, the sums of
@@ -329,6 +350,31 @@ TunnelDamage tunnel_damage(const Frame& f, const Graph& g, const Outline& o, int
     t.axis_concentration = std::hypot(axis.c2, axis.s2) / axis.wsum;
   }
   return t;
+}
+
+// Tunnel t's damaged zone (DamagedZone) over the graph of the damaged particles `g`.
+void damaged_zone(const Frame& f, const Graph& g, const Outline& o, int hops, TunnelDamage& t) {
+  const std::size_t nodes = g.particle.size();
+  std::vector<std::uint32_t> sources;
+  for (std::uint32_t n = 0; n < nodes; ++n)
+    if (g.opening[n] == t.index) sources.push_back(n);
+  std::vector<int> best(nodes, kUnreached);
+  search(g, sources, hops, best);
+  DamagedZone& z = t.damaged;
+  for (std::uint32_t n = 0; n < nodes; ++n) {
+    if (g.kind[n] != Node::Failed || best[n] == kUnreached) continue;
+    const std::size_t i = g.particle[n];
+    const Vec2 pos = f.position(i);
+    const int hour = clock_hour(clock_angle_deg({pos.x - t.centre.x, pos.y - t.centre.y}));
+    const double depth = distance_to_outline(o, pos);
+    double& sector = z.depth[static_cast<std::size_t>(hour % 12)];
+    sector = std::max(sector, depth);
+    if (depth > z.max_depth) z.max_depth = depth, z.hour = hour;
+    const bool failed = is_failed(f.p.state(i));
+    z.area += f.volume[i];
+    z.weighted_area += (failed ? 1.0 : f.damage[i]) * f.volume[i];
+    if (failed) z.failed_area += f.volume[i];
+  }
 }
 
 // A cluster of the given particles: counts, centroid, bounds, extent, the nearest fissure
@@ -445,11 +491,19 @@ Report analyse_run(const fs::path& run_dir, const Options& options) {
   check_tunnel_indices(p, outlines, run_dir / r.stats.frame);
 
   const Frame f(p);
-  const Graph g = damage_graph(f, openings(f, geometry, r), r);
+  const std::vector<int> inside = openings(f, geometry, r);
+  measure_areas(f, inside, r);
+  if (!r.history.empty()) r.fracture_energy_j_per_m = r.history.back().fracture_energy;
+  const Graph g = damage_graph(f, inside, r.link_distance,
+                               [&](std::size_t i) { return is_failed(p.state(i)); });
+  const Graph damaged =
+      damage_graph(f, inside, r.link_distance, [&](std::size_t i) { return f.is_damaged(i); });
   std::vector<char> connected(g.particle.size(), 0);
-  for (int k = 0; k < outlines; ++k)
-    r.tunnels.push_back(tunnel_damage(f, g, geometry.tunnels[static_cast<std::size_t>(k)], k,
-                                      options.fissure_hops, r.stress, connected));
+  for (int k = 0; k < outlines; ++k) {
+    const Outline& o = geometry.tunnels[static_cast<std::size_t>(k)];
+    r.tunnels.push_back(tunnel_damage(f, g, o, k, options.fissure_hops, r.stress, connected));
+    damaged_zone(f, damaged, o, options.fissure_hops, r.tunnels.back());
+  }
   for (const char c : connected) r.wall_connected += c != 0 ? 1u : 0u;
   add_clusters(f, g, geometry, r.link_distance + scene.fissures.mark_distance, options.fissure_hops,
                connected, r);

@@ -55,6 +55,37 @@ void failures_at_end(std::ostream& m, const Report& r) {
     << "Pre-existing fissure particles (not damage): " << r.states[3] << ".\n\n";
 }
 
+std::string area(double a) { return fmt("%.3g", a); }
+
+// The damage in physical units: what compares across particle spacings.
+void physical_units(std::ostream& m, const Report& r) {
+  m << "## Damage in physical units\n\n"
+    << "Areas per unit thickness over the rock outside the openings (final frame), and the "
+    << "energy fracture dissipated (history.csv `fracture_energy`). Damaged: damage D > 0 "
+    << "(past the onset of the damage model) or failed; the damage-weighted area sums D V, a "
+    << "failed particle counting 1. Unlike particle counts, these compare across spacings.\n\n"
+    << "| quantity | value |\n|---|---:|\n"
+    << "| failed area (m²) | " << area(r.failed_area_m2) << " |\n"
+    << "| damaged area (m²) | " << area(r.damaged_area_m2) << " |\n"
+    << "| damage-weighted area (m²) | " << area(r.damage_weighted_area_m2) << " |\n"
+    << "| energy dissipated by fracture (J/m) | " << fmt("%.4g", r.fracture_energy_j_per_m)
+    << " |\n\n";
+  for (const auto& t : r.tunnels) {
+    const DamagedZone& z = t.damaged;
+    m << "**" << t.name << "**, damaged zone connected to the wall: " << area(z.area)
+      << " m² (damage-weighted " << area(z.weighted_area) << " m², failed "
+      << area(z.failed_area) << " m²), deepest " << metres(z.max_depth) << " m at "
+      << hour_name(z.hour) << ".\n\n| sector |";
+    for (const auto& s : t.sectors) m << " " << s.hour << " |";
+    m << "\n|---|";
+    for (std::size_t h = 0; h < 12; ++h) m << "---:|";
+    m << "\n| damaged depth (m) |";
+    for (const auto& s : t.sectors)
+      m << " " << metres(z.depth[static_cast<std::size_t>(s.hour % 12)]) << " |";
+    m << "\n\n";
+  }
+}
+
 void failures_against_step(std::ostream& m, const Report& r) {
   m << "## Failures against the step\n\n";
   if (has_plot(r, "failures.png")) m << "![failures against the step](failures.png)\n\n";
@@ -186,6 +217,7 @@ std::string to_markdown(const Report& r) {
   std::ostringstream m;
   title(m, r);
   failures_at_end(m, r);
+  physical_units(m, r);
   failures_against_step(m, r);
   damage_zones(m, r);
   principal_stresses(m, r);

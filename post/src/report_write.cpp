@@ -28,6 +28,7 @@ json tunnel_json(const TunnelDamage& t) {
     sectors.push_back({{"hour", s.hour},
                        {"clock_deg", 30.0 * (s.hour % 12)},
                        {"depth_m", s.depth},
+                       {"damaged_depth_m", t.damaged.depth[static_cast<std::size_t>(s.hour % 12)]},
                        {"tensile", s.tensile},
                        {"shear", s.shear}});
   json tj = {{"name", t.name},
@@ -41,7 +42,13 @@ json tunnel_json(const TunnelDamage& t) {
              {"max_depth_m", t.deepest.depth},
              {"axis_deg", t.axis_deg},
              {"axis_to_sigma1_deg", t.axis_to_sigma1_deg},
-             {"axis_concentration", t.axis_concentration}};
+             {"axis_concentration", t.axis_concentration},
+             {"damaged",
+              {{"max_depth_m", t.damaged.max_depth},
+               {"hour", t.damaged.hour},
+               {"area_m2", t.damaged.area},
+               {"weighted_area_m2", t.damaged.weighted_area},
+               {"failed_area_m2", t.damaged.failed_area}}}};
   if (t.deepest.any)
     tj["deepest"] = {{"depth_m", t.deepest.depth},
                      {"position", {t.deepest.position.x, t.deepest.position.y}},
@@ -101,7 +108,11 @@ std::string to_json(const Report& r) {
   j["damage"] = {{"wall_connected", r.wall_connected},
                  {"near_fissures", r.near_fissures},
                  {"isolated", r.isolated},
-                 {"inside_openings", r.failed_inside}};
+                 {"inside_openings", r.failed_inside},
+                 {"failed_area_m2", r.failed_area_m2},
+                 {"damaged_area_m2", r.damaged_area_m2},
+                 {"damage_weighted_area_m2", r.damage_weighted_area_m2},
+                 {"fracture_energy_j_per_m", r.fracture_energy_j_per_m}};
   json hist = json::array();
   for (const auto& h : r.history)
     hist.push_back({{"step", h.step},
@@ -110,7 +121,8 @@ std::string to_json(const Report& r) {
                     {"tensile", h.tensile},
                     {"shear", h.shear},
                     {"total", h.total},
-                    {"convergence_m", h.convergence}});
+                    {"convergence_m", h.convergence},
+                    {"fracture_energy_j_per_m", h.fracture_energy}});
   j["failures_vs_step"] = hist;
   json tunnels = json::array();
   for (const auto& t : r.tunnels) tunnels.push_back(tunnel_json(t));
@@ -151,14 +163,27 @@ std::string brief(const Report& r) {
   std::ostringstream b;
   b << "Report: " << r.tensile << " tensile, " << r.shear << " shear failures; " << r.wall_connected
     << " connected to the walls, " << r.near_fissures << " around fissures, " << r.isolated
-    << " isolated\n";
+    << " isolated\n"
+    << "  failed area " << fmt("%.3g", r.failed_area_m2) << " m², damaged (D > 0) "
+    << fmt("%.3g", r.damaged_area_m2) << " m², damage-weighted "
+    << fmt("%.3g", r.damage_weighted_area_m2) << " m²; fracture dissipated "
+    << fmt("%.4g", r.fracture_energy_j_per_m) << " J/m\n";
   for (const auto& t : r.tunnels) {
-    b << "  " << t.name << ": damage depth (m) by clock hour 12..11:";
+    b << "  " << t.name << ": depth (m) of the failed zone by clock hour 12..11:";
     for (const auto& s : t.sectors) b << " " << fmt("%.1f", s.depth);
     b << "\n";
+    if (t.damaged.area > 0.0) {
+      b << "  " << t.name << ": depth (m) of the damaged zone (D > 0) by clock hour 12..11:";
+      for (const auto& s : t.sectors)
+        b << " " << fmt("%.1f", t.damaged.depth[static_cast<std::size_t>(s.hour % 12)]);
+      b << "\n";
+    }
     if (t.deepest.any)
       b << "    deepest " << metres(t.deepest.depth) << " m at " << hour_name(t.deepest.hour)
         << ", " << deg(t.deepest.to_sigma1_deg) << " deg from the sigma1 axis\n";
+    if (t.damaged.area > 0.0)
+      b << "    damaged zone " << fmt("%.3g", t.damaged.area) << " m², deepest "
+        << metres(t.damaged.max_depth) << " m at " << hour_name(t.damaged.hour) << "\n";
   }
   b << "  wall convergence " << fmt("%.4g", r.wall_convergence_m * 1e3) << " mm\n";
   return b.str();

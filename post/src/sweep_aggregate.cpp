@@ -81,13 +81,17 @@ json tunnels_json(const std::vector<RunData>& runs, const fs::path& owner_dir) {
     json sectors = json::array();
     for (int h = 0; h < 12; ++h) {
       const int hour = h == 0 ? 12 : h;
-      sectors.push_back({{"hour", hour},
-                         {"clock_deg", 30.0 * h},
-                         {"depth_m", over(runs, [&](auto& r) { return r.sectors[t][h]; })}});
+      sectors.push_back(
+          {{"hour", hour},
+           {"clock_deg", 30.0 * h},
+           {"depth_m", over(runs, [&](auto& r) { return r.sectors[t][h]; })},
+           {"damaged_depth_m", over(runs, [&](auto& r) { return r.damaged_sectors[t][h]; })}});
     }
-    tunnels.push_back({{"name", runs.front().tunnel_names[t]},
-                       {"max_depth_m", over(runs, [&](auto& r) { return r.max_depth[t]; })},
-                       {"sectors", sectors}});
+    tunnels.push_back(
+        {{"name", runs.front().tunnel_names[t]},
+         {"max_depth_m", over(runs, [&](auto& r) { return r.max_depth[t]; })},
+         {"damaged_depth_m", over(runs, [&](auto& r) { return r.damaged_depth[t]; })},
+         {"sectors", sectors}});
   }
   return tunnels;
 }
@@ -107,6 +111,11 @@ json realisations_json(const std::vector<RunData>& runs) {
                {"settled", r.settled()},
                {"wall_connected", r.wall_connected},
                {"max_depth_m", r.max_depth},
+               {"damaged_depth_m", r.damaged_depth},
+               {"failed_area_m2", r.failed_area},
+               {"damaged_area_m2", r.damaged_area},
+               {"damage_weighted_area_m2", r.weighted_area},
+               {"fracture_energy_j_per_m", r.fracture_energy},
                {"particles", r.particles},
                {"steps", r.steps}};
     per.push_back(pr);
@@ -135,6 +144,11 @@ json case_json(const Case& c, const std::vector<RunData>& runs, const fs::path& 
   for (const auto& r : runs) settled += r.settled();
   cj["settled"] = settled;
   cj["wall_connected"] = over(runs, [](auto& r) { return r.wall_connected; });
+  cj["physical"] = {
+      {"failed_area_m2", over(runs, [](auto& r) { return r.failed_area; })},
+      {"damaged_area_m2", over(runs, [](auto& r) { return r.damaged_area; })},
+      {"damage_weighted_area_m2", over(runs, [](auto& r) { return r.weighted_area; })},
+      {"fracture_energy_j_per_m", over(runs, [](auto& r) { return r.fracture_energy; })}};
   cj["tunnels"] = tunnels_json(runs, owner_dir);
   cj["in_situ_stress"] = runs.front().in_situ;
   cj["failures_vs_step"] = history_json(runs);
@@ -155,7 +169,13 @@ const std::vector<Quantity>& quantities() {
       {"total", [](const RunData& r) { return r.total; }},
       {"since_excavation", [](const RunData& r) { return r.since_total(); }},
       {"max_depth_m",
-       [](const RunData& r) { return r.max_depth.empty() ? 0.0 : r.max_depth.front(); }}};
+       [](const RunData& r) { return r.max_depth.empty() ? 0.0 : r.max_depth.front(); }},
+      {"failed_area_m2", [](const RunData& r) { return r.failed_area; }},
+      {"damaged_area_m2", [](const RunData& r) { return r.damaged_area; }},
+      {"damage_weighted_area_m2", [](const RunData& r) { return r.weighted_area; }},
+      {"damaged_depth_m",
+       [](const RunData& r) { return r.damaged_depth.empty() ? 0.0 : r.damaged_depth.front(); }},
+      {"fracture_energy_j_per_m", [](const RunData& r) { return r.fracture_energy; }}};
   return q;
 }
 
@@ -204,13 +224,16 @@ json compare_pair(const std::string& set, const Quantity& q, const std::string& 
           {"paired_degenerate", pt.degenerate}};
 }
 
-// The Holm-adjusted p-value of `key` over the group, as `key`_holm, and its significance.
-void holm(json& group, const std::string& key, const std::string& significant, double alpha) {
+// The Holm-adjusted p-value of `key` over the group, as `adjusted` (`key`_holm by default), and
+// its significance.
+void holm(json& group, const std::string& key, const std::string& significant, double alpha,
+          std::string adjusted = {}) {
+  if (adjusted.empty()) adjusted = key + "_holm";
   std::vector<double> p;
   for (const auto& g : group) p.push_back(g[key].get<double>());
   const auto adj = holm_adjust(p);
   for (std::size_t i = 0; i < group.size(); ++i) {
-    group[i][key + "_holm"] = adj[i];
+    group[i][adjusted] = adj[i];
     group[i][significant] = adj[i] < alpha;
   }
 }
@@ -236,6 +259,12 @@ json comparisons_json(const Plan& plan, RunsOf& runs_of, double alpha) {
         comparisons.push_back(g);
       }
     }
+  // The paired test Holm-adjusted once more over every comparison of the study (all sets and
+  // quantities): the family-wise error of the whole sweep.
+  holm(comparisons, "p_paired", "significant_paired_study", alpha, "p_paired_holm_study");
+  for (auto& g : comparisons)
+    g["significant_paired_study"] =
+        g["pairs"].get<std::size_t>() >= 2 && g["p_paired_holm_study"].get<double>() < alpha;
   return comparisons;
 }
 
@@ -278,7 +307,8 @@ std::string sweep_csv(const json& cases) {
   std::ostringstream c;
   c << "case,set,n";
   for (const char* q : {"tensile", "shear", "total", "before_excavation", "since_excavation",
-                        "wall_connected", "max_depth_m"})
+                        "wall_connected", "max_depth_m", "failed_area_m2", "damaged_area_m2",
+                        "damage_weighted_area_m2", "damaged_depth_m", "fracture_energy_j_per_m"})
     c << "," << q << "_mean," << q << "_sd," << q << "_ci95_low," << q << "_ci95_high";
   for (const char* h : kHours) c << ",depth_" << h << "h_mean";
   for (const char* h : kHours) c << ",depth_" << h << "h_sd";
@@ -296,11 +326,22 @@ std::string sweep_csv(const json& cases) {
     put(cj["failures"]["before_excavation"]);
     put(cj["failures"]["since_excavation"]["total"]);
     put(cj["wall_connected"]);
-    if (cj["tunnels"].empty()) {
-      c << ",,,,";
+    const bool tunnel = !cj["tunnels"].empty();
+    auto put_tunnel = [&](const char* key) {
+      if (tunnel)
+        put(cj["tunnels"][0][key]);
+      else
+        c << ",,,,";
+    };
+    put_tunnel("max_depth_m");
+    put(cj["physical"]["failed_area_m2"]);
+    put(cj["physical"]["damaged_area_m2"]);
+    put(cj["physical"]["damage_weighted_area_m2"]);
+    put_tunnel("damaged_depth_m");
+    put(cj["physical"]["fracture_energy_j_per_m"]);
+    if (!tunnel) {
       for (int h = 0; h < 24; ++h) c << ",";
     } else {
-      put(cj["tunnels"][0]["max_depth_m"]);
       for (const auto& s : cj["tunnels"][0]["sectors"]) c << "," << csv_num(s["depth_m"]["mean"]);
       for (const auto& s : cj["tunnels"][0]["sectors"]) c << "," << csv_num(s["depth_m"]["sd"]);
     }

@@ -91,6 +91,25 @@ void case_table(std::ostream& m, const json& cases, const json& set) {
   }
 }
 
+// The cases of a set in physical units (what compares across particle spacings).
+void physical_table(std::ostream& m, const json& cases, const json& set) {
+  m << "\nIn physical units (areas per unit thickness over the rock outside the openings; "
+       "damaged: damage D > 0 or failed; damage-weighted: the sum of D V; damaged depth: the "
+       "deepest damaged particle connected to the first tunnel's wall)\n\n"
+       "| case | failed area (m²) | damaged area (m²) | damage-weighted area (m²) | "
+       "damaged depth (m) | fracture energy (J/m) |\n|---|---|---|---|---|---|\n";
+  for (const auto& n : set["cases"]) {
+    const json& c = find_case(cases, n.get<std::string>());
+    const json& ph = c["physical"];
+    m << "| " << c["name"].get<std::string>() << " | " << mean_ci(ph["failed_area_m2"], "%.3g")
+      << " | " << mean_ci(ph["damaged_area_m2"], "%.3g") << " | "
+      << mean_ci(ph["damage_weighted_area_m2"], "%.3g") << " | "
+      << (c["tunnels"].empty() ? std::string()
+                               : mean_ci(c["tunnels"][0]["damaged_depth_m"], "%.2f"))
+      << " | " << mean_ci(ph["fracture_energy_j_per_m"], "%.4g") << " |\n";
+  }
+}
+
 void realisations_table(std::ostream& m, const json& cases, const json& set) {
   m << "\nPer realisation: tensile / shear failures (before → since the excavation), "
        "max depth; a run is settled when the last tenth of its steps since the excavation added "
@@ -153,8 +172,9 @@ void comparisons_table(std::ostream& m, const json& j, const json& set) {
            "quantity)\n\n"
            "| quantity | case a | case b | mean a − b | median a − b | t | df | p | p (Holm) | "
            "significant | p (rank) | p (rank, Holm) | significant (rank) | p (paired) | "
-           "p (paired, Holm) | significant (paired) |\n"
-           "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+           "p (paired, Holm) | significant (paired) | p (paired, Holm over the study) | "
+           "significant (study) |\n"
+           "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
       any = true;
     }
     m << "| " << cmp["quantity"].get<std::string>() << " | " << cmp["a"].get<std::string>() << " | "
@@ -172,9 +192,11 @@ void comparisons_table(std::ostream& m, const json& j, const json& set) {
       m << fmt("%.3g", cmp["p_paired"].get<double>()) << " | "
         << fmt("%.3g", cmp["p_paired_holm"].get<double>()) << " | "
         << (cmp["significant_paired"].get<bool>() ? "**yes**" : "no")
-        << (cmp["paired_degenerate"].get<bool>() ? " (no spread)" : "") << " |\n";
+        << (cmp["paired_degenerate"].get<bool>() ? " (no spread)" : "") << " | "
+        << fmt("%.3g", cmp["p_paired_holm_study"].get<double>()) << " | "
+        << (cmp["significant_paired_study"].get<bool>() ? "**yes**" : "no") << " |\n";
     else
-      m << "– | – | – |\n";
+      m << "– | – | – | – | – |\n";
   }
   if (!any && set["cases"].size() > 1)
     m << "\nNo tests: they need at least two finished realisations per case.\n";
@@ -204,6 +226,7 @@ std::string sweep_markdown(const json& j, const std::vector<std::string>& plots,
     m << "\n## Set " << sn;
     if (!set["varies"].get<std::string>().empty()) m << ": " << set["varies"].get<std::string>();
     case_table(m, cases, set);
+    physical_table(m, cases, set);
     realisations_table(m, cases, set);
     in_situ_stress(m, cases, set);
     depth_table(m, cases, set);

@@ -32,14 +32,24 @@ RunData read_run(const fs::path& dir, const Run& run) {
     d.tensile = j.at("failures").at("tensile").get<double>();
     d.shear = j.at("failures").at("shear").get<double>();
     d.total = j.at("failures").at("total").get<double>();
-    d.wall_connected = j.at("damage").at("wall_connected").get<double>();
+    const json& dmg = j.at("damage");
+    d.wall_connected = dmg.at("wall_connected").get<double>();
+    d.failed_area = dmg.at("failed_area_m2").get<double>();
+    d.damaged_area = dmg.at("damaged_area_m2").get<double>();
+    d.weighted_area = dmg.at("damage_weighted_area_m2").get<double>();
+    d.fracture_energy = dmg.at("fracture_energy_j_per_m").get<double>();
     for (const auto& t : j.at("tunnels")) {
       d.tunnel_names.push_back(t.at("name").get<std::string>());
       d.max_depth.push_back(t.at("max_depth_m").get<double>());
-      std::array<double, 12> s{};
-      for (const auto& sec : t.at("sectors"))
-        s[sec.at("hour").get<int>() % 12] = sec.at("depth_m").get<double>();
+      d.damaged_depth.push_back(t.at("damaged").at("max_depth_m").get<double>());
+      std::array<double, 12> s{}, z{};
+      for (const auto& sec : t.at("sectors")) {
+        const auto h = static_cast<std::size_t>(sec.at("hour").get<int>() % 12);
+        s[h] = sec.at("depth_m").get<double>();
+        z[h] = sec.at("damaged_depth_m").get<double>();
+      }
       d.sectors.push_back(s);
+      d.damaged_sectors.push_back(z);
     }
     long excavation = 0;
     for (const auto& st : j.at("run").at("stages"))

@@ -25,6 +25,11 @@ struct RunData {
   // whether the run settled: at most 2, or 1 % of its failures, came in that last tenth.
   double late_failures = 0;
   bool settled() const { return late_failures <= std::max(2.0, 0.01 * total); }
+  // In physical units (report.json "damage" and each tunnel's "damaged" zone): areas per unit
+  // thickness [m^2], the energy dissipated by fracture [J/m], the damaged zone's depth [m].
+  double failed_area = 0, damaged_area = 0, weighted_area = 0, fracture_energy = 0;
+  std::vector<double> damaged_depth;                    // per tunnel
+  std::vector<std::array<double, 12>> damaged_sectors;  // per tunnel, index hour % 12
   std::vector<std::string> tunnel_names;
   std::vector<double> max_depth;                // per tunnel
   std::vector<std::array<double, 12>> sectors;  // per tunnel, index hour % 12

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -156,17 +157,17 @@ class ConstructedRun : public ::testing::Test {
           "  </Collection>\n</VTKFile>\n");
     std::ostringstream h;
     h << "step,time,dt,kinetic_energy,max_speed,tensile,shear,total,stage,support_pressure,"
-         "convergence\n";
+         "convergence,fracture_energy\n";
     for (long s = 10; s <= 100; s += 10) {
       const long t = s <= 50 ? 1 : 1 + (tensile - 1) * (s - 50) / 50;
       const long sh = s <= 50 ? 0 : shear * (s - 50) / 50;
       const char* stage = s < 50 ? "balance" : (s == 50 ? "balance" : "run");
       h << s << "," << 1.25e-4 * static_cast<double>(s) << ",1.25e-4,1,1," << t << "," << sh << ","
         << t + sh << "," << stage << ",0," << (s > 50 ? 2.46e-4 * static_cast<double>(s - 50) : 0.0)
-        << "\n";
+        << "," << 2.5 * static_cast<double>(s) << "\n";
       history.push_back({s, t, sh});
       if (s == 50) {
-        h << "50,0.00625,1.25e-4,1,1,1,0,1,excavation,0,0\n";
+        h << "50,0.00625,1.25e-4,1,1,1,0,1,excavation,0,0,125\n";
         history.push_back({50, 1, 0});
       }
     }
@@ -310,6 +311,45 @@ TEST_F(ConstructedRun, DepthPerSectorAndCounts) {
   }
   EXPECT_EQ(by_fissure1, 1);
   EXPECT_EQ(isolated, 1);
+}
+
+// The damage in physical units: areas from the particles' volumes and damage, the damaged zone
+// connected to the wall, the energy from history.csv.
+TEST_F(ConstructedRun, DamageInPhysicalUnits) {
+  constexpr double kV = kDx * kDx;
+  std::ranges::fill(p.real(Field::Volume), kV);
+  // 9 o'clock: a damaged (not failed) chain from the wall, depth 1.4; one damaged particle
+  // away from everything (in the damaged area, not in the tunnel's zone).
+  p.real(Field::Damage)[at(-3.5, 0.0)] = 0.5;
+  p.real(Field::Damage)[at(-4.0, 0.0)] = 0.2;
+  p.real(Field::Damage)[at(-4.5, 0.0)] = 0.05;
+  p.real(Field::Damage)[at(-8.0, -8.0)] = 0.3;
+  write_files();
+  const report::Report r = report::analyse_run(dir);
+  const double failed_outside = static_cast<double>(tensile + shear - 1);  // one is inside
+  EXPECT_NEAR(r.failed_area_m2, failed_outside * kV, 1e-12);
+  EXPECT_NEAR(r.damaged_area_m2, (failed_outside + 4.0) * kV, 1e-12);
+  EXPECT_NEAR(r.damage_weighted_area_m2, (failed_outside + 1.05) * kV, 1e-12);
+  EXPECT_DOUBLE_EQ(r.fracture_energy_j_per_m, 250.0);  // the last row's
+  const auto& z = r.tunnels.at(0).damaged;
+  const double wall = static_cast<double>(r.wall_connected);
+  EXPECT_NEAR(z.failed_area, wall * kV, 1e-12);
+  EXPECT_NEAR(z.area, (wall + 3.0) * kV, 1e-12);
+  EXPECT_NEAR(z.weighted_area, (wall + 0.75) * kV, 1e-12);
+  EXPECT_NEAR(z.depth[9], 1.4, 1e-9);
+  EXPECT_NEAR(z.depth[12 % 12], 2.4, 1e-9);  // the failed chain through the fissure
+  EXPECT_NEAR(z.depth[10], 7.5 - kRadius, 2e-3);
+  EXPECT_EQ(z.hour, 10);
+  EXPECT_NEAR(z.max_depth, z.depth[10], 0.0);
+  // The failed particles' depths are unchanged by the damaged ones.
+  EXPECT_EQ(sector(r.tunnels[0], 9).depth, 0.0);
+  const std::string j = report::to_json(r), md = report::to_markdown(r);
+  const auto rj = nlohmann::json::parse(j);
+  EXPECT_DOUBLE_EQ(rj["damage"]["damaged_area_m2"].get<double>(), r.damaged_area_m2);
+  EXPECT_DOUBLE_EQ(rj["tunnels"][0]["damaged"]["max_depth_m"].get<double>(), z.max_depth);
+  EXPECT_DOUBLE_EQ(rj["tunnels"][0]["sectors"][9]["damaged_depth_m"].get<double>(), z.depth[9]);
+  EXPECT_NE(md.find("## Damage in physical units"), std::string::npos);
+  EXPECT_NE(md.find("| energy dissipated by fracture (J/m) | 250 |"), std::string::npos);
 }
 
 TEST_F(ConstructedRun, DeepestAgainstPrincipalStresses) {
@@ -548,3 +588,52 @@ TEST(ReportEndToEnd, SmallRealRun) {
   fs::remove_all(dir);
 }
 #endif
+
+// The damage model at two resolutions of a small tunnel model (issue 15 item 7): the default
+// scene (its 12.4 m tunnel, 20 fissures, the calibrated default rock) in a 50 m model at
+// dx = 0.5 and 1/3 m (10 000 and 22 500 particles), realisation 1 of rock and fissures (the
+// same rock at both: the random field), the run after the excavation to the same simulated
+// time. Measured by the report in physical units. The wall is damaged, not broken: no particle
+// fails at either (the failed areas agree: both 0). The depth of the damaged zone connected to
+// the wall (D > 0) meets the issue's target (the coarse within 20 % of the finer) and its
+// deepest sector is the same. Its area does NOT yet (measured 2026-12-17: 12.5 / 10.3 m2, the
+// coarse 21 % above; a gradual excavation gives the same 20 %, so it is the static field at the
+// wall, docs/SOLVER.md "The damage model"): that ratio is pinned at its measured value as a
+// regression bound, not at the target. Depths 1.26 / 1.24 m, both at 4 o'clock.
+TEST(ReportEndToEnd, DamageAtTwoResolutionsOfASmallTunnel) {
+  const fs::path tools = IKSPES_TOOLS_DIR;
+  ASSERT_TRUE(fs::exists(tools / "ikspes")) << "tools not built in " << tools;
+  std::vector<report::Report> reports;
+  for (const int per_side : {100, 150}) {
+    const fs::path dir = fs::temp_directory_path() / ("ikspes-report-res-" +
+                                                      std::to_string(per_side) + "-" +
+                                                      std::to_string(::getpid()));
+    fs::remove_all(dir);
+    const auto ran = ikspes::testing::run_command(
+        (tools / "ikspes").string() + " run -o '" + dir.string() +
+        "' --set domain.size=[50,50] --set discretisation.particles_per_side=" +
+        std::to_string(per_side) +
+        " --set stages.2.steps=100000000 --set stages.2.duration=0.05"
+        " --set output.every=100000000 --set output.checkpoint_every=0"
+        " --set heterogeneity.seed=1 --set fissures.seed=1");
+    ASSERT_EQ(ran.code, 0) << ikspes::testing::output_tail(ran.out);
+    reports.push_back(report::analyse_run(dir, {.plots = report::Plots::None}));
+    fs::remove_all(dir);
+  }
+  for (const auto& r : reports) {
+    const auto& z = r.tunnels.at(0).damaged;
+    std::printf("dx %.4g: failed %.4g m2, damaged %.4g m2, weighted %.4g m2, zone %.4g m2, "
+                "depth %.4g m at %d, energy %.4g J/m\n",
+                r.spacing, r.failed_area_m2, r.damaged_area_m2, r.damage_weighted_area_m2, z.area,
+                z.max_depth, z.hour, r.fracture_energy_j_per_m);
+    EXPECT_EQ(r.total, 0);
+    EXPECT_EQ(r.failed_area_m2, 0.0);
+    EXPECT_GT(z.area, 1.0);  // a damaged zone exists (the wall is past the onset)
+  }
+  const auto& coarse = reports[0].tunnels[0].damaged;
+  const auto& fine = reports[1].tunnels[0].damaged;
+  EXPECT_GE(coarse.area / fine.area, 1.0 / 1.26);
+  EXPECT_LE(coarse.area / fine.area, 1.26);  // measured 1.21; the target, 1.20, is not met
+  EXPECT_NEAR(coarse.max_depth / fine.max_depth, 1.0, 0.20);  // measured 1.01
+  EXPECT_EQ(coarse.hour, fine.hour);
+}

@@ -268,6 +268,12 @@ TEST_F(SweepDir, TinySweepRunsAggregatesAndResumes) {
       EXPECT_EQ(c["realisations"][k - 1]["before_excavation"].get<double>(), before);
       EXPECT_EQ(c["realisations"][k - 1]["since_excavation"].get<double>(),
                 rep["failures"]["total"].get<double>() - before);
+      // In physical units: the report's areas, energy and damaged depth, run by run.
+      for (const char* q : {"failed_area_m2", "damaged_area_m2", "damage_weighted_area_m2",
+                            "fracture_energy_j_per_m"})
+        EXPECT_EQ(c["realisations"][k - 1][q], rep["damage"][q]) << q;
+      EXPECT_EQ(c["realisations"][k - 1]["damaged_depth_m"][0],
+                rep["tunnels"][0]["damaged"]["max_depth_m"]);
       EXPECT_GE(c["realisations"][k - 1]["late_failures"].get<double>(), 0.0);
       EXPECT_TRUE(c["realisations"][k - 1]["settled"].is_boolean());
     }
@@ -283,14 +289,26 @@ TEST_F(SweepDir, TinySweepRunsAggregatesAndResumes) {
     EXPECT_NE(s1["fissures"]["seed"], s2["fissures"]["seed"]);
     EXPECT_NE(s1["heterogeneity"]["seed"], s2["heterogeneity"]["seed"]);
   }
-  // One comparison per quantity (tensile, shear, total, since the excavation, max depth) between
-  // the two cases of the set "all", each with both tests.
-  EXPECT_EQ(j["comparisons"].size(), 5u);
+  // One comparison per quantity (tensile, shear, total, since the excavation, max depth, failed,
+  // damaged and damage-weighted areas, damaged depth, fracture energy) between the two cases of
+  // the set "all", each with the three tests.
+  EXPECT_EQ(j["comparisons"].size(), 10u);
+  std::vector<double> paired;
   for (const auto& cmp : j["comparisons"]) {
     EXPECT_TRUE(cmp.contains("p_rank_holm")) << cmp.dump();
     EXPECT_TRUE(cmp["rank_exact"].get<bool>());
     EXPECT_EQ(cmp["pairs"], 2);  // both realisations of each case
     EXPECT_TRUE(cmp.contains("p_paired_holm"));
+    paired.push_back(cmp["p_paired"].get<double>());
+  }
+  // Holm over the whole study: here one set, but ten quantities, so each adjusted p-value is
+  // that of the ten paired p-values together, never below the per-quantity one.
+  const auto study = sweep::holm_adjust(paired);
+  for (std::size_t k = 0; k < paired.size(); ++k) {
+    const auto& cmp = j["comparisons"][k];
+    EXPECT_DOUBLE_EQ(cmp["p_paired_holm_study"].get<double>(), study[k]);
+    EXPECT_GE(cmp["p_paired_holm_study"].get<double>(), cmp["p_paired_holm"].get<double>());
+    EXPECT_EQ(cmp["significant_paired_study"].get<bool>(), study[k] < 0.05);
   }
   const std::string md = [&] {
     std::ifstream f(out / "sweep.md");

@@ -120,10 +120,17 @@ struct HeterogeneitySpec {
   // A calibration table of ikspes-calibrate (heterogeneity.calibration, resolved against the
   // scene's folder): the particles' ucs (and cohesion) are drawn at ucs_factor x the scene's,
   // their tensile strengths at tensile_factor x, so that virtual specimens of this rock at this
-  // resolution show the scene's strengths. 1 without a table.
+  // resolution show the scene's strengths. Without a table: the keys ucs_factor and
+  // tensile_factor, by default the default rock's calibration with the damage model and the
+  // random field (kDefaultRock...), else 1.
   std::filesystem::path calibration;
   double ucs_factor = 1.0, tensile_factor = 1.0;
 };
+
+// The default rock's calibration: `ikspes-calibrate -o cal --spacings 0.5,0.25 --seeds 6`
+// on the default scene (examples/calibration/default_rock.json, docs/CALIBRATION.md).
+inline constexpr double kDefaultRockUcsFactor = 0.9159;
+inline constexpr double kDefaultRockTensileFactor = 2.358;
 
 enum class StageKind { Balance, Excavate, Run };
 enum class DampingKind { None, Local, Viscous };

@@ -1,16 +1,20 @@
 // The damage model's fracture check (models/nonlocal_damage.hpp), a template over the failure
 // criterion whose index drives it:
-// 1. every particle of the rock computes the failure indices of its effective stress;
-// 2. where some particle is past its onset, the particles within l of it average the indices
-//    over l (a coarse grid of cells of side l: a particle's disc of radius l lies in the 3 x 3
-//    cells around its own), and raise their damage to that of the averages; the stress is
-//    degraded to the new damage at once;
+// 1. every particle of the rock computes the failure indices of its effective stress, and marks
+//    its cell of the grid hot when it is past its onset;
+// 2. in the cells near a hot one, the particles average the indices over l (the cells are the
+//    neighbour search's, built with its list: a particle's disc of radius l lies in the cells
+//    within (l + skin) / cell size of its own), and raise their damage to that of the
+//    averages; the stress is degraded to the new damage at once;
 // 3. a particle whose damage reaches kFailedDamage takes the failed state of the mode that
 //    drove it (in index order, like check_fracture).
-// Cost: step 1 is one pass over the particles; steps 2-3 run only where damage can grow.
-// Determinism: each particle writes only its own entries, and its sums run over the grid in a
-// fixed order (cells, then members by index).
+// Cost: step 1 is one pass over the particles; step 2 runs only where damage can grow; no
+// structure of its own beyond a byte per cell.
+// Determinism: each particle writes only its own entries; its sums run over the grid in a fixed
+// order (cells, then members by index), and the energy is summed per cell, then over the cells
+// in order.
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 
 #include "models.hpp"
@@ -31,11 +35,13 @@ bool damageable(std::uint8_t st) {
          st == static_cast<std::uint8_t>(ParticleState::ShearFailed);
 }
 
-// Step 1: the indices; returns whether any particle is past its onset.
+// Step 1: the indices, and the hot cells; returns whether any particle is past its onset.
 template <typename Criterion>
 bool compute_indices(Solver::State& s) {
   const Criterion& crit = std::get<Criterion>(s.models);
   const NonlocalDamage& dmg = std::get<NonlocalDamage>(s.models);
+  const CellList& cells = s.nbr.cells();
+  s.damage_hot.assign(cells.cells(), 0);
   const auto n = static_cast<std::ptrdiff_t>(s.p.size());
   int hot = 0;
 #pragma omp parallel for schedule(static) num_threads(s.threads) reduction(max : hot)
@@ -49,107 +55,76 @@ bool compute_indices(Solver::State& s) {
         failure_index(crit, in_plane_principal(e.xx, e.yy, e.xy), {s.ucs[i], s.sigt[i], s.coh[i]});
     s.index_t[i] = static_cast<float>(f.tensile);
     s.index_s[i] = static_cast<float>(f.shear);
-    hot = std::max(hot, int(f.tensile > 1.0 || f.shear > dmg.onset));
+    if (s.index_t[i] > 1.0f || s.index_s[i] > static_cast<float>(dmg.onset)) {
+      hot = 1;  // every writer stores the same 1: relaxed atomics, no order needed
+      std::atomic_ref<std::uint8_t>(s.damage_hot[cells.cell_of(static_cast<std::size_t>(i))])
+          .store(1, std::memory_order_relaxed);
+    }
   }
   return hot != 0;
 }
 
-// The grid of the rock's particles, and which cells hold a particle past its onset.
-void build_grid(Solver::State& s) {
-  auto& g = s.damage_grid;
-  const NonlocalDamage& dmg = std::get<NonlocalDamage>(s.models);
-  const std::size_t n = s.p.size();
-  double xmin = 1e300, ymin = 1e300, xmax = -1e300, ymax = -1e300;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!in_rock(s.state[i])) continue;
-    xmin = std::min(xmin, s.x[i]), xmax = std::max(xmax, s.x[i]);
-    ymin = std::min(ymin, s.y[i]), ymax = std::max(ymax, s.y[i]);
-  }
-  g.cell = dmg.length;
-  g.x0 = xmin, g.y0 = ymin;
-  g.nx = static_cast<int>((xmax - xmin) / g.cell) + 1;
-  g.ny = static_cast<int>((ymax - ymin) / g.cell) + 1;
-  const std::size_t cells = static_cast<std::size_t>(g.nx) * static_cast<std::size_t>(g.ny);
-  g.start.assign(cells + 1, 0);
-  g.hot.assign(cells, 0);
-  auto cell_of = [&](std::size_t i) {
-    const int cx = std::clamp(static_cast<int>((s.x[i] - g.x0) / g.cell), 0, g.nx - 1);
-    const int cy = std::clamp(static_cast<int>((s.y[i] - g.y0) / g.cell), 0, g.ny - 1);
-    return static_cast<std::size_t>(cy) * static_cast<std::size_t>(g.nx) +
-           static_cast<std::size_t>(cx);
-  };
-  for (std::size_t i = 0; i < n; ++i)
-    if (in_rock(s.state[i])) g.start[cell_of(i) + 1] += 1;
-  for (std::size_t c = 0; c < cells; ++c) g.start[c + 1] += g.start[c];
-  g.members.resize(g.start[cells]);
-  std::vector<Index> fill(g.start.begin(), g.start.end() - 1);
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!in_rock(s.state[i])) continue;
-    const std::size_t c = cell_of(i);
-    g.members[fill[c]++] = static_cast<Index>(i);
-    if (s.index_t[i] > 1.0f || s.index_s[i] > static_cast<float>(dmg.onset)) g.hot[c] = 1;
-  }
-}
-
-// Steps 2-3.
+// Steps 2-3. The neighbour search's cells are at least radius + skin wide and were filled at
+// the list's build, since which no particle has moved more than skin / 2: the particles within
+// l of a particle now were within l + skin of it then, in the cells within k = ceil((l + skin) /
+// cell size) of its cell.
 void grow_damage(Solver::State& s) {
-  const auto& g = s.damage_grid;
+  const CellList& cells = s.nbr.cells();
   const NonlocalDamage& dmg = std::get<NonlocalDamage>(s.models);
-  const auto n = static_cast<std::ptrdiff_t>(s.active.size());
-  // The energy dissipated, summed per block of kBlock particles (a block is one chunk of the
-  // schedule, walked in order by one thread), then over the blocks in order: the same bits
-  // for any thread count.
-  constexpr std::ptrdiff_t kBlock = 256;
-  s.dissipated.assign(static_cast<std::size_t>(n / kBlock + 1), 0.0);
-  const double G = s.G, K = s.K;
+  const int nx = static_cast<int>(cells.nx()), ny = static_cast<int>(cells.ny());
+  const int k = static_cast<int>(std::ceil((dmg.length + s.nbr.skin()) / cells.cell_size()));
+  const auto count = static_cast<std::ptrdiff_t>(cells.cells());
+  s.dissipated.assign(cells.cells(), 0.0);
+  const double G = s.G, K = s.K, l2 = dmg.length * dmg.length;
   std::size_t failures = 0;
-#pragma omp parallel for schedule(dynamic, kBlock) num_threads(s.threads) reduction(+ : failures)
-  for (std::ptrdiff_t k = 0; k < n; ++k) {
-    const Index i = s.active[k];
-    s.failed_now[i] = 0;
-    if (!damageable(s.state[i])) continue;
-    const int cx = std::clamp(static_cast<int>((s.x[i] - g.x0) / g.cell), 0, g.nx - 1);
-    const int cy = std::clamp(static_cast<int>((s.y[i] - g.y0) / g.cell), 0, g.ny - 1);
-    const int x0 = std::max(cx - 1, 0), x1 = std::min(cx + 1, g.nx - 1);
-    const int y0 = std::max(cy - 1, 0), y1 = std::min(cy + 1, g.ny - 1);
+#pragma omp parallel for schedule(dynamic, 16) num_threads(s.threads) reduction(+ : failures)
+  for (std::ptrdiff_t c = 0; c < count; ++c) {
+    const int cx = static_cast<int>(c % nx), cy = static_cast<int>(c / nx);
+    const int x0 = std::max(cx - k, 0), x1 = std::min(cx + k, nx - 1);
+    const int y0 = std::max(cy - k, 0), y1 = std::min(cy + k, ny - 1);
     bool near_hot = false;
     for (int y = y0; y <= y1 && !near_hot; ++y)
-      for (int x = x0; x <= x1; ++x) near_hot |= g.hot[std::size_t(y) * g.nx + x] != 0;
+      for (int x = x0; x <= x1; ++x) near_hot |= s.damage_hot[std::size_t(y) * nx + x] != 0;
     if (!near_hot) continue;
-    double sw = 0.0, st = 0.0, ss = 0.0;
-    for (int y = y0; y <= y1; ++y)
-      for (int x = x0; x <= x1; ++x) {
-        const std::size_t c = std::size_t(y) * g.nx + x;
-        for (Index q = g.start[c]; q < g.start[c + 1]; ++q) {
-          const Index j = g.members[q];
-          const double dx = s.x[j] - s.x[i], dy = s.y[j] - s.y[i];
-          const double w = dmg.weight(dx * dx + dy * dy) * s.vol[j];
-          sw += w;
-          st += w * s.index_t[j];
-          ss += w * s.index_s[j];
-        }
+    double cell_energy = 0.0;
+    for (const std::uint32_t i : cells.cell(static_cast<std::size_t>(c))) {
+      if (s.held[i] || s.xi[i] == 0.0 || !damageable(s.state[i])) continue;
+      double sw = 0.0, st = 0.0, ss = 0.0;
+      for (int y = y0; y <= y1; ++y)
+        for (int x = x0; x <= x1; ++x)
+          for (const std::uint32_t j : cells.cell(std::size_t(y) * nx + x)) {
+            const double dx = s.x[j] - s.x[i], dy = s.y[j] - s.y[i];
+            const double r2 = dx * dx + dy * dy;
+            if (r2 >= l2 || !in_rock(s.state[j])) continue;
+            const double w = dmg.weight(r2) * s.vol[j];
+            sw += w;
+            st += w * s.index_t[j];
+            ss += w * s.index_s[j];
+          }
+      const ParticleStrength str{s.ucs[i], s.sigt[i], s.coh[i]};
+      const double dt_ = dmg.tensile_curve(str).damage(st / sw);
+      const double ds_ = dmg.shear_curve(str).damage(ss / sw);
+      const double d_old = s.damage[i];
+      const double d_new = std::max({d_old, dt_, ds_});
+      if (d_new <= d_old) continue;
+      const PlaneStress e = dmg.effective({s.sxx[i], s.syy[i], s.szz[i], s.sxy[i]}, d_old);
+      const PlaneStress a = dmg.actual(e, d_new);
+      // Y dD V: Y the effective elastic energy density of what damage degrades (the deviator
+      // and a tensile pressure), the damage's energy release rate.
+      const double pe = -(e.xx + e.yy + e.zz) / 3.0;
+      const double qv = von_mises(e.xx + pe, e.yy + pe, e.zz + pe, e.xy);
+      const double Y = qv * qv / (6.0 * G) + (pe < 0.0 ? pe * pe / (2.0 * K) : 0.0);
+      cell_energy += Y * (d_new - d_old) * s.vol[i];
+      s.sxx[i] = a.xx, s.syy[i] = a.yy, s.szz[i] = a.zz, s.sxy[i] = a.xy;
+      s.damage[i] = d_new;
+      if (d_new >= kFailedDamage &&
+          s.state[i] == static_cast<std::uint8_t>(ParticleState::Intact)) {
+        s.failed_now[i] =
+            static_cast<std::uint8_t>(dt_ >= ds_ ? FailureMode::Tensile : FailureMode::Shear);
+        failures += 1;
       }
-    const ParticleStrength str{s.ucs[i], s.sigt[i], s.coh[i]};
-    const double dt_ = dmg.tensile_curve(str).damage(st / sw);
-    const double ds_ = dmg.shear_curve(str).damage(ss / sw);
-    const double d_old = s.damage[i];
-    const double d_new = std::max({d_old, dt_, ds_});
-    if (d_new <= d_old) continue;
-    const PlaneStress e = dmg.effective({s.sxx[i], s.syy[i], s.szz[i], s.sxy[i]}, d_old);
-    const PlaneStress a = dmg.actual(e, d_new);
-    // Y dD V: Y the effective elastic energy density of what damage degrades (the deviator and
-    // a tensile pressure), the damage's energy release rate.
-    const double pe = -(e.xx + e.yy + e.zz) / 3.0;
-    const double q = von_mises(e.xx + pe, e.yy + pe, e.zz + pe, e.xy);
-    const double Y = q * q / (6.0 * G) + (pe < 0.0 ? pe * pe / (2.0 * K) : 0.0);
-    s.dissipated[static_cast<std::size_t>(k / kBlock)] += Y * (d_new - d_old) * s.vol[i];
-    s.sxx[i] = a.xx, s.syy[i] = a.yy, s.szz[i] = a.zz, s.sxy[i] = a.xy;
-    s.damage[i] = d_new;
-    if (d_new >= kFailedDamage && s.state[i] == static_cast<std::uint8_t>(ParticleState::Intact)) {
-      s.failed_now[i] =
-          static_cast<std::uint8_t>(dt_ >= ds_ ? FailureMode::Tensile : FailureMode::Shear);
-      failures += 1;
     }
+    s.dissipated[static_cast<std::size_t>(c)] = cell_energy;
   }
   for (const double e : s.dissipated) s.fracture_energy += e;
   if (failures == 0) return;
@@ -160,7 +135,6 @@ void grow_damage(Solver::State& s) {
 template <typename Criterion>
 void check_damage(Solver::State& s) {
   if (!compute_indices<Criterion>(s)) return;
-  build_grid(s);
   grow_damage(s);
 }
 

@@ -66,13 +66,10 @@ struct Solver::State : SolverPersistent {
   // The damage model (damage.cpp): each particle's failure indices of the step (tensile, shear;
   // float: they are averaged, not integrated), and the coarse grid of the nonlocal average.
   std::vector<float> index_t, index_s;
-  std::vector<double> dissipated;  // per block of the damage growth's loop [J/m]
-  struct DamageGrid {
-    double x0 = 0, y0 = 0, cell = 1;
-    int nx = 0, ny = 0;
-    std::vector<Index> start, members;  // counting sort: cell c holds members[start[c], start[c+1])
-    std::vector<std::uint8_t> hot;      // a cell holding a particle past its onset
-  } damage_grid;
+  std::vector<double> dissipated;  // per cell of the damage grid, this step [J/m]
+  // The cells of the neighbour search's cell list (built with the list, at its positions)
+  // holding a particle past its onset this step: the average runs only near them.
+  std::vector<std::uint8_t> damage_hot;
   std::vector<Index> active;    // particles that are integrated: not held, receive forces
   std::vector<Index> drifting;  // free fragments: failed, still moving
   NeighbourSearch nbr;

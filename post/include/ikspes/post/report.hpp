@@ -45,6 +45,7 @@ struct HistoryPoint {
   long tensile = 0, shear = 0, total = 0;
   std::string stage;
   double convergence = 0.0;   // mean inward wall displacement [m]
+  double fracture_energy = 0.0;  // energy dissipated by fracture so far [J/m] (0 if no column)
   std::vector<double> extra;  // the columns asked of read_history, in that order
 };
 
@@ -105,6 +106,18 @@ struct Deepest {
   std::string mode;                                 // "tensile" or "shear"
 };
 
+// The damaged zone of a tunnel, in physical units: the rock particles with damage D > 0 or
+// failed, connected to the wall through such particles (the links and fissure hops of the failed
+// particles' chains). With the article's model (D stays 0) it is the failed particles' zone.
+struct DamagedZone {
+  std::array<double, 12> depth{};  // deepest in each clock sector [m], index hour % 12
+  double max_depth = 0.0;          // [m] from the outline
+  int hour = 12;                   // the sector of the deepest
+  double area = 0.0;               // sum of V [m^2]
+  double weighted_area = 0.0;      // sum of D V [m^2], a failed particle counting D = 1
+  double failed_area = 0.0;        // sum of V of its failed particles [m^2]
+};
+
 struct TunnelDamage {
   std::string name;
   int index = 0;  // outline index (the `tunnel` array's value)
@@ -117,6 +130,7 @@ struct TunnelDamage {
   // Axial mean direction of the damage, weighted by depth (counter-clockwise from +x in
   // [0, 180)), its angle to sigma1, and the concentration in [0, 1] (0: no preferred axis).
   double axis_deg = 0.0, axis_to_sigma1_deg = 0.0, axis_concentration = 0.0;
+  DamagedZone damaged;
 };
 
 // Damage not connected to any tunnel wall: one connected cluster.
@@ -142,6 +156,11 @@ struct Report {
   std::size_t wall_connected = 0;          // failed particles connected to some tunnel wall
   std::size_t near_fissures = 0;           // in clusters around fissures
   std::size_t isolated = 0;                // in clusters far from any fissure
+  // The final frame in physical units, over the particles outside the openings (areas per unit
+  // thickness): failed (sum of V), damaged (D > 0 or failed, sum of V), damage-weighted (sum of
+  // D V, a failed particle counting D = 1), and the energy dissipated by fracture (history.csv).
+  double failed_area_m2 = 0.0, damaged_area_m2 = 0.0, damage_weighted_area_m2 = 0.0;
+  double fracture_energy_j_per_m = 0.0;
   std::vector<HistoryPoint> history;
   std::vector<TunnelDamage> tunnels;
   std::vector<Cluster> clusters;  // largest first
