@@ -13,9 +13,10 @@ using namespace ikspes;
 
 int main(int argc, char** argv) {
   cli::Parser p("ikspes-report",
-                "a run folder to its report: failures by mode and against the step, damage zone "
-                "depth per clock direction, deepest damage against the in-situ principal "
-                "stresses, wall convergence, run statistics",
+                "a run folder to its report: failures by mode and against the step, the damage "
+                "in physical units (failed and damaged areas in m^2, the energy dissipated in "
+                "J/m), damage zone depth per clock direction, deepest damage against the "
+                "in-situ principal stresses, wall convergence, run statistics",
                 "RUN_DIR [-o DIR] [options]");
   p.positional("RUN_DIR", "a finished run folder (ikspes run / ikspes-solve)", true)
       .option("output", 'o', "DIR",
@@ -32,7 +33,9 @@ int main(int argc, char** argv) {
       "Damage is the failed particles (tensile or shear) outside the openings. The damage zone of "
       "a tunnel is the damage linked to its opening through failed particles closer than 1.5 dx; "
       "depth is the distance from the tunnel outline; other damage is reported as clusters near "
-      "fissures or isolated (docs/REPORT.md). Plots use /usr/bin/python3 with matplotlib "
+      "fissures or isolated. With the damage model, the damaged zone (damage D > 0 or failed, "
+      "linked the same way) has its own area and depth per clock direction (docs/REPORT.md). "
+      "Plots use /usr/bin/python3 with matplotlib "
       "($IKSPES_PYTHON overrides the interpreter).");
   p.example("ikspes-report out", "out/report.md, out/report.json and the plots");
 

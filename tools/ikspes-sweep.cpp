@@ -19,8 +19,10 @@ namespace {}  // namespace
 int main(int argc, char** argv) {
   cli::Parser p("ikspes-sweep",
                 "run scenes with several random realisations each (fissure and strength seeds) "
-                "and aggregate: failures with 95 % confidence intervals, damage depth per clock "
-                "direction, failures against the step, Welch tests between cases",
+                "and aggregate: failures with 95 % confidence intervals, the damage in physical "
+                "units (m^2, m, J/m), damage depth per clock direction, failures against the "
+                "step, Welch, rank-sum and paired tests between cases (Holm-adjusted per set and "
+                "over the study)",
                 "[SCENE|SWEEP_FILE ...] -o SWEEP_DIR [options]");
   p.positionals("INPUT",
                 "scene files (one set, \"all\") and/or sweep files (*.sweep.json: sets of "

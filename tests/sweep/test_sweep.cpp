@@ -203,6 +203,19 @@ TEST(SweepPlan, TheArticleSweepFileListsEveryCaseAndSharesTheBaseCase) {
   EXPECT_NE(p.runs[0].seeds.fissures, p.runs[1].seeds.fissures);
 }
 
+// The damage model's study (docs/ARTICLE.md "The study with the damage model"): 10
+// realisations, the four resolutions, the default fracture model (no override).
+TEST(SweepPlan, TheDamageStudyFileHasTenRealisationsAndFourResolutions) {
+  const sweep::Plan p = sweep::make_plan({src("examples/article/damage.sweep.json")}, 0, {});
+  EXPECT_EQ(p.seeds, 10);
+  ASSERT_EQ(p.sets.size(), 5u);
+  EXPECT_EQ(p.sets.back().name, "res");
+  EXPECT_EQ(p.sets.back().cases.size(), 4u);
+  EXPECT_EQ(p.cases.size(), 19u);
+  EXPECT_EQ(p.runs.size(), (19u - 4u) * 10u);
+  EXPECT_TRUE(p.overrides.empty());
+}
+
 TEST_F(SweepDir, BadSweepFilesNameTheFileAndKey) {
   const fs::path f = dir_ / "bad.sweep.json";
   std::ofstream(f) << R"({"sets": [{"name": "A", "scenes": ["nope.json"]}]})";

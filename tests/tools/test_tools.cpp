@@ -141,7 +141,7 @@ TEST_F(Tools, EveryExampleSceneValidates) {
     article += e.path().parent_path().filename() == "article" ? 1 : 0;
   }
   EXPECT_GE(scenes, 25u);
-  EXPECT_EQ(article, 19u);  // A1-A3, B1-B4, C1-C4, D1-D4, the three resolutions, uniaxial
+  EXPECT_EQ(article, 20u);  // A1-A3, B1-B4, C1-C4, D1-D4, the four resolutions, uniaxial
 }
 
 TEST_F(Tools, BadInputExitsOneNamesTheProblemAndWritesNothing) {
