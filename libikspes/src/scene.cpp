@@ -334,10 +334,10 @@ void read_heterogeneity(Section s, Scene& sc, bool article) {
     // article's model and per-particle draw are the article's, and a homogeneous rock peaks
     // at its strengths.
     const bool calibrated = !article && h.enabled && h.model == M::RandomField;
-    h.ucs_factor = s.number("ucs_factor", calibrated ? kDefaultRockUcsFactor : 1.0, "1",
-                            Range::positive());
-    h.tensile_factor = s.number(
-        "tensile_factor", calibrated ? kDefaultRockTensileFactor : 1.0, "1", Range::positive());
+    h.ucs_factor =
+        s.number("ucs_factor", calibrated ? kDefaultRockUcsFactor : 1.0, "1", Range::positive());
+    h.tensile_factor = s.number("tensile_factor", calibrated ? kDefaultRockTensileFactor : 1.0, "1",
+                                Range::positive());
   }
   h.reference_volume =
       own("reference_volume", M::VolumeScaled, "m^2",

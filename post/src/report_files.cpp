@@ -103,8 +103,7 @@ std::vector<HistoryPoint> read_history(const fs::path& file,
   const int c_step = column("step", true), c_tensile = column("tensile", true),
             c_shear = column("shear", true), c_total = column("total", true),
             c_time = column("time", false), c_stage = column("stage", false),
-            c_conv = column("convergence", false),
-            c_energy = column("fracture_energy", false);
+            c_conv = column("convergence", false), c_energy = column("fracture_energy", false);
   std::vector<int> c_extra;
   for (const auto& name : extra) c_extra.push_back(column(name, true));
   std::vector<HistoryPoint> out;

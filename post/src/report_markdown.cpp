@@ -55,7 +55,9 @@ void failures_at_end(std::ostream& m, const Report& r) {
     << "Pre-existing fissure particles (not damage): " << r.states[3] << ".\n\n";
 }
 
-std::string area(double a) { return fmt("%.3g", a); }
+std::string area(double a) {
+  return fmt("%.3g", a);
+}
 
 // The damage in physical units: what compares across particle spacings.
 void physical_units(std::ostream& m, const Report& r) {
@@ -73,9 +75,9 @@ void physical_units(std::ostream& m, const Report& r) {
   for (const auto& t : r.tunnels) {
     const DamagedZone& z = t.damaged;
     m << "**" << t.name << "**, damaged zone connected to the wall: " << area(z.area)
-      << " m² (damage-weighted " << area(z.weighted_area) << " m², failed "
-      << area(z.failed_area) << " m²), deepest " << metres(z.max_depth) << " m at "
-      << hour_name(z.hour) << ".\n\n| sector |";
+      << " m² (damage-weighted " << area(z.weighted_area) << " m², failed " << area(z.failed_area)
+      << " m²), deepest " << metres(z.max_depth) << " m at " << hour_name(z.hour)
+      << ".\n\n| sector |";
     for (const auto& s : t.sectors) m << " " << s.hour << " |";
     m << "\n|---|";
     for (std::size_t h = 0; h < 12; ++h) m << "---:|";

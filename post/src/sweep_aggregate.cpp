@@ -87,11 +87,10 @@ json tunnels_json(const std::vector<RunData>& runs, const fs::path& owner_dir) {
            {"depth_m", over(runs, [&](auto& r) { return r.sectors[t][h]; })},
            {"damaged_depth_m", over(runs, [&](auto& r) { return r.damaged_sectors[t][h]; })}});
     }
-    tunnels.push_back(
-        {{"name", runs.front().tunnel_names[t]},
-         {"max_depth_m", over(runs, [&](auto& r) { return r.max_depth[t]; })},
-         {"damaged_depth_m", over(runs, [&](auto& r) { return r.damaged_depth[t]; })},
-         {"sectors", sectors}});
+    tunnels.push_back({{"name", runs.front().tunnel_names[t]},
+                       {"max_depth_m", over(runs, [&](auto& r) { return r.max_depth[t]; })},
+                       {"damaged_depth_m", over(runs, [&](auto& r) { return r.damaged_depth[t]; })},
+                       {"sectors", sectors}});
   }
   return tunnels;
 }

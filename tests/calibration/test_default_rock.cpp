@@ -20,9 +20,8 @@ double mean_peak(Specimen test) {
   EXPECT_DOUBLE_EQ(rock.heterogeneity.tensile_factor, ikspes::kDefaultRockTensileFactor);
   double sum = 0.0;
   for (std::uint64_t seed = 1002; seed <= 1007; ++seed) {
-    const auto sc = ikspes::calibration::specimen_scene(rock, test, 0.5, seed,
-                                                        rock.heterogeneity.ucs_factor,
-                                                        rock.heterogeneity.tensile_factor);
+    const auto sc = ikspes::calibration::specimen_scene(
+        rock, test, 0.5, seed, rock.heterogeneity.ucs_factor, rock.heterogeneity.tensile_factor);
     sum += ikspes::calibration::run_specimen(sc, test, 1).peak;
   }
   return sum / 6.0;

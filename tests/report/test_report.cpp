@@ -605,9 +605,9 @@ TEST(ReportEndToEnd, DamageAtTwoResolutionsOfASmallTunnel) {
   ASSERT_TRUE(fs::exists(tools / "ikspes")) << "tools not built in " << tools;
   std::vector<report::Report> reports;
   for (const int per_side : {100, 150}) {
-    const fs::path dir = fs::temp_directory_path() / ("ikspes-report-res-" +
-                                                      std::to_string(per_side) + "-" +
-                                                      std::to_string(::getpid()));
+    const fs::path dir =
+        fs::temp_directory_path() /
+        ("ikspes-report-res-" + std::to_string(per_side) + "-" + std::to_string(::getpid()));
     fs::remove_all(dir);
     const auto ran = ikspes::testing::run_command(
         (tools / "ikspes").string() + " run -o '" + dir.string() +
@@ -622,10 +622,11 @@ TEST(ReportEndToEnd, DamageAtTwoResolutionsOfASmallTunnel) {
   }
   for (const auto& r : reports) {
     const auto& z = r.tunnels.at(0).damaged;
-    std::printf("dx %.4g: failed %.4g m2, damaged %.4g m2, weighted %.4g m2, zone %.4g m2, "
-                "depth %.4g m at %d, energy %.4g J/m\n",
-                r.spacing, r.failed_area_m2, r.damaged_area_m2, r.damage_weighted_area_m2, z.area,
-                z.max_depth, z.hour, r.fracture_energy_j_per_m);
+    std::printf(
+        "dx %.4g: failed %.4g m2, damaged %.4g m2, weighted %.4g m2, zone %.4g m2, "
+        "depth %.4g m at %d, energy %.4g J/m\n",
+        r.spacing, r.failed_area_m2, r.damaged_area_m2, r.damage_weighted_area_m2, z.area,
+        z.max_depth, z.hour, r.fracture_energy_j_per_m);
     EXPECT_EQ(r.total, 0);
     EXPECT_EQ(r.failed_area_m2, 0.0);
     EXPECT_GT(z.area, 1.0);  // a damaged zone exists (the wall is past the onset)

@@ -44,9 +44,9 @@ struct HistoryPoint {
   double time = 0.0;
   long tensile = 0, shear = 0, total = 0;
   std::string stage;
-  double convergence = 0.0;   // mean inward wall displacement [m]
+  double convergence = 0.0;      // mean inward wall displacement [m]
   double fracture_energy = 0.0;  // energy dissipated by fracture so far [J/m] (0 if no column)
-  std::vector<double> extra;  // the columns asked of read_history, in that order
+  std::vector<double> extra;     // the columns asked of read_history, in that order
 };
 
 // history.csv of a run folder; `extra` names further numeric columns to read (each required,
