@@ -13,17 +13,19 @@
 # means over the realisations compared between the two finest (target within 10 %) and 0.5 m
 # against 0.25 m (within 20 %).
 #   bench/damage_convergence.sh BUILD_DIR OUT.csv R [extra --set options]
+# PER_SIDES (default "200 250 300 400") and DURATION (default 0.108 s) override the particle
+# counts and the run stage's simulated time (the bench smoke runs it at two coarse points).
 set -euo pipefail
 build=${1:?build dir}; out=${2:?output csv}; reps=${3:?realisations}; shift 3
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 echo "per_side,spacing,seed,particles,failed_m2,damaged_m2,damage_weighted_m2,zone_m2,zone_depth_m,zone_clock,fracture_energy_j_per_m,settled,wall_s" > "$out"
 for k in $(seq 1 "$reps"); do
-  for n in 200 250 300 400; do
+  for n in ${PER_SIDES:-200 250 300 400}; do
     run="$work/run"
     rm -rf "$run"
     sets=(--set "discretisation.particles_per_side=$n" --set "heterogeneity.seed=$k"
-          --set "fissures.seed=$k" --set stages.2.steps=100000000 --set stages.2.duration=0.108
+          --set "fissures.seed=$k" --set stages.2.steps=100000000 --set "stages.2.duration=${DURATION:-0.108}"
           --set output.every=100000000 --set output.history_every=100 --set output.checkpoint_every=0 "$@")
     "$build/tools/ikspes-seed" -o "$run" "${sets[@]}" > "$work/seed.log" 2>&1
     t0=$(date +%s.%N)

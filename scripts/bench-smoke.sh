@@ -65,6 +65,10 @@ SETS="stages.0.steps=5 stages.2.steps=5" smoke bash "$root/bench/farfield_sweep.
 expect farfield/summary.csv 2
 smoke bash "$root/bench/fracture_convergence.sh" "$build" fracture 5 5 --set stages.0.steps=5 --set solver.fracture.damage.length=8
 expect fracture/base-5-5.history.csv 2
+PER_SIDES="20 25" DURATION=0.002 smoke bash "$root/bench/damage_convergence.sh" "$build" \
+  damage.csv 1 --set stages.0.steps=5 --set solver.fracture.damage.length=8
+expect damage.csv 3
+smoke python3 "$root/bench/damage_convergence_table.py" damage.csv
 smoke bash "$root/bench/kirsch_sweep.sh" "$build" kirsch.csv 5 -- "${few[@]}"
 expect kirsch.csv 2
 # Debian's python3, which has matplotlib (scripts/install-deps.sh), not another one on PATH.
