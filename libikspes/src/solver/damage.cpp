@@ -9,7 +9,7 @@
 // 3. a particle whose damage reaches kFailedDamage takes the failed state of the mode that
 //    drove it (in index order, like check_fracture).
 // Cost: step 1 is one pass over the particles; step 2 runs only where damage can grow; no
-// structure of its own beyond a byte per cell.
+// structure of its own beyond 9 bytes per cell (a flag, the energy).
 // Determinism: each particle writes only its own entries; its sums run over the grid in a fixed
 // order (cells, then members by index), and the energy is summed per cell, then over the cells
 // in order.
