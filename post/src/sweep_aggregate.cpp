@@ -122,6 +122,18 @@ json realisations_json(const std::vector<RunData>& runs) {
   return per;
 }
 
+using Quantity = std::pair<std::string, std::function<double(const RunData&)>>;
+
+// The run-wide quantities in physical units (report.json "damage"), per case and tested.
+const std::vector<Quantity>& physical_quantities() {
+  static const std::vector<Quantity> q = {
+      {"failed_area_m2", [](const RunData& r) { return r.failed_area; }},
+      {"damaged_area_m2", [](const RunData& r) { return r.damaged_area; }},
+      {"damage_weighted_area_m2", [](const RunData& r) { return r.weighted_area; }},
+      {"fracture_energy_j_per_m", [](const RunData& r) { return r.fracture_energy; }}};
+  return q;
+}
+
 json case_json(const Case& c, const std::vector<RunData>& runs, const fs::path& owner_dir) {
   json cj;
   cj["name"] = c.name;
@@ -143,11 +155,8 @@ json case_json(const Case& c, const std::vector<RunData>& runs, const fs::path& 
   for (const auto& r : runs) settled += r.settled();
   cj["settled"] = settled;
   cj["wall_connected"] = over(runs, [](auto& r) { return r.wall_connected; });
-  cj["physical"] = {
-      {"failed_area_m2", over(runs, [](auto& r) { return r.failed_area; })},
-      {"damaged_area_m2", over(runs, [](auto& r) { return r.damaged_area; })},
-      {"damage_weighted_area_m2", over(runs, [](auto& r) { return r.weighted_area; })},
-      {"fracture_energy_j_per_m", over(runs, [](auto& r) { return r.fracture_energy; })}};
+  cj["physical"] = json::object();
+  for (const auto& [name, of] : physical_quantities()) cj["physical"][name] = over(runs, of);
   cj["tunnels"] = tunnels_json(runs, owner_dir);
   cj["in_situ_stress"] = runs.front().in_situ;
   cj["failures_vs_step"] = history_json(runs);
@@ -159,22 +168,21 @@ json case_json(const Case& c, const std::vector<RunData>& runs, const fs::path& 
 // The tests between the cases of a set
 
 using RunsOf = std::map<std::string, const std::vector<RunData>*>;
-using Quantity = std::pair<std::string, std::function<double(const RunData&)>>;
 
 const std::vector<Quantity>& quantities() {
-  static const std::vector<Quantity> q = {
-      {"tensile", [](const RunData& r) { return r.tensile; }},
-      {"shear", [](const RunData& r) { return r.shear; }},
-      {"total", [](const RunData& r) { return r.total; }},
-      {"since_excavation", [](const RunData& r) { return r.since_total(); }},
-      {"max_depth_m",
-       [](const RunData& r) { return r.max_depth.empty() ? 0.0 : r.max_depth.front(); }},
-      {"failed_area_m2", [](const RunData& r) { return r.failed_area; }},
-      {"damaged_area_m2", [](const RunData& r) { return r.damaged_area; }},
-      {"damage_weighted_area_m2", [](const RunData& r) { return r.weighted_area; }},
-      {"damaged_depth_m",
-       [](const RunData& r) { return r.damaged_depth.empty() ? 0.0 : r.damaged_depth.front(); }},
-      {"fracture_energy_j_per_m", [](const RunData& r) { return r.fracture_energy; }}};
+  static const std::vector<Quantity> q = [] {
+    std::vector<Quantity> v = {
+        {"tensile", [](const RunData& r) { return r.tensile; }},
+        {"shear", [](const RunData& r) { return r.shear; }},
+        {"total", [](const RunData& r) { return r.total; }},
+        {"since_excavation", [](const RunData& r) { return r.since_total(); }},
+        {"max_depth_m",
+         [](const RunData& r) { return r.max_depth.empty() ? 0.0 : r.max_depth.front(); }},
+        {"damaged_depth_m",
+         [](const RunData& r) { return r.damaged_depth.empty() ? 0.0 : r.damaged_depth.front(); }}};
+    for (const auto& p : physical_quantities()) v.push_back(p);
+    return v;
+  }();
   return q;
 }
 

@@ -128,7 +128,7 @@ struct HeterogeneitySpec {
 };
 
 // The default rock's calibration: `ikspes-calibrate -o cal --spacings 0.5,0.25 --seeds 6`
-// on the default scene (examples/calibration/default_rock.json, docs/CALIBRATION.md).
+// on the default scene (the table in docs/validation/default_rock/, docs/CALIBRATION.md).
 inline constexpr double kDefaultRockUcsFactor = 0.9159;
 inline constexpr double kDefaultRockTensileFactor = 2.358;
 

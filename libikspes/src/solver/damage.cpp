@@ -1,7 +1,7 @@
 // The damage model's fracture check (models/nonlocal_damage.hpp), a template over the failure
 // criterion whose index drives it:
 // 1. every particle of the rock computes the failure indices of its effective stress, and marks
-//    its cell of the grid hot when it is past its onset;
+//    its cell hot when it is past its onset;
 // 2. in the cells near a hot one, the particles average the indices over l (the cells are the
 //    neighbour search's, built with its list: a particle's disc of radius l lies in the cells
 //    within (l + skin) / cell size of its own), and raise their damage to that of the
@@ -10,9 +10,9 @@
 //    drove it (in index order, like check_fracture).
 // Cost: step 1 is one pass over the particles; step 2 runs only where damage can grow; no
 // structure of its own beyond 9 bytes per cell (a flag, the energy).
-// Determinism: each particle writes only its own entries; its sums run over the grid in a fixed
-// order (cells, then members by index), and the energy is summed per cell, then over the cells
-// in order.
+// Determinism: each particle writes only its own entries; its sums run over the cells in a
+// fixed order (cells, then members by index), and the energy is summed per cell, then over the
+// cells in order.
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -88,7 +88,7 @@ void grow_damage(Solver::State& s) {
     if (!near_hot) continue;
     double cell_energy = 0.0;
     for (const std::uint32_t i : cells.cell(static_cast<std::size_t>(c))) {
-      if (s.held[i] || s.xi[i] == 0.0 || !damageable(s.state[i])) continue;
+      if (!s.integrated(i) || !damageable(s.state[i])) continue;
       double sw = 0.0, st = 0.0, ss = 0.0;
       for (int y = y0; y <= y1; ++y)
         for (int x = x0; x <= x1; ++x)

@@ -22,7 +22,7 @@ void Solver::State::refresh_lists() {
   for (std::size_t i = 0; i < n; ++i) {
     recv[i] = xi[i];
     send[i] = one_sided ? 1.0 : xi[i];  // SPEC §2: pair mark xi_i xi_j, or literal xi_i
-    if (!held[i] && xi[i] != 0.0) active.push_back(static_cast<Index>(i));
+    if (integrated(i)) active.push_back(static_cast<Index>(i));
     const auto st = static_cast<ParticleState>(state[i]);
     if (scene.solver.free_fragments && xi[i] == 0.0 &&
         (st == ParticleState::TensileFailed || st == ParticleState::ShearFailed))

@@ -64,11 +64,12 @@ struct Solver::State : SolverPersistent {
   std::vector<double> vol;  // m / rho of each particle at the start of the step
   std::vector<std::uint8_t> held, failed_now;
   // The damage model (damage.cpp): each particle's failure indices of the step (tensile, shear;
-  // float: they are averaged, not integrated), and the coarse grid of the nonlocal average.
+  // float: they are averaged, not integrated), the energy of each cell this step, and the cells
+  // holding a particle past its onset.
   std::vector<float> index_t, index_s;
-  std::vector<double> dissipated;  // per cell of the damage grid, this step [J/m]
-  // The cells of the neighbour search's cell list (built with the list, at its positions)
-  // holding a particle past its onset this step: the average runs only near them.
+  std::vector<double> dissipated;  // per cell of the neighbour search's cell list [J/m]
+  // Per cell of the neighbour search's cell list (built with the list, at its positions): it
+  // holds a particle past its onset this step; the average runs only near such cells.
   std::vector<std::uint8_t> damage_hot;
   std::vector<Index> active;    // particles that are integrated: not held, receive forces
   std::vector<Index> drifting;  // free fragments: failed, still moving
@@ -107,6 +108,8 @@ struct Solver::State : SolverPersistent {
 
   // Phases shared by both formulations (phases.cpp).
   void refresh_lists();
+  // Integrated (in `active`): not held, and a mark that lets it interact.
+  bool integrated(std::size_t i) const { return !held[i] && xi[i] != 0.0; }
   // Applies the failure failed_now[i] holds (its FailureMode): the failed state and mode, the
   // step, the count; clears failed_now[i]. Both fracture checks, in index order.
   void record_failure(Index i);
