@@ -55,7 +55,7 @@ void read_domain(Section s, Scene& sc) {
   s.finish();
 }
 
-void read_discretisation(Section s, Scene& sc) {
+void read_discretisation(Section s, Scene& sc, bool article) {
   auto& d = sc.discretisation;
   const bool gave_count = s.has("particles_per_side");
   const auto n = s.integer("particles_per_side", 200, "", 2, 1000000);
@@ -99,7 +99,8 @@ void read_discretisation(Section s, Scene& sc) {
     d.boundary_layers = needed;
   }
   s.set_resolved("boundary_layers", d.boundary_layers);
-  d.wall_layers = static_cast<int>(s.integer("wall_layers", 0, "", 0, 100));
+  // The accurate wall by default (docs/VALIDATION.md); the article's model keeps its lattice.
+  d.wall_layers = static_cast<int>(s.integer("wall_layers", article ? 0 : 3, "", 0, 100));
   // Below 1/2 every particle stays inside its own lattice cell (no two can meet).
   d.jitter = s.number("jitter", 0.0, "dx", Range{0.0, 0.5, false, true});
   d.jitter_seed = s.unsigned_integer("jitter_seed", 3);
@@ -659,7 +660,7 @@ void read_damage(Section s, Scene& sc) {
   s.finish();
 }
 
-void read_solver(Section s, Scene& sc) {
+void read_solver(Section s, Scene& sc, bool article) {
   auto& v = sc.solver;
   const auto& m = sc.material;
   v.eos = s.choice<EquationOfState>(
@@ -682,7 +683,12 @@ void read_solver(Section s, Scene& sc) {
     v.viscosity_beta = a.number("beta", 1.0, "1", Range::nonnegative());
     a.finish();
   }
-  v.kernel_correction = s.boolean("kernel_correction", false);
+  // The accurate defaults (docs/VALIDATION.md); the article's model keeps SPEC §1's plain form.
+  v.kernel_correction = s.boolean("kernel_correction", !article);
+  v.correction_floor = s.number("correction_floor", 0.8, "1", Range{0.0, 1.0, true, false});
+  // The rock mass's initial state is an equilibrium (its far-field layers hold the in-situ
+  // stress); a specimen's free surfaces carry their real loads.
+  v.well_balanced = s.boolean("well_balanced", !article && sc.domain.kind == DomainKind::RockMass);
   {
     Section a = s.child("artificial_stress");
     v.artificial_stress = a.boolean("enabled", false);
@@ -777,7 +783,12 @@ Parsed parse(const json& in, const std::string& source, const fs::path& base_dir
   Section top(source, in, "", p.tmpl, p.res);
   top.string("description", "");
   read_domain(top.child("domain"), sc);
-  read_discretisation(top.child("discretisation"), sc);
+  // Peeked here (read_solver validates it): the fracture model sets the defaults of the
+  // discretisation, the solver's options and the heterogeneity (the article's model keeps the
+  // article's method).
+  const json* model = find_path(in, "solver.fracture.model");
+  const bool article = model && model->is_string() && model->get<std::string>() == "article";
+  read_discretisation(top.child("discretisation"), sc, article);
   read_material(top.child("material"), sc);
   read_in_situ(top.child("in_situ_stress"), sc);
   const bool rock = sc.domain.kind == DomainKind::RockMass;
@@ -787,14 +798,11 @@ Parsed parse(const json& in, const std::string& source, const fs::path& base_dir
     top.fail("tunnels",
              "needs at least one tunnel (a body without one is domain.kind \"specimen\")");
   read_fissures(top.child("fissures"), sc);
-  // Peeked here (read_solver validates it): the fracture model sets heterogeneity's default.
-  const json* model = find_path(in, "solver.fracture.model");
-  read_heterogeneity(top.child("heterogeneity"), sc,
-                     model && model->is_string() && model->get<std::string>() == "article");
+  read_heterogeneity(top.child("heterogeneity"), sc, article);
   read_array(top, "boundaries", json::array(),
              [&](Section& s, std::size_t k, std::size_t) { read_boundary(s, k, sc); });
   read_initial_velocity(top.child("initial_velocity"), sc);
-  read_solver(top.child("solver"), sc);
+  read_solver(top.child("solver"), sc, article);
   read_array(top, "stages", default_stages(),
              [&](Section& s, std::size_t k, std::size_t) { read_stage(s, k, sc); });
   read_output(top.child("output"), sc);

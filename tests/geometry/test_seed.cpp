@@ -195,7 +195,8 @@ TEST(SeedTunnel, CircleCountMatchesArea) {
 }
 
 TEST(SeedTunnel, SquareBetweenLatticeLinesIsExact) {
-  const Scene s = model_scene();
+  Scene s = model_scene();
+  s.discretisation.wall_layers = 0;  // the lattice's classification (wall layers: below)
   GeometrySet g;
   // Edges at +-5.1 and (20.1, 25.9) are between lattice lines: 20 x 20 and 12 x 12 particles.
   g.tunnels.push_back({"a", {{-5.1, -5.1}, {5.1, -5.1}, {5.1, 5.1}, {-5.1, 5.1}}});
@@ -612,6 +613,7 @@ TEST(SeedWallLayers, ZeroLayersIsThePlainLattice) {
   const Outline o = circle({0, 0}, 6.2, 512);
   const WallCase a = wall_case(0, {o});
   Scene s = model_scene();
+  s.discretisation.wall_layers = 0;  // (the default is 3)
   const Particles b = seed_particles(s, {{o}, {}});
   ASSERT_EQ(a.parts.size(), b.size());
   EXPECT_TRUE(std::equal(a.parts.real(Field::Position, 0).begin(),

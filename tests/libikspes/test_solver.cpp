@@ -4,10 +4,12 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
 
 #include "ikspes/kernel.hpp"
+#include "ikspes/models/kernel_correction.hpp"
 #include "ikspes/models/nonlocal_damage.hpp"
 #include "ikspes/solver.hpp"
 
@@ -152,7 +154,9 @@ TEST(SolverKinematics, RigidRotationKeepsStressInvariants) {
 }
 
 TEST(SolverFracture, ABrokenParticleNeitherSendsNorReceives) {
-  const Scene sc = scene_for(1.0, 20.0);
+  // The raw pair sums: without the well-balanced start, whose reference counts a broken
+  // particle's pairs (their loss is a load, SolverPairCache below).
+  const Scene sc = scene_for(1.0, 20.0, {"solver.well_balanced=false"});
   // A non-uniform stress so that forces are not zero by symmetry.
   Particles with = block(12, 1.0, 3, -20e6, -30e6, 4e6, -10e6);
   for (std::size_t i = 0; i < with.size(); ++i)
@@ -314,7 +318,7 @@ TEST(SolverArtificialStress, PushesBackAParticleThatClumpsUnderTension) {
   auto accel = [](bool art) {
     const Scene sc =
         scene_for(1.0, 20.0,
-                  {"solver.fracture.enabled=false",
+                  {"solver.fracture.enabled=false", "solver.well_balanced=false",
                    std::string("solver.artificial_stress.enabled=") + (art ? "true" : "false")});
     Particles p = block(12, 1.0, 3, 10e6, 10e6, 0, 4e6);
     const std::size_t i = 9 * 18 + 9;
@@ -383,9 +387,16 @@ TEST(SolverFracture, AStageCanRunElastically) {
 // The forces loop reads each pair's kernel gradient factor from the cache the rates loop
 // filled: the accelerations must equal a brute-force evaluation of the momentum equation
 // (eq. 6) over all pairs, here on a block at rest (no viscosity term) with a non-uniform
-// stress, some broken particles (mark 0) and a jittered lattice.
-TEST(SolverPairCache, AccelerationsEqualABruteForceMomentumSum) {
-  const Scene sc = scene_for(1.0, 14.0, {"solver.fracture.enabled=false"});
+// stress, some broken particles (mark 0) and a jittered lattice; with the bounded kernel
+// correction (sigma_i B_i / rho_i^2 + sigma_j B_j / rho_j^2, B from the marked neighbourhood,
+// models/kernel_correction.hpp) and the well-balanced start (less the same sum over the complete
+// arrangement, marks ignored, held particles with B = I), each on and off.
+void check_brute_force_momentum(bool corrected, bool balanced) {
+  const Scene sc =
+      scene_for(1.0, 14.0,
+                {"solver.fracture.enabled=false",
+                 std::string("solver.kernel_correction=") + (corrected ? "true" : "false"),
+                 std::string("solver.well_balanced=") + (balanced ? "true" : "false")});
   Particles p = block(14, 1.0, 3, -38e6, -42e6, -5.8e6, -16e6);
   std::uint64_t r = 12345;
   auto uniform = [&r] {  // a small LCG: reproducible, independent of the library's streams
@@ -406,31 +417,69 @@ TEST(SolverPairCache, AccelerationsEqualABruteForceMomentumSum) {
   const Solver s(sc, p);
   const Particles& q = s.particles();  // densities as the solver set them from the stress
   const KernelEval<CubicSpline> kern(sc.discretisation.smoothing_length());
+  const KernelCorrection corr{sc.solver.correction_floor};
   const auto ax = s.acceleration(0), ay = s.acceleration(1);
   const auto x = q.real(Field::Position, 0), y = q.real(Field::Position, 1);
   const auto rho = q.real(Field::Density), m = q.real(Field::Mass), xi = q.real(Field::Mark);
   const auto sxx = q.real(Field::Stress, kXX), syy = q.real(Field::Stress, kYY),
              sxy = q.real(Field::Stress, kXY);
+  const std::size_t n = q.size();
+  auto held = [&](std::size_t i) { return q.state(i) == ParticleState::Boundary; };
+  // sigma B / rho^2 of every particle, B from its pairs with (marked) or without the marks.
+  auto stress_terms = [&](bool marked) {
+    std::vector<std::array<double, 4>> t(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      CorrectionMatrix b;
+      if (corrected && !held(i) && (!marked || xi[i] != 0.0)) {
+        double mxx = 0, mxy = 0, myy = 0;
+        for (std::size_t j = 0; j < n; ++j) {
+          const double dx = x[i] - x[j], dy = y[i] - y[j], r2 = dx * dx + dy * dy;
+          if (j == i || r2 >= kern.support2 || (marked && xi[i] * xi[j] == 0.0)) continue;
+          const double v = m[j] / rho[j] * kern.grad_factor(std::sqrt(r2));
+          mxx -= v * dx * dx, mxy -= v * dx * dy, myy -= v * dy * dy;
+        }
+        b = corr.inverse(mxx, mxy, myy);
+      }
+      const double inv = 1.0 / (rho[i] * rho[i]);
+      t[i] = {(sxx[i] * b.xx + sxy[i] * b.yx) * inv, (sxx[i] * b.xy + sxy[i] * b.yy) * inv,
+              (sxy[i] * b.xx + syy[i] * b.yx) * inv, (sxy[i] * b.xy + syy[i] * b.yy) * inv};
+    }
+    return t;
+  };
+  const auto tm = stress_terms(true), tc = stress_terms(false);
   std::size_t checked = 0;
-  for (std::size_t i = 0; i < q.size(); ++i) {
+  for (std::size_t i = 0; i < n; ++i) {
     if (q.state(i) != ParticleState::Intact) continue;
     double bx = 0, by = 0, scale = 0;
-    for (std::size_t j = 0; j < q.size(); ++j) {
+    for (std::size_t j = 0; j < n; ++j) {
       const double dx = x[i] - x[j], dy = y[i] - y[j], r2 = dx * dx + dy * dy;
-      if (j == i || r2 >= kern.support2 || xi[i] * xi[j] == 0.0) continue;
+      if (j == i || r2 >= kern.support2) continue;
       const double f = kern.grad_factor(std::sqrt(r2)), gx = f * dx, gy = f * dy;
-      const double txx = sxx[i] / (rho[i] * rho[i]) + sxx[j] / (rho[j] * rho[j]);
-      const double tyy = syy[i] / (rho[i] * rho[i]) + syy[j] / (rho[j] * rho[j]);
-      const double txy = sxy[i] / (rho[i] * rho[i]) + sxy[j] / (rho[j] * rho[j]);
-      bx += m[j] * (txx * gx + txy * gy);
-      by += m[j] * (txy * gx + tyy * gy);
-      scale += m[j] * std::abs(txx * gx) + m[j] * std::abs(tyy * gy);
+      auto add = [&](const std::vector<std::array<double, 4>>& t, double sign) {
+        const double fx = m[j] * ((t[i][0] + t[j][0]) * gx + (t[i][1] + t[j][1]) * gy);
+        const double fy = m[j] * ((t[i][2] + t[j][2]) * gx + (t[i][3] + t[j][3]) * gy);
+        bx += sign * fx, by += sign * fy;
+        scale += std::abs(fx) + std::abs(fy);
+      };
+      if (xi[i] * xi[j] != 0.0) add(tm, 1.0);
+      if (balanced) add(tc, -1.0);
     }
     EXPECT_NEAR(ax[i], bx, 1e-12 * scale) << "particle " << i;
     EXPECT_NEAR(ay[i], by, 1e-12 * scale) << "particle " << i;
     ++checked;
   }
   EXPECT_GT(checked, 150u);
+}
+
+TEST(SolverPairCache, AccelerationsEqualABruteForceMomentumSum) {
+  check_brute_force_momentum(false, false);
+}
+TEST(SolverPairCache, AccelerationsEqualABruteForceSumWithTheBoundedCorrection) {
+  check_brute_force_momentum(true, false);
+}
+TEST(SolverPairCache, AccelerationsEqualABruteForceSumWithTheWellBalancedStart) {
+  check_brute_force_momentum(false, true);
+  check_brute_force_momentum(true, true);
 }
 
 // The phase profile counts every step and accounts each phase.
@@ -494,6 +543,48 @@ TEST(SolverDamage, MonotoneBoundedDamageAndMomentumThroughFracture) {
     }
   }
   EXPECT_LT(max_drift, 1e-12 * scale);
+}
+
+// Momentum through fracture with both fracture models, with and without the kernel correction:
+// a free block pulled apart (as above); with the article's model the broken particles get mark 0
+// and, as free fragments, keep their velocity. The pair forces (sigma_i B_i / rho_i^2 +
+// sigma_j B_j / rho_j^2, the bounded B of each particle's current neighbourhood) stay
+// antisymmetric, so sum m v stays at round-off while particles break.
+TEST(SolverMomentum, ConservedThroughFractureWithAndWithoutTheCorrection) {
+  for (const char* model : {"article", "damage"}) {
+    for (const bool corrected : {false, true}) {
+      std::vector<std::string> sets = {
+          std::string("solver.fracture.model=") + model,
+          std::string("solver.kernel_correction=") + (corrected ? "true" : "false")};
+      if (model[0] == 'a') sets.push_back("solver.fracture.free_fragments=true");
+      const Scene sc = scene_for(1.0, 20.0, sets);
+      Particles start = block(10, 1.0, 0, 0, 0, 0, 0);
+      double scale = 0.0;  // sum of m |v|
+      for (std::size_t i = 0; i < start.size(); ++i) {
+        const double x = start.real(Field::Position, 0)[i], y = start.real(Field::Position, 1)[i];
+        start.real(Field::Velocity, 0)[i] = 0.5 * x + 0.1 * y;  // tension and shear
+        start.real(Field::Velocity, 1)[i] = 0.5 * y;
+        scale += start.real(Field::Mass)[i] * std::hypot(0.5 * x + 0.1 * y, 0.5 * y);
+      }
+      Solver s(sc, start);
+      const auto& p = s.particles();
+      double max_drift = 0.0;
+      for (int k = 0; k < 150; ++k) {
+        s.step();
+        double px = 0.0, py = 0.0;
+        for (std::size_t i = 0; i < p.size(); ++i) {
+          px += p.real(Field::Mass)[i] * p.real(Field::Velocity, 0)[i];
+          py += p.real(Field::Mass)[i] * p.real(Field::Velocity, 1)[i];
+        }
+        max_drift = std::max(max_drift, std::hypot(px, py));
+      }
+      EXPECT_GT(s.tensile_failures() + s.shear_failures(), 0u) << model << " " << corrected;
+      if (model[0] == 'a') {
+        EXPECT_GT(p.count(ParticleState::TensileFailed), 0u);
+      }
+      EXPECT_LT(max_drift, 1e-12 * scale) << model << " correction " << corrected;
+    }
+  }
 }
 
 // The damage model keeps the in-situ start an exact rest state: no particle damages at the

@@ -143,7 +143,10 @@ struct Seeded {
   Particles particles;
 };
 
+// The plain lattice unless `more` says otherwise: the wall layers' relaxation moves the
+// particles near the tunnel, which these tests compare one by one with the regular lattice.
 Seeded seeded(std::vector<std::string> more) {
+  more.insert(more.begin(), "discretisation.wall_layers=0");
   Scene sc = default_scene(small_model(std::move(more)));
   Particles p = seed(sc);
   return {std::move(sc), std::move(p)};

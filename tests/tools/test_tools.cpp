@@ -105,7 +105,9 @@ TEST_F(Tools, RunWritesTheWholeChainAndSaysHowToOpenIt) {
   EXPECT_THAT(r.out, HasSubstr("Failures at the end:"));
   EXPECT_THAT(r.out, HasSubstr(at("run") + "/result.pvd"));
   const ikspes::Particles p = ikspes::io::read_particles_vtu(dir_ / "run" / "particles.vtu");
-  EXPECT_EQ(p.size(), 80u * 80u + (86u * 86u - 80u * 80u));
+  // The 80 x 80 lattice and 3 boundary layers, the wall layers (discretisation.wall_layers 3)
+  // resampling the band around the tunnel with 2 particles more.
+  EXPECT_EQ(p.size(), 80u * 80u + (86u * 86u - 80u * 80u) + 2u);
   EXPECT_GT(p.count(ikspes::ParticleState::Tunnel), 0u);
   EXPECT_GT(p.count(ikspes::ParticleState::Fissure), 0u);
   const ikspes::GeometrySet g = ikspes::io::read_geometry_vtp(dir_ / "run" / "geometry.vtp");
@@ -261,7 +263,7 @@ TEST_F(Tools, SolveWritesFramesHistoryAndSummary) {
   }
   EXPECT_GE(rows, 10);
   const auto summary = nlohmann::json::parse(read_file(dir_ / "s" / "summary.json"));
-  EXPECT_EQ(summary["particles"], 7396);
+  EXPECT_EQ(summary["particles"], 7398);  // as in RunWritesTheWholeChainAndSaysHowToOpenIt
   EXPECT_EQ(summary["stages"].size(), 3u);
   EXPECT_GT(summary["particle_steps_per_second"].get<double>(), 0.0);
   EXPECT_EQ(summary["failures"]["total"].get<int>(),

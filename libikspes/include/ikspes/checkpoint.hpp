@@ -14,7 +14,7 @@
 
 namespace ikspes {
 
-inline constexpr std::uint32_t kCheckpointFormat = 4;
+inline constexpr std::uint32_t kCheckpointFormat = 5;
 
 // The solver's persistent state between two steps, described once: Solver::State holds it (as
 // its base), Solver::snapshot() copies it out, Solver::restore() takes it back, and the
@@ -30,6 +30,9 @@ struct SolverPersistent {
   // The kernel correction matrix of the last rates pass (the stress cache reads it and a
   // particle that stopped being integrated keeps its last one); empty when the correction is off.
   std::vector<double> bxx, bxy, byx, byy;
+  // solver.well_balanced: the acceleration the initial stress gives the complete seeded
+  // arrangement, subtracted from every step's (empty when off).
+  std::vector<double> a0x, a0y;
   // solver.formulation "total_lagrangian": the initial positions (empty otherwise; x - u is not
   // bit-exact after many steps).
   std::vector<double> x0, y0;
@@ -62,6 +65,7 @@ struct SolverPersistent {
   static void visit(Self& s, F&& f) {
     f("ax", s.ax), f("ay", s.ay), f("isolated", s.isolated), f("prescribed", s.prescribed);
     f("bxx", s.bxx), f("bxy", s.bxy), f("byx", s.byx), f("byy", s.byy);
+    f("a0x", s.a0x), f("a0y", s.a0y);
     f("x0", s.x0), f("y0", s.y0);
     f("step", s.step), f("time", s.time), f("dt", s.dt), f("fixed_dt", s.fixed_dt);
     f("tensile", s.tensile), f("shear", s.shear), f("fracture_energy", s.fracture_energy);

@@ -45,7 +45,7 @@ struct DiscretisationSpec {
   KernelKind kernel = KernelKind::CubicSpline;
   double smoothing_ratio = 1.3;   // h / dx
   int boundary_layers = 3;        // layers outside the model; >= kernel support 2h / dx
-  int wall_layers = 0;            // layers of particles that follow each tunnel outline, each side
+  int wall_layers = 3;            // layers of particles that follow each tunnel outline, each side
   double jitter = 0.0;            // random lattice perturbation, fraction of dx per coordinate
   std::uint64_t jitter_seed = 3;  // seed of the jitter stream (xoshiro256**, like the strengths)
   double smoothing_length() const { return smoothing_ratio * spacing; }
@@ -197,7 +197,18 @@ struct SolverSpec {
   double courant = 0.25;          // C in dt = C h / (c_p + max|v|)
   double viscosity_alpha = 1.0;   // Monaghan artificial viscosity (eq. 8)
   double viscosity_beta = 1.0;
-  bool kernel_correction = false;  // Randles-Libersky / Bonet-Lok gradient correction
+  // The Randles-Libersky / Bonet-Lok gradient correction, on by default (off with the article's
+  // model). Its moment matrix's eigenvalues below correction_floor are blended towards the plain
+  // gradient (1 at eigenvalue 0), so that an incomplete neighbourhood's gradient is amplified by
+  // at most 1 / correction_floor (docs/SOLVER.md "The kernel correction").
+  bool kernel_correction = true;
+  double correction_floor = 0.8;
+  // The initial state is an exact discrete equilibrium: the force its stress exerts on the
+  // complete seeded arrangement (round-off on a regular lattice, the discretisation error near
+  // wall layers or on a jittered one) is subtracted from every step's (docs/SOLVER.md "A
+  // well-balanced start"). On by default for a rock mass (its far-field layers hold the
+  // initial stress), off for a specimen and with the article's model.
+  bool well_balanced = true;
   bool artificial_stress = false;  // Monaghan-Gray
   double artificial_stress_epsilon = 0.3;
   double artificial_stress_exponent = 4.0;

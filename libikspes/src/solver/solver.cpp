@@ -22,7 +22,8 @@ ModelSet derive_models(const Scene& scene) {
           MohrCoulomb::from(scene),        HoekBrown::from(scene),
           FrictionalJoint::from(scene),    OpenFissure::from(scene),
           NoResidualStrength::from(scene), FrictionalResidualStrength::from(scene),
-          MonaghanGray::from(scene, w_dx), NonlocalDamage::from(scene)};
+          MonaghanGray::from(scene, w_dx), NonlocalDamage::from(scene),
+          KernelCorrection::from(scene)};
 }
 
 // The constants of the material and the method.
@@ -142,6 +143,7 @@ Solver::Solver(const Scene& scene, Particles particles) : s_(std::make_unique<St
     s.reference(s);
   } else {
     detail::select_updated_lagrangian(s);
+    if (scene.solver.well_balanced) s.balance_reference(s);  // a0: the initial imbalance
   }
   // Accelerations of the initial state, for the first half kick (total Lagrangian: from the
   // stress of the initial displacement, 0 for a fresh seed).
@@ -265,6 +267,8 @@ void Solver::restore(const SolverSnapshot& c) {
   need(c.bxx.size() == s.bxx.size() && c.bxy.size() == s.bxx.size() &&
            c.byx.size() == s.bxx.size() && c.byy.size() == s.bxx.size(),
        "kernel correction arrays of the wrong length");
+  need(c.a0x.size() == s.a0x.size() && c.a0y.size() == s.a0x.size(),
+       "well-balanced reference accelerations of the wrong length");
   need(c.x0.size() == s.x0.size() && c.y0.size() == s.x0.size(),
        "total-Lagrangian reference positions of the wrong length");
   need(c.ramp_sxx.size() == c.ramp.size() && c.ramp_syy.size() == c.ramp.size() &&

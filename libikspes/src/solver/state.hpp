@@ -13,6 +13,7 @@
 #include "ikspes/checkpoint.hpp"
 #include "ikspes/models/frictional_joint.hpp"
 #include "ikspes/models/hoek_brown.hpp"
+#include "ikspes/models/kernel_correction.hpp"
 #include "ikspes/models/linear_eos.hpp"
 #include "ikspes/models/mie_gruneisen.hpp"
 #include "ikspes/models/mohr_coulomb.hpp"
@@ -28,9 +29,9 @@ using Index = std::uint32_t;
 
 // The models a scene may use, with the parameters derived from it (each model's from()); the
 // phases read the one they were instantiated for with std::get.
-using ModelSet =
-    std::tuple<LinearEos, MieGruneisen, MohrCoulomb, HoekBrown, FrictionalJoint, OpenFissure,
-               NoResidualStrength, FrictionalResidualStrength, MonaghanGray, NonlocalDamage>;
+using ModelSet = std::tuple<LinearEos, MieGruneisen, MohrCoulomb, HoekBrown, FrictionalJoint,
+                            OpenFissure, NoResidualStrength, FrictionalResidualStrength,
+                            MonaghanGray, NonlocalDamage, KernelCorrection>;
 
 struct Solver::State : SolverPersistent {
   using Phase = void (*)(State&);
@@ -105,6 +106,8 @@ struct Solver::State : SolverPersistent {
   Phase cache_stress = nullptr;  // the stress terms of the second pair loop
   Phase forces = nullptr;        // the second pair loop
   Phase reference = nullptr;     // total Lagrangian: the initial configuration's neighbours, L0
+  // Updated Lagrangian with solver.well_balanced: a0x, a0y of the initial state (once).
+  Phase balance_reference = nullptr;
 
   // Phases shared by both formulations (phases.cpp).
   void refresh_lists();

@@ -41,10 +41,14 @@ void updated_lagrangian_step(Solver::State& s) {
   s.profile.steps += 1;
 }
 
-// Velocity gradient, density rate (eq. 5) and, with the energy equation, its pair part.
+// Velocity gradient, density rate (eq. 5) and, with the energy equation, its pair part. With
+// the kernel correction (models/kernel_correction.hpp) in the same single pass over the pairs:
+// both are linear in grad W, so the plain sums and the moment matrix M_i are accumulated
+// together and B_i = M_i^-1 applied once at the end (grad v = L0 B^T, drho = B : Q).
 template <typename K, bool Visc, bool Energy, bool Corr, bool Art>
 void rates_loop(Solver::State& s) {
   const KernelEval<K> kern(s.h);
+  const KernelCorrection& corr = std::get<KernelCorrection>(s.models);
   s.gf.resize(s.nbr.list().pairs());  // the pair cache of this step (forces_loop)
   const auto np = static_cast<std::ptrdiff_t>(s.p.size());
 #pragma omp parallel for schedule(static) num_threads(s.threads)
@@ -53,64 +57,46 @@ void rates_loop(Solver::State& s) {
 #pragma omp parallel for schedule(static) num_threads(s.threads)
   for (std::ptrdiff_t k = 0; k < n; ++k) {
     const Index i = s.active[k];
-    double bxx = 1, bxy = 0, byx = 0, byy = 1;
-    if constexpr (Corr) {
-      // L_i = [sum_j V_j gradW_ij (x) (x_j - x_i)]^-1 (Randles-Libersky / Bonet-Lok).
-      double mxx = 0, mxy = 0, myx = 0, myy = 0;
-      for_each_pair(s, kern, i,
-                    [&](std::uint32_t pk, Index j, double dx, double dy, double r2, double w) {
-                      const double g = kern.grad_factor(std::sqrt(r2));
-                      s.gf[pk] = g;
-                      const double f = g * w * s.vol[j];
-                      mxx -= f * dx * dx;
-                      mxy -= f * dx * dy;
-                      myx -= f * dy * dx;
-                      myy -= f * dy * dy;
-                    });
-      const double det = mxx * myy - mxy * myx;
-      if (std::abs(det) > 1e-3) {  // too few neighbours: keep the plain gradient
-        bxx = myy / det;
-        bxy = -mxy / det;
-        byx = -myx / det;
-        byy = mxx / det;
-      }
-      s.bxx[i] = bxx, s.bxy[i] = bxy, s.byx[i] = byx, s.byy[i] = byy;
-    }
     const double vxi = s.vx[i], vyi = s.vy[i];
     double lxx = 0, lxy = 0, lyx = 0, lyy = 0, drho = 0, de = 0;
+    double mxx = 0, mxy = 0, myy = 0;           // the correction's moment matrix
+    double qxx = 0, qxy = 0, qyx = 0, qyy = 0;  // sum_j m_j w v_ij (x) grad W_ij
     int links = 0;
-    auto pair = [&](Index j, double dx, double dy, double r2, double w, double f) {
-      ++links;
-      double gx = f * dx, gy = f * dy;
-      if constexpr (Corr) {
-        const double cx = bxx * gx + bxy * gy;
-        gy = byx * gx + byy * gy;
-        gx = cx;
-      }
-      const double vijx = vxi - s.vx[j], vijy = vyi - s.vy[j];
-      const double mw = s.m[j] * w;
-      drho += mw * (vijx * gx + vijy * gy);  // eq. 5
-      const double vol = w * s.vol[j];       // (grad v)_i = -sum_j V_j v_ij (x) grad W_ij
-      lxx -= vol * vijx * gx;
-      lxy -= vol * vijx * gy;
-      lyx -= vol * vijy * gx;
-      lyy -= vol * vijy * gy;
-      // The pair work with the plain gradient, as in forces_loop (the correction is in the tensor).
-      if constexpr (Energy)
-        de += pair_work(pair_tensor<K, Visc, Art, Corr>(s, kern, i, j, dx, dy, r2, vijx, vijy), mw,
-                        vijx, vijy, f * dx, f * dy);
-    };
-    if constexpr (Corr) {  // the factors are cached already
-      for_each_cached_pair(s, i, [&](Index j, double dx, double dy, double f, double w) {
-        pair(j, dx, dy, dx * dx + dy * dy, w, f);
-      });
-    } else {
-      for_each_pair(s, kern, i,
-                    [&](std::uint32_t pk, Index j, double dx, double dy, double r2, double w) {
-                      const double f = kern.grad_factor(std::sqrt(r2));
-                      s.gf[pk] = f;
-                      pair(j, dx, dy, r2, w, f);
-                    });
+    for_each_pair(
+        s, kern, i, [&](std::uint32_t pk, Index j, double dx, double dy, double r2, double w) {
+          const double f = kern.grad_factor(std::sqrt(r2));
+          s.gf[pk] = f;
+          ++links;
+          const double gx = f * dx, gy = f * dy;
+          const double vijx = vxi - s.vx[j], vijy = vyi - s.vy[j];
+          const double mw = s.m[j] * w;
+          const double vol = w * s.vol[j];  // grad v_i = -sum_j V_j v_ij (x) grad W_ij
+          lxx -= vol * vijx * gx;
+          lxy -= vol * vijx * gy;
+          lyx -= vol * vijy * gx;
+          lyy -= vol * vijy * gy;
+          if constexpr (Corr) {
+            mxx -= vol * gx * dx;
+            mxy -= vol * gx * dy;
+            myy -= vol * gy * dy;
+            qxx += mw * vijx * gx, qxy += mw * vijx * gy;
+            qyx += mw * vijy * gx, qyy += mw * vijy * gy;
+          } else {
+            drho += mw * (vijx * gx + vijy * gy);  // eq. 5
+          }
+          // The pair work with the plain gradient, as in forces_loop (the correction
+          // is in the tensor).
+          if constexpr (Energy)
+            de += pair_work(pair_tensor<K, Visc, Art, Corr>(s, kern, i, j, dx, dy, r2, vijx, vijy),
+                            mw, vijx, vijy, gx, gy);
+        });
+    if constexpr (Corr) {
+      const CorrectionMatrix b = corr.inverse(mxx, mxy, myy);
+      s.bxx[i] = b.xx, s.bxy[i] = b.xy, s.byx[i] = b.yx, s.byy[i] = b.yy;
+      const double cxx = lxx * b.xx + lxy * b.xy, cxy = lxx * b.yx + lxy * b.yy;
+      const double cyx = lyx * b.xx + lyy * b.xy, cyy = lyx * b.yx + lyy * b.yy;
+      lxx = cxx, lxy = cxy, lyx = cyx, lyy = cyy;
+      drho = b.xx * qxx + b.xy * qxy + b.yx * qyx + b.yy * qyy;  // eq. 5, B grad W
     }
     s.lxx[i] = lxx, s.lxy[i] = lxy, s.lyx[i] = lyx, s.lyy[i] = lyy;
     s.drho[i] = drho;
@@ -119,11 +105,68 @@ void rates_loop(Solver::State& s) {
   }
 }
 
+// solver.well_balanced: the acceleration the initial stress gives every integrated particle of
+// the complete seeded arrangement: all pairs inside the support, marks ignored (an open
+// fissure's or a failed particle's lost pairs are a load, not a discretisation error), the
+// correction matrix of the complete neighbourhood (the identity for held particles, as in the
+// steps). forces_loop subtracts it, so the initial
+// state is an exact equilibrium; what a step changes (an excavation removing neighbours, a pair
+// breaking, a stress changing) acts as before. Once, at the start (a resumed run reads it).
+template <typename K, bool Corr>
+void balance_reference(Solver::State& s) {
+  const KernelEval<K> kern(s.h);
+  const KernelCorrection& corr = std::get<KernelCorrection>(s.models);
+  const std::size_t np = s.p.size();
+  const auto& list = s.nbr.list();
+  std::vector<double> txx(np), tyy(np), txy(np), tyx(np);  // sigma B / rho^2 of each particle
+  auto each_pair = [&](Index i, auto&& f) {
+    for (std::uint32_t k = list.offsets[i]; k < list.offsets[i + 1]; ++k) {
+      const Index j = list.indices[k];
+      const double dx = s.x[i] - s.x[j], dy = s.y[i] - s.y[j];
+      const double r2 = dx * dx + dy * dy;
+      if (r2 < kern.support2) f(j, dx, dy, kern.grad_factor(std::sqrt(r2)));
+    }
+  };
+  const auto n = static_cast<std::ptrdiff_t>(np);
+#pragma omp parallel for schedule(static) num_threads(s.threads)
+  for (std::ptrdiff_t q = 0; q < n; ++q) {
+    const auto i = static_cast<Index>(q);
+    CorrectionMatrix b;  // held particles keep the identity, as in the steps (allocate)
+    if (Corr && !s.held[i]) {
+      double mxx = 0, mxy = 0, myy = 0;
+      each_pair(i, [&](Index j, double dx, double dy, double f) {
+        const double v = s.m[j] / s.rho[j];
+        mxx -= v * f * dx * dx, mxy -= v * f * dx * dy, myy -= v * f * dy * dy;
+      });
+      b = corr.inverse(mxx, mxy, myy);
+    }
+    const double inv = 1.0 / (s.rho[i] * s.rho[i]);
+    txx[i] = (s.sxx[i] * b.xx + s.sxy[i] * b.yx) * inv;
+    txy[i] = (s.sxx[i] * b.xy + s.sxy[i] * b.yy) * inv;
+    tyx[i] = (s.sxy[i] * b.xx + s.syy[i] * b.yx) * inv;
+    tyy[i] = (s.sxy[i] * b.xy + s.syy[i] * b.yy) * inv;
+  }
+  s.a0x.assign(np, 0.0), s.a0y.assign(np, 0.0);
+#pragma omp parallel for schedule(static) num_threads(s.threads)
+  for (std::ptrdiff_t q = 0; q < n; ++q) {
+    const auto i = static_cast<Index>(q);
+    if (s.held[i]) continue;
+    double ax = 0, ay = 0;
+    each_pair(i, [&](Index j, double dx, double dy, double f) {
+      const double gx = f * dx, gy = f * dy;
+      ax += s.m[j] * ((txx[i] + txx[j]) * gx + (txy[i] + txy[j]) * gy);
+      ay += s.m[j] * ((tyx[i] + tyx[j]) * gx + (tyy[i] + tyy[j]) * gy);
+    });
+    s.a0x[i] = ax, s.a0y[i] = ay;
+  }
+}
+
 // Momentum (eq. 6): dv_i/dt = sum_j m_j xi_ij (sigma_i/rho_i^2 + sigma_j/rho_j^2 - Pi_ij I
 // [+ (R_i + R_j) f_ij^n]) . grad_i W_ij.
 template <typename K, bool Visc, bool Energy, bool Corr, bool Art>
 void forces_loop(Solver::State& s) {
   const KernelEval<K> kern(s.h);
+  const bool balanced = !s.a0x.empty();
   const auto n = static_cast<std::ptrdiff_t>(s.active.size());
 #pragma omp parallel for schedule(static) num_threads(s.threads)
   for (std::ptrdiff_t k = 0; k < n; ++k) {
@@ -142,6 +185,7 @@ void forces_loop(Solver::State& s) {
       // advanced with the mean of the two (second order, like the leapfrog).
       if constexpr (Energy) de += pair_work(t, mw, vijx, vijy, gx, gy);
     });
+    if (balanced && !s.isolated[i]) ax -= s.a0x[i], ay -= s.a0y[i];  // solver.well_balanced
     s.ax[i] = ax;
     s.ay[i] = ay;
     if constexpr (Energy) s.e[i] += 0.5 * s.dt * (de - s.de[i]);
@@ -249,6 +293,7 @@ void select_updated_lagrangian(Solver::State& s) {
           s.rates = &rates_loop<K, Visc, Energy, Corr, Art>;
           s.forces = &forces_loop<K, Visc, Energy, Corr, Art>;
           s.cache_stress = &cache_stress<Corr, Art>;
+          s.balance_reference = &balance_reference<K, Corr>;
         },
         visc, energy, sol.kernel_correction, sol.artificial_stress);
   });

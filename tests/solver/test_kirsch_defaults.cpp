@@ -1,0 +1,73 @@
+// The Kirsch case with the default options (issue 16 item 4; docs/VALIDATION.md "The accurate
+// defaults"): examples/kirsch.json, the article's 100 m model with its 12.4 m tunnel, elastic,
+// sudden excavation, the run stage 3000 / dx steps of local damping, as bench/kirsch_sweep.sh
+// runs it. The default options are the wall layers (3), the bounded kernel correction and the
+// well-balanced start. Each error may be at most 0.5 percentage points above the figure the bench
+// measured (the constants below, docs/validation/kirsch_defaults.csv), and the observed order
+// between the two resolutions is guarded: the lattice without the options gives 9.37 % and
+// 7.48 % (order 0.33) and fails both.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <sstream>
+#include <string>
+
+#include "ikspes/post/kirsch.hpp"
+#include "ikspes/solver.hpp"
+#include "pipeline.hpp"
+
+using namespace ikspes;
+
+namespace {
+
+std::string number(double v) {
+  std::ostringstream o;
+  o.precision(17);
+  o << v;
+  return o.str();
+}
+
+kirsch::Comparison kirsch_at(double dx) {
+  const Scene sc = load_scene(std::string(IKSPES_SOURCE_DIR) + "/examples/kirsch.json",
+                              {"discretisation.spacing=" + number(dx),
+                               "stages.2.steps=" + std::to_string(std::lround(3000 / dx))});
+  const pipeline::Seeded seeded = pipeline::seed(sc, std::nullopt);
+  Solver s(sc, seeded.particles);
+  s.run_stage(sc.stages[0]);
+  const Particles before = s.particles();
+  s.run_stage(sc.stages[1]);
+  s.run_stage(sc.stages[2]);
+  kirsch::FarField f;
+  f.sxx = -sc.in_situ.sxx, f.syy = -sc.in_situ.syy, f.sxy = -sc.in_situ.sxy;
+  f.szz = -sc.in_situ.szz;
+  f.shear_modulus = sc.material.shear_modulus();
+  f.poisson_ratio = sc.material.poisson_ratio;
+  return kirsch::compare(s.particles(), before, f, 6.2, 0.0, 0.0, dx,
+                         sc.discretisation.smoothing_length());
+}
+
+double angle_error(double a, double b) {
+  const double d = std::fmod(std::abs(a - b), 180.0);
+  return std::min(d, 180.0 - d);
+}
+
+// The bench's figures (bench/kirsch_sweep.sh build k.csv 1.0 0.5, default options).
+constexpr double kL2At1 = 0.0273, kPeakAt1 = -0.0161;
+constexpr double kL2At05 = 0.0203, kPeakAt05 = -0.0252;
+
+}  // namespace
+
+TEST(KirschDefaults, ErrorsAtOneAndHalfAMetreAndTheirOrder) {
+  const kirsch::Comparison c1 = kirsch_at(1.0), c05 = kirsch_at(0.5);
+  const double p1 = c1.peak_sph / c1.peak_exact - 1, p05 = c05.peak_sph / c05.peak_exact - 1;
+  std::printf("L2(s_tt, [a, 3a]) %.2f %% / %.2f %%, first-ring peak %+.2f %% / %+.2f %%\n",
+              100 * c1.tt_l2_1_3, 100 * c05.tt_l2_1_3, 100 * p1, 100 * p05);
+  EXPECT_LE(c1.tt_l2_1_3, kL2At1 + 0.005);
+  EXPECT_LE(c05.tt_l2_1_3, kL2At05 + 0.005);
+  EXPECT_LE(std::abs(p1), std::abs(kPeakAt1) + 0.005);
+  EXPECT_LE(std::abs(p05), std::abs(kPeakAt05) + 0.005);
+  EXPECT_LT(angle_error(c1.peak_angle_sph, c1.peak_angle_exact), 1.0);
+  EXPECT_LT(angle_error(c05.peak_angle_sph, c05.peak_angle_exact), 1.0);
+  // Observed order of L2 between the two (the bench: 0.43).
+  EXPECT_GE(std::log(c1.tt_l2_1_3 / c05.tt_l2_1_3) / std::log(2.0), 0.3);
+}
