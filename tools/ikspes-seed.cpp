@@ -10,8 +10,8 @@ using namespace ikspes;
 
 int main(int argc, char** argv) {
   cli::Parser p("ikspes-seed",
-                "seed particles over the model: lattice, boundary layers, tunnel and fissure "
-                "marks, Weibull strengths",
+                "seed particles over the model: lattice, wall layers along the tunnels (3 by "
+                "default), boundary layers, tunnel and fissure marks, strengths",
                 "[SCENE] -o DIR [options]");
   p.positional("SCENE", "scene file (JSON); the built-in default scene if absent", false)
       .option("output", 'o', "DIR",

@@ -45,9 +45,18 @@ void print_plan(const Scene& scene, const GeometrySet& g, std::size_t particles)
   const auto& d = scene.discretisation;
   std::printf("Scene %s\n", scene.source.c_str());
   std::printf(
-      "  model      %g m x %g m, spacing %g m (%s lattice), h = %g dx, %d boundary layers\n",
+      "  model      %g m x %g m, spacing %g m (%s lattice), h = %g dx, %d boundary layers, %d "
+      "wall layers\n",
       scene.domain.size.x, scene.domain.size.y, d.spacing,
-      d.lattice == Lattice::Square ? "square" : "hexagonal", d.smoothing_ratio, d.boundary_layers);
+      d.lattice == Lattice::Square ? "square" : "hexagonal", d.smoothing_ratio, d.boundary_layers,
+      d.wall_layers);
+  const auto& v = scene.solver;
+  std::printf(
+      "  gradient   %s, %s start\n",
+      v.kernel_correction
+          ? ("corrected (floor " + std::to_string(v.correction_floor).substr(0, 4) + ")").c_str()
+          : "plain (SPEC §1)",
+      v.well_balanced ? "well-balanced" : "plain");
   std::printf("  particles  %zu (%.1f MB)\n", particles,
               double(particles * Particles::bytes_per_particle()) / 1e6);
   for (const auto& t : g.tunnels)

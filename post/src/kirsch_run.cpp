@@ -18,6 +18,15 @@ namespace ikspes::kirsch {
 
 namespace fs = std::filesystem;
 
+FarField far_field(const Scene& sc) {
+  FarField f;
+  f.sxx = -sc.in_situ.sxx, f.syy = -sc.in_situ.syy, f.sxy = -sc.in_situ.sxy;
+  f.szz = -sc.in_situ.szz;
+  f.shear_modulus = sc.material.shear_modulus();
+  f.poisson_ratio = sc.material.poisson_ratio;
+  return f;
+}
+
 namespace {
 
 struct FrameRow {
@@ -76,15 +85,6 @@ std::string reference_frame(const Scene& sc, const std::vector<FrameRow>& frames
   if (first == frames.size() || first == 0)
     throw InputError(index.string() + ": no frame before an excavate stage's frames");
   return frames[first - 1].file;
-}
-
-FarField far_field(const Scene& sc) {
-  FarField f;
-  f.sxx = -sc.in_situ.sxx, f.syy = -sc.in_situ.syy, f.sxy = -sc.in_situ.sxy;
-  f.szz = -sc.in_situ.szz;
-  f.shear_modulus = sc.material.shear_modulus();
-  f.poisson_ratio = sc.material.poisson_ratio;
-  return f;
 }
 
 nlohmann::ordered_json ring_json(const RingError& r) {

@@ -596,10 +596,12 @@ TEST(ReportEndToEnd, SmallRealRun) {
 // time. Measured by the report in physical units. The wall is damaged, not broken: no particle
 // fails at either (the failed areas agree: both 0). The depth of the damaged zone connected to
 // the wall (D > 0) meets the target (the coarse within 20 % of the finer) and its
-// deepest sector is the same. Its area does NOT yet (measured 2026-12-17: 12.5 / 10.3 m2, the
-// coarse 21 % above; a gradual excavation gives the same 20 %, so it is the static field at the
-// wall, docs/SOLVER.md "The damage model"): that ratio is pinned at its measured value as a
-// regression bound, not at the target. Depths 1.26 / 1.24 m, both at 4 o'clock.
+// deepest sector is the same. Its area does NOT (measured 2026-12-17 with the accurate defaults:
+// 9.51 / 12.78 m2, the coarse 26 % below; with the lattice defaults before, 12.5 / 10.3 m2, 21 %
+// above): that ratio is pinned at its measured value as a regression bound, not at the target.
+// In this 50 m model the fixed far boundary is at 4a, where its uniform bias (docs/VALIDATION.md
+// "The default options") is about four times the 100 m model's and grows with refinement.
+// Depths 1.226 / 1.237 m, both at 4 o'clock.
 TEST(ReportEndToEnd, DamageAtTwoResolutionsOfASmallTunnel) {
   const fs::path tools = IKSPES_TOOLS_DIR;
   ASSERT_TRUE(fs::exists(tools / "ikspes")) << "tools not built in " << tools;
@@ -633,8 +635,8 @@ TEST(ReportEndToEnd, DamageAtTwoResolutionsOfASmallTunnel) {
   }
   const auto& coarse = reports[0].tunnels[0].damaged;
   const auto& fine = reports[1].tunnels[0].damaged;
-  EXPECT_GE(coarse.area / fine.area, 1.0 / 1.26);
-  EXPECT_LE(coarse.area / fine.area, 1.26);  // measured 1.21; the target, 1.20, is not met
-  EXPECT_NEAR(coarse.max_depth / fine.max_depth, 1.0, 0.20);  // measured 1.01
+  EXPECT_GE(coarse.area / fine.area, 1.0 / 1.40);  // measured 0.744; the target, 1/1.2, not met
+  EXPECT_LE(coarse.area / fine.area, 1.40);
+  EXPECT_NEAR(coarse.max_depth / fine.max_depth, 1.0, 0.20);  // measured 0.99
   EXPECT_EQ(coarse.hour, fine.hour);
 }

@@ -4,8 +4,8 @@
 // runs it. The default options are the wall layers (3), the bounded kernel correction and the
 // well-balanced start. Each error may be at most 0.5 percentage points above the figure the bench
 // measured (the constants below, docs/validation/kirsch_defaults.csv), and the observed order
-// between the two resolutions is guarded: the lattice without the options gives 9.37 % and
-// 7.48 % (order 0.33) and fails both.
+// between the two resolutions is guarded. The article's lattice without the options gives
+// 9.37 % and 7.48 % and fails the bounds by a factor 3.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -37,11 +37,7 @@ kirsch::Comparison kirsch_at(double dx) {
   const Particles before = s.particles();
   s.run_stage(sc.stages[1]);
   s.run_stage(sc.stages[2]);
-  kirsch::FarField f;
-  f.sxx = -sc.in_situ.sxx, f.syy = -sc.in_situ.syy, f.sxy = -sc.in_situ.sxy;
-  f.szz = -sc.in_situ.szz;
-  f.shear_modulus = sc.material.shear_modulus();
-  f.poisson_ratio = sc.material.poisson_ratio;
+  const kirsch::FarField f = kirsch::far_field(sc);
   return kirsch::compare(s.particles(), before, f, 6.2, 0.0, 0.0, dx,
                          sc.discretisation.smoothing_length());
 }
@@ -51,7 +47,8 @@ double angle_error(double a, double b) {
   return std::min(d, 180.0 - d);
 }
 
-// The bench's figures (bench/kirsch_sweep.sh build k.csv 1.0 0.5, default options).
+// The bench's figures (bench/kirsch_sweep.sh build k.csv 1.0 0.5 0.3333333333333333, the
+// default options; docs/validation/kirsch_defaults.csv).
 constexpr double kL2At1 = 0.0273, kPeakAt1 = -0.0161;
 constexpr double kL2At05 = 0.0203, kPeakAt05 = -0.0252;
 
@@ -68,6 +65,7 @@ TEST(KirschDefaults, ErrorsAtOneAndHalfAMetreAndTheirOrder) {
   EXPECT_LE(std::abs(p05), std::abs(kPeakAt05) + 0.005);
   EXPECT_LT(angle_error(c1.peak_angle_sph, c1.peak_angle_exact), 1.0);
   EXPECT_LT(angle_error(c05.peak_angle_sph, c05.peak_angle_exact), 1.0);
-  // Observed order of L2 between the two (the bench: 0.43).
-  EXPECT_GE(std::log(c1.tt_l2_1_3 / c05.tt_l2_1_3) / std::log(2.0), 0.3);
+  // Observed order of L2 between the two (the bench: 0.43; the far boundary limits it,
+  // docs/VALIDATION.md).
+  EXPECT_GE(std::log(c1.tt_l2_1_3 / c05.tt_l2_1_3) / std::log(2.0), 0.35);
 }

@@ -264,11 +264,7 @@ kirsch::Comparison far_field_run(double sxx, double syy, double sxy) {
   const Particles before = s.particles();
   s.run_stage(sc.stages[1]);
   s.run_stage(sc.stages[2]);
-  kirsch::FarField f;
-  f.sxx = -sc.in_situ.sxx, f.syy = -sc.in_situ.syy, f.sxy = -sc.in_situ.sxy;
-  f.szz = -sc.in_situ.szz;
-  f.shear_modulus = sc.material.shear_modulus();
-  f.poisson_ratio = sc.material.poisson_ratio;
+  const kirsch::FarField f = kirsch::far_field(sc);
   return kirsch::compare(s.particles(), before, f, 4.0, 0.0, 0.0, 1.0,
                          sc.discretisation.smoothing_length());
 }

@@ -127,10 +127,11 @@ struct HeterogeneitySpec {
   double ucs_factor = 1.0, tensile_factor = 1.0;
 };
 
-// The default rock's calibration: `ikspes-calibrate -o cal --spacings 0.5,0.25 --seeds 6`
-// on the default scene (the table in docs/validation/default_rock/, docs/CALIBRATION.md).
-inline constexpr double kDefaultRockUcsFactor = 0.9159;
-inline constexpr double kDefaultRockTensileFactor = 2.358;
+// The default rock's calibration: `ikspes-calibrate -o cal --spacings 0.5 --seeds 12 --iterations
+// 3` on the default scene with the accurate defaults (the table in docs/validation/default_rock/,
+// docs/CALIBRATION.md; the two-spacing table of the same options beside it).
+inline constexpr double kDefaultRockUcsFactor = 0.8720;
+inline constexpr double kDefaultRockTensileFactor = 2.161;
 
 enum class StageKind { Balance, Excavate, Run };
 enum class DampingKind { None, Local, Viscous };

@@ -43,8 +43,10 @@ void updated_lagrangian_step(Solver::State& s) {
 
 // Velocity gradient, density rate (eq. 5) and, with the energy equation, its pair part. With
 // the kernel correction (models/kernel_correction.hpp) in the same single pass over the pairs:
-// both are linear in grad W, so the plain sums and the moment matrix M_i are accumulated
-// together and B_i = M_i^-1 applied once at the end (grad v = L0 B^T, drho = B : Q).
+// the velocity gradient is linear in grad W, so the plain sum and the moment matrix M_i are
+// accumulated together and B_i = M_i^-1 applied once at the end (grad v = L0 B^T), and the
+// density rate is the continuity equation with that gradient, -rho_i tr(grad v_i) (a mass-
+// weighted sum beside it cost 17 % of the step in register spills; docs/SOLVER.md).
 template <typename K, bool Visc, bool Energy, bool Corr, bool Art>
 void rates_loop(Solver::State& s) {
   const KernelEval<K> kern(s.h);
@@ -59,8 +61,7 @@ void rates_loop(Solver::State& s) {
     const Index i = s.active[k];
     const double vxi = s.vx[i], vyi = s.vy[i];
     double lxx = 0, lxy = 0, lyx = 0, lyy = 0, drho = 0, de = 0;
-    double mxx = 0, mxy = 0, myy = 0;           // the correction's moment matrix
-    double qxx = 0, qxy = 0, qyx = 0, qyy = 0;  // sum_j m_j w v_ij (x) grad W_ij
+    double mxx = 0, mxy = 0, myy = 0;  // the correction's moment matrix
     int links = 0;
     for_each_pair(
         s, kern, i, [&](std::uint32_t pk, Index j, double dx, double dy, double r2, double w) {
@@ -79,8 +80,6 @@ void rates_loop(Solver::State& s) {
             mxx -= vol * gx * dx;
             mxy -= vol * gx * dy;
             myy -= vol * gy * dy;
-            qxx += mw * vijx * gx, qxy += mw * vijx * gy;
-            qyx += mw * vijy * gx, qyy += mw * vijy * gy;
           } else {
             drho += mw * (vijx * gx + vijy * gy);  // eq. 5
           }
@@ -96,7 +95,7 @@ void rates_loop(Solver::State& s) {
       const double cxx = lxx * b.xx + lxy * b.xy, cxy = lxx * b.yx + lxy * b.yy;
       const double cyx = lyx * b.xx + lyy * b.xy, cyy = lyx * b.yx + lyy * b.yy;
       lxx = cxx, lxy = cxy, lyx = cyx, lyy = cyy;
-      drho = b.xx * qxx + b.xy * qxy + b.yx * qyx + b.yy * qyy;  // eq. 5, B grad W
+      drho = -s.rho[i] * (lxx + lyy);  // continuity, the corrected divergence
     }
     s.lxx[i] = lxx, s.lxy[i] = lxy, s.lyx[i] = lyx, s.lyy[i] = lyy;
     s.drho[i] = drho;

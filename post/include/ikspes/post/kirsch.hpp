@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "ikspes/particles.hpp"
+#include "ikspes/scene.hpp"
 
 namespace ikspes::kirsch {
 
@@ -24,6 +25,9 @@ struct Polar {
 // Least-squares fit of f(theta) = A + B cos 2 theta + C sin 2 theta to (theta, f) samples:
 // {A, B, C}; the peak is A + hypot(B, C) at theta = atan2(C, B) / 2.
 std::array<double, 3> fit_cos2(const std::vector<std::array<double, 2>>& samples);
+
+// The far field of a scene: its in-situ stress (compression positive) and elastic constants.
+FarField far_field(const Scene& scene);
 
 // SPEC §7 at (r, theta) around a hole of radius a (r >= a).
 Polar exact(const FarField& f, double a, double r, double theta);
