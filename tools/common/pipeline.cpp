@@ -90,7 +90,10 @@ void check_particles(const Scene& scene, const Particles& particles, const fs::p
   double mean = 0.0;
   for (const double v : particles.real(Field::Volume)) mean += v;
   mean /= static_cast<double>(n);
-  if (std::abs(mean - cell) > 1e-3 * cell) {
+  // Within 1 %: the wall layers' particles hold their band's area at the arc spacing nearest dx,
+  // which moves the mean by up to 0.1 % at a coarse spacing (5 m around a 12.4 m tunnel); a
+  // particle file seeded at another spacing is off by far more.
+  if (std::abs(mean - cell) > 1e-2 * cell) {
     std::ostringstream o;
     o.precision(6);
     o << name << ": the mean particle volume " << mean << " m^2 does not match the cell area "
