@@ -4,6 +4,7 @@
 // templates over the kernel and the features a scene can switch (viscosity, energy equation,
 // kernel correction, artificial stress), its stress update over the equation of state, the
 // joint and the residual strength; all chosen once, in select_updated_lagrangian.
+#include <array>
 #include <cmath>
 
 #include "models.hpp"
@@ -104,6 +105,14 @@ void rates_loop(Solver::State& s) {
   }
 }
 
+// sigma B / rho^2 (row-major xx, xy, yx, yy): the stress term of the corrected momentum
+// equation, in the stress cache and in the well-balanced reference.
+inline std::array<double, 4> corrected_stress(double sxx, double syy, double sxy,
+                                              const CorrectionMatrix& b, double inv) {
+  return {(sxx * b.xx + sxy * b.yx) * inv, (sxx * b.xy + sxy * b.yy) * inv,
+          (sxy * b.xx + syy * b.yx) * inv, (sxy * b.xy + syy * b.yy) * inv};
+}
+
 // solver.well_balanced: the acceleration the initial stress gives every integrated particle of
 // the complete seeded arrangement: all pairs inside the support, marks ignored (an open
 // fissure's or a failed particle's lost pairs are a load, not a discretisation error), the
@@ -139,11 +148,8 @@ void balance_reference(Solver::State& s) {
       });
       b = corr.inverse(mxx, mxy, myy);
     }
-    const double inv = 1.0 / (s.rho[i] * s.rho[i]);
-    txx[i] = (s.sxx[i] * b.xx + s.sxy[i] * b.yx) * inv;
-    txy[i] = (s.sxx[i] * b.xy + s.sxy[i] * b.yy) * inv;
-    tyx[i] = (s.sxy[i] * b.xx + s.syy[i] * b.yx) * inv;
-    tyy[i] = (s.sxy[i] * b.xy + s.syy[i] * b.yy) * inv;
+    const auto t = corrected_stress(s.sxx[i], s.syy[i], s.sxy[i], b, 1.0 / (s.rho[i] * s.rho[i]));
+    txx[i] = t[0], txy[i] = t[1], tyx[i] = t[2], tyy[i] = t[3];
   }
   s.a0x.assign(np, 0.0), s.a0y.assign(np, 0.0);
 #pragma omp parallel for schedule(static) num_threads(s.threads)
@@ -263,10 +269,9 @@ void cache_stress(Solver::State& s) {
   for (std::ptrdiff_t i = 0; i < n; ++i) {
     const double inv = 1.0 / (s.rho[i] * s.rho[i]);
     if constexpr (Corr) {
-      s.srxx[i] = (s.sxx[i] * s.bxx[i] + s.sxy[i] * s.byx[i]) * inv;
-      s.srxy[i] = (s.sxx[i] * s.bxy[i] + s.sxy[i] * s.byy[i]) * inv;
-      s.sryx[i] = (s.sxy[i] * s.bxx[i] + s.syy[i] * s.byx[i]) * inv;
-      s.sryy[i] = (s.sxy[i] * s.bxy[i] + s.syy[i] * s.byy[i]) * inv;
+      const auto t = corrected_stress(s.sxx[i], s.syy[i], s.sxy[i],
+                                      {s.bxx[i], s.bxy[i], s.byx[i], s.byy[i]}, inv);
+      s.srxx[i] = t[0], s.srxy[i] = t[1], s.sryx[i] = t[2], s.sryy[i] = t[3];
     } else {
       s.srxx[i] = s.sxx[i] * inv, s.sryy[i] = s.syy[i] * inv, s.srxy[i] = s.sxy[i] * inv;
     }
