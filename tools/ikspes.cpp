@@ -57,6 +57,14 @@ void print_plan(const Scene& scene, const GeometrySet& g, std::size_t particles)
           ? ("corrected (floor " + std::to_string(v.correction_floor).substr(0, 4) + ")").c_str()
           : "plain (SPEC §1)",
       v.well_balanced ? "well-balanced" : "plain");
+  if (scene.domain.kind == DomainKind::RockMass) {
+    const auto fb = scene.domain.far_boundary;
+    std::printf("  far field  %s\n", fb == FarBoundary::Fixed ? "fixed layers (SPEC §5)"
+                                     : fb == FarBoundary::Infinite
+                                         ? "infinite plane (the layers follow the excavation)"
+                                         : "auto (an infinite plane where the model holds "
+                                           "the fit, else fixed layers)");
+  }
   std::printf("  particles  %zu (%.1f MB)\n", particles,
               double(particles * Particles::bytes_per_particle()) / 1e6);
   for (const auto& t : g.tunnels)

@@ -41,10 +41,22 @@ json default_stages() {
                       {{"kind", "run"}, {"name", "run"}, {"steps", 3000}}});
 }
 
-void read_domain(Section s, Scene& sc) {
+void read_domain(Section s, Scene& sc, bool article) {
   sc.domain.kind = s.choice<DomainKind>(
       "kind", DomainKind::RockMass,
       {{"rock_mass", DomainKind::RockMass}, {"specimen", DomainKind::Specimen}});
+  // The boundary that does not bias the near field by default (docs/VALIDATION.md "The far
+  // boundary"); the article's model keeps SPEC §5's fixed layers, and a specimen has none.
+  const bool rock = sc.domain.kind == DomainKind::RockMass;
+  sc.domain.far_boundary = s.choice<FarBoundary>(
+      "far_boundary", rock && !article ? FarBoundary::Auto : FarBoundary::Fixed,
+      {{"auto", FarBoundary::Auto},
+       {"infinite", FarBoundary::Infinite},
+       {"fixed", FarBoundary::Fixed}});
+  if (!rock && sc.domain.far_boundary != FarBoundary::Fixed)
+    s.fail("far_boundary",
+           "must be \"fixed\" for domain.kind \"specimen\" (it has no far-field "
+           "layers)");
   sc.domain.size = s.vec2("size", {100.0, 100.0}, "m", Range::positive());
   if (auto o = s.vec2_or_auto("origin", "m")) {
     sc.domain.origin = *o;
@@ -782,12 +794,12 @@ Parsed parse(const json& in, const std::string& source, const fs::path& base_dir
   sc.base_dir = base_dir;
   Section top(source, in, "", p.tmpl, p.res);
   top.string("description", "");
-  read_domain(top.child("domain"), sc);
-  // Peeked here (read_solver validates it): the fracture model sets the defaults of the
-  // discretisation, the solver's options and the heterogeneity (the article's model keeps the
-  // article's method).
+  // Peeked here (read_solver validates it): the fracture model sets the defaults of the far
+  // boundary, the discretisation, the solver's options and the heterogeneity (the article's
+  // model keeps the article's method).
   const json* model = find_path(in, "solver.fracture.model");
   const bool article = model && model->is_string() && model->get<std::string>() == "article";
+  read_domain(top.child("domain"), sc, article);
   read_discretisation(top.child("discretisation"), sc, article);
   read_material(top.child("material"), sc);
   read_in_situ(top.child("in_situ_stress"), sc);

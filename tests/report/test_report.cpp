@@ -593,15 +593,14 @@ TEST(ReportEndToEnd, SmallRealRun) {
 // scene (its 12.4 m tunnel, 20 fissures, the calibrated default rock) in a 50 m model at
 // dx = 0.5 and 1/3 m (10 000 and 22 500 particles), realisation 1 of rock and fissures (the
 // same rock at both: the random field), the run after the excavation to the same simulated
-// time. Measured by the report in physical units. The wall is damaged, not broken: no particle
-// fails at either (the failed areas agree: both 0). The depth of the damaged zone connected to
-// the wall (D > 0) meets the target (the coarse within 20 % of the finer) and its
-// deepest sector is the same. Its area does NOT (measured 2026-12-17 with the accurate defaults:
-// 9.51 / 12.78 m2, the coarse 26 % below; with the lattice defaults before, 12.5 / 10.3 m2, 21 %
-// above): that ratio is pinned at its measured value as a regression bound, not at the target.
-// In this 50 m model the fixed far boundary is at 4a, where its uniform bias (docs/VALIDATION.md
-// "The default options") is about four times the 100 m model's and grows with refinement.
-// Depths 1.226 / 1.237 m, both at 4 o'clock.
+// time. Measured by the report in physical units. The wall is damaged, hardly broken: one
+// particle fails at 1/3 m (0.11 m2), none at 0.5 m. The depth of the damaged zone connected to
+// the wall (D > 0) meets the target (the coarse within 20 % of the finer: 1.30 / 1.29 m,
+// both at 4 o'clock). Its area does NOT (13.02 / 16.11 m2, the coarse 19 % below; the target is
+// 1/1.2), nor does the energy dissipated (8.9 / 17.7 kJ/m): the area ratio is pinned at its
+// measured value as a regression bound, not at the target. Measured 2026-12-17 with the far
+// boundary that follows the excavation (domain.far_boundary "auto": here at 4a it matters most);
+// with the fixed layers the ratio was 0.744 (9.51 / 12.78 m2), below the bound.
 TEST(ReportEndToEnd, DamageAtTwoResolutionsOfASmallTunnel) {
   const fs::path tools = IKSPES_TOOLS_DIR;
   ASSERT_TRUE(fs::exists(tools / "ikspes")) << "tools not built in " << tools;
@@ -629,14 +628,13 @@ TEST(ReportEndToEnd, DamageAtTwoResolutionsOfASmallTunnel) {
         "depth %.4g m at %d, energy %.4g J/m\n",
         r.spacing, r.failed_area_m2, r.damaged_area_m2, r.damage_weighted_area_m2, z.area,
         z.max_depth, z.hour, r.fracture_energy_j_per_m);
-    EXPECT_EQ(r.total, 0);
-    EXPECT_EQ(r.failed_area_m2, 0.0);
+    EXPECT_LE(r.total, 2);  // measured 0 and 1
+    EXPECT_LE(r.failed_area_m2, 0.25);
     EXPECT_GT(z.area, 1.0);  // a damaged zone exists (the wall is past the onset)
   }
   const auto& coarse = reports[0].tunnels[0].damaged;
   const auto& fine = reports[1].tunnels[0].damaged;
-  EXPECT_GE(coarse.area / fine.area, 1.0 / 1.40);  // measured 0.744; the target, 1/1.2, not met
-  EXPECT_LE(coarse.area / fine.area, 1.40);
-  EXPECT_NEAR(coarse.max_depth / fine.max_depth, 1.0, 0.20);  // measured 0.99
+  EXPECT_NEAR(coarse.area / fine.area, 0.808, 0.05);  // measured 0.808; the target, 1/1.2, not met
+  EXPECT_NEAR(coarse.max_depth / fine.max_depth, 1.0, 0.20);  // measured 1.01
   EXPECT_EQ(coarse.hour, fine.hour);
 }

@@ -1,11 +1,13 @@
 // The Kirsch case with the default options (issue 16 item 4; docs/VALIDATION.md "The accurate
 // defaults"): examples/kirsch.json, the article's 100 m model with its 12.4 m tunnel, elastic,
 // sudden excavation, the run stage 3000 / dx steps of local damping, as bench/kirsch_sweep.sh
-// runs it. The default options are the wall layers (3), the bounded kernel correction and the
-// well-balanced start. Each error may be at most 0.5 percentage points above the figure the bench
-// measured (the constants below, docs/validation/kirsch_defaults.csv), and the observed order
-// between the two resolutions is guarded. The article's lattice without the options gives
-// 9.37 % and 7.48 % and fails the bounds by a factor 3.
+// runs it. The default options are the wall layers (3), the bounded kernel correction, the
+// well-balanced start and the far boundary that follows the excavation (domain.far_boundary).
+// Each error may be at most 0.5 percentage points above the figure the bench measured (the
+// constants below, docs/validation/kirsch_defaults.csv), the far field on [3a, 5a] must meet the
+// issue's 0.3 % (the fixed far boundary gives 1.09 % at 0.5 m), and the observed order between
+// the two resolutions is guarded. The article's lattice without the options gives 9.37 % and
+// 7.48 % and fails the bounds by a factor 3.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -49,8 +51,8 @@ double angle_error(double a, double b) {
 
 // The bench's figures (bench/kirsch_sweep.sh build k.csv 1.0 0.5 0.3333333333333333, the
 // default options; docs/validation/kirsch_defaults.csv).
-constexpr double kL2At1 = 0.0273, kPeakAt1 = -0.0161;
-constexpr double kL2At05 = 0.0203, kPeakAt05 = -0.0252;
+constexpr double kL2At1 = 0.0280, kPeakAt1 = -0.0071;
+constexpr double kL2At05 = 0.0166, kPeakAt05 = -0.0107;
 
 }  // namespace
 
@@ -63,9 +65,12 @@ TEST(KirschDefaults, ErrorsAtOneAndHalfAMetreAndTheirOrder) {
   EXPECT_LE(c05.tt_l2_1_3, kL2At05 + 0.005);
   EXPECT_LE(std::abs(p1), std::abs(kPeakAt1) + 0.005);
   EXPECT_LE(std::abs(p05), std::abs(kPeakAt05) + 0.005);
+  // sigma_theta on the ring [3a, 5a) at 0.5 m (the bench: 0.08 %; 1.09 % with the fixed layers).
+  ASSERT_EQ(c05.rings.size(), 3u);
+  EXPECT_LE(c05.rings[2].tt, 0.003);
   EXPECT_LT(angle_error(c1.peak_angle_sph, c1.peak_angle_exact), 1.0);
   EXPECT_LT(angle_error(c05.peak_angle_sph, c05.peak_angle_exact), 1.0);
-  // Observed order of L2 between the two (the bench: 0.43; the far boundary limits it,
-  // docs/VALIDATION.md).
-  EXPECT_GE(std::log(c1.tt_l2_1_3 / c05.tt_l2_1_3) / std::log(2.0), 0.35);
+  // Observed order of L2 between the two (the bench: 0.75; the first rock layer limits it,
+  // docs/VALIDATION.md; 0.43 with the fixed far boundary).
+  EXPECT_GE(std::log(c1.tt_l2_1_3 / c05.tt_l2_1_3) / std::log(2.0), 0.6);
 }

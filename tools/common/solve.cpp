@@ -34,6 +34,7 @@ std::string summary_json(const Scene& scene, const Solved& s) {
   j["steps_per_second"] = s.seconds > 0 ? run / s.seconds : 0.0;
   j["particle_steps_per_second"] = s.seconds > 0 ? run * double(s.particles) / s.seconds : 0.0;
   j["threads"] = s.threads;
+  j["far_boundary"] = s.far_boundary;
   {
     const StepProfile& p = s.profile;  // wall seconds by phase of the step (docs/FILES.md)
     j["profile_s"] = {{"integrate", p.integrate}, {"neighbours", p.neighbours},
@@ -167,6 +168,7 @@ Solved run_solver(const Scene& scene, Solver& solver, io::RunWriter& writer, con
   // The solver takes its thread count as a parameter; the tool makes it the process's default
   // too, for the output's parallel loops (derived fields).
   out.threads = solver.threads();
+  out.far_boundary = solver.far_boundary();
   omp_set_num_threads(out.threads);
   const bool tty = cli::stdout_is_terminal();
   const auto t0 = std::chrono::steady_clock::now();
@@ -239,6 +241,7 @@ void print_solved(const Solved& s, const fs::path& dir) {
     if (r.kind == StageKind::Excavate) std::printf(", %zu particles excavated", r.excavated);
     std::printf("\n");
   }
+  std::printf("  far field: %s\n", s.far_boundary.c_str());
   const StepProfile& p = s.profile;
   const double t = std::max(p.total(), 1e-12);
   std::printf(

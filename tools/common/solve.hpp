@@ -20,6 +20,7 @@ struct Solved {
   long resumed_at = -1;  // the checkpoint's step of a resumed run; seconds and rates: since it
   std::size_t particles = 0, tensile = 0, shear = 0;
   int threads = 1;
+  std::string far_boundary;  // Solver::far_boundary(): what the far-field layers did
   StepProfile profile;  // where the solver's time went (since the resume, for a resumed run)
 };
 

@@ -14,7 +14,7 @@
 
 namespace ikspes {
 
-inline constexpr std::uint32_t kCheckpointFormat = 5;
+inline constexpr std::uint32_t kCheckpointFormat = 6;
 
 // The solver's persistent state between two steps, described once: Solver::State holds it (as
 // its base), Solver::snapshot() copies it out, Solver::restore() takes it back, and the
@@ -36,6 +36,12 @@ struct SolverPersistent {
   // solver.formulation "total_lagrangian": the initial positions (empty otherwise; x - u is not
   // bit-exact after many steps).
   std::vector<double> x0, y0;
+  // domain.far_boundary "infinite" (src/solver/far_field.cpp): the band of rock the exterior
+  // field is fitted to and the far-field layers it moves, their positions when the solver
+  // started (the band's, then the layers'), and the centre of the expansion (empty when fixed).
+  std::vector<std::uint32_t> far_ring, far_edge;
+  std::vector<double> far_x0, far_y0;
+  double far_cx = 0.0, far_cy = 0.0;
   long step = 0;
   double time = 0.0, dt = 0.0, fixed_dt = 0.0;
   std::size_t tensile = 0, shear = 0;
@@ -67,6 +73,8 @@ struct SolverPersistent {
     f("bxx", s.bxx), f("bxy", s.bxy), f("byx", s.byx), f("byy", s.byy);
     f("a0x", s.a0x), f("a0y", s.a0y);
     f("x0", s.x0), f("y0", s.y0);
+    f("far_ring", s.far_ring), f("far_edge", s.far_edge), f("far_x0", s.far_x0);
+    f("far_y0", s.far_y0), f("far_cx", s.far_cx), f("far_cy", s.far_cy);
     f("step", s.step), f("time", s.time), f("dt", s.dt), f("fixed_dt", s.fixed_dt);
     f("tensile", s.tensile), f("shear", s.shear), f("fracture_energy", s.fracture_energy);
     f("ramp", s.ramp), f("ramp_sxx", s.ramp_sxx), f("ramp_syy", s.ramp_syy);

@@ -31,11 +31,18 @@ enum class WeibullParameter { Scale, Mean };
 // compression specimen) without far-field layers, tunnels or in-situ stress by default; its
 // supports are the scene's boundary regions.
 enum class DomainKind { RockMass, Specimen };
+// A rock mass's far-field layers (docs/SCENE.md "domain.far_boundary"): held in place at the
+// in-situ stress (the article's), or following the field the excavation leaves in an infinite
+// elastic plane beyond the model (models/exterior_field.hpp), fitted each step to a band of rock
+// just inside them; auto: infinite where the model can hold the fit, else fixed (the solver
+// decides and says which: Solver::far_boundary()).
+enum class FarBoundary { Fixed, Infinite, Auto };
 
 struct DomainSpec {
   Vec2 origin;                             // lower-left corner of the rock model [m]
   Vec2 size;                               // width, height [m]
   DomainKind kind = DomainKind::RockMass;  // last: {origin, size} initialisers stay valid
+  FarBoundary far_boundary = FarBoundary::Auto;  // a rock mass's; a specimen has none
   Box box() const { return {origin, {origin.x + size.x, origin.y + size.y}}; }
 };
 

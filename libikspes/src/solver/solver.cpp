@@ -144,6 +144,8 @@ Solver::Solver(const Scene& scene, Particles particles) : s_(std::make_unique<St
   } else {
     detail::select_updated_lagrangian(s);
     if (scene.solver.well_balanced) s.balance_reference(s);  // a0: the initial imbalance
+    detail::choose_far_field(s);  // domain.far_boundary "infinite": the band and the layers
+    detail::prepare_far_field(s);
   }
   // Accelerations of the initial state, for the first half kick (total Lagrangian: from the
   // stress of the initial displacement, 0 for a fresh seed).
@@ -229,6 +231,9 @@ double Solver::p_wave_speed() const {
 int Solver::threads() const {
   return s_->threads;
 }
+const std::string& Solver::far_boundary() const {
+  return s_->far.note;
+}
 void Solver::set_fixed_dt(double dt) {
   s_->fixed_dt = dt;
   s_->dt = s_->next_dt();
@@ -271,6 +276,11 @@ void Solver::restore(const SolverSnapshot& c) {
        "well-balanced reference accelerations of the wrong length");
   need(c.x0.size() == s.x0.size() && c.y0.size() == s.x0.size(),
        "total-Lagrangian reference positions of the wrong length");
+  need(c.far_x0.size() == c.far_ring.size() + c.far_edge.size() &&
+           c.far_y0.size() == c.far_x0.size() && c.far_ring.empty() == s.far_ring.empty(),
+       "far boundary arrays of the wrong length");
+  for (const auto* list : {&c.far_ring, &c.far_edge})
+    for (const auto i : *list) need(i < n, "far boundary particle out of range");
   need(c.ramp_sxx.size() == c.ramp.size() && c.ramp_syy.size() == c.ramp.size() &&
            c.ramp_szz.size() == c.ramp.size() && c.ramp_sxy.size() == c.ramp.size(),
        "excavation ramp arrays of different lengths");
@@ -299,8 +309,9 @@ void Solver::restore(const SolverSnapshot& c) {
   static_cast<SolverPersistent&>(s) = c;
   s.nbr.build(c.neighbour_x, c.neighbour_y, std::sqrt(s.support2), s.skin);
   s.resumed = true;
-  s.refresh_lists();  // active and drifting particles, mark roles
-  s.cache_stress(s);  // sigma / rho^2 as the last step left them
+  s.refresh_lists();             // active and drifting particles, mark roles
+  s.cache_stress(s);             // sigma / rho^2 as the last step left them
+  detail::prepare_far_field(s);  // the far boundary's bases, from the stored band and layers
   if (s.tl) {
     s.reference(s);  // the initial neighbours and L0, from the stored initial positions
     s.rates(s);      // F, the stress and P L0 / rho0^2 from the restored displacement

@@ -11,6 +11,7 @@
 
 #include "../boundary_conditions.hpp"
 #include "ikspes/checkpoint.hpp"
+#include "ikspes/models/exterior_field.hpp"
 #include "ikspes/models/frictional_joint.hpp"
 #include "ikspes/models/hoek_brown.hpp"
 #include "ikspes/models/kernel_correction.hpp"
@@ -78,6 +79,17 @@ struct Solver::State : SolverPersistent {
   double skin = 0;
   detail::BoundaryConditions bc;  // scene.boundaries: prescribed velocities, reactions
 
+  // domain.far_boundary "infinite" (far_field.cpp), from the persistent far_* lists: the
+  // exterior field's basis at each band particle (ux, uy per unknown) and at each far-field
+  // layer particle (ux, uy, sxx, syy, sxy, szz per unknown), the Cholesky factor of the fit's
+  // normal matrix (row-major, lower), and the fit's partial sums per fixed block of the band.
+  struct FarField {
+    ExteriorField field;
+    std::size_t m = 0;  // unknowns; 0: the far boundary is fixed
+    std::vector<double> ring_basis, edge_basis, chol, partial;
+    std::string note = "fixed";  // Solver::far_boundary()
+  } far;
+
   DampingSpec damping{DampingKind::None, 0.0};  // the stage's
   bool fracture = false;                        // this stage checks fracture
   bool resumed = false;                         // restored from a snapshot
@@ -120,6 +132,10 @@ struct Solver::State : SolverPersistent {
   void kick(double half_dt);
   void drift();
   void apply_ramp();
+  // domain.far_boundary "infinite", after the half kick, once a tunnel is open: the far-field
+  // layers' velocity from the exterior field fitted to the band's, and their position,
+  // displacement, stress and density advanced over the step.
+  void follow_far_field();
   void open_fissures(double mark);
   void recompute_accelerations();
   void check_blowup() const;
@@ -152,6 +168,11 @@ void select_updated_lagrangian(Solver::State& s);
 void select_total_lagrangian(Solver::State& s);
 void select_fracture(Solver::State& s);
 void select_damage(Solver::State& s);  // the damage model's fracture check (damage.cpp)
+// domain.far_boundary "infinite" (far_field.cpp): choose the band and the layers (a fresh
+// start; InputError naming domain.far_boundary when the model cannot hold the fit), and
+// precompute the bases and the fit from the persistent lists (a start and a restore alike).
+void choose_far_field(Solver::State& s);
+void prepare_far_field(Solver::State& s);
 // Mean inward radial displacement of the wall of the tunnels opened last (stages.cpp).
 double wall_convergence(const Solver::State& s);
 }  // namespace detail

@@ -19,6 +19,7 @@ void updated_lagrangian_step(Solver::State& s) {
   PhaseClock clock(s.profile);
   s.kick(0.5 * s.dt);                           // v(n+1/2) = v(n) + dt/2 a(n)
   s.bc.apply(s.time + 0.5 * s.dt, s.vx, s.vy);  // boundary regions: prescribed velocities
+  s.follow_far_field();                         // domain.far_boundary "infinite"
   s.drift();                                    // x(n+1) = x(n) + dt v(n+1/2)
   clock.lap(&StepProfile::integrate);
   s.update_neighbours();  // cell-linked Verlet lists, rebuilt when particles moved skin/2
