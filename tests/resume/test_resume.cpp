@@ -269,6 +269,9 @@ TEST(Checkpoint, EverySnapshotContinuesBitForBit) {
   const Scene scene = test_scene(20);
   const Particles start = pipeline::seed(scene).particles;
   Solver a(scene, start);
+  // The far-field layers follow the excavation here (the default), so the snapshots inside the
+  // ramp and the run hold their moved positions and stresses.
+  EXPECT_EQ(a.far_boundary().rfind("infinite", 0), 0u) << a.far_boundary();
   std::vector<SolverSnapshot> snaps;
   SolverHooks hooks;
   hooks.checkpoint = [&] { snaps.push_back(a.snapshot()); };

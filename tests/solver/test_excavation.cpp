@@ -142,6 +142,9 @@ TEST(SolverDeterminism, FissuredRunWithFractureIsIdenticalForOneAndTwoThreads) {
     auto run = [&](int threads) {
       omp_set_num_threads(threads);
       Solver s(sc, start);
+      // With the damage model the far-field layers follow the excavation (the default): its
+      // fit's sums are in it. The article's model keeps them fixed.
+      EXPECT_EQ(s.far_boundary().rfind(damage ? "infinite" : "fixed", 0), 0u) << s.far_boundary();
       s.run();
       return std::make_pair(s.particles(), s.tensile_failures() + s.shear_failures());
     };

@@ -55,6 +55,13 @@ PlateHistory run_plate(Solver& s) {
   return h;
 }
 
+// The thin-plate (Euler-Bernoulli) period of the example's 0.2 m x 0.02 m cantilever, first mode.
+double thin_plate_period(const Scene& sc) {
+  const auto& m = sc.material;
+  return specimen::thin_plate_period(m.youngs_modulus, m.poisson_ratio, m.density, 0.02, 0.2,
+                                     1.875);
+}
+
 }  // namespace
 
 TEST(SpecimenScene, DefaultsOfASpecimen) {
@@ -215,9 +222,7 @@ TEST(SpecimenBench, OscillatingPlateShort) {
        "boundaries.1.region=[0.195,-0.02,0.21,0.02]", "initial_velocity.tip_factor=0.01"});
   Solver s(sc, pipeline::seed(sc, std::nullopt).particles);
   const auto [t, uy, energy] = run_plate(s);
-  const auto& m = sc.material;
-  const double T =
-      specimen::thin_plate_period(m.youngs_modulus, m.poisson_ratio, m.density, 0.02, 0.2, 1.875);
+  const double T = thin_plate_period(sc);
   EXPECT_NEAR(T, 0.2541, 1e-4);
   EXPECT_NEAR(s.time(), 0.2, 1e-4);
   const double quarter = specimen::first_extremum(t, uy);
@@ -240,9 +245,7 @@ TEST(SpecimenBench, OscillatingPlateWithKernelCorrectionKeepsItsEnergy) {
   Solver s(sc, pipeline::seed(sc, std::nullopt).particles);
   const auto [t, uy, energy] = run_plate(s);
   EXPECT_NEAR(s.time(), 0.1, 1e-4);
-  const auto& m = sc.material;
-  const double T =
-      specimen::thin_plate_period(m.youngs_modulus, m.poisson_ratio, m.density, 0.02, 0.2, 1.875);
+  const double T = thin_plate_period(sc);
   const double quarter = specimen::first_extremum(t, uy);
   EXPECT_GT(quarter / (0.25 * T), 1.0);
   EXPECT_LT(quarter / (0.25 * T), 1.4);
@@ -261,13 +264,30 @@ TEST(SpecimenBench, OscillatingPlateTotalLagrangianAtTheIssuesAmplitude) {
   Solver s(sc, pipeline::seed(sc, std::nullopt).particles);
   const auto [t, uy, energy] = run_plate(s);
   EXPECT_NEAR(s.time(), 0.1, 1e-4);
-  const auto& m = sc.material;
-  const double T =
-      specimen::thin_plate_period(m.youngs_modulus, m.poisson_ratio, m.density, 0.02, 0.2, 1.875);
+  const double T = thin_plate_period(sc);
   const double quarter = specimen::first_extremum(t, uy);
   EXPECT_GT(quarter / (0.25 * T), 1.0);
   EXPECT_LT(quarter / (0.25 * T), 1.1);
   EXPECT_GT(*std::max_element(uy.begin(), uy.end()), 0.1);  // a large swing (0.56 L)
+  EXPECT_LT(specimen::relative_spread(energy), 1e-4);
+}
+
+// The plate's period pinned at its documented value (issue 16 item 4; docs/VALIDATION.md
+// "Specimens", the total-Lagrangian table: V_f = 0.001 to 0.3 s, period +6.70 % over the thin
+// plate's, energy drift 0.000 %): the period from the tip's zero crossings within 2 % of that
+// figure, and the energy kept to 1e-4. About 20 s.
+TEST(SpecimenBench, OscillatingPlateTotalLagrangianPeriodAsDocumented) {
+  const Scene sc = load_scene(source("oscillating_plate.json"),
+                              {"stages.0.duration=0.3", "initial_velocity.tip_factor=0.001",
+                               "solver.formulation=total_lagrangian"});
+  Solver s(sc, pipeline::seed(sc, std::nullopt).particles);
+  const auto [t, uy, energy] = run_plate(s);
+  const double T = thin_plate_period(sc);
+  const auto crossings = specimen::zero_crossings(t, uy);
+  ASSERT_GE(crossings.size(), 2u);
+  const double ratio = specimen::period_from_crossings(crossings) / T;
+  std::printf("period %.5f of the thin plate's (documented 1.0670)\n", ratio);
+  EXPECT_NEAR(ratio / 1.0670, 1.0, 0.02);
   EXPECT_LT(specimen::relative_spread(energy), 1e-4);
 }
 

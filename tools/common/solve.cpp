@@ -138,8 +138,9 @@ Solved solve(const Scene& scene, Particles particles, const fs::path& dir,
   std::error_code ec;
   fs::remove(checkpoint_file(dir), ec);
   fs::remove(dir / "summary.json", ec);
-  io::RunWriter writer(dir, frame_fields(scene), region_names(scene));
+  // The solver first: a scene it refuses (an InputError from its set-up) leaves no output.
   Solver solver(scene, std::move(particles));
+  io::RunWriter writer(dir, frame_fields(scene), region_names(scene));
   return run_solver(scene, solver, writer, dir, resume_hint, -1);
 }
 

@@ -21,7 +21,7 @@ struct Solved {
   std::size_t particles = 0, tensile = 0, shear = 0;
   int threads = 1;
   std::string far_boundary;  // Solver::far_boundary(): what the far-field layers did
-  StepProfile profile;  // where the solver's time went (since the resume, for a resumed run)
+  StepProfile profile;       // where the solver's time went (since the resume, for a resumed run)
 };
 
 // Runs every stage of the scene from `particles`, writing into dir. Progress goes to stdout

@@ -39,9 +39,9 @@ enum class DomainKind { RockMass, Specimen };
 enum class FarBoundary { Fixed, Infinite, Auto };
 
 struct DomainSpec {
-  Vec2 origin;                             // lower-left corner of the rock model [m]
-  Vec2 size;                               // width, height [m]
-  DomainKind kind = DomainKind::RockMass;  // last: {origin, size} initialisers stay valid
+  Vec2 origin;                                   // lower-left corner of the rock model [m]
+  Vec2 size;                                     // width, height [m]
+  DomainKind kind = DomainKind::RockMass;        // last: {origin, size} initialisers stay valid
   FarBoundary far_boundary = FarBoundary::Auto;  // a rock mass's; a specimen has none
   Box box() const { return {origin, {origin.x + size.x, origin.y + size.y}}; }
 };

@@ -156,10 +156,10 @@ class Solver {
   HistoryRow history_row(const std::string& stage) const;
   double reference_speed() const;  // v_ref = |sigma_in-situ| / (rho0 c_p)
   double p_wave_speed() const;
-  int threads() const;
+  int threads() const;  // of its parallel regions (solver.threads, or OpenMP's default)
   // What the far-field layers do (domain.far_boundary): "fixed", or "infinite (exterior field
   // fitted to N particles ...)", or with "auto" the reason the model could not hold the fit.
-  const std::string& far_boundary() const;  // of its parallel regions (solver.threads, or OpenMP's default)
+  const std::string& far_boundary() const;
   // Forces dt for the following steps (tests; 0 restores the CFL step).
   void set_fixed_dt(double dt);
   // Accelerations of the last step (tests).
