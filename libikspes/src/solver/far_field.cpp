@@ -1,5 +1,5 @@
-// The far boundary that follows the excavation (domain.far_boundary "infinite", the default of
-// a rock mass; docs/SOLVER.md "The far boundary").
+// The far boundary that follows the excavation (domain.far_boundary "infinite", and "auto", the
+// default of a rock mass, where the model can hold the fit; docs/SOLVER.md "The far boundary").
 //
 // Held in place (the article's), the far-field layers make the model a finite plate whose
 // outer edge cannot move: at 8 radii that biases the whole near field by about 1 % of the
