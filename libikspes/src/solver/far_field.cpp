@@ -109,8 +109,10 @@ void prepare_far_field(Solver::State& s) {
   auto& f = s.far;
   const std::string note = f.note;
   f = {};
-  f.note = note;
-  if (s.far_ring.empty()) return;
+  if (s.far_ring.empty()) {  // fixed (a restored run keeps the choice of its start)
+    f.note = note.starts_with("infinite") ? "fixed" : note;
+    return;
+  }
   const std::size_t nr = s.far_ring.size(), ne = s.far_edge.size();
   f.field.G = s.G;
   f.field.nu = s.scene.material.poisson_ratio;

@@ -276,8 +276,10 @@ void Solver::restore(const SolverSnapshot& c) {
        "well-balanced reference accelerations of the wrong length");
   need(c.x0.size() == s.x0.size() && c.y0.size() == s.x0.size(),
        "total-Lagrangian reference positions of the wrong length");
+  // The far boundary's band and layers are the checkpoint's (the run's choice at its start),
+  // whatever the restored particles would give now.
   need(c.far_x0.size() == c.far_ring.size() + c.far_edge.size() &&
-           c.far_y0.size() == c.far_x0.size() && c.far_ring.empty() == s.far_ring.empty(),
+           c.far_y0.size() == c.far_x0.size(),
        "far boundary arrays of the wrong length");
   for (const auto* list : {&c.far_ring, &c.far_edge})
     for (const auto i : *list) need(i < n, "far boundary particle out of range");
