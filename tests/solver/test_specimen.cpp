@@ -37,13 +37,18 @@ const char* kSpecimen = R"({"domain": {"kind": "specimen", "origin": [0, 0], "si
   "solver": {"fracture": {"damage": {"length": 0.006}}},
   "stages": [{"kind": "run", "name": "load", "steps": 200, "damping": {"kind": "none"}}]})";
 
-// Runs the plate scene's stages; per history row: time, the tip's mean y displacement (region
-// 1) and the total energy (kinetic + strain).
-struct PlateHistory {
+// Runs examples/oscillating_plate.json with the overrides: per history row the time, the tip's
+// mean y displacement (region 1) and the total energy (kinetic + strain); the scene, its end
+// time and the thin-plate (Euler-Bernoulli) period of its 0.2 m x 0.02 m cantilever, first mode.
+struct PlateRun {
+  Scene scene;
   std::vector<double> t, uy, energy;
+  double end_time = 0.0, thin_plate_period = 0.0;
 };
-PlateHistory run_plate(Solver& s) {
-  PlateHistory h;
+PlateRun run_plate(const std::vector<std::string>& overrides) {
+  PlateRun h;
+  h.scene = load_scene(source("oscillating_plate.json"), overrides);
+  Solver s(h.scene, pipeline::seed(h.scene, std::nullopt).particles);
   SolverHooks hooks;
   hooks.history = [&](const HistoryRow& r) {
     if (!h.t.empty() && r.time <= h.t.back()) return;  // a stage's closing row repeats a step
@@ -52,14 +57,11 @@ PlateHistory run_plate(Solver& s) {
     h.energy.push_back(r.kinetic_energy + r.strain_energy);
   };
   s.run(hooks);
+  h.end_time = s.time();
+  const auto& m = h.scene.material;
+  h.thin_plate_period =
+      specimen::thin_plate_period(m.youngs_modulus, m.poisson_ratio, m.density, 0.02, 0.2, 1.875);
   return h;
-}
-
-// The thin-plate (Euler-Bernoulli) period of the example's 0.2 m x 0.02 m cantilever, first mode.
-double thin_plate_period(const Scene& sc) {
-  const auto& m = sc.material;
-  return specimen::thin_plate_period(m.youngs_modulus, m.poisson_ratio, m.density, 0.02, 0.2,
-                                     1.875);
 }
 
 }  // namespace
@@ -216,15 +218,11 @@ TEST(SpecimenSolver, PrescribedVelocityAndReactions) {
 // the plate is softer than the thin plate: measured 1.32; docs/VALIDATION.md); with artificial
 // viscosity off the total energy stays within 1 % (measured 0.02 %).
 TEST(SpecimenBench, OscillatingPlateShort) {
-  const Scene sc = load_scene(
-      source("oscillating_plate.json"),
+  const auto [sc, t, uy, energy, end, T] = run_plate(
       {"discretisation.spacing=0.005", "stages.0.duration=0.2",
        "boundaries.1.region=[0.195,-0.02,0.21,0.02]", "initial_velocity.tip_factor=0.01"});
-  Solver s(sc, pipeline::seed(sc, std::nullopt).particles);
-  const auto [t, uy, energy] = run_plate(s);
-  const double T = thin_plate_period(sc);
   EXPECT_NEAR(T, 0.2541, 1e-4);
-  EXPECT_NEAR(s.time(), 0.2, 1e-4);
+  EXPECT_NEAR(end, 0.2, 1e-4);
   const double quarter = specimen::first_extremum(t, uy);
   EXPECT_GT(quarter / (0.25 * T), 1.0);
   EXPECT_LT(quarter / (0.25 * T), 1.5);
@@ -239,13 +237,10 @@ TEST(SpecimenBench, OscillatingPlateShort) {
 // entered the momentum equation this run gained energy and blew up at t = 0.066 s
 // (docs/VALIDATION.md). First quarter period: measured 1.258 of T/4.
 TEST(SpecimenBench, OscillatingPlateWithKernelCorrectionKeepsItsEnergy) {
-  const Scene sc = load_scene(source("oscillating_plate.json"),
-                              {"stages.0.duration=0.1", "initial_velocity.tip_factor=0.01",
-                               "solver.kernel_correction=true"});
-  Solver s(sc, pipeline::seed(sc, std::nullopt).particles);
-  const auto [t, uy, energy] = run_plate(s);
-  EXPECT_NEAR(s.time(), 0.1, 1e-4);
-  const double T = thin_plate_period(sc);
+  const auto [sc, t, uy, energy, end, T] =
+      run_plate({"stages.0.duration=0.1", "initial_velocity.tip_factor=0.01",
+                 "solver.kernel_correction=true"});
+  EXPECT_NEAR(end, 0.1, 1e-4);
   const double quarter = specimen::first_extremum(t, uy);
   EXPECT_GT(quarter / (0.25 * T), 1.0);
   EXPECT_LT(quarter / (0.25 * T), 1.4);
@@ -258,13 +253,10 @@ TEST(SpecimenBench, OscillatingPlateWithKernelCorrectionKeepsItsEnergy) {
 // the updated-Lagrangian scheme clumps at the root and blows up, docs/VALIDATION.md). First
 // quarter period: measured 1.070 of T/4.
 TEST(SpecimenBench, OscillatingPlateTotalLagrangianAtTheIssuesAmplitude) {
-  const Scene sc = load_scene(source("oscillating_plate.json"),
-                              {"stages.0.duration=0.1", "solver.formulation=total_lagrangian"});
+  const auto [sc, t, uy, energy, end, T] =
+      run_plate({"stages.0.duration=0.1", "solver.formulation=total_lagrangian"});
   EXPECT_EQ(sc.solver.formulation, Formulation::TotalLagrangian);
-  Solver s(sc, pipeline::seed(sc, std::nullopt).particles);
-  const auto [t, uy, energy] = run_plate(s);
-  EXPECT_NEAR(s.time(), 0.1, 1e-4);
-  const double T = thin_plate_period(sc);
+  EXPECT_NEAR(end, 0.1, 1e-4);
   const double quarter = specimen::first_extremum(t, uy);
   EXPECT_GT(quarter / (0.25 * T), 1.0);
   EXPECT_LT(quarter / (0.25 * T), 1.1);
@@ -277,12 +269,9 @@ TEST(SpecimenBench, OscillatingPlateTotalLagrangianAtTheIssuesAmplitude) {
 // plate's, energy drift 0.000 %): the period from the tip's zero crossings within 2 % of that
 // figure, and the energy kept to 1e-4. About 20 s.
 TEST(SpecimenBench, OscillatingPlateTotalLagrangianPeriodAsDocumented) {
-  const Scene sc = load_scene(source("oscillating_plate.json"),
-                              {"stages.0.duration=0.3", "initial_velocity.tip_factor=0.001",
-                               "solver.formulation=total_lagrangian"});
-  Solver s(sc, pipeline::seed(sc, std::nullopt).particles);
-  const auto [t, uy, energy] = run_plate(s);
-  const double T = thin_plate_period(sc);
+  const auto [sc, t, uy, energy, end, T] =
+      run_plate({"stages.0.duration=0.3", "initial_velocity.tip_factor=0.001",
+                 "solver.formulation=total_lagrangian"});
   const auto crossings = specimen::zero_crossings(t, uy);
   ASSERT_GE(crossings.size(), 2u);
   const double ratio = specimen::period_from_crossings(crossings) / T;

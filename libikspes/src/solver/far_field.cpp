@@ -41,6 +41,12 @@ std::string fmt(double v) {
   return b;
 }
 
+// Where the fitted band lies, for the messages.
+std::string band_text(const Scene& sc) {
+  const double sup = sc.discretisation.support_radius();
+  return fmt(kBandInner * sup) + " to " + fmt(kBandOuter * sup) + " m inside the model's edge";
+}
+
 }  // namespace
 
 namespace detail {
@@ -87,8 +93,7 @@ void choose_far_field(Solver::State& s) {
     s.far_ring.push_back(static_cast<Index>(i));
     nearest = std::min(nearest, std::hypot(s.x[i] - s.far_cx, s.y[i] - s.far_cy));
   }
-  const std::string band =
-      fmt(kBandInner * sup) + " to " + fmt(kBandOuter * sup) + " m inside the model's edge";
+  const std::string band = band_text(sc);
   const std::size_t need = 8 * 4 * kOrders;
   if (s.far_ring.size() < need)
     return refuse("fits the exterior field to the intact rock " + band + ", which holds " +
@@ -163,10 +168,9 @@ void prepare_far_field(Solver::State& s) {
     }
   }
   f.partial.assign((nr + kBlock - 1) / kBlock * m, 0.0);
+  f.rate.assign(m, 0.0);
   f.note = "infinite (exterior field fitted to " + std::to_string(nr) + " particles " +
-           fmt(kBandInner * s.scene.discretisation.support_radius()) + " to " +
-           fmt(kBandOuter * s.scene.discretisation.support_radius()) +
-           " m inside the model's edge, from the first excavation)";
+           band_text(s.scene) + ", from the first excavation)";
 }
 
 }  // namespace detail
@@ -188,7 +192,8 @@ void Solver::State::follow_far_field() {
       for (std::size_t c = 0; c < nk; ++c) out[c] += b[c] * vx[i] + b[nk + c] * vy[i];
     }
   }
-  std::vector<double> rate(nk, 0.0);
+  std::vector<double>& rate = f.rate;
+  std::fill(rate.begin(), rate.end(), 0.0);
   for (std::size_t q = 0; q < blocks; ++q)
     for (std::size_t c = 0; c < nk; ++c) rate[c] += f.partial[q * nk + c];
   // Solve L L^T rate = rhs.

@@ -82,11 +82,12 @@ struct Solver::State : SolverPersistent {
   // domain.far_boundary "infinite" (far_field.cpp), from the persistent far_* lists: the
   // exterior field's basis at each band particle (ux, uy per unknown) and at each far-field
   // layer particle (ux, uy, sxx, syy, sxy, szz per unknown), the Cholesky factor of the fit's
-  // normal matrix (row-major, lower), and the fit's partial sums per fixed block of the band.
+  // normal matrix (row-major, lower), the fit's partial sums per fixed block of the band, and
+  // the fitted coefficients' rate (per-step scratch).
   struct FarField {
     ExteriorField field;
     std::size_t m = 0;  // unknowns; 0: the far boundary is fixed
-    std::vector<double> ring_basis, edge_basis, chol, partial;
+    std::vector<double> ring_basis, edge_basis, chol, partial, rate;
     std::string note = "fixed";  // Solver::far_boundary()
   } far;
 
