@@ -2,8 +2,8 @@
 # Run time against error: the elastic excavation of the article's model (examples/kirsch.json)
 # at several resolutions, compared with Kirsch. Not part of the tests (minutes to hours).
 #   bench/kirsch_sweep.sh BUILD_DIR OUT.csv [DX ...] [-- extra ikspes run options]
-# The run stage lasts 3000 / dx steps (the wave crossings to a quasi-static state scale with
-# 1 / dx). One CSV row per run: dx, particles, steps, wall time, particle-steps/s, peak memory,
+# The run stage lasts the example's simulated time (0.2 s, the same at every dx: the time step,
+# and so the step count, follows dx). One CSV row per run: dx, particles, steps, wall time, particle-steps/s, peak memory,
 # and the Kirsch errors of ikspes-kirsch.
 set -euo pipefail
 build=${1:?build dir}; out=${2:?output csv}; shift 2
@@ -18,9 +18,8 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 echo "dx,particles,steps,wall_s,particle_steps_per_s,peak_mb,l2_stt_1_3,l2_stt_ring1,l2_stt_ring2,l2_stt_ring3,first_ring_peak_error,peak_angle_error_deg,convergence_sph_mm,convergence_exact_mm,options" > "$out"
 for dx in "${dxs[@]}"; do
-  steps=$(python3 -c "print(round(3000 / $dx))")
   run="$work/run-$dx"
-  sets=(--set "discretisation.spacing=$dx" --set "stages.2.steps=$steps" --set output.every=100000
+  sets=(--set "discretisation.spacing=$dx" --set output.every=100000
         "${extra[@]}")
   # Seed, then solve (time and memory of the solver alone; no report, no ParaView state).
   "$build/tools/ikspes-seed" "$root/examples/kirsch.json" -o "$run" "${sets[@]}" > "$work/log" 2>&1 ||

@@ -57,9 +57,17 @@ smoke "$b/ikspes-bench-stability" tensile run
 smoke "$b/ikspes-bench-stability" fastest run
 
 # The sweeps (bench/*.sh), each at one coarse point.
-smoke bash "$root/bench/courant_sweep.sh" "$build" courant.csv 0.5 -- \
-  --set discretisation.spacing=5 "${few[@]}"
-expect courant.csv 2
+KIRSCH_SETS="--set discretisation.spacing=5 ${few[*]}" \
+  BASE_SETS="--set discretisation.spacing=5 --set solver.fracture.damage.length=8 ${few[*]}" \
+  SPECIMEN_SETS="--set discretisation.spacing=1 --set stages.0.duration=0.05" SPECIMEN_SEEDS=2 \
+  PLATE_SETS="--set stages.0.duration=0.001" KERNELS=cubic_spline \
+  smoke bash "$root/bench/timestep_study.sh" "$build" timestep.csv 0.5
+expect timestep.csv 5
+KIRSCH_SETS="--set discretisation.spacing=5 --set stages.2.duration=0.005" \
+  BASE_SETS="--set discretisation.spacing=5 --set solver.fracture.damage.length=8 --set stages.2.duration=0.005" \
+  PLATE_SETS="--set stages.0.duration=0.001" \
+  smoke bash "$root/bench/time_to_solution.sh" "$build" "$build" tts.csv 1
+expect tts.csv 7
 SETS="stages.0.steps=5 stages.2.steps=5" smoke bash "$root/bench/farfield_sweep.sh" "$build" \
   farfield 5 k0_0.3
 expect farfield/summary.csv 2

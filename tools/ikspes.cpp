@@ -72,9 +72,16 @@ void print_plan(const Scene& scene, const GeometrySet& g, std::size_t particles)
                 geometry::area(t));
   std::printf("  fissures   %zu\n", g.fissures.size());
   std::printf("  stages     ");
-  for (std::size_t k = 0; k < scene.stages.size(); ++k)
-    std::printf("%s%s (%s, %d steps)", k ? ", " : "", scene.stages[k].name.c_str(),
-                stage_name(scene.stages[k].kind), scene.stages[k].steps);
+  for (std::size_t k = 0; k < scene.stages.size(); ++k) {
+    const StageSpec& st = scene.stages[k];
+    std::printf("%s%s (%s, ", k ? ", " : "", st.name.c_str(), stage_name(st.kind));
+    if (st.steps == 0 && st.duration > 0.0)
+      std::printf("%g s)", st.duration);
+    else if (st.duration > 0.0)
+      std::printf("%d steps or %g s)", st.steps, st.duration);
+    else
+      std::printf("%d steps)", st.steps);
+  }
   std::printf("\n");
 }
 

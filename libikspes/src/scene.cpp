@@ -38,7 +38,7 @@ json default_tunnels() {
 json default_stages() {
   return json::array({{{"kind", "balance"}, {"name", "balance"}, {"steps", 7000}},
                       {{"kind", "excavate"}, {"name", "excavation"}},
-                      {{"kind", "run"}, {"name", "run"}, {"steps", 3000}}});
+                      {{"kind", "run"}, {"name", "run"}}});
 }
 
 void read_domain(Section s, Scene& sc, bool article) {
@@ -561,11 +561,17 @@ void read_stage(Section& s, std::size_t k, Scene& sc) {
   if (st.name.empty()) s.fail("name", "must not be empty");
   for (const auto& other : sc.stages)
     if (other.name == st.name) s.fail("name", "\"" + st.name + "\" is used by another stage");
-  const long long def_steps = st.kind == StageKind::Balance ? 7000
-                              : st.kind == StageKind::Run   ? 3000
-                                                            : 0;
+  // A run lasts a simulated time (kDefaultRunDuration), so that a larger time step shortens it;
+  // a run that gives a duration has no step budget unless it gives one, a run that gives only
+  // steps runs them. The article's model keeps SPEC §5's step count (3000).
+  const bool article = sc.solver.fracture_model == FractureModel::Article;
+  const bool run = st.kind == StageKind::Run;
+  const bool timed = run && (s.has("duration") || (!s.has("steps") && !article));
+  const long long def_steps = st.kind == StageKind::Balance ? 7000 : run && !timed ? 3000 : 0;
   st.steps = static_cast<int>(s.integer("steps", def_steps, "", 0, 1000000000));
-  if (st.kind == StageKind::Run) st.duration = s.number("duration", 0.0, "s", Range::nonnegative());
+  if (run)
+    st.duration =
+        s.number("duration", timed ? kDefaultRunDuration : 0.0, "s", Range::nonnegative());
   if (st.kind == StageKind::Balance) {
     st.tolerance = s.number("tolerance", 1e-4, "1", Range::positive());
     st.window = static_cast<int>(s.integer("window", 50, "", 1, 1000000000));
@@ -688,7 +694,12 @@ void read_solver(Section s, Scene& sc, bool article) {
   v.formulation = s.choice<Formulation>("formulation", Formulation::UpdatedLagrangian,
                                         {{"updated_lagrangian", Formulation::UpdatedLagrangian},
                                          {"total_lagrangian", Formulation::TotalLagrangian}});
-  v.courant = s.number("courant", 0.25, "1", Range{0.0, 2.0, true, false});
+  // Measured (docs/VALIDATION.md "The time step", kDefaultCourant*); the article's model keeps
+  // SPEC §1's 0.25.
+  const double courant = article                                         ? 0.25
+                         : v.formulation == Formulation::TotalLagrangian ? kDefaultCourantTotal
+                                                                         : kDefaultCourantUpdated;
+  v.courant = s.number("courant", courant, "1", Range{0.0, 2.0, true, false});
   {
     Section a = s.child("artificial_viscosity");
     v.viscosity_alpha = a.number("alpha", 1.0, "1", Range::nonnegative());

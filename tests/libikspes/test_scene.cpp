@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <regex>
 #include <set>
 #include <sstream>
@@ -63,6 +64,39 @@ TEST(SceneDefaults, ArticleBaseCase) {
   ASSERT_EQ(s.stages.size(), 3u);
   EXPECT_EQ(s.stages[0].steps, 7000);
   EXPECT_FALSE(s.output.fields.empty());
+}
+
+// The measured time step (docs/VALIDATION.md "The time step") and the run as a simulated time.
+TEST(SceneDefaults, TimeStepAndRunDuration) {
+  const Scene s = default_scene();
+  EXPECT_DOUBLE_EQ(s.solver.courant, 0.65);
+  ASSERT_EQ(s.stages.size(), 3u);
+  EXPECT_EQ(s.stages[2].kind, StageKind::Run);
+  EXPECT_EQ(s.stages[2].steps, 0);  // no step budget: its duration ends it
+  EXPECT_DOUBLE_EQ(s.stages[2].duration, 0.1);
+  EXPECT_EQ(s.stages[2].budget(), std::numeric_limits<long>::max());
+  // The article's model keeps SPEC's C = 0.25 and its run of 3000 steps.
+  const Scene a = parse(R"({"solver": {"fracture": {"model": "article"}}})");
+  EXPECT_DOUBLE_EQ(a.solver.courant, 0.25);
+  EXPECT_EQ(a.stages[2].steps, 3000);
+  EXPECT_DOUBLE_EQ(a.stages[2].duration, 0.0);
+  EXPECT_EQ(a.stages[2].budget(), 3000);
+  // A run that gives steps runs them (no duration); one that gives a duration has no budget
+  // unless it gives one too.
+  const Scene steps = parse("{}", {"stages.2.steps=500"});
+  EXPECT_EQ(steps.stages[2].budget(), 500);
+  EXPECT_DOUBLE_EQ(steps.stages[2].duration, 0.0);
+  const Scene timed = parse("{}", {"stages.2.duration=0.3"});
+  EXPECT_EQ(timed.stages[2].steps, 0);
+  EXPECT_DOUBLE_EQ(timed.stages[2].duration, 0.3);
+  const Scene both = parse("{}", {"stages.2.duration=0.3", "stages.2.steps=40"});
+  EXPECT_EQ(both.stages[2].budget(), 40);
+  EXPECT_DOUBLE_EQ(both.stages[2].duration, 0.3);
+  // The total-Lagrangian specimen takes its own measured C; a scene's C is kept.
+  const Scene tl = load_scene(std::string(IKSPES_SOURCE_DIR) + "/examples/oscillating_plate.json",
+                              {"solver.formulation=total_lagrangian"});
+  EXPECT_DOUBLE_EQ(tl.solver.courant, 0.55);
+  EXPECT_DOUBLE_EQ(parse("{}", {"solver.courant=0.3"}).solver.courant, 0.3);
 }
 
 TEST(SceneDefaults, PrintedSceneParsesToTheSameScene) {

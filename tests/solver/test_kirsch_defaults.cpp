@@ -1,18 +1,19 @@
 // The Kirsch case with the default options (issue 16 item 4; docs/VALIDATION.md "The accurate
 // defaults"): examples/kirsch.json, the article's 100 m model with its 12.4 m tunnel, elastic,
-// sudden excavation, the run stage 3000 / dx steps of local damping, as bench/kirsch_sweep.sh
-// runs it. The default options are the wall layers (3), the bounded kernel correction, the
-// well-balanced start and the far boundary that follows the excavation (domain.far_boundary).
-// Each error may be at most 0.5 percentage points above the figure the bench measured (the
-// constants below, docs/validation/kirsch_defaults.csv), the far field on [3a, 5a] must meet the
-// issue's 0.3 % (the fixed far boundary gives 1.09 % at 0.5 m), and the observed order between
-// the two resolutions is guarded. The article's lattice without the options gives 9.37 % and
-// 7.48 % and fails the bounds by a factor 3.
+// sudden excavation, the run stage 0.2 s of local damping, as bench/kirsch_sweep.sh runs it. The
+// default options are the wall layers (3), the bounded kernel correction, the well-balanced start
+// and the far boundary that follows the excavation (domain.far_boundary). Each error may be at most
+// 0.5 percentage points above the figure the bench measured (the constants below,
+// docs/validation/kirsch_defaults.csv), the far field on [3a, 5a] must meet the issue's 0.3 % (the
+// fixed far boundary gives 1.09 % at 0.5 m), and the observed order between the two resolutions is
+// guarded. The article's lattice without the options gives 9.37 % and 7.48 % and fails the bounds
+// by a factor 3.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "ikspes/post/kirsch.hpp"
 #include "ikspes/solver.hpp"
@@ -29,16 +30,18 @@ std::string number(double v) {
   return o.str();
 }
 
-kirsch::Comparison kirsch_at(double dx) {
-  const Scene sc = load_scene(std::string(IKSPES_SOURCE_DIR) + "/examples/kirsch.json",
-                              {"discretisation.spacing=" + number(dx),
-                               "stages.2.steps=" + std::to_string(std::lround(3000 / dx))});
+kirsch::Comparison kirsch_at(double dx, const std::vector<std::string>& sets = {},
+                             long* steps = nullptr) {
+  std::vector<std::string> all = {"discretisation.spacing=" + number(dx)};
+  all.insert(all.end(), sets.begin(), sets.end());
+  const Scene sc = load_scene(std::string(IKSPES_SOURCE_DIR) + "/examples/kirsch.json", all);
   const pipeline::Seeded seeded = pipeline::seed(sc, std::nullopt);
   Solver s(sc, seeded.particles);
   s.run_stage(sc.stages[0]);
   const Particles before = s.particles();
   s.run_stage(sc.stages[1]);
   s.run_stage(sc.stages[2]);
+  if (steps) *steps = s.step_count();
   const kirsch::FarField f = kirsch::far_field(sc);
   return kirsch::compare(s.particles(), before, f, 6.2, 0.0, 0.0, dx,
                          sc.discretisation.smoothing_length());
@@ -73,4 +76,23 @@ TEST(KirschDefaults, ErrorsAtOneAndHalfAMetreAndTheirOrder) {
   // Observed order of L2 between the two (the bench: 0.75; the first rock layer limits it,
   // docs/VALIDATION.md; 0.43 with the fixed far boundary).
   EXPECT_GE(std::log(c1.tt_l2_1_3 / c05.tt_l2_1_3) / std::log(2.0), 0.6);
+}
+
+// The default time step (solver.courant 0.65, docs/VALIDATION.md "The time step") against the
+// 0.25 of SPEC and of every run before 2026-12-18, both to the same simulated time (the run
+// stage's 0.2 s): the errors may move by at most 0.2 percentage points (issue 17 item 1; the
+// time-step study measured 0.0001 and 0.003 points at 0.75), and the larger step takes at most
+// 0.4 of the steps.
+TEST(KirschDefaults, TheDefaultTimeStepMovesTheErrorsByUnderAFifthOfAPoint) {
+  ASSERT_DOUBLE_EQ(default_scene().solver.courant, 0.65);
+  long steps_default = 0, steps_quarter = 0;
+  const kirsch::Comparison d = kirsch_at(1.0, {}, &steps_default);
+  const kirsch::Comparison q = kirsch_at(1.0, {"solver.courant=0.25"}, &steps_quarter);
+  const double pd = d.peak_sph / d.peak_exact - 1, pq = q.peak_sph / q.peak_exact - 1;
+  std::printf("C default / 0.25: L2 %.4f %% / %.4f %%, peak %+.4f %% / %+.4f %%, steps %ld / %ld\n",
+              100 * d.tt_l2_1_3, 100 * q.tt_l2_1_3, 100 * pd, 100 * pq, steps_default,
+              steps_quarter);
+  EXPECT_LE(std::abs(d.tt_l2_1_3 - q.tt_l2_1_3), 0.002);
+  EXPECT_LE(std::abs(pd - pq), 0.002);
+  EXPECT_LE(double(steps_default), 0.4 * double(steps_quarter));
 }

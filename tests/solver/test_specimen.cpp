@@ -5,7 +5,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "ikspes/checkpoint.hpp"
@@ -210,6 +212,35 @@ TEST(SpecimenSolver, PrescribedVelocityAndReactions) {
       EXPECT_EQ(state[i], static_cast<std::uint8_t>(ParticleState::Boundary));
     }
   EXPECT_EQ(top, 30u);  // 3 rows of 10
+}
+
+// A run stage that gives a duration and no steps has no step budget: it ends at the first step
+// that reaches its simulated time, whatever the time step, and reports its progress as the
+// part of the duration done (every whole percent, the last 100 %).
+TEST(SpecimenSolver, TimedRunEndsAtItsDurationWithoutAStepBudget) {
+  for (const char* c : {"0.3", "0.6"}) {
+    const Scene sc = parse(kSpecimen, {"stages.0.steps=0", "stages.0.duration=2e-4",
+                                       std::string("solver.courant=") + c});
+    ASSERT_EQ(sc.stages[0].budget(), std::numeric_limits<long>::max());
+    Solver s(sc, pipeline::seed(sc, std::nullopt).particles);
+    SolverHooks hooks;
+    std::vector<double> fractions;
+    hooks.progress = [&](const Progress& p) {
+      EXPECT_EQ(p.stage_steps, 0);
+      fractions.push_back(p.fraction);
+    };
+    const auto res = s.run(hooks);
+    ASSERT_EQ(res.size(), 1u);
+    EXPECT_GE(s.time(), 2e-4);
+    EXPECT_LT(s.time() - s.dt(), 2e-4);  // the step before had not reached it
+    EXPECT_EQ(res[0].steps, s.step_count());
+    EXPECT_NEAR(double(res[0].steps), std::ceil(2e-4 / s.dt()), 1.0);
+    ASSERT_FALSE(fractions.empty());
+    EXPECT_DOUBLE_EQ(fractions.back(), 1.0);
+    EXPECT_TRUE(std::is_sorted(fractions.begin(), fractions.end()));
+    EXPECT_GE(fractions.size(), 90u);  // about every percent
+    EXPECT_LE(fractions.size(), 102u);
+  }
 }
 
 // The oscillating plate, coarse (4 particles through the thickness) and at a small amplitude

@@ -198,12 +198,11 @@ Solved run_solver(const Scene& scene, Solver& solver, io::RunWriter& writer, con
       if (p.stage != current) current = p.stage, stage_t0 = std::chrono::steady_clock::now();
       const double el =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - stage_t0).count();
-      const double eta =
-          p.stage_step > 0 ? el * double(p.stage_steps - p.stage_step) / double(p.stage_step) : 0.0;
+      const double eta = p.fraction > 0.0 ? el * (1.0 - p.fraction) / p.fraction : 0.0;
       std::printf(
-          "\r  %-12s step %7ld/%-7ld t = %.4g s  ETA %5.0f s  failures %zu tensile %zu "
+          "\r  %-12s step %7ld %3.0f %%  t = %.4g s  ETA %5.0f s  failures %zu tensile %zu "
           "shear   ",
-          p.stage->name.c_str(), p.stage_step, p.stage_steps, p.time, eta, p.tensile, p.shear);
+          p.stage->name.c_str(), p.stage_step, 100.0 * p.fraction, p.time, eta, p.tensile, p.shear);
       std::fflush(stdout);
     };
     hooks.stage_end = [](const StageResult&) { std::printf("\n"); };

@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -150,11 +151,25 @@ struct DampingSpec {
   double coefficient = 0.7;
 };
 
+// The measured time-step defaults (docs/VALIDATION.md "The time step"): 60 % of the smallest
+// largest stable Courant number over the formulation's kinds of run and kernels, rounded down
+// to 0.05 (updated Lagrangian 1.1: the base case and the specimen with the Wendland kernel;
+// total Lagrangian 0.95: the plate with the Wendland kernel).
+inline constexpr double kDefaultCourantUpdated = 0.65;
+inline constexpr double kDefaultCourantTotal = 0.55;
+// A run stage that gives no step budget lasts this simulated time [s]: the base case's
+// excavation has settled by then (fracture done, kinetic energy 1e-5 of its peak).
+inline constexpr double kDefaultRunDuration = 0.1;
+
 struct StageSpec {
   StageKind kind = StageKind::Balance;
   std::string name;
-  int steps = 0;                     // step budget; excavate: 0 = sudden, N = gradual over N
-  double duration = 0.0;             // run: stop once this much simulated time passed [s]; 0 = none
+  int steps = 0;  // step budget; excavate: 0 = sudden, N = gradual over N; run: 0 = none if timed
+  double duration = 0.0;  // run: stop once this much simulated time passed [s]; 0 = none
+  // The step budget the stage runs to: none (the duration ends it) for a timed run.
+  long budget() const {
+    return steps == 0 && duration > 0.0 ? std::numeric_limits<long>::max() : steps;
+  }
   double tolerance = 1e-4;           // balance: max speed / v_ref below which the rock is at rest
   int window = 50;                   // balance: steps the motion must stay below tolerance
   int fissure_opening = 0;           // balance: steps over which the fissures open (0: at once)
@@ -199,11 +214,11 @@ struct SolverSpec {
   // updated Lagrangian (SPEC §1, the default), or total Lagrangian (ours, elastic specimens only:
   // the kernel and its corrected gradient in the initial configuration, Saint Venant-Kirchhoff).
   Formulation formulation = Formulation::UpdatedLagrangian;
-  double gruneisen_gamma = 1.0;   // Gamma [1]
-  double hugoniot_slope = 1.5;    // s [1]
-  double bulk_sound_speed = 0.0;  // c0 [m/s] (resolved; default sqrt(K / rho0))
-  double courant = 0.25;          // C in dt = C h / (c_p + max|v|)
-  double viscosity_alpha = 1.0;   // Monaghan artificial viscosity (eq. 8)
+  double gruneisen_gamma = 1.0;             // Gamma [1]
+  double hugoniot_slope = 1.5;              // s [1]
+  double bulk_sound_speed = 0.0;            // c0 [m/s] (resolved; default sqrt(K / rho0))
+  double courant = kDefaultCourantUpdated;  // C in dt = C h / (c_p + max|v|)
+  double viscosity_alpha = 1.0;             // Monaghan artificial viscosity (eq. 8)
   double viscosity_beta = 1.0;
   // The Randles-Libersky / Bonet-Lok gradient correction, on by default (off with the article's
   // model). Its moment matrix's eigenvalues below correction_floor are blended towards the plain

@@ -88,7 +88,8 @@ struct StepProfile {
 
 struct Progress {
   const StageSpec* stage;
-  long stage_step, stage_steps;  // steps done in the stage, its budget
+  long stage_step, stage_steps;  // steps done in the stage, its budget (0: none, a timed run)
+  double fraction;               // of the stage done: of its steps or its duration
   long step;
   double time;
   std::size_t tensile, shear;

@@ -179,8 +179,9 @@ class Solver::StageRun {
       for (long k = first_; k <= stage_.steps; ++k) {
         solver_.step();
         res_.steps = k;
-        after_step(k);
-        resume_point(k, 0);
+        const bool last = k == stage_.steps;
+        after_step(k, last);
+        if (!last) resume_point(k, 0);
       }
     });
     const HistoryRow row = solver_.history_row(stage_.name);  // the end of the ramp
@@ -198,12 +199,14 @@ class Solver::StageRun {
     guarded([&] {
       int quiet = resuming_ ? s_.quiet : 0;
       const double t_end = res_.start_time + stage_.duration;
-      for (long k = first_; k <= stage_.steps; ++k) {
+      const long budget = stage_.budget();
+      for (long k = first_; k <= budget; ++k) {
         if (k <= opening) s_.open_fissures(1.0 - double(k) / double(opening));
         solver_.step();
         res_.steps = k;
-        after_step(k);
-        if (stage_.duration > 0.0 && s_.time >= t_end) break;     // run: its simulated time is up
+        const bool timed_out = stage_.duration > 0.0 && s_.time >= t_end;
+        after_step(k, k == budget || timed_out);
+        if (timed_out) break;                                     // run: its simulated time is up
         if (stage_.kind == StageKind::Balance && k >= opening) {  // at rest once fissures open
           quiet = s_.max_speed_now() < stage_.tolerance * s_.vref ? quiet + 1 : 0;
           if (quiet >= stage_.window) {
@@ -211,7 +214,7 @@ class Solver::StageRun {
             break;
           }
         }
-        resume_point(k, quiet);
+        if (k != budget) resume_point(k, quiet);
       }
     });
   }
@@ -229,15 +232,26 @@ class Solver::StageRun {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
   }
 
-  void progress(long k) const {
+  double time_done() const { return s_.time - res_.start_time; }
+
+  // The part of the stage done: of its steps, or of its duration if that comes first.
+  double fraction(long k) const {
+    double f = stage_.steps > 0 ? double(k) / double(stage_.steps) : 0.0;
+    if (stage_.duration > 0.0) f = std::max(f, time_done() / stage_.duration);
+    return std::clamp(f, 0.0, 1.0);
+  }
+
+  void progress(long k) {
+    percent_ = static_cast<int>(100.0 * fraction(k));
     if (hooks_.progress)
-      hooks_.progress({&stage_, k, stage_.steps, s_.step, s_.time, s_.tensile, s_.shear});
+      hooks_.progress(
+          {&stage_, k, stage_.steps, fraction(k), s_.step, s_.time, s_.tensile, s_.shear});
   }
 
   // Periodic rows and frames; the last step of a stage gets its row and frame in run().
-  void after_step(long k) {
+  void after_step(long k, bool last) {
     const OutputTimer timer{s_.profile.output};
-    if (k == stage_.steps) return progress(k);
+    if (last) return progress(k);
     if (s_.step % s_.scene.output.history_every == 0 && (hooks_.history || !s_.ramp.empty())) {
       const HistoryRow row = solver_.history_row(stage_.name);
       if (hooks_.history) hooks_.history(row);
@@ -245,12 +259,12 @@ class Solver::StageRun {
         res_.ground_reaction.emplace_back(row.support_pressure, row.convergence);
     }
     if (hooks_.frame && s_.step % s_.scene.output.every == 0) hooks_.frame(stage_.name);
-    if (k % std::max<long>(1, stage_.steps / 100) == 0) progress(k);  // about every 1 %
+    if (static_cast<int>(100.0 * fraction(k)) > percent_) progress(k);  // every 1 %
   }
 
   // Every output.checkpoint_every steps, or when a stop is requested: checkpoint (and stop).
+  // Not called for a stage's last step: the end of the stage is one (Solver::run).
   void resume_point(long k, int quiet) {
-    if (k == stage_.steps) return;  // the end of the stage is one (Solver::run)
     const long every = s_.scene.output.checkpoint_every;
     const int sig = hooks_.stop ? hooks_.stop() : 0;
     if (sig == 0 && (every <= 0 || s_.step % every != 0)) return;
@@ -284,6 +298,7 @@ class Solver::StageRun {
   const std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
   bool resuming_ = false;
   long first_ = 1;
+  int percent_ = -1;  // the last progress report's whole percent of the stage
   StageResult res_;
 };
 
