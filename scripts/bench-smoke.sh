@@ -61,8 +61,9 @@ KIRSCH_SETS="--set discretisation.spacing=5 ${few[*]}" \
   BASE_SETS="--set discretisation.spacing=5 --set solver.fracture.damage.length=8 ${few[*]}" \
   SPECIMEN_SETS="--set discretisation.spacing=1 --set stages.0.duration=0.05" SPECIMEN_SEEDS=2 \
   PLATE_SETS="--set stages.0.duration=0.001" KERNELS=cubic_spline \
-  smoke bash "$root/bench/timestep_study.sh" "$build" timestep.csv 0.5
+  smoke bash "$root/bench/timestep_study.sh" "$build" timestep.csv 0.25
 expect timestep.csv 5
+smoke python3 "$root/bench/timestep_table.py" timestep.csv 2
 KIRSCH_SETS="--set discretisation.spacing=5 --set stages.2.duration=0.005" \
   BASE_SETS="--set discretisation.spacing=5 --set solver.fracture.damage.length=8 --set stages.2.duration=0.005" \
   PLATE_SETS="--set stages.0.duration=0.001" \
