@@ -36,6 +36,7 @@
 
 #include "ikspes/derived.hpp"
 #include "ikspes/error.hpp"
+#include "ikspes/io/run_writer.hpp"
 
 namespace ikspes::io {
 namespace {
@@ -772,6 +773,64 @@ TEST_F(VtkFiles, NonExistentEmptyAndTruncatedVtp) {
   EXPECT_THAT(refusal([&] { read_geometry_vtp(path("cut.vtp")); }, &err),
               HasSubstr("cut.vtp: not a readable VTK polydata file: "));
   EXPECT_EQ(err, "");
+}
+
+// The run writer writes its frames on its own thread (issue 17 item 4): a frame is the
+// particles as they were when frame() returned (a copy), byte for byte what a direct write of
+// them gives, in order in result.pvd and frames.csv; records() waits for the queue, so a
+// checkpoint lists only frames on disk.
+TEST_F(VtkFiles, RunWriterFramesAreWrittenOffTheCallersThreadAsTheyWere) {
+  Particles p = sample_particles(50);
+  std::vector<std::string> expected;
+  {
+    RunWriter w(dir_ / "run", {});
+    for (int k = 0; k < 7; ++k) {  // more than the queue holds
+      for (std::size_t i = 0; i < p.size(); ++i) p.real(Field::Stress, kXX)[i] = -1e6 * (k + 1);
+      Particles copy = p;
+      compute_derived(copy);
+      write_particles_vtu(path("direct.vtu"), copy, VtuOptions{.time = 0.5 * k, .fields = {}});
+      expected.push_back(slurp(path("direct.vtu")));
+      w.frame(p, 10 * k, 0.5 * k, k < 4 ? "one" : "two");
+      // The caller's particles change at once; the queued frame must not.
+      for (std::size_t i = 0; i < p.size(); ++i) p.real(Field::Stress, kXX)[i] = 123.0;
+    }
+    w.frame(p, 60, 3.0, "end");  // the same step as the last: replaces it in the PVD
+    const auto records = w.records();
+    ASSERT_EQ(records.size(), 8u);
+    for (std::size_t k = 0; k < records.size(); ++k) {
+      EXPECT_TRUE(fs::exists(dir_ / "run" / records[k].file)) << records[k].file;
+      EXPECT_EQ(records[k].step, k < 7 ? long(10 * k) : 60L);
+    }
+    EXPECT_EQ(w.frames().size(), 7u);
+    EXPECT_EQ(w.frames().back().stage, "end");
+  }
+  for (int k = 0; k < 7; ++k) {
+    char name[32];
+    std::snprintf(name, sizeof name, "frame_%06d.vtu", k);
+    EXPECT_TRUE(slurp(dir_ / "run" / "frames" / name) == expected[k]) << name;
+  }
+  const std::string csv = slurp(dir_ / "run" / "frames.csv");
+  EXPECT_THAT(csv, HasSubstr("frames/frame_000006.vtu,60,3,two,0\n"));
+  EXPECT_THAT(csv, HasSubstr("frames/frame_000007.vtu,60,3,end,1\n"));
+  const std::string pvd = slurp(dir_ / "run" / "result.pvd");
+  EXPECT_THAT(pvd, HasSubstr("frame_000005.vtu"));
+  EXPECT_THAT(pvd, ::testing::Not(HasSubstr("frame_000006.vtu")));
+}
+
+// A frame the writer thread cannot write is the caller's error at its next frame() or flush(),
+// naming the file; no temporary file is left.
+TEST_F(VtkFiles, RunWriterThreadsWriteErrorReachesTheCaller) {
+  const Particles p = sample_particles();
+  RunWriter w(dir_ / "run", {});
+  w.frame(p, 0, 0.0, "a");
+  w.flush();
+  fs::remove_all(dir_ / "run" / "frames");
+  std::ofstream(dir_ / "run" / "frames").close();  // a file where the folder was
+  w.frame(p, 1, 1.0, "a");
+  EXPECT_THAT(refusal([&] { w.flush(); }), HasSubstr("frame_000001.vtu"));
+  EXPECT_THROW(w.frame(p, 2, 2.0, "a"), std::exception);
+  for (const auto& e : fs::directory_iterator(dir_ / "run"))
+    EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << e.path();
 }
 
 }  // namespace

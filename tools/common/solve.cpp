@@ -215,6 +215,8 @@ Solved run_solver(const Scene& scene, Solver& solver, io::RunWriter& writer, con
                           " and a frame. Continue with: " + resume_hint,
                       e.signal(), e.step());
   }
+  writer.flush();  // the last frames are on disk (or their write error is the run's) before
+                   // the summary says the run is done
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   out.steps = solver.step_count();
   out.profile = solver.profile();

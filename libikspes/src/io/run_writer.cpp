@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <sstream>
 
+#include <omp.h>
+
 #include "ikspes/atomic_file.hpp"
 #include "ikspes/derived.hpp"
 #include "ikspes/error.hpp"
@@ -30,6 +32,7 @@ RunWriter::RunWriter(fs::path dir, std::vector<Field> fields, std::vector<std::s
   std::fprintf(history_, "\n");
   std::fflush(history_);
   write_pvd();
+  thread_ = std::thread([this] { work(); });
 }
 
 RunWriter::RunWriter(fs::path dir, std::vector<Field> fields, std::vector<std::string> regions,
@@ -80,9 +83,16 @@ RunWriter::RunWriter(fs::path dir, std::vector<Field> fields, std::vector<std::s
   }
   write_pvd();
   write_index();
+  thread_ = std::thread([this] { work(); });
 }
 
-std::vector<FrameRecord> RunWriter::records() const {
+const std::vector<RunWriter::Frame>& RunWriter::frames() {
+  flush();
+  return frames_;
+}
+
+std::vector<FrameRecord> RunWriter::records() {
+  flush();
   std::vector<FrameRecord> out;
   for (const auto& f : all_) out.push_back({f.file.generic_string(), f.step, f.time, f.stage});
   return out;
@@ -95,19 +105,74 @@ void RunWriter::list(const Frame& f) {
 }
 
 RunWriter::~RunWriter() {
+  {
+    std::unique_lock lock(mutex_);
+    stop_ = true;
+  }
+  changed_.notify_all();
+  if (thread_.joinable()) thread_.join();  // the queued frames are written first
+  if (error_ && !delivered_) {
+    try {
+      std::rethrow_exception(error_);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "ikspes: a frame was not written: %s\n", e.what());
+    }
+  }
   if (history_) std::fclose(history_);
 }
 
-void RunWriter::frame(Particles& particles, long step, double time, const std::string& stage) {
-  compute_derived(particles);
+void RunWriter::frame(const Particles& particles, long step, double time,
+                      const std::string& stage) {
   char name[64];
   std::snprintf(name, sizeof name, "frame_%06d.vtu", count_++);
-  const fs::path rel = fs::path("frames") / name;
+  Job job{particles, {fs::path("frames") / name, step, time, stage}};
+  std::unique_lock lock(mutex_);
+  changed_.wait(lock, [&] { return jobs_.size() < kQueuedFrames || error_; });
+  if (error_) delivered_ = true, std::rethrow_exception(error_);
+  jobs_.push_back(std::move(job));
+  lock.unlock();
+  changed_.notify_all();
+}
+
+void RunWriter::flush() {
+  std::unique_lock lock(mutex_);
+  changed_.wait(lock, [&] { return (jobs_.empty() && !busy_) || error_; });
+  if (error_) delivered_ = true, std::rethrow_exception(error_);
+}
+
+// The writer thread: one frame at a time, in order. Its parallel loops (derived fields) run on
+// one thread, so that it takes one core's share from the solver, not a second team.
+void RunWriter::work() {
+  omp_set_num_threads(1);
+  std::unique_lock lock(mutex_);
+  for (;;) {
+    changed_.wait(lock, [&] { return !jobs_.empty() || stop_; });
+    if (jobs_.empty()) return;  // stopped, and every frame written
+    Job job = std::move(jobs_.front());
+    jobs_.pop_front();
+    busy_ = true;
+    lock.unlock();
+    changed_.notify_all();  // room in the queue
+    std::exception_ptr failed;
+    try {
+      if (!error_) write(job);
+    } catch (...) {
+      failed = std::current_exception();
+    }
+    lock.lock();
+    busy_ = false;
+    if (failed && !error_) error_ = failed;
+    changed_.notify_all();
+  }
+}
+
+void RunWriter::write(Job& job) {
+  compute_derived(job.particles);
   VtuOptions opt;
-  opt.time = time;
+  opt.time = job.frame.time;
   opt.fields = fields_;
-  write_particles_vtu(dir_ / rel, particles, opt);
-  list({rel, step, time, stage});
+  write_particles_vtu(dir_ / job.frame.file, job.particles, opt);
+  list(job.frame);
   write_pvd();
   write_index();
 }

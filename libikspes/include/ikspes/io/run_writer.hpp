@@ -2,11 +2,22 @@
 // frame, so it always lists complete frames and a run can be watched while it goes),
 // frames.csv (every frame with its step, time and stage) and history.csv (one complete line
 // per row, flushed).
+//
+// Frames are written off the solver's thread: frame() copies the particles into a bounded
+// queue (kQueuedFrames; a full queue makes it wait) and returns, and a writer thread computes
+// the derived fields and writes the VTU, the PVD and frames.csv, in order. records(), frames()
+// and flush() wait until every queued frame is on disk (a checkpoint lists only complete
+// frames), and rethrow the writer's first error; the destructor waits too.
 #pragma once
 
+#include <condition_variable>
 #include <cstdio>
+#include <deque>
+#include <exception>
 #include <filesystem>
+#include <mutex>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "ikspes/checkpoint.hpp"
@@ -32,11 +43,14 @@ class RunWriter {
   RunWriter(const RunWriter&) = delete;
   RunWriter& operator=(const RunWriter&) = delete;
 
-  // Writes frames/frame_NNNNNN.vtu (derived fields computed first) and lists it in result.pvd.
-  // A frame at the same step as the previous one (a stage boundary) replaces it in the PVD;
-  // its file stays in frames/.
-  void frame(Particles& particles, long step, double time, const std::string& stage);
+  // Queues frames/frame_NNNNNN.vtu (derived fields computed first) and its listing in
+  // result.pvd. A frame at the same step as the previous one (a stage boundary) replaces it in
+  // the PVD; its file stays in frames/.
+  void frame(const Particles& particles, long step, double time, const std::string& stage);
   void history(const HistoryRow& row);
+  // Waits until every queued frame is written; rethrows the writer thread's first error.
+  void flush();
+  static constexpr std::size_t kQueuedFrames = 2;
 
   struct Frame {
     std::filesystem::path file;  // relative to the run folder
@@ -44,15 +58,21 @@ class RunWriter {
     double time;
     std::string stage;
   };
-  const std::vector<Frame>& frames() const { return frames_; }
+  const std::vector<Frame>& frames();
   // For checkpoints: history rows written, every frame written.
   std::uint64_t history_rows() const { return history_rows_; }
-  std::vector<FrameRecord> records() const;
+  std::vector<FrameRecord> records();
 
  private:
+  struct Job {
+    Particles particles;
+    Frame frame;
+  };
   void write_pvd() const;
   void write_index() const;
   void list(const Frame& f);
+  void write(Job& job);
+  void work();
 
   std::filesystem::path dir_;
   std::vector<Field> fields_;
@@ -62,6 +82,14 @@ class RunWriter {
   std::FILE* history_ = nullptr;
   int count_ = 0;
   std::uint64_t history_rows_ = 0;
+  // The writer thread and its queue (jobs_ and busy_ under mutex_; frames_, all_ belong to the
+  // writer while a frame is queued or being written).
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  std::deque<Job> jobs_;
+  bool busy_ = false, stop_ = false, delivered_ = false;  // delivered_: error_ was rethrown
+  std::exception_ptr error_;
+  std::thread thread_;
 };
 
 }  // namespace ikspes::io
