@@ -5,11 +5,13 @@
 
 #include <array>
 #include <cctype>
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <thread>
 
 #include "ikspes/atomic_file.hpp"
 #include "ikspes/error.hpp"
@@ -271,15 +273,21 @@ Result write_paraview_states(const fs::path& run_dir_in, const Options& options)
          " --save-state " + shell_quote(pvsm_tmp.string());
   if (options.screenshots) cmd += " --screenshots " + shell_quote(shots_tmp.string());
 
-  // The X server, not the state, fails now and then when several pvbatch start together:
-  // Xvfb is not ready when pvbatch connects ("bad X server connection", then SIGABRT), or
-  // xvfb-run gives up on finding a display. Those, and only those, are retried.
+  // The X server, not the state, fails now and then when several pvbatch start together on a
+  // loaded machine: Xvfb is not ready when pvbatch connects ("bad X server connection", then
+  // SIGABRT inside vtkXOpenGLRenderWindow::CreateAWindow), or xvfb-run gives up on finding a
+  // display. Those, and only those, are retried, after 1, 2 and 4 s.
   auto x_server_failed = [](const Ran& r) {
-    return r.status != 0 && (r.output.find("bad X server connection") != std::string::npos ||
-                             r.output.find("Xvfb failed to start") != std::string::npos);
+    return r.status != 0 &&
+           (r.output.find("bad X server connection") != std::string::npos ||
+            r.output.find("XOpenGLRenderWindow::CreateAWindow") != std::string::npos ||
+            r.output.find("Xvfb failed to start") != std::string::npos);
   };
   Ran ran = run_command(cmd);
-  for (int retry = 0; retry < 3 && x_server_failed(ran); ++retry) ran = run_command(cmd);
+  for (int retry = 0; retry < 3 && x_server_failed(ran); ++retry) {
+    std::this_thread::sleep_for(std::chrono::seconds(1 << retry));
+    ran = run_command(cmd);
+  }
   auto cleanup = [&] {
     std::error_code ec;
     fs::remove(pvsm_tmp, ec);
