@@ -13,14 +13,16 @@
 # means over the realisations compared between the two finest (target within 10 %) and 0.5 m
 # against 0.25 m (within 20 %).
 #   bench/damage_convergence.sh BUILD_DIR OUT.csv R [extra --set options]
-# PER_SIDES (default "200 250 300 400") and DURATION (default 0.108 s) override the particle
-# counts and the run stage's simulated time (the bench smoke runs it at two coarse points).
+# PER_SIDES (default "200 250 300 400") and DURATION (default: the scene's, 0.1 s) override the
+# particle counts and the run stage's simulated time (the bench smoke runs it at two coarse
+# points); FIRST (default 1) is the first realisation, so that a study can be extended
+# (FIRST=6 ... 5 runs realisations 6 to 10 into a new file).
 set -euo pipefail
 build=${1:?build dir}; out=${2:?output csv}; reps=${3:?realisations}; shift 3
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 echo "per_side,spacing,seed,particles,failed_m2,damaged_m2,damage_weighted_m2,zone_m2,zone_depth_m,zone_clock,fracture_energy_j_per_m,settled,wall_s" > "$out"
-for k in $(seq 1 "$reps"); do
+for k in $(seq "${FIRST:-1}" $((${FIRST:-1} + reps - 1))); do
   for n in ${PER_SIDES:-200 250 300 400}; do
     run="$work/run"
     rm -rf "$run"

@@ -21,6 +21,13 @@ def num(row, key):
     return float(v) if v not in ("", None) else None
 
 
+def rel(a, b):
+    """a / b - 1, with 0 for 0 against 0 (a case that does not damage at all at the smoke size)."""
+    if b == 0:
+        return 0.0 if a == 0 else math.inf
+    return a / b - 1
+
+
 def stable(kind, row, ref, seeds):
     if row["exit"] != "0":
         return False, "blow-up (exit 1)"
@@ -29,11 +36,11 @@ def stable(kind, row, ref, seeds):
         dpk = abs(num(row, "first_ring_peak_pct") - num(ref, "first_ring_peak_pct"))
         return dl2 <= 0.2 and dpk <= 0.2, f"L2 {dl2:+.3f}, peak {dpk:.3f} pt"
     if kind == "base":
-        de = num(row, "fracture_energy_j_per_m") / num(ref, "fracture_energy_j_per_m") - 1
-        da = num(row, "damaged_m2") / num(ref, "damaged_m2") - 1
+        de = rel(num(row, "fracture_energy_j_per_m"), num(ref, "fracture_energy_j_per_m"))
+        da = rel(num(row, "damaged_m2"), num(ref, "damaged_m2"))
         df = num(row, "failed_m2") - num(ref, "failed_m2")
         ok = abs(de) <= 0.10 and abs(da) <= 0.10 and df <= 0.25
-        return ok, f"energy {100 * de:+.1f} %, damaged {100 * da:+.1f} %, failed +{df:.2f} m²"
+        return ok, f"energy {100 * de:+.1f} %, damaged {100 * da:+.1f} %, failed {df:+.2f} m²"
     if kind == "specimen":
         m, r = num(row, "peak_mpa"), num(ref, "peak_mpa")
         se = math.hypot(num(row, "peak_sd_mpa"), num(ref, "peak_sd_mpa")) / math.sqrt(seeds)
@@ -58,7 +65,7 @@ def main():
         ref = next((r for r in rows if float(r["courant"]) == 0.25), None)
         if ref is None:
             sys.exit(f"{path}: {kind} / {kernel}: no run at C = 0.25 to compare with")
-        best, why = None, "none tried"
+        best, why = None, "every C tried is stable"
         for r in rows:
             ok, what = stable(kind, r, ref, seeds)
             if not ok:
