@@ -242,10 +242,10 @@ class Solver::StageRun {
   }
 
   void progress(long k) {
-    percent_ = static_cast<int>(100.0 * fraction(k));
+    const double f = fraction(k);
+    percent_ = static_cast<int>(100.0 * f);
     if (hooks_.progress)
-      hooks_.progress(
-          {&stage_, k, stage_.steps, fraction(k), s_.step, s_.time, s_.tensile, s_.shear});
+      hooks_.progress({&stage_, k, stage_.steps, f, s_.step, s_.time, s_.tensile, s_.shear});
   }
 
   // Periodic rows and frames; the last step of a stage gets its row and frame in run().
