@@ -27,6 +27,7 @@ find_package(CGAL 5 REQUIRED)
 find_package(VTK 9 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML IOCore)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(hwy 1.0 REQUIRED)  # Highway: the vectorised pair loops' runtime dispatch (libhwy-dev)
 find_package(ZLIB REQUIRED)  # the particle reader checks compressed blocks before VTK reads them
 if(IKSPES_BUILD_TESTS)
   find_package(GTest REQUIRED)

@@ -2,6 +2,11 @@
 // cost of each optional feature (DESIGN.md "Skip what a scene does not need").
 //
 //   ikspes-bench-solver [--per-side N] [--steps S] [--repeat R] [--threads T] [--features]
+//                       [--simd] [--rounds N] [--set KEY=VALUE]...
+//
+// --features: the cost of each option; --simd: the scalar pair loops against the vectorised ones
+// on each instruction set the processor runs; --rounds: the variants one after the other, N
+// times (this VM drifts); --set: for every variant.
 //
 // Prints particle-steps per second (min / median / max over R runs of S steps each, after a
 // warm-up step) and the peak resident memory. Not part of the tests: timings depend on the
@@ -22,6 +27,9 @@
 #include "ikspes/geometry/outline.hpp"
 #include "ikspes/geometry/seed.hpp"
 #include "ikspes/solver.hpp"
+
+#include <hwy/highway.h>
+#include <hwy/targets.h>
 
 using namespace ikspes;
 
@@ -97,7 +105,9 @@ Particles excavated_start(const Scene& sc) {
 
 int main(int argc, char** argv) {
   int per_side = 200, steps = 200, repeat = 5, threads = 0;
-  bool features = false;
+  bool features = false, simd = false;
+  int rounds = 1;
+  std::vector<std::string> extra;  // --set KEY=VALUE, for every variant
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&] { return i + 1 < argc ? std::atoi(argv[++i]) : 0; };
@@ -111,10 +121,16 @@ int main(int argc, char** argv) {
       threads = next();
     else if (a == "--features")
       features = true;
+    else if (a == "--simd")
+      simd = true;
+    else if (a == "--rounds")
+      rounds = std::max(1, next());
+    else if (a == "--set" && i + 1 < argc)
+      extra.emplace_back(argv[++i]);
     else {
       std::fprintf(stderr,
                    "usage: %s [--per-side N] [--steps S] [--repeat R] [--threads T] "
-                   "[--features]\n",
+                   "[--features] [--simd] [--rounds N] [--set KEY=VALUE]...\n",
                    argv[0]);
       return 2;
     }
@@ -125,11 +141,20 @@ int main(int argc, char** argv) {
               steps, repeat, omp_get_max_threads());
 
   struct Variant {
-    const char* name;
+    std::string name;
     std::vector<std::string> sets;
+    std::int64_t target = 0;  // --simd: the one instruction set Highway may dispatch to
   };
   std::vector<Variant> variants = {{"default (damage model, viscosity)", {}}};
+  if (simd) {  // the scalar loops, then each instruction set this processor runs
+    variants = {{"scalar pair loops", {"solver.simd=scalar"}}};
+    for (const std::int64_t t : {std::int64_t{HWY_AVX3}, std::int64_t{HWY_AVX2},
+                                 std::int64_t{HWY_SSE4}, std::int64_t{HWY_STATIC_TARGET}})
+      if (hwy::SupportedTargets() & t)
+        variants.push_back({std::string("vectorised, ") + hwy::TargetName(t), {}, t});
+  }
   if (features) {
+    variants.push_back({"default, scalar pair loops", {"solver.simd=scalar"}});
     variants.push_back({"article fracture model", {"solver.fracture.model=article"}});
     variants.push_back({"fracture off", {"solver.fracture.enabled=false"}});
     variants.push_back(
@@ -145,7 +170,9 @@ int main(int argc, char** argv) {
   }
   const Particles* base_start = nullptr;
   Particles base;
-  for (const auto& v : variants) {
+  std::vector<Variant> order;  // --rounds: the variants one after the other, R times
+  for (int r = 0; r < rounds; ++r) order.insert(order.end(), variants.begin(), variants.end());
+  for (const auto& v : order) {
     std::vector<std::string> sets = {n};
     // The damage model's 2 m needs at least 1.5 spacings: a smoke-size run widens it.
     const double dx = 100.0 / per_side;
@@ -153,17 +180,22 @@ int main(int argc, char** argv) {
                                    std::string("solver.fracture.model=article")) != v.sets.end();
     if (!article && 1.5 * dx > 2.0)
       sets.push_back("solver.fracture.damage.length=" + std::to_string(1.5 * dx));
+    sets.insert(sets.end(), extra.begin(), extra.end());
     sets.insert(sets.end(), v.sets.begin(), v.sets.end());
     const Scene sc = default_scene(sets);
     if (!base_start) {
       base = excavated_start(sc);
       base_start = &base;
     }
+    hwy::SetSupportedTargetsForTest(v.target);  // 0: all the processor supports
+    const std::string loops = Solver(sc, *base_start).simd();
     const Stats st = measure(sc, *base_start, steps, repeat);
+    hwy::SetSupportedTargetsForTest(0);
     std::printf(
         "  %-36s %zu particles  %.3g / %.3g / %.3g particle-steps/s (min/median/max), "
-        "%.3g per CPU second\n",
-        v.name, base_start->size(), st.min, st.median, st.max, st.cpu_median);
+        "%.3g per CPU second; pair loops %s\n",
+        v.name.c_str(), base_start->size(), st.min, st.median, st.max, st.cpu_median,
+        loops.c_str());
     print_phases(st.phases);
   }
   rusage ru{};

@@ -7,6 +7,8 @@ packages=(
   build-essential cmake ninja-build pkg-config git
   libvtk9-dev libcgal-dev libeigen3-dev libgmp-dev libmpfr-dev libboost-dev
   nlohmann-json3-dev zlib1g-dev libgtest-dev libomp-dev
+  # Highway: the vectorised pair loops, one binary for AVX-512, AVX2 and SSE4 (docs/PERFORMANCE.md)
+  libhwy-dev
   clang-format
   # libFuzzer targets (scripts/fuzz.sh, docs/FUZZING.md): clang 14 and its fuzzer runtime
   clang libclang-rt-14-dev

@@ -772,6 +772,8 @@ void read_solver(Section s, Scene& sc, bool article) {
   v.max_speed = s.number_or_auto("max_speed", "m/s", Range::positive()).value_or(0.1 * cp);
   s.set_resolved("max_speed", v.max_speed);
   v.threads = static_cast<int>(s.integer("threads", 0, "", 0, 4096));
+  v.simd = s.choice<SimdMode>("simd", SimdMode::Auto,
+                              {{"auto", SimdMode::Auto}, {"scalar", SimdMode::Scalar}});
   s.finish();
 }
 

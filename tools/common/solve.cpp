@@ -35,6 +35,7 @@ std::string summary_json(const Scene& scene, const Solved& s) {
   j["particle_steps_per_second"] = s.seconds > 0 ? run * double(s.particles) / s.seconds : 0.0;
   j["threads"] = s.threads;
   j["far_boundary"] = s.far_boundary;
+  j["simd"] = s.simd;
   {
     const StepProfile& p = s.profile;  // wall seconds by phase of the step (docs/FILES.md)
     j["profile_s"] = {{"integrate", p.integrate}, {"neighbours", p.neighbours},
@@ -170,6 +171,7 @@ Solved run_solver(const Scene& scene, Solver& solver, io::RunWriter& writer, con
   // too, for the output's parallel loops (derived fields).
   out.threads = solver.threads();
   out.far_boundary = solver.far_boundary();
+  out.simd = solver.simd();
   omp_set_num_threads(out.threads);
   const bool tty = cli::stdout_is_terminal();
   const auto t0 = std::chrono::steady_clock::now();
@@ -244,6 +246,7 @@ void print_solved(const Solved& s, const fs::path& dir) {
     std::printf("\n");
   }
   std::printf("  far field: %s\n", s.far_boundary.c_str());
+  std::printf("  pair loops: %s\n", s.simd.c_str());
   const StepProfile& p = s.profile;
   const double t = std::max(p.total(), 1e-12);
   std::printf(

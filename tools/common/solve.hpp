@@ -21,6 +21,7 @@ struct Solved {
   std::size_t particles = 0, tensile = 0, shear = 0;
   int threads = 1;
   std::string far_boundary;  // Solver::far_boundary(): what the far-field layers did
+  std::string simd;          // Solver::simd(): the pair loops' instruction set
   StepProfile profile;       // where the solver's time went (since the resume, for a resumed run)
 };
 

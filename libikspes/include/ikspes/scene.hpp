@@ -195,6 +195,9 @@ struct HoekBrownSpec {
   double m_b = 0.0, s = 0.0, a = 0.5;  // [1] (resolved)
 };
 enum class Formulation { UpdatedLagrangian, TotalLagrangian };
+// The pair loops' instruction set (solver.simd): the widest vector unit the processor has,
+// chosen at run time (Highway's dynamic dispatch: AVX-512, AVX2, SSE4), or the scalar loops.
+enum class SimdMode { Auto, Scalar };
 
 // What failure is (solver.fracture.model): the regularised damage model (SPEC §8, the default,
 // models/nonlocal_damage.hpp), or the article's instantaneous drop (SPEC §2: mark 0, or the
@@ -251,6 +254,7 @@ struct SolverSpec {
   double neighbour_skin = 0.2;  // Verlet skin in units of dx
   double max_speed = 0.0;       // blow-up bound [m/s] (resolved; default c_p)
   int threads = 0;              // OpenMP threads; 0 = OMP_NUM_THREADS or all cores
+  SimdMode simd = SimdMode::Auto;
 };
 
 struct OutputSpec {

@@ -52,6 +52,82 @@ inline void for_each_cached_pair(const Solver::State& s, Index i, F&& f) {
   }
 }
 
+// Before the rates loop: the pair cache sized for this step's list (forces_loop reads it) and
+// the volumes V_j = m_j / rho_j, once a step.
+inline void start_rates(Solver::State& s) {
+  s.gf.resize(s.nbr.list().pairs());
+  const auto np = static_cast<std::ptrdiff_t>(s.p.size());
+#pragma omp parallel for schedule(static) num_threads(s.threads)
+  for (std::ptrdiff_t i = 0; i < np; ++i) s.vol[i] = s.m[i] / s.rho[i];
+}
+
+// One particle's sums over its pairs in the rates loop: the velocity gradient -sum V_j v_ij (x)
+// grad W_ij, with the kernel correction the moment matrix -sum V_j grad W_ij (x) x_ij, without
+// it the density rate sum m_j v_ij . grad W_ij (eq. 5).
+struct RateSums {
+  double lxx, lxy, lyx, lyy, mxx, mxy, myy, drho;
+};
+
+// The rates of particle i from its sums (the scalar and the vectorised loops, simd_loops.cpp):
+// with the correction B_i = M_i^-1 applied once (grad v = L0 B^T) and the density rate the
+// continuity equation with that gradient, -rho_i tr(grad v_i).
+template <bool Corr>
+inline void finish_rates(Solver::State& s, const KernelCorrection& corr, Index i, RateSums r,
+                         int links) {
+  if constexpr (Corr) {
+    const CorrectionMatrix b = corr.inverse(r.mxx, r.mxy, r.myy);
+    s.bxx[i] = b.xx, s.bxy[i] = b.xy, s.byx[i] = b.yx, s.byy[i] = b.yy;
+    const double cxx = r.lxx * b.xx + r.lxy * b.xy, cxy = r.lxx * b.yx + r.lxy * b.yy;
+    const double cyx = r.lyx * b.xx + r.lyy * b.xy, cyy = r.lyx * b.yx + r.lyy * b.yy;
+    r.lxx = cxx, r.lxy = cxy, r.lyx = cyx, r.lyy = cyy;
+    r.drho = -s.rho[i] * (r.lxx + r.lyy);  // continuity, the corrected divergence
+  }
+  s.lxx[i] = r.lxx, s.lxy[i] = r.lxy, s.lyx[i] = r.lyx, s.lyy[i] = r.lyy;
+  s.drho[i] = r.drho;
+  s.isolated[i] = links == 0;
+}
+
+// The well-balanced start's reference force (solver.well_balanced) comes off a particle that
+// still has neighbours; then the accelerations are stored.
+inline void finish_forces(Solver::State& s, Index i, double ax, double ay) {
+  if (!s.a0x.empty() && !s.isolated[i]) ax -= s.a0x[i], ay -= s.a0y[i];
+  s.ax[i] = ax;
+  s.ay[i] = ay;
+}
+
+// Total Lagrangian: F_i = I + H_i from the sum H_i = -sum_j V0_j u_ij (x) L0_i g_ij, then E,
+// the Cauchy stress (for the output, the history and the blow-up check), rho = rho0 / J, and
+// P L0 / rho0^2 in the stress cache (srxx, srxy, sryx, sryy); the scalar and the vectorised
+// loops (total_lagrangian.cpp, simd_loops.cpp).
+struct DisplacementGradient {
+  double xx, xy, yx, yy;
+};
+inline void finish_tl_rates(Solver::State& s, Index i, DisplacementGradient hg, int links) {
+  const double hxx = hg.xx, hxy = hg.xy, hyx = hg.yx, hyy = hg.yy;
+  const double inv = 1.0 / (s.rho0 * s.rho0), g2 = 2.0 * s.G;
+  const double bxx = s.l0xx[i], bxy = s.l0xy[i], byx = s.l0yx[i], byy = s.l0yy[i];
+  const double fxx = 1 + hxx, fxy = hxy, fyx = hyx, fyy = 1 + hyy;
+  const double exx = 0.5 * (fxx * fxx + fyx * fyx - 1.0), eyy = 0.5 * (fxy * fxy + fyy * fyy - 1.0);
+  const double exy = 0.5 * (fxx * fxy + fyx * fyy);
+  const double tr = exx + eyy;
+  const double Sxx = s.lame * tr + g2 * exx, Syy = s.lame * tr + g2 * eyy, Sxy = g2 * exy;
+  const double Szz = s.lame * tr;
+  const double pxx = fxx * Sxx + fxy * Sxy, pxy = fxx * Sxy + fxy * Syy;
+  const double pyx = fyx * Sxx + fyy * Sxy, pyy = fyx * Sxy + fyy * Syy;
+  const double J = fxx * fyy - fxy * fyx;
+  s.sxx[i] = (pxx * fxx + pxy * fxy) / J;
+  s.syy[i] = (pyx * fyx + pyy * fyy) / J;
+  s.sxy[i] = (pxx * fyx + pxy * fyy) / J;
+  s.szz[i] = Szz / J;
+  s.rho[i] = s.rho0 / J;
+  s.srxx[i] = (pxx * bxx + pxy * byx) * inv;
+  s.srxy[i] = (pxx * bxy + pxy * byy) * inv;
+  s.sryx[i] = (pyx * bxx + pyy * byx) * inv;
+  s.sryy[i] = (pyx * bxy + pyy * byy) * inv;
+  s.gxx[i] = exx, s.gyy[i] = eyy, s.gxy[i] = exy;
+  s.isolated[i] = links == 0;
+}
+
 struct PairTensor {
   double xx, yy, xy, yx;  // yx = xy unless the kernel correction is on
 };

@@ -231,6 +231,10 @@ double Solver::p_wave_speed() const {
 int Solver::threads() const {
   return s_->threads;
 }
+const std::string& Solver::simd() const {
+  return s_->simd;
+}
+
 const std::string& Solver::far_boundary() const {
   return s_->far.note;
 }

@@ -91,6 +91,10 @@ struct Solver::State : SolverPersistent {
     std::string note = "fixed";  // Solver::far_boundary()
   } far;
 
+  // The pair loops' instruction set (Solver::simd()): the vector unit Highway chose, or why the
+  // loops are scalar.
+  std::string simd = "scalar";
+
   DampingSpec damping{DampingKind::None, 0.0};  // the stage's
   bool fracture = false;                        // this stage checks fracture
   bool resumed = false;                         // restored from a snapshot

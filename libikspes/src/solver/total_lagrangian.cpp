@@ -10,6 +10,8 @@
 
 #include "ikspes/kernel.hpp"
 #include "models.hpp"
+#include "pair_loops.hpp"
+#include "simd_loops.hpp"
 
 namespace ikspes::detail {
 
@@ -68,11 +70,9 @@ inline void for_each_cached_initial_pair(const Solver::State& s, Index i, F&& f)
 // and P L0 / rho0^2 in the stress cache (srxx, srxy, sryx, sryy).
 void tl_rates(Solver::State& s) {
   const auto n = static_cast<std::ptrdiff_t>(s.active.size());
-  const double inv = 1.0 / (s.rho0 * s.rho0), g2 = 2.0 * s.G;
 #pragma omp parallel for schedule(static) num_threads(s.threads)
   for (std::ptrdiff_t k = 0; k < n; ++k) {
     const Index i = s.active[k];
-    const double bxx = s.l0xx[i], bxy = s.l0xy[i], byx = s.l0yx[i], byy = s.l0yy[i];
     const double uxi = s.ux[i], uyi = s.uy[i];
     double hxx = 0, hxy = 0, hyx = 0, hyy = 0;
     int links = 0;
@@ -85,27 +85,7 @@ void tl_rates(Solver::State& s) {
       hyx -= uijy * cx;
       hyy -= uijy * cy;
     });
-    const double fxx = 1 + hxx, fxy = hxy, fyx = hyx, fyy = 1 + hyy;
-    const double exx = 0.5 * (fxx * fxx + fyx * fyx - 1.0),
-                 eyy = 0.5 * (fxy * fxy + fyy * fyy - 1.0);
-    const double exy = 0.5 * (fxx * fxy + fyx * fyy);
-    const double tr = exx + eyy;
-    const double Sxx = s.lame * tr + g2 * exx, Syy = s.lame * tr + g2 * eyy, Sxy = g2 * exy;
-    const double Szz = s.lame * tr;
-    const double pxx = fxx * Sxx + fxy * Sxy, pxy = fxx * Sxy + fxy * Syy;
-    const double pyx = fyx * Sxx + fyy * Sxy, pyy = fyx * Sxy + fyy * Syy;
-    const double J = fxx * fyy - fxy * fyx;
-    s.sxx[i] = (pxx * fxx + pxy * fxy) / J;
-    s.syy[i] = (pyx * fyx + pyy * fyy) / J;
-    s.sxy[i] = (pxx * fyx + pxy * fyy) / J;
-    s.szz[i] = Szz / J;
-    s.rho[i] = s.rho0 / J;
-    s.srxx[i] = (pxx * bxx + pxy * byx) * inv;
-    s.srxy[i] = (pxx * bxy + pxy * byy) * inv;
-    s.sryx[i] = (pyx * bxx + pyy * byx) * inv;
-    s.sryy[i] = (pyx * bxy + pyy * byy) * inv;
-    s.gxx[i] = exx, s.gyy[i] = eyy, s.gxy[i] = exy;
-    s.isolated[i] = links == 0;
+    finish_tl_rates(s, i, {hxx, hxy, hyx, hyy}, links);
   }
 }
 
@@ -188,6 +168,13 @@ void select_total_lagrangian(Solver::State& s) {
   s.time_step = &total_lagrangian_step;
   s.rates = &tl_rates;
   s.forces = &tl_forces;
+  if (s.scene.solver.simd == SimdMode::Scalar) {
+    s.simd = "scalar (solver.simd)";
+  } else {  // the vectorised pair loops (simd_loops.hpp)
+    const SimdPhases v = simd_total_lagrangian();
+    s.rates = v.rates, s.forces = v.forces;
+    s.simd = std::string(v.target) + " (" + std::to_string(v.lanes) + " doubles)";
+  }
   s.cache_stress = &no_stress_cache;
   // The one kernel dispatch of the total-Lagrangian step (its loops read the cached pair terms).
   with_kernel(s.scene.discretisation.kernel,

@@ -9,6 +9,7 @@
 
 #include "models.hpp"
 #include "pair_loops.hpp"
+#include "simd_loops.hpp"
 
 namespace ikspes::detail {
 
@@ -53,10 +54,7 @@ template <typename K, bool Visc, bool Energy, bool Corr, bool Art>
 void rates_loop(Solver::State& s) {
   const KernelEval<K> kern(s.h);
   const KernelCorrection& corr = std::get<KernelCorrection>(s.models);
-  s.gf.resize(s.nbr.list().pairs());  // the pair cache of this step (forces_loop)
-  const auto np = static_cast<std::ptrdiff_t>(s.p.size());
-#pragma omp parallel for schedule(static) num_threads(s.threads)
-  for (std::ptrdiff_t i = 0; i < np; ++i) s.vol[i] = s.m[i] / s.rho[i];  // V_j, once a step
+  start_rates(s);
   const auto n = static_cast<std::ptrdiff_t>(s.active.size());
 #pragma omp parallel for schedule(static) num_threads(s.threads)
   for (std::ptrdiff_t k = 0; k < n; ++k) {
@@ -91,18 +89,8 @@ void rates_loop(Solver::State& s) {
             de += pair_work(pair_tensor<K, Visc, Art, Corr>(s, kern, i, j, dx, dy, r2, vijx, vijy),
                             mw, vijx, vijy, gx, gy);
         });
-    if constexpr (Corr) {
-      const CorrectionMatrix b = corr.inverse(mxx, mxy, myy);
-      s.bxx[i] = b.xx, s.bxy[i] = b.xy, s.byx[i] = b.yx, s.byy[i] = b.yy;
-      const double cxx = lxx * b.xx + lxy * b.xy, cxy = lxx * b.yx + lxy * b.yy;
-      const double cyx = lyx * b.xx + lyy * b.xy, cyy = lyx * b.yx + lyy * b.yy;
-      lxx = cxx, lxy = cxy, lyx = cyx, lyy = cyy;
-      drho = -s.rho[i] * (lxx + lyy);  // continuity, the corrected divergence
-    }
-    s.lxx[i] = lxx, s.lxy[i] = lxy, s.lyx[i] = lyx, s.lyy[i] = lyy;
-    s.drho[i] = drho;
+    finish_rates<Corr>(s, corr, i, {lxx, lxy, lyx, lyy, mxx, mxy, myy, drho}, links);
     if constexpr (Energy) s.de[i] = de;
-    s.isolated[i] = links == 0;
   }
 }
 
@@ -172,7 +160,6 @@ void balance_reference(Solver::State& s) {
 template <typename K, bool Visc, bool Energy, bool Corr, bool Art>
 void forces_loop(Solver::State& s) {
   const KernelEval<K> kern(s.h);
-  const bool balanced = !s.a0x.empty();
   const auto n = static_cast<std::ptrdiff_t>(s.active.size());
 #pragma omp parallel for schedule(static) num_threads(s.threads)
   for (std::ptrdiff_t k = 0; k < n; ++k) {
@@ -191,9 +178,7 @@ void forces_loop(Solver::State& s) {
       // advanced with the mean of the two (second order, like the leapfrog).
       if constexpr (Energy) de += pair_work(t, mw, vijx, vijy, gx, gy);
     });
-    if (balanced && !s.isolated[i]) ax -= s.a0x[i], ay -= s.a0y[i];  // solver.well_balanced
-    s.ax[i] = ax;
-    s.ay[i] = ay;
+    finish_forces(s, i, ax, ay);  // solver.well_balanced
     if constexpr (Energy) s.e[i] += 0.5 * s.dt * (de - s.de[i]);
   }
 }
@@ -302,6 +287,18 @@ void select_updated_lagrangian(Solver::State& s) {
         },
         visc, energy, sol.kernel_correction, sol.artificial_stress);
   });
+  // The vectorised pair loops (simd_loops.hpp) where they exist for the scene's features.
+  if (sol.simd == SimdMode::Scalar) {
+    s.simd = "scalar (solver.simd)";
+  } else if (energy || sol.artificial_stress) {
+    s.simd = energy ? "scalar (the energy equation's pair work has no vectorised loop)"
+                    : "scalar (the artificial stress has no vectorised loop)";
+  } else {
+    const SimdPhases v =
+        simd_updated_lagrangian(s.scene.discretisation.kernel, visc, sol.kernel_correction);
+    s.rates = v.rates, s.forces = v.forces;
+    s.simd = std::string(v.target) + " (" + std::to_string(v.lanes) + " doubles)";
+  }
   with_equation_of_state(s.scene, [&]<typename Eos>(std::type_identity<Eos>) {
     with_joint(s.scene, [&]<typename Joint>(std::type_identity<Joint>) {
       with_residual_strength(s.scene, [&]<typename Residual>(std::type_identity<Residual>) {

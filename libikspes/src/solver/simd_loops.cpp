@@ -1,0 +1,345 @@
+// The vectorised pair loops (simd_loops.hpp). Highway compiles the code between
+// HWY_BEFORE_NAMESPACE and HWY_AFTER_NAMESPACE once per instruction set (foreach_target.h
+// includes this file again for each); HWY_DYNAMIC_DISPATCH picks the best the processor supports.
+//
+// A particle's neighbour list is walked in blocks of one vector (N = 8 doubles with AVX-512,
+// 4 with AVX2, 2 with SSE4): the neighbours' fields gathered by index, the scalar loops' tests
+// (inside the support, the pair's mark, an approaching pair for the viscosity) as lane masks, and
+// each sum accumulated per lane and added across the lanes at the end of the particle. The
+// last, partial block reads its indices and pair-cache entries from a padded copy, so no load
+// reads past a particle's range or the list, and writes only its own entries of the pair cache.
+// Every loop still writes only its own particle: deterministic for any thread count.
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+
+#include "ikspes/kernel.hpp"
+#include "models.hpp"
+#include "pair_loops.hpp"
+#include "simd_loops.hpp"
+
+// SSSE3 would only repeat SSE4's 2-lane code.
+#ifndef HWY_DISABLED_TARGETS
+#define HWY_DISABLED_TARGETS HWY_SSSE3
+#endif
+#undef HWY_TARGET_INCLUDE
+#define HWY_TARGET_INCLUDE "solver/simd_loops.cpp"
+#include <hwy/foreach_target.h>  // IWYU pragma: keep
+#include <hwy/highway.h>
+
+HWY_BEFORE_NAMESPACE();
+namespace ikspes::detail::HWY_NAMESPACE {
+namespace {
+
+namespace hn = hwy::HWY_NAMESPACE;
+#undef IKSPES_SCALAR_LOADS  // defined once per target
+#if HWY_TARGET == HWY_AVX2 || HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL
+// Four lanes, and the neighbours' fields loaded one by one into the vector: on this project's
+// AMD Zen 5 the hardware gathers (vgatherqpd) are slower than the scalar loads they replace, and
+// 8-lane gathers slower than 4-lane ones (docs/PERFORMANCE.md). AVX-512 still gives its masks.
+#define IKSPES_SCALAR_LOADS 1
+using D = hn::CappedTag<double, 4>;
+#else
+#define IKSPES_SCALAR_LOADS 0
+using D = hn::ScalableTag<double>;
+#endif
+using V = hn::Vec<D>;
+using DI = hn::RebindToSigned<D>;         // the gather's 64-bit indices
+using D32 = hn::Rebind<std::int32_t, D>;  // the list's 32-bit indices, as many lanes
+constexpr std::size_t kMaxLanes = HWY_MAX_BYTES / sizeof(double);
+
+// The neighbours of one block: the list's entries at p, n of them valid (n < N: a copy padded
+// with `pad`, a valid particle, so every load stays inside the arrays; those lanes are masked).
+struct Block {
+  alignas(HWY_MAX_BYTES) std::uint32_t buf[kMaxLanes];
+  const std::uint32_t* j;
+#if !IKSPES_SCALAR_LOADS
+  hn::Vec<DI> index;  // for GatherIndex; indices are below 2^31
+#endif
+  Block(D d, const std::uint32_t* p, std::size_t n, Index pad) : j(p) {
+    if (n < hn::Lanes(d)) {
+      for (std::size_t l = 0; l < hn::Lanes(d) && l < kMaxLanes; ++l) buf[l] = l < n ? p[l] : pad;
+      j = buf;
+    }
+#if !IKSPES_SCALAR_LOADS
+    index = hn::PromoteTo(DI(), hn::LoadU(D32(), reinterpret_cast<const std::int32_t*>(j)));
+#endif
+  }
+};
+
+HWY_INLINE V gather(D d, const double* field, const Block& b) {
+#if IKSPES_SCALAR_LOADS
+  (void)d;
+  const std::uint32_t* j = b.j;
+  return V{_mm256_set_pd(field[j[3]], field[j[2]], field[j[1]], field[j[0]])};
+#else
+  return hn::GatherIndex(d, field, b.index);
+#endif
+}
+HWY_INLINE V gather(D d, std::span<const double> field, const Block& b) {
+  return gather(d, field.data(), b);
+}
+HWY_INLINE V gather(D d, std::span<double> field, const Block& b) {
+  return gather(d, field.data(), b);
+}
+HWY_INLINE V gather(D d, const std::vector<double>& field, const Block& b) {
+  return gather(d, field.data(), b);
+}
+
+// n entries of a per-pair array from p, zero beyond.
+HWY_INLINE V load_pairs(D d, const double* p, std::size_t n) {
+  if (n == hn::Lanes(d)) return hn::LoadU(d, p);
+  alignas(HWY_MAX_BYTES) double buf[kMaxLanes] = {};
+  for (std::size_t l = 0; l < n && l < kMaxLanes; ++l) buf[l] = p[l];
+  return hn::Load(d, buf);
+}
+
+// The first n lanes of v to p (the entries after them belong to the next particle).
+HWY_INLINE void store_pairs(D d, V v, double* p, std::size_t n) {
+  if (n == hn::Lanes(d)) return hn::StoreU(v, d, p);
+  alignas(HWY_MAX_BYTES) double buf[kMaxLanes] = {};
+  hn::Store(v, d, buf);
+  for (std::size_t l = 0; l < n && l < kMaxLanes; ++l) p[l] = buf[l];
+}
+
+HWY_INLINE double sum(D d, V v) {
+  return hn::GetLane(hn::SumOfLanes(d, v));
+}
+
+// dW/dr / r of the kernel (kernel.hpp), the same operations lane by lane.
+template <typename K>
+HWY_INLINE V grad_factor(D d, const KernelEval<K>& kern, V r) {
+  const V q = hn::Mul(r, hn::Set(d, kern.inv_h));
+  const V two = hn::Set(d, 2.0);
+  V f;
+  if constexpr (std::is_same_v<K, CubicSpline>) {
+    const V inner = hn::Sub(hn::Mul(hn::Set(d, 2.25), q), hn::Set(d, 3.0));
+    const V t = hn::Sub(two, q);
+    const V outer = hn::Div(hn::Mul(hn::Mul(hn::Set(d, -0.75), t), t), q);  // q >= 1 where used
+    f = hn::IfThenElse(hn::Lt(q, hn::Set(d, 1.0)), inner,
+                       hn::IfThenElseZero(hn::Lt(q, two), outer));
+  } else {
+    static_assert(std::is_same_v<K, WendlandC2>);
+    const V t = hn::Sub(hn::Set(d, 1.0), hn::Mul(hn::Set(d, 0.5), q));
+    f = hn::IfThenElseZero(hn::Lt(q, two), hn::Mul(hn::Mul(hn::Mul(hn::Set(d, -5.0), t), t), t));
+  }
+  return hn::Mul(hn::Set(d, kern.norm_grad), f);
+}
+
+// The rates loop (updated_lagrangian.cpp rates_loop) without the energy equation.
+template <typename K, bool Corr>
+void rates_loop(Solver::State& s) {
+  const KernelEval<K> kern(s.h);
+  const KernelCorrection& corr = std::get<KernelCorrection>(s.models);
+  start_rates(s);
+  const auto& list = s.nbr.list();
+  const D d;
+  const std::size_t lanes = hn::Lanes(d);
+  const auto n = static_cast<std::ptrdiff_t>(s.active.size());
+#pragma omp parallel for schedule(static) num_threads(s.threads)
+  for (std::ptrdiff_t a = 0; a < n; ++a) {
+    const Index i = s.active[a];
+    const V xi = hn::Set(d, s.x[i]), yi = hn::Set(d, s.y[i]), ri = hn::Set(d, s.recv[i]);
+    const V vxi = hn::Set(d, s.vx[i]), vyi = hn::Set(d, s.vy[i]);
+    const V support2 = hn::Set(d, kern.support2), zero = hn::Zero(d);
+    V lxx = zero, lxy = zero, lyx = zero, lyy = zero, drho = zero;
+    V mxx = zero, mxy = zero, myy = zero;
+    std::size_t links = 0;
+    const std::uint32_t end = list.offsets[i + 1];
+    for (std::uint32_t k = list.offsets[i]; k < end; k += static_cast<std::uint32_t>(lanes)) {
+      const std::size_t valid = std::min<std::size_t>(lanes, end - k);
+      const Block j(d, &list.indices[k], valid, i);
+      const V dx = hn::Sub(xi, gather(d, s.x, j)), dy = hn::Sub(yi, gather(d, s.y, j));
+      const V r2 = hn::Add(hn::Mul(dx, dx), hn::Mul(dy, dy));
+      const V w = hn::Mul(ri, gather(d, s.send, j));
+      auto pair = hn::And(hn::Lt(r2, support2), hn::Ne(w, zero));
+      if (valid < lanes) pair = hn::And(pair, hn::FirstN(d, valid));
+      const V f = hn::IfThenElseZero(pair, grad_factor(d, kern, hn::Sqrt(r2)));
+      store_pairs(d, f, &s.gf[k], valid);  // the pair cache; 0 for every pair skipped
+      links += hn::CountTrue(d, pair);
+      const V gx = hn::Mul(f, dx), gy = hn::Mul(f, dy);
+      const V vijx = hn::Sub(vxi, gather(d, s.vx, j)), vijy = hn::Sub(vyi, gather(d, s.vy, j));
+      const V vol = hn::Mul(w, gather(d, s.vol, j));
+      const V vx = hn::Mul(vol, vijx), vy = hn::Mul(vol, vijy);
+      lxx = hn::Sub(lxx, hn::Mul(vx, gx));
+      lxy = hn::Sub(lxy, hn::Mul(vx, gy));
+      lyx = hn::Sub(lyx, hn::Mul(vy, gx));
+      lyy = hn::Sub(lyy, hn::Mul(vy, gy));
+      if constexpr (Corr) {
+        const V vgx = hn::Mul(vol, gx);
+        mxx = hn::Sub(mxx, hn::Mul(vgx, dx));
+        mxy = hn::Sub(mxy, hn::Mul(vgx, dy));
+        myy = hn::Sub(myy, hn::Mul(hn::Mul(vol, gy), dy));
+      } else {
+        const V mw = hn::Mul(gather(d, s.m, j), w);
+        drho = hn::Add(drho, hn::Mul(mw, hn::Add(hn::Mul(vijx, gx), hn::Mul(vijy, gy))));
+      }
+    }
+    finish_rates<Corr>(s, corr, i,
+                       {sum(d, lxx), sum(d, lxy), sum(d, lyx), sum(d, lyy), sum(d, mxx),
+                        sum(d, mxy), sum(d, myy), sum(d, drho)},
+                       static_cast<int>(links));
+  }
+}
+
+// The forces loop (updated_lagrangian.cpp forces_loop) without the energy equation and the
+// artificial stress: the pairs of the pair cache (gf != 0) whose mark is still not 0.
+template <typename K, bool Visc, bool Corr>
+void forces_loop(Solver::State& s) {
+  const auto& list = s.nbr.list();
+  const D d;
+  const std::size_t lanes = hn::Lanes(d);
+  const V h = hn::Set(d, s.h), eps = hn::Set(d, 0.01 * s.h * s.h);
+  const V alpha_cp = hn::Set(d, -s.alpha * s.cp), beta = hn::Set(d, s.beta), half = hn::Set(d, 0.5);
+  const auto n = static_cast<std::ptrdiff_t>(s.active.size());
+#pragma omp parallel for schedule(static) num_threads(s.threads)
+  for (std::ptrdiff_t a = 0; a < n; ++a) {
+    const Index i = s.active[a];
+    const V xi = hn::Set(d, s.x[i]), yi = hn::Set(d, s.y[i]), ri = hn::Set(d, s.recv[i]);
+    const V vxi = hn::Set(d, s.vx[i]), vyi = hn::Set(d, s.vy[i]), rhoi = hn::Set(d, s.rho[i]);
+    const V sxxi = hn::Set(d, s.srxx[i]), syyi = hn::Set(d, s.sryy[i]);
+    const V sxyi = hn::Set(d, s.srxy[i]), syxi = hn::Set(d, Corr ? s.sryx[i] : 0.0);
+    const V zero = hn::Zero(d);
+    V ax = zero, ay = zero;
+    const std::uint32_t end = list.offsets[i + 1];
+    for (std::uint32_t k = list.offsets[i]; k < end; k += static_cast<std::uint32_t>(lanes)) {
+      const std::size_t valid = std::min<std::size_t>(lanes, end - k);
+      const V g0 = load_pairs(d, &s.gf[k], valid);  // 0 in the padded lanes
+      const auto cached = hn::Ne(g0, zero);
+      if (hn::AllFalse(d, cached)) continue;
+      const Block j(d, &list.indices[k], valid, i);
+      const V w = hn::Mul(ri, gather(d, s.send, j));  // fracture may have broken pairs since
+      const V g = hn::IfThenElseZero(hn::And(cached, hn::Ne(w, zero)), g0);
+      const V dx = hn::Sub(xi, gather(d, s.x, j)), dy = hn::Sub(yi, gather(d, s.y, j));
+      const V gx = hn::Mul(g, dx), gy = hn::Mul(g, dy);
+      V txx = hn::Add(sxxi, gather(d, s.srxx, j)), tyy = hn::Add(syyi, gather(d, s.sryy, j));
+      const V txy = hn::Add(sxyi, gather(d, s.srxy, j));
+      const V tyx = Corr ? hn::Add(syxi, gather(d, s.sryx, j)) : txy;
+      if constexpr (Visc) {  // Monaghan viscosity (eq. 8) on the approaching pairs, as -Pi I
+        const V vijx = hn::Sub(vxi, gather(d, s.vx, j)), vijy = hn::Sub(vyi, gather(d, s.vy, j));
+        const V vdotx = hn::Add(hn::Mul(vijx, dx), hn::Mul(vijy, dy));
+        const auto approaching = hn::Lt(vdotx, zero);
+        if (!hn::AllFalse(d, approaching)) {
+          const V r2 = hn::Add(hn::Mul(dx, dx), hn::Mul(dy, dy));
+          const V mu = hn::Div(hn::Mul(h, vdotx), hn::Add(r2, eps));
+          const V num = hn::Add(hn::Mul(alpha_cp, mu), hn::Mul(hn::Mul(beta, mu), mu));
+          const V pi = hn::Div(num, hn::Mul(half, hn::Add(rhoi, gather(d, s.rho, j))));
+          const V pij = hn::IfThenElseZero(approaching, pi);
+          txx = hn::Sub(txx, pij);
+          tyy = hn::Sub(tyy, pij);
+        }
+      }
+      const V mw = hn::Mul(gather(d, s.m, j), w);
+      ax = hn::Add(ax, hn::Mul(mw, hn::Add(hn::Mul(txx, gx), hn::Mul(txy, gy))));
+      ay = hn::Add(ay, hn::Mul(mw, hn::Add(hn::Mul(tyx, gx), hn::Mul(tyy, gy))));
+    }
+    finish_forces(s, i, sum(d, ax), sum(d, ay));
+  }
+}
+
+// The total-Lagrangian rates (total_lagrangian.cpp tl_rates): H_i from the cached V0_j L0_i g_ij.
+void tl_rates(Solver::State& s) {
+  const auto& list = s.nbr0.list();
+  const D d;
+  const std::size_t lanes = hn::Lanes(d);
+  const auto n = static_cast<std::ptrdiff_t>(s.active.size());
+#pragma omp parallel for schedule(static) num_threads(s.threads)
+  for (std::ptrdiff_t a = 0; a < n; ++a) {
+    const Index i = s.active[a];
+    const V uxi = hn::Set(d, s.ux[i]), uyi = hn::Set(d, s.uy[i]), ri = hn::Set(d, s.recv[i]);
+    const V zero = hn::Zero(d);
+    V hxx = zero, hxy = zero, hyx = zero, hyy = zero;
+    std::size_t links = 0;
+    const std::uint32_t end = list.offsets[i + 1];
+    for (std::uint32_t k = list.offsets[i]; k < end; k += static_cast<std::uint32_t>(lanes)) {
+      const std::size_t valid = std::min<std::size_t>(lanes, end - k);
+      const Block j(d, &list.indices[k], valid, i);
+      const V w = hn::Mul(ri, gather(d, s.send, j));
+      auto pair = hn::Ne(w, zero);
+      if (valid < lanes) pair = hn::And(pair, hn::FirstN(d, valid));
+      links += hn::CountTrue(d, pair);
+      const V wm = hn::IfThenElseZero(pair, w);
+      const V cx = hn::Mul(wm, load_pairs(d, &s.tl_vcx[k], valid));
+      const V cy = hn::Mul(wm, load_pairs(d, &s.tl_vcy[k], valid));
+      const V uijx = hn::Sub(uxi, gather(d, s.ux, j)), uijy = hn::Sub(uyi, gather(d, s.uy, j));
+      hxx = hn::Sub(hxx, hn::Mul(uijx, cx));
+      hxy = hn::Sub(hxy, hn::Mul(uijx, cy));
+      hyx = hn::Sub(hyx, hn::Mul(uijy, cx));
+      hyy = hn::Sub(hyy, hn::Mul(uijy, cy));
+    }
+    finish_tl_rates(s, i, {sum(d, hxx), sum(d, hxy), sum(d, hyx), sum(d, hyy)},
+                    static_cast<int>(links));
+  }
+}
+
+// The total-Lagrangian forces (total_lagrangian.cpp tl_forces), from the cached m_j g_ij.
+void tl_forces(Solver::State& s) {
+  const auto& list = s.nbr0.list();
+  const D d;
+  const std::size_t lanes = hn::Lanes(d);
+  const auto n = static_cast<std::ptrdiff_t>(s.active.size());
+#pragma omp parallel for schedule(static) num_threads(s.threads)
+  for (std::ptrdiff_t a = 0; a < n; ++a) {
+    const Index i = s.active[a];
+    const V ri = hn::Set(d, s.recv[i]), zero = hn::Zero(d);
+    const V sxxi = hn::Set(d, s.srxx[i]), sxyi = hn::Set(d, s.srxy[i]);
+    const V syxi = hn::Set(d, s.sryx[i]), syyi = hn::Set(d, s.sryy[i]);
+    V ax = zero, ay = zero;
+    const std::uint32_t end = list.offsets[i + 1];
+    for (std::uint32_t k = list.offsets[i]; k < end; k += static_cast<std::uint32_t>(lanes)) {
+      const std::size_t valid = std::min<std::size_t>(lanes, end - k);
+      const Block j(d, &list.indices[k], valid, i);
+      V w = hn::Mul(ri, gather(d, s.send, j));
+      if (valid < lanes) w = hn::IfThenElseZero(hn::FirstN(d, valid), w);
+      const V gx = hn::Mul(w, load_pairs(d, &s.tl_mgx[k], valid));
+      const V gy = hn::Mul(w, load_pairs(d, &s.tl_mgy[k], valid));
+      ax = hn::Add(ax, hn::Add(hn::Mul(hn::Add(sxxi, gather(d, s.srxx, j)), gx),
+                               hn::Mul(hn::Add(sxyi, gather(d, s.srxy, j)), gy)));
+      ay = hn::Add(ay, hn::Add(hn::Mul(hn::Add(syxi, gather(d, s.sryx, j)), gx),
+                               hn::Mul(hn::Add(syyi, gather(d, s.sryy, j)), gy)));
+    }
+    s.ax[i] = sum(d, ax);
+    s.ay[i] = sum(d, ay);
+  }
+}
+
+}  // namespace
+
+SimdPhases select_updated(KernelKind kernel, bool viscosity, bool correction) {
+  SimdPhases p{nullptr, nullptr, hwy::TargetName(HWY_TARGET), hn::Lanes(D())};
+  with_kernel(kernel, [&]<typename K>(K) {
+    dispatch_flags(
+        [&]<bool Visc, bool Corr>() {
+          p.rates = &rates_loop<K, Corr>;
+          p.forces = &forces_loop<K, Visc, Corr>;
+        },
+        viscosity, correction);
+  });
+  return p;
+}
+
+SimdPhases select_total() {
+  return {&tl_rates, &tl_forces, hwy::TargetName(HWY_TARGET), hn::Lanes(D())};
+}
+
+}  // namespace ikspes::detail::HWY_NAMESPACE
+HWY_AFTER_NAMESPACE();
+
+#if HWY_ONCE
+namespace ikspes::detail {
+
+HWY_EXPORT(select_updated);
+HWY_EXPORT(select_total);
+
+SimdPhases simd_updated_lagrangian(KernelKind kernel, bool viscosity, bool correction) {
+  return HWY_DYNAMIC_DISPATCH(select_updated)(kernel, viscosity, correction);
+}
+
+SimdPhases simd_total_lagrangian() {
+  return HWY_DYNAMIC_DISPATCH(select_total)();
+}
+
+}  // namespace ikspes::detail
+#endif

@@ -1,0 +1,225 @@
+// The vectorised pair loops (solver.simd, libikspes/src/solver/simd_loops.cpp) against the scalar
+// ones, on every instruction set this processor supports (Highway's dispatch restricted to one
+// at a time): the same pairs, the sums in another order, so the fields agree to round-off. The
+// tolerances are docs/PERFORMANCE.md's "Vectorised pair loops".
+#include <gtest/gtest.h>
+#include <hwy/highway.h>
+#include <hwy/targets.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "ikspes/geometry/fissures.hpp"
+#include "ikspes/geometry/outline.hpp"
+#include "ikspes/geometry/seed.hpp"
+#include "ikspes/solver.hpp"
+#include "pipeline.hpp"
+
+using namespace ikspes;
+
+namespace {
+
+Particles seed(const Scene& sc) {
+  GeometrySet g;
+  g.tunnels = geometry::build_outlines(sc);
+  g.fissures = geometry::build_fissures(sc);
+  return geometry::seed_particles(sc, g);
+}
+
+// The instruction sets the vectorised loops are compiled for that this processor runs, best
+// first; the last is the portable fallback (HWY_STATIC_TARGET of a baseline x86-64 build).
+std::vector<std::int64_t> targets() {
+  std::vector<std::int64_t> out;
+  for (const std::int64_t t : {std::int64_t{HWY_AVX3}, std::int64_t{HWY_AVX2},
+                               std::int64_t{HWY_SSE4}, std::int64_t{HWY_STATIC_TARGET}})
+    if (hwy::SupportedTargets() & t) out.push_back(t);
+  return out;
+}
+
+// Restricts Highway's dispatch to one instruction set while alive.
+struct OnlyTarget {
+  explicit OnlyTarget(std::int64_t t) { hwy::SetSupportedTargetsForTest(t); }
+  ~OnlyTarget() { hwy::SetSupportedTargetsForTest(0); }
+};
+
+// The largest difference of a field between two runs, relative to the field's largest value.
+double relative_difference(std::span<const double> a, std::span<const double> b) {
+  double diff = 0.0, scale = 0.0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    diff = std::max(diff, std::abs(a[i] - b[i]));
+    scale = std::max(scale, std::abs(a[i]));
+  }
+  return scale > 0.0 ? diff / scale : diff;
+}
+
+struct Compared {
+  std::string field;
+  double difference;
+};
+
+// Position, velocity, displacement, stress, density and damage, component by component.
+std::vector<Compared> compare(const Particles& a, const Particles& b) {
+  std::vector<Compared> out;
+  auto add = [&](const char* name, Field f, int c) {
+    out.push_back({std::string(name) + "[" + std::to_string(c) + "]",
+                   relative_difference(a.real(f, c), b.real(f, c))});
+  };
+  for (int c = 0; c < 2; ++c) add("position", Field::Position, c);
+  for (int c = 0; c < 2; ++c) add("velocity", Field::Velocity, c);
+  for (int c = 0; c < 2; ++c) add("displacement", Field::Displacement, c);
+  for (int c = 0; c < 4; ++c) add("stress", Field::Stress, c);
+  add("density", Field::Density, 0);
+  add("damage", Field::Damage, 0);
+  return out;
+}
+
+}  // namespace
+
+// One step from the same excavated, fissured and damaging state, for each kernel and each
+// vectorised feature set (viscosity, kernel correction on and off): the accelerations and the
+// velocity gradients of the vectorised loops are the scalar loops' to 1e-12 of their largest
+// value, on every instruction set.
+TEST(SimdLoops, OneStepMatchesTheScalarLoopsToRoundOffOnEveryInstructionSet) {
+  ASSERT_FALSE(targets().empty());
+  const std::vector<std::string> base = {
+      "domain.size=[30,30]",
+      "discretisation.spacing=0.5",
+      "tunnels.0.diameter=5",
+      "fissures.count=6",
+      "fissures.length_mean=6",
+      "material.ucs=25e6",
+      R"(stages=[{"kind":"balance","name":"b","steps":20},{"kind":"excavate","name":"e"},{"kind":"run","name":"r","steps":30}])"};
+  Particles start;
+  {
+    const Scene sc = default_scene(base);
+    Solver s(sc, seed(sc));
+    s.run();  // an excavated state with damage growing at the wall
+    start = s.particles();
+  }
+  for (const char* kernel : {"cubic_spline", "wendland_c2"})
+    for (const char* visc : {"1", "0"})
+      for (const char* corr : {"true", "false"}) {
+        std::vector<std::string> sets = base;
+        sets.push_back(std::string("discretisation.kernel=") + kernel);
+        sets.push_back(std::string("solver.artificial_viscosity.alpha=") + visc);
+        sets.push_back(std::string("solver.artificial_viscosity.beta=") + visc);
+        sets.push_back(std::string("solver.kernel_correction=") + corr);
+        sets.push_back("solver.well_balanced=false");  // the same reference for both: none
+        auto one_step = [&](const char* simd) {
+          std::vector<std::string> s2 = sets;
+          s2.push_back(std::string("solver.simd=") + simd);
+          const Scene sc = default_scene(s2);
+          Solver s(sc, start);
+          s.step();
+          std::vector<double> out = s.acceleration(0);
+          const auto ay = s.acceleration(1);
+          out.insert(out.end(), ay.begin(), ay.end());
+          for (std::size_t i = 0; i < start.size(); i += 97) {  // a sample of the gradients
+            const auto g = s.velocity_gradient(i);
+            out.insert(out.end(), g.begin(), g.end());
+          }
+          return std::make_pair(out, s.simd());
+        };
+        const auto [scalar, scalar_name] = one_step("scalar");
+        EXPECT_EQ(scalar_name, "scalar (solver.simd)");
+        for (const std::int64_t t : targets()) {
+          const OnlyTarget only(t);
+          const auto [vec, name] = one_step("auto");
+          SCOPED_TRACE(std::string(kernel) + " viscosity " + visc + " correction " + corr + " " +
+                       name);
+          EXPECT_EQ(name.rfind(hwy::TargetName(t), 0), 0u) << "dispatch did not follow";
+          EXPECT_LT(relative_difference(scalar, vec), 1e-12);
+          if (name.find("(1 doubles)") == std::string::npos) {  // one lane: the scalar order
+            EXPECT_GT(relative_difference(scalar, vec), 0.0)
+                << "identical bits: the vectorised loops did not run";
+          }
+        }
+      }
+}
+
+// A whole elastic run (balance, excavation, 350 steps, the run stage with viscous damping):
+// every field within 1e-10 of its largest value, on every instruction set (measured: 5e-13).
+// Cundall's local damping, the stages' default, is discontinuous in the sign of each velocity
+// component: with it, a 1e-13 m nudge of one particle of the scalar run moves the velocities by
+// 10 % of their largest value after 250 steps, as much as the vectorised loops' round-off does;
+// with fracture, a failure threshold does the same (13 against 14 failures in this model). Such
+// runs are compared by the bench, not here (docs/PERFORMANCE.md). The vectorised loops stay
+// deterministic with them: the same bits for one and two threads.
+TEST(SimdLoops, AnElasticRunMatchesTheScalarLoopsAndAFracturingOneIsDeterministic) {
+  const std::vector<std::string> base = {
+      "domain.size=[30,30]",
+      "discretisation.spacing=0.5",
+      "tunnels.0.diameter=5",
+      "fissures.count=6",
+      "fissures.length_mean=6",
+      "material.ucs=25e6",
+      R"(stages=[{"kind":"balance","name":"b","steps":100},{"kind":"excavate","name":"e"},)"
+      R"({"kind":"run","name":"r","steps":250,"damping":{"kind":"viscous"}}])"};
+  const Particles start = seed(default_scene(base));
+  auto run = [&](const char* simd, int threads, bool fracture) {
+    std::vector<std::string> sets = base;
+    sets.push_back(std::string("solver.simd=") + simd);
+    sets.push_back("solver.threads=" + std::to_string(threads));
+    sets.push_back(std::string("solver.fracture.enabled=") + (fracture ? "true" : "false"));
+    const Scene sc = default_scene(sets);
+    Solver s(sc, start);
+    s.run();
+    return std::make_pair(s.particles(), s.tensile_failures() + s.shear_failures());
+  };
+  const Particles scalar = run("scalar", 1, false).first;
+  for (const std::int64_t t : targets()) {
+    const OnlyTarget only(t);
+    SCOPED_TRACE(hwy::TargetName(t));
+    for (const auto& c : compare(scalar, run("auto", 1, false).first))
+      EXPECT_LT(c.difference, 1e-10) << c.field;
+  }
+  const auto [one, f1] = run("auto", 1, true);
+  const auto [two, f2] = run("auto", 2, true);
+  EXPECT_GT(f1, 0u);
+  EXPECT_EQ(f1, f2);
+  EXPECT_TRUE(one == two);
+}
+
+// The total-Lagrangian loops, on the oscillating plate (300 steps, no damping): every field
+// within 1e-10 of its largest value.
+TEST(SimdLoops, TheTotalLagrangianPlateMatchesTheScalarLoops) {
+  auto run = [](const char* simd) {
+    const Scene sc =
+        load_scene(std::string(IKSPES_SOURCE_DIR) + "/examples/oscillating_plate.json",
+                   {"discretisation.spacing=0.004", "boundaries.1.region=[0.197,-0.02,0.21,0.02]",
+                    "stages.0.steps=300", "solver.formulation=total_lagrangian",
+                    std::string("solver.simd=") + simd});
+    Solver s(sc, pipeline::seed(sc, std::nullopt).particles);
+    s.run({});
+    return std::make_pair(s.particles(), s.simd());
+  };
+  const auto [scalar, scalar_name] = run("scalar");
+  EXPECT_EQ(scalar_name, "scalar (solver.simd)");
+  for (const std::int64_t t : targets()) {
+    const OnlyTarget only(t);
+    const auto [vec, name] = run("auto");
+    SCOPED_TRACE(name);
+    EXPECT_EQ(name.rfind(hwy::TargetName(t), 0), 0u);
+    for (const auto& c : compare(scalar, vec)) EXPECT_LT(c.difference, 1e-10) << c.field;
+  }
+}
+
+// The features without a vectorised loop say so, and run the scalar loops.
+TEST(SimdLoops, FeaturesWithoutAVectorisedLoopSayTheyAreScalar) {
+  const std::vector<std::string> base = {"domain.size=[20,20]", "discretisation.spacing=0.5",
+                                         "tunnels.0.diameter=4", "fissures.count=0"};
+  auto simd = [&](const char* set) {
+    std::vector<std::string> sets = base;
+    sets.emplace_back(set);
+    const Scene sc = default_scene(sets);
+    return Solver(sc, seed(sc)).simd();
+  };
+  EXPECT_EQ(simd("solver.eos=mie_gruneisen").rfind("scalar (the energy equation", 0), 0u);
+  EXPECT_EQ(simd("solver.artificial_stress.enabled=true").rfind("scalar (the artificial", 0), 0u);
+  EXPECT_EQ(simd("solver.simd=scalar"), "scalar (solver.simd)");
+  ASSERT_FALSE(targets().empty());
+  EXPECT_EQ(simd("solver.simd=auto").rfind(hwy::TargetName(targets().front()), 0), 0u)
+      << "the best instruction set";
+}
