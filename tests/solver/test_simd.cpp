@@ -129,12 +129,14 @@ TEST(SimdLoops, OneStepMatchesTheScalarLoopsToRoundOffOnEveryInstructionSet) {
           const auto [vec, name] = one_step("auto");
           SCOPED_TRACE(std::string(kernel) + " viscosity " + visc + " correction " + corr + " " +
                        name);
+          if (name.rfind("scalar (no vector unit", 0) == 0) {  // the 1-lane fallback
+            EXPECT_EQ(relative_difference(scalar, vec), 0.0) << "the scalar loops run";
+            continue;
+          }
           EXPECT_EQ(name.rfind(hwy::TargetName(t), 0), 0u) << "dispatch did not follow";
           EXPECT_LT(relative_difference(scalar, vec), 1e-12);
-          if (name.find("(1 doubles)") == std::string::npos) {  // one lane: the scalar order
-            EXPECT_GT(relative_difference(scalar, vec), 0.0)
-                << "identical bits: the vectorised loops did not run";
-          }
+          EXPECT_GT(relative_difference(scalar, vec), 0.0)
+              << "identical bits: the vectorised loops did not run";
         }
       }
 }
@@ -201,7 +203,9 @@ TEST(SimdLoops, TheTotalLagrangianPlateMatchesTheScalarLoops) {
     const OnlyTarget only(t);
     const auto [vec, name] = run("auto");
     SCOPED_TRACE(name);
-    EXPECT_EQ(name.rfind(hwy::TargetName(t), 0), 0u);
+    if (name.rfind("scalar (no vector unit", 0) != 0) {
+      EXPECT_EQ(name.rfind(hwy::TargetName(t), 0), 0u);
+    }
     for (const auto& c : compare(scalar, vec)) EXPECT_LT(c.difference, 1e-10) << c.field;
   }
 }

@@ -4,6 +4,7 @@
 // pulled apart, uniaxial compression).
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <algorithm>
 #include <cmath>
@@ -309,6 +310,27 @@ TEST(SpecimenBench, OscillatingPlateTotalLagrangianPeriodAsDocumented) {
   std::printf("period %.5f of the thin plate's (documented 1.0670)\n", ratio);
   EXPECT_NEAR(ratio / 1.0670, 1.0, 0.02);
   EXPECT_LT(specimen::relative_spread(energy), 1e-4);
+}
+
+// solver.threads 0 runs a model under Solver::kSerialBelow particles on one thread (the beam's
+// 1300: a second thread makes it slower), a larger one on OpenMP's default; a count given is
+// kept at any size.
+TEST(SpecimenSolver, AutomaticThreadsRunASmallModelOnOneThread) {
+  auto threads = [](const std::vector<std::string>& sets) {
+    const Scene sc = load_scene(source("oscillating_plate.json"), sets);
+    const Particles p = pipeline::seed(sc, std::nullopt).particles;
+    return std::make_pair(Solver(sc, p).threads(), p.size());
+  };
+  const int before = omp_get_max_threads();
+  omp_set_num_threads(2);
+  const auto [small, n_small] = threads({});
+  EXPECT_LT(n_small, Solver::kSerialBelow);
+  EXPECT_EQ(small, 1);
+  EXPECT_EQ(threads({"solver.threads=2"}).first, 2);
+  const auto [large, n_large] = threads({"discretisation.spacing=0.0008"});
+  EXPECT_GE(n_large, Solver::kSerialBelow);
+  EXPECT_EQ(large, 2);
+  omp_set_num_threads(before);
 }
 
 // The total-Lagrangian option: the same bits for 1 and 2 threads, and the scenes it refuses.

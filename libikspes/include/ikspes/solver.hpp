@@ -158,6 +158,10 @@ class Solver {
   double reference_speed() const;  // v_ref = |sigma_in-situ| / (rho0 c_p)
   double p_wave_speed() const;
   int threads() const;  // of its parallel regions (solver.threads, or OpenMP's default)
+  // With solver.threads 0, a model of fewer particles runs on one thread: on this project's
+  // 2-core machine a second thread makes the 1300-particle beam 1.25x slower, and starts to pay
+  // between 2 100 and 4 400 particles (docs/PERFORMANCE.md).
+  static constexpr std::size_t kSerialBelow = 3000;
   // What the far-field layers do (domain.far_boundary): "fixed", or "infinite (exterior field
   // fitted to N particles ...)", or with "auto" the reason the model could not hold the fit.
   const std::string& far_boundary() const;

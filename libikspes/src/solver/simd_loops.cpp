@@ -88,6 +88,51 @@ HWY_INLINE V gather(D d, const std::vector<double>& field, const Block& b) {
   return gather(d, field.data(), b);
 }
 
+// The four fields of the neighbours' packed records (rec: 4 doubles per particle), one vector
+// each: with four lanes, one load per neighbour and a 4 x 4 transpose; otherwise four gathers.
+struct Four {
+  V a, b, c, d;
+};
+HWY_INLINE Four gather4(D d, const std::vector<double>& records, const Block& b) {
+  const double* rec = records.data();
+#if IKSPES_SCALAR_LOADS
+  const V r0 = hn::LoadU(d, rec + 4 * std::size_t{b.j[0]});
+  const V r1 = hn::LoadU(d, rec + 4 * std::size_t{b.j[1]});
+  const V r2 = hn::LoadU(d, rec + 4 * std::size_t{b.j[2]});
+  const V r3 = hn::LoadU(d, rec + 4 * std::size_t{b.j[3]});
+  const V t0 = hn::InterleaveLower(d, r0, r1), t1 = hn::InterleaveUpper(d, r0, r1);  // a0 a1 c0 c1
+  const V t2 = hn::InterleaveLower(d, r2, r3), t3 = hn::InterleaveUpper(d, r2, r3);
+  return {hn::ConcatLowerLower(d, t2, t0), hn::ConcatLowerLower(d, t3, t1),
+          hn::ConcatUpperUpper(d, t2, t0), hn::ConcatUpperUpper(d, t3, t1)};
+#else
+  const auto i4 = hn::ShiftLeft<2>(b.index);
+  return {hn::GatherIndex(d, rec, i4), hn::GatherIndex(d, rec + 1, i4),
+          hn::GatherIndex(d, rec + 2, i4), hn::GatherIndex(d, rec + 3, i4)};
+#endif
+}
+
+// Packs (x, y, vx, vy) and (send, V, m, rho) of every particle, and with `stress` the stress
+// cache (srxx, sryy, srxy, sryx; sryx = srxy without the kernel correction).
+template <bool Corr>
+void pack(Solver::State& s, bool stress) {
+  const std::size_t np = s.p.size();
+  s.simd_kin.resize(4 * np), s.simd_aux.resize(4 * np);
+  if (stress) s.simd_frc.resize(4 * np);
+  const auto n = static_cast<std::ptrdiff_t>(np);
+#pragma omp parallel for schedule(static) num_threads(s.threads)
+  for (std::ptrdiff_t q = 0; q < n; ++q) {
+    const auto i = static_cast<std::size_t>(q);
+    double* k = &s.simd_kin[4 * i];
+    k[0] = s.x[i], k[1] = s.y[i], k[2] = s.vx[i], k[3] = s.vy[i];
+    double* a = &s.simd_aux[4 * i];
+    a[0] = s.send[i], a[1] = s.vol[i], a[2] = s.m[i], a[3] = s.rho[i];
+    if (stress) {
+      double* f = &s.simd_frc[4 * i];
+      f[0] = s.srxx[i], f[1] = s.sryy[i], f[2] = s.srxy[i], f[3] = Corr ? s.sryx[i] : s.srxy[i];
+    }
+  }
+}
+
 // n entries of a per-pair array from p, zero beyond.
 HWY_INLINE V load_pairs(D d, const double* p, std::size_t n) {
   if (n == hn::Lanes(d)) return hn::LoadU(d, p);
@@ -134,6 +179,7 @@ void rates_loop(Solver::State& s) {
   const KernelEval<K> kern(s.h);
   const KernelCorrection& corr = std::get<KernelCorrection>(s.models);
   start_rates(s);
+  pack<Corr>(s, false);
   const auto& list = s.nbr.list();
   const D d;
   const std::size_t lanes = hn::Lanes(d);
@@ -151,17 +197,19 @@ void rates_loop(Solver::State& s) {
     for (std::uint32_t k = list.offsets[i]; k < end; k += static_cast<std::uint32_t>(lanes)) {
       const std::size_t valid = std::min<std::size_t>(lanes, end - k);
       const Block j(d, &list.indices[k], valid, i);
-      const V dx = hn::Sub(xi, gather(d, s.x, j)), dy = hn::Sub(yi, gather(d, s.y, j));
+      const Four kin = gather4(d, s.simd_kin, j);  // x, y, vx, vy
+      const Four aux = gather4(d, s.simd_aux, j);  // send, V, m, rho
+      const V dx = hn::Sub(xi, kin.a), dy = hn::Sub(yi, kin.b);
       const V r2 = hn::Add(hn::Mul(dx, dx), hn::Mul(dy, dy));
-      const V w = hn::Mul(ri, gather(d, s.send, j));
+      const V w = hn::Mul(ri, aux.a);
       auto pair = hn::And(hn::Lt(r2, support2), hn::Ne(w, zero));
       if (valid < lanes) pair = hn::And(pair, hn::FirstN(d, valid));
       const V f = hn::IfThenElseZero(pair, grad_factor(d, kern, hn::Sqrt(r2)));
       store_pairs(d, f, &s.gf[k], valid);  // the pair cache; 0 for every pair skipped
       links += hn::CountTrue(d, pair);
       const V gx = hn::Mul(f, dx), gy = hn::Mul(f, dy);
-      const V vijx = hn::Sub(vxi, gather(d, s.vx, j)), vijy = hn::Sub(vyi, gather(d, s.vy, j));
-      const V vol = hn::Mul(w, gather(d, s.vol, j));
+      const V vijx = hn::Sub(vxi, kin.c), vijy = hn::Sub(vyi, kin.d);
+      const V vol = hn::Mul(w, aux.b);
       const V vx = hn::Mul(vol, vijx), vy = hn::Mul(vol, vijy);
       lxx = hn::Sub(lxx, hn::Mul(vx, gx));
       lxy = hn::Sub(lxy, hn::Mul(vx, gy));
@@ -173,7 +221,7 @@ void rates_loop(Solver::State& s) {
         mxy = hn::Sub(mxy, hn::Mul(vgx, dy));
         myy = hn::Sub(myy, hn::Mul(hn::Mul(vol, gy), dy));
       } else {
-        const V mw = hn::Mul(gather(d, s.m, j), w);
+        const V mw = hn::Mul(aux.c, w);
         drho = hn::Add(drho, hn::Mul(mw, hn::Add(hn::Mul(vijx, gx), hn::Mul(vijy, gy))));
       }
     }
@@ -188,6 +236,7 @@ void rates_loop(Solver::State& s) {
 // artificial stress: the pairs of the pair cache (gf != 0) whose mark is still not 0.
 template <typename K, bool Visc, bool Corr>
 void forces_loop(Solver::State& s) {
+  pack<Corr>(s, true);  // fracture and the stress update changed marks, densities, stresses
   const auto& list = s.nbr.list();
   const D d;
   const std::size_t lanes = hn::Lanes(d);
@@ -200,7 +249,7 @@ void forces_loop(Solver::State& s) {
     const V xi = hn::Set(d, s.x[i]), yi = hn::Set(d, s.y[i]), ri = hn::Set(d, s.recv[i]);
     const V vxi = hn::Set(d, s.vx[i]), vyi = hn::Set(d, s.vy[i]), rhoi = hn::Set(d, s.rho[i]);
     const V sxxi = hn::Set(d, s.srxx[i]), syyi = hn::Set(d, s.sryy[i]);
-    const V sxyi = hn::Set(d, s.srxy[i]), syxi = hn::Set(d, Corr ? s.sryx[i] : 0.0);
+    const V sxyi = hn::Set(d, s.srxy[i]), syxi = hn::Set(d, Corr ? s.sryx[i] : s.srxy[i]);
     const V zero = hn::Zero(d);
     V ax = zero, ay = zero;
     const std::uint32_t end = list.offsets[i + 1];
@@ -210,28 +259,30 @@ void forces_loop(Solver::State& s) {
       const auto cached = hn::Ne(g0, zero);
       if (hn::AllFalse(d, cached)) continue;
       const Block j(d, &list.indices[k], valid, i);
-      const V w = hn::Mul(ri, gather(d, s.send, j));  // fracture may have broken pairs since
+      const Four kin = gather4(d, s.simd_kin, j);  // x, y, vx, vy
+      const Four aux = gather4(d, s.simd_aux, j);  // send, V, m, rho
+      const Four frc = gather4(d, s.simd_frc, j);  // srxx, sryy, srxy, sryx
+      const V w = hn::Mul(ri, aux.a);              // fracture may have broken pairs since
       const V g = hn::IfThenElseZero(hn::And(cached, hn::Ne(w, zero)), g0);
-      const V dx = hn::Sub(xi, gather(d, s.x, j)), dy = hn::Sub(yi, gather(d, s.y, j));
+      const V dx = hn::Sub(xi, kin.a), dy = hn::Sub(yi, kin.b);
       const V gx = hn::Mul(g, dx), gy = hn::Mul(g, dy);
-      V txx = hn::Add(sxxi, gather(d, s.srxx, j)), tyy = hn::Add(syyi, gather(d, s.sryy, j));
-      const V txy = hn::Add(sxyi, gather(d, s.srxy, j));
-      const V tyx = Corr ? hn::Add(syxi, gather(d, s.sryx, j)) : txy;
+      V txx = hn::Add(sxxi, frc.a), tyy = hn::Add(syyi, frc.b);
+      const V txy = hn::Add(sxyi, frc.c), tyx = hn::Add(syxi, frc.d);
       if constexpr (Visc) {  // Monaghan viscosity (eq. 8) on the approaching pairs, as -Pi I
-        const V vijx = hn::Sub(vxi, gather(d, s.vx, j)), vijy = hn::Sub(vyi, gather(d, s.vy, j));
+        const V vijx = hn::Sub(vxi, kin.c), vijy = hn::Sub(vyi, kin.d);
         const V vdotx = hn::Add(hn::Mul(vijx, dx), hn::Mul(vijy, dy));
         const auto approaching = hn::Lt(vdotx, zero);
         if (!hn::AllFalse(d, approaching)) {
           const V r2 = hn::Add(hn::Mul(dx, dx), hn::Mul(dy, dy));
           const V mu = hn::Div(hn::Mul(h, vdotx), hn::Add(r2, eps));
           const V num = hn::Add(hn::Mul(alpha_cp, mu), hn::Mul(hn::Mul(beta, mu), mu));
-          const V pi = hn::Div(num, hn::Mul(half, hn::Add(rhoi, gather(d, s.rho, j))));
+          const V pi = hn::Div(num, hn::Mul(half, hn::Add(rhoi, aux.d)));
           const V pij = hn::IfThenElseZero(approaching, pi);
           txx = hn::Sub(txx, pij);
           tyy = hn::Sub(tyy, pij);
         }
       }
-      const V mw = hn::Mul(gather(d, s.m, j), w);
+      const V mw = hn::Mul(aux.c, w);
       ax = hn::Add(ax, hn::Mul(mw, hn::Add(hn::Mul(txx, gx), hn::Mul(txy, gy))));
       ay = hn::Add(ay, hn::Mul(mw, hn::Add(hn::Mul(tyx, gx), hn::Mul(tyy, gy))));
     }

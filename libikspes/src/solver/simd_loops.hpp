@@ -7,6 +7,8 @@
 // pairs count (tests/solver/test_simd.cpp, docs/PERFORMANCE.md).
 #pragma once
 
+#include <string>
+
 #include "state.hpp"
 
 namespace ikspes::detail {
@@ -24,5 +26,17 @@ struct SimdPhases {
 SimdPhases simd_updated_lagrangian(KernelKind kernel, bool viscosity, bool correction);
 // The total-Lagrangian loops (the pair terms of the initial configuration, cached).
 SimdPhases simd_total_lagrangian();
+
+// Takes the vectorised loops, unless the processor has no vector unit Highway supports (its
+// one-lane fallback is slower than the scalar loops: 4.1 against 5.1 x 10^6 particle-steps/s):
+// then the scalar loops stay. Sets s.simd to what runs.
+inline void use_simd(Solver::State& s, const SimdPhases& v) {
+  if (v.lanes < 2) {
+    s.simd = "scalar (no vector unit for Highway: " + std::string(v.target) + ")";
+    return;
+  }
+  s.rates = v.rates, s.forces = v.forces;
+  s.simd = std::string(v.target) + " (" + std::to_string(v.lanes) + " doubles)";
+}
 
 }  // namespace ikspes::detail

@@ -31,7 +31,11 @@ void set_constants(Solver::State& s) {
   const Scene& scene = s.scene;
   const auto& mat = scene.material;
   const auto& sol = scene.solver;
-  s.threads = sol.threads > 0 ? sol.threads : omp_get_max_threads();
+  // solver.threads 0: OpenMP's default, but one thread for a model too small to pay for a
+  // second (kSerialBelow, measured: docs/PERFORMANCE.md).
+  s.threads = sol.threads > 0                     ? sol.threads
+              : s.p.size() < Solver::kSerialBelow ? 1
+                                                  : omp_get_max_threads();
   s.K = mat.bulk_modulus();
   s.G = mat.shear_modulus();
   s.rho0 = mat.density;

@@ -64,6 +64,11 @@ struct Solver::State : SolverPersistent {
   // pair the rates loop used (0: outside the support or a broken pair), reused by the forces.
   std::vector<double> gf;
   std::vector<double> vol;  // m / rho of each particle at the start of the step
+  // The vectorised loops (simd_loops.cpp): each particle's fields the pair loops read of their
+  // neighbours, packed 4 doubles per particle so that a neighbour's come in one load: (x, y,
+  // vx, vy), (send, V, m, rho), and the stress cache (srxx, sryy, srxy, sryx). Packed before
+  // each loop; empty with the scalar loops.
+  std::vector<double> simd_kin, simd_aux, simd_frc;
   std::vector<std::uint8_t> held, failed_now;
   // The damage model (damage.cpp): each particle's failure indices of the step (tensile, shear;
   // float: they are averaged, not integrated), the energy of each cell this step, and the cells

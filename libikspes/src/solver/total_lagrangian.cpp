@@ -171,9 +171,7 @@ void select_total_lagrangian(Solver::State& s) {
   if (s.scene.solver.simd == SimdMode::Scalar) {
     s.simd = "scalar (solver.simd)";
   } else {  // the vectorised pair loops (simd_loops.hpp)
-    const SimdPhases v = simd_total_lagrangian();
-    s.rates = v.rates, s.forces = v.forces;
-    s.simd = std::string(v.target) + " (" + std::to_string(v.lanes) + " doubles)";
+    use_simd(s, simd_total_lagrangian());
   }
   s.cache_stress = &no_stress_cache;
   // The one kernel dispatch of the total-Lagrangian step (its loops read the cached pair terms).

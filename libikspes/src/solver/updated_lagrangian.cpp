@@ -294,10 +294,8 @@ void select_updated_lagrangian(Solver::State& s) {
     s.simd = energy ? "scalar (the energy equation's pair work has no vectorised loop)"
                     : "scalar (the artificial stress has no vectorised loop)";
   } else {
-    const SimdPhases v =
-        simd_updated_lagrangian(s.scene.discretisation.kernel, visc, sol.kernel_correction);
-    s.rates = v.rates, s.forces = v.forces;
-    s.simd = std::string(v.target) + " (" + std::to_string(v.lanes) + " doubles)";
+    use_simd(s,
+             simd_updated_lagrangian(s.scene.discretisation.kernel, visc, sol.kernel_correction));
   }
   with_equation_of_state(s.scene, [&]<typename Eos>(std::type_identity<Eos>) {
     with_joint(s.scene, [&]<typename Joint>(std::type_identity<Joint>) {
