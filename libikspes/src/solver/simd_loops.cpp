@@ -290,8 +290,28 @@ void forces_loop(Solver::State& s) {
   }
 }
 
+// Total Lagrangian: packs (ux, uy, send, 0) of every particle, and with `stress` the stress
+// cache P L0 / rho0^2 (srxx, sryy, srxy, sryx) that tl_rates wrote.
+void pack_tl(Solver::State& s, bool stress) {
+  const std::size_t np = s.p.size();
+  s.simd_kin.resize(4 * np);
+  if (stress) s.simd_frc.resize(4 * np);
+  const auto n = static_cast<std::ptrdiff_t>(np);
+#pragma omp parallel for schedule(static) num_threads(s.threads)
+  for (std::ptrdiff_t q = 0; q < n; ++q) {
+    const auto i = static_cast<std::size_t>(q);
+    double* k = &s.simd_kin[4 * i];
+    k[0] = s.ux[i], k[1] = s.uy[i], k[2] = s.send[i], k[3] = 0.0;
+    if (stress) {
+      double* f = &s.simd_frc[4 * i];
+      f[0] = s.srxx[i], f[1] = s.sryy[i], f[2] = s.srxy[i], f[3] = s.sryx[i];
+    }
+  }
+}
+
 // The total-Lagrangian rates (total_lagrangian.cpp tl_rates): H_i from the cached V0_j L0_i g_ij.
 void tl_rates(Solver::State& s) {
+  pack_tl(s, false);
   const auto& list = s.nbr0.list();
   const D d;
   const std::size_t lanes = hn::Lanes(d);
@@ -307,14 +327,15 @@ void tl_rates(Solver::State& s) {
     for (std::uint32_t k = list.offsets[i]; k < end; k += static_cast<std::uint32_t>(lanes)) {
       const std::size_t valid = std::min<std::size_t>(lanes, end - k);
       const Block j(d, &list.indices[k], valid, i);
-      const V w = hn::Mul(ri, gather(d, s.send, j));
+      const Four u = gather4(d, s.simd_kin, j);  // ux, uy, send
+      const V w = hn::Mul(ri, u.c);
       auto pair = hn::Ne(w, zero);
       if (valid < lanes) pair = hn::And(pair, hn::FirstN(d, valid));
       links += hn::CountTrue(d, pair);
       const V wm = hn::IfThenElseZero(pair, w);
       const V cx = hn::Mul(wm, load_pairs(d, &s.tl_vcx[k], valid));
       const V cy = hn::Mul(wm, load_pairs(d, &s.tl_vcy[k], valid));
-      const V uijx = hn::Sub(uxi, gather(d, s.ux, j)), uijy = hn::Sub(uyi, gather(d, s.uy, j));
+      const V uijx = hn::Sub(uxi, u.a), uijy = hn::Sub(uyi, u.b);
       hxx = hn::Sub(hxx, hn::Mul(uijx, cx));
       hxy = hn::Sub(hxy, hn::Mul(uijx, cy));
       hyx = hn::Sub(hyx, hn::Mul(uijy, cx));
@@ -327,6 +348,7 @@ void tl_rates(Solver::State& s) {
 
 // The total-Lagrangian forces (total_lagrangian.cpp tl_forces), from the cached m_j g_ij.
 void tl_forces(Solver::State& s) {
+  pack_tl(s, true);
   const auto& list = s.nbr0.list();
   const D d;
   const std::size_t lanes = hn::Lanes(d);
@@ -342,14 +364,16 @@ void tl_forces(Solver::State& s) {
     for (std::uint32_t k = list.offsets[i]; k < end; k += static_cast<std::uint32_t>(lanes)) {
       const std::size_t valid = std::min<std::size_t>(lanes, end - k);
       const Block j(d, &list.indices[k], valid, i);
-      V w = hn::Mul(ri, gather(d, s.send, j));
+      const Four u = gather4(d, s.simd_kin, j);    // send in u.c
+      const Four frc = gather4(d, s.simd_frc, j);  // srxx, sryy, srxy, sryx
+      V w = hn::Mul(ri, u.c);
       if (valid < lanes) w = hn::IfThenElseZero(hn::FirstN(d, valid), w);
       const V gx = hn::Mul(w, load_pairs(d, &s.tl_mgx[k], valid));
       const V gy = hn::Mul(w, load_pairs(d, &s.tl_mgy[k], valid));
-      ax = hn::Add(ax, hn::Add(hn::Mul(hn::Add(sxxi, gather(d, s.srxx, j)), gx),
-                               hn::Mul(hn::Add(sxyi, gather(d, s.srxy, j)), gy)));
-      ay = hn::Add(ay, hn::Add(hn::Mul(hn::Add(syxi, gather(d, s.sryx, j)), gx),
-                               hn::Mul(hn::Add(syyi, gather(d, s.sryy, j)), gy)));
+      ax = hn::Add(ax,
+                   hn::Add(hn::Mul(hn::Add(sxxi, frc.a), gx), hn::Mul(hn::Add(sxyi, frc.c), gy)));
+      ay = hn::Add(ay,
+                   hn::Add(hn::Mul(hn::Add(syxi, frc.d), gx), hn::Mul(hn::Add(syyi, frc.b), gy)));
     }
     s.ax[i] = sum(d, ax);
     s.ay[i] = sum(d, ay);
