@@ -1,5 +1,7 @@
 #include "boundary_conditions.hpp"
 
+#include "block_sum.hpp"
+
 #include "ikspes/error.hpp"
 #include "ikspes/particles.hpp"
 
@@ -65,16 +67,14 @@ std::vector<RegionReading> BoundaryConditions::read(
 double strain_energy(std::span<const double> m, std::span<const double> rho,
                      std::span<const double> sxx, std::span<const double> syy,
                      std::span<const double> szz, std::span<const double> sxy, double K, double G,
-                     std::span<const std::uint8_t> include) {
-  double w = 0.0;
-  for (std::size_t i = 0; i < m.size(); ++i) {  // serial: the same sum for any thread count
-    if (!include[i]) continue;
+                     std::span<const std::uint8_t> include, int threads) {
+  return block_sum(m.size(), threads, [&](std::size_t i) {  // the same sum for any thread count
+    if (!include[i]) return 0.0;
     const double p = -(sxx[i] + syy[i] + szz[i]) / 3.0;
     const double a = sxx[i] + p, b = syy[i] + p, c = szz[i] + p;
     const double ss = a * a + b * b + c * c + 2.0 * sxy[i] * sxy[i];
-    w += m[i] / rho[i] * (p * p / (2.0 * K) + ss / (4.0 * G));
-  }
-  return w;
+    return m[i] / rho[i] * (p * p / (2.0 * K) + ss / (4.0 * G));
+  });
 }
 
 }  // namespace ikspes::detail

@@ -49,6 +49,6 @@ class BoundaryConditions {
 double strain_energy(std::span<const double> m, std::span<const double> rho,
                      std::span<const double> sxx, std::span<const double> syy,
                      std::span<const double> szz, std::span<const double> sxy, double K, double G,
-                     std::span<const std::uint8_t> include);
+                     std::span<const std::uint8_t> include, int threads);
 
 }  // namespace ikspes::detail

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "../block_sum.hpp"
 #include "ikspes/kernel.hpp"
 #include "models.hpp"
 
@@ -169,10 +170,10 @@ HistoryRow Solver::history_row(const std::string& stage) const {
   const State& s = *s_;
   HistoryRow r;
   r.step = s.step, r.time = s.time, r.dt = s.dt, r.stage = stage;
-  double ke = 0.0;  // serial: the same sum for any thread count
-  for (std::size_t i = 0; i < s.p.size(); ++i)
-    ke += 0.5 * s.m[i] * (s.vx[i] * s.vx[i] + s.vy[i] * s.vy[i]);
-  r.kinetic_energy = ke;
+  // Sums in fixed blocks (block_sum.hpp): parallel, and the same for any thread count.
+  r.kinetic_energy = detail::block_sum(s.p.size(), s.threads, [&](std::size_t i) {
+    return 0.5 * s.m[i] * (s.vx[i] * s.vx[i] + s.vy[i] * s.vy[i]);
+  });
   r.fracture_energy = s.fracture_energy;
   r.max_speed = s.max_speed_now();
   r.tensile = s.tensile, r.shear = s.shear;
@@ -186,17 +187,15 @@ HistoryRow Solver::history_row(const std::string& stage) const {
   std::vector<std::uint8_t> moving(s.p.size());
   for (std::size_t i = 0; i < s.p.size(); ++i) moving[i] = !s.held[i] && s.xi[i] != 0.0;
   if (s.tl) {  // Saint Venant-Kirchhoff: V0 (lambda/2 tr(E)^2 + G E:E), the energy F derives from
-    double w = 0.0;  // serial: the same sum for any thread count
-    for (std::size_t i = 0; i < s.p.size(); ++i) {
-      if (!moving[i]) continue;
+    r.strain_energy = detail::block_sum(s.p.size(), s.threads, [&](std::size_t i) {
+      if (!moving[i]) return 0.0;
       const double tr = s.gxx[i] + s.gyy[i];
       const double ee = s.gxx[i] * s.gxx[i] + s.gyy[i] * s.gyy[i] + 2.0 * s.gxy[i] * s.gxy[i];
-      w += s.m[i] / s.rho0 * (0.5 * s.lame * tr * tr + s.G * ee);
-    }
-    r.strain_energy = w;
+      return s.m[i] / s.rho0 * (0.5 * s.lame * tr * tr + s.G * ee);
+    });
   } else {
     r.strain_energy =
-        detail::strain_energy(s.m, s.rho, s.sxx, s.syy, s.szz, s.sxy, s.K, s.G, moving);
+        detail::strain_energy(s.m, s.rho, s.sxx, s.syy, s.szz, s.sxy, s.K, s.G, moving, s.threads);
   }
   if (!s.bc.empty()) r.regions = s.bc.read(s.m, s.ax, s.ay, s.ux, s.uy, s.xi);
   return r;
