@@ -6,9 +6,13 @@
 // 4 with AVX2, 2 with SSE4): the neighbours' fields gathered by index, the scalar loops' tests
 // (inside the support, the pair's mark, an approaching pair for the viscosity) as lane masks, and
 // each sum accumulated per lane and added across the lanes at the end of the particle. The
-// last, partial block reads its indices and pair-cache entries from a padded copy, so no load
-// reads past a particle's range or the list, and writes only its own entries of the pair cache.
-// Every loop still writes only its own particle: deterministic for any thread count.
+// neighbours' fields come from records of 4 doubles per particle packed before each loop (one
+// load per neighbour, then a transpose). The last, partial block reads its indices and per-pair
+// entries from a padded copy, so no load reads past a particle's range or the list. There is no
+// pair cache: the forces loop recomputes each pair's gradient factor (the positions have not
+// moved since the rates loop), which costs less than storing and reading 8 bytes a pair and
+// saves their memory. Every loop still writes only its own particle: deterministic for any
+// thread count.
 
 #include <algorithm>
 #include <cmath>
@@ -34,15 +38,18 @@ namespace ikspes::detail::HWY_NAMESPACE {
 namespace {
 
 namespace hn = hwy::HWY_NAMESPACE;
-#undef IKSPES_SCALAR_LOADS  // defined once per target
+#undef IKSPES_RECORD_LOADS  // defined once per target
 #if HWY_TARGET == HWY_AVX2 || HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL
-// Four lanes, and the neighbours' fields loaded one by one into the vector: on this project's
-// AMD Zen 5 the hardware gathers (vgatherqpd) are slower than the scalar loads they replace, and
-// 8-lane gathers slower than 4-lane ones (docs/PERFORMANCE.md). AVX-512 still gives its masks.
-#define IKSPES_SCALAR_LOADS 1
+// Four lanes (AVX-512 still gives its masks), the neighbours' packed records loaded one by one
+// and transposed: on this project's AMD Zen 5 the hardware gathers (vgatherqpd) are slower than
+// the loads they replace, 8-lane ones more so (docs/PERFORMANCE.md).
+#define IKSPES_RECORD_LOADS 4
 using D = hn::CappedTag<double, 4>;
+#elif HWY_TARGET == HWY_SSE4
+#define IKSPES_RECORD_LOADS 2  // two lanes: a record is two 128-bit loads
+using D = hn::ScalableTag<double>;
 #else
-#define IKSPES_SCALAR_LOADS 0
+#define IKSPES_RECORD_LOADS 0  // the portable fallback: Highway's gathers
 using D = hn::ScalableTag<double>;
 #endif
 using V = hn::Vec<D>;
@@ -55,7 +62,7 @@ constexpr std::size_t kMaxLanes = HWY_MAX_BYTES / sizeof(double);
 struct Block {
   alignas(HWY_MAX_BYTES) std::uint32_t buf[kMaxLanes];
   const std::uint32_t* j;
-#if !IKSPES_SCALAR_LOADS
+#if !IKSPES_RECORD_LOADS
   hn::Vec<DI> index;  // for GatherIndex; indices are below 2^31
 #endif
   Block(D d, const std::uint32_t* p, std::size_t n, Index pad) : j(p) {
@@ -63,39 +70,21 @@ struct Block {
       for (std::size_t l = 0; l < hn::Lanes(d) && l < kMaxLanes; ++l) buf[l] = l < n ? p[l] : pad;
       j = buf;
     }
-#if !IKSPES_SCALAR_LOADS
+#if !IKSPES_RECORD_LOADS
     index = hn::PromoteTo(DI(), hn::LoadU(D32(), reinterpret_cast<const std::int32_t*>(j)));
 #endif
   }
 };
 
-HWY_INLINE V gather(D d, const double* field, const Block& b) {
-#if IKSPES_SCALAR_LOADS
-  (void)d;
-  const std::uint32_t* j = b.j;
-  return V{_mm256_set_pd(field[j[3]], field[j[2]], field[j[1]], field[j[0]])};
-#else
-  return hn::GatherIndex(d, field, b.index);
-#endif
-}
-HWY_INLINE V gather(D d, std::span<const double> field, const Block& b) {
-  return gather(d, field.data(), b);
-}
-HWY_INLINE V gather(D d, std::span<double> field, const Block& b) {
-  return gather(d, field.data(), b);
-}
-HWY_INLINE V gather(D d, const std::vector<double>& field, const Block& b) {
-  return gather(d, field.data(), b);
-}
-
 // The four fields of the neighbours' packed records (rec: 4 doubles per particle), one vector
-// each: with four lanes, one load per neighbour and a 4 x 4 transpose; otherwise four gathers.
+// each: with four lanes, one 256-bit load per neighbour and a 4 x 4 transpose; with two, two
+// 128-bit loads per neighbour and an interleave; otherwise four gathers.
 struct Four {
   V a, b, c, d;
 };
 HWY_INLINE Four gather4(D d, const std::vector<double>& records, const Block& b) {
   const double* rec = records.data();
-#if IKSPES_SCALAR_LOADS
+#if IKSPES_RECORD_LOADS == 4
   const V r0 = hn::LoadU(d, rec + 4 * std::size_t{b.j[0]});
   const V r1 = hn::LoadU(d, rec + 4 * std::size_t{b.j[1]});
   const V r2 = hn::LoadU(d, rec + 4 * std::size_t{b.j[2]});
@@ -104,6 +93,13 @@ HWY_INLINE Four gather4(D d, const std::vector<double>& records, const Block& b)
   const V t2 = hn::InterleaveLower(d, r2, r3), t3 = hn::InterleaveUpper(d, r2, r3);
   return {hn::ConcatLowerLower(d, t2, t0), hn::ConcatLowerLower(d, t3, t1),
           hn::ConcatUpperUpper(d, t2, t0), hn::ConcatUpperUpper(d, t3, t1)};
+#elif IKSPES_RECORD_LOADS == 2
+  const double* p0 = rec + 4 * std::size_t{b.j[0]};
+  const double* p1 = rec + 4 * std::size_t{b.j[1]};
+  const V a0 = hn::LoadU(d, p0), a1 = hn::LoadU(d, p1);          // a, b of each
+  const V c0 = hn::LoadU(d, p0 + 2), c1 = hn::LoadU(d, p1 + 2);  // c, d of each
+  return {hn::InterleaveLower(d, a0, a1), hn::InterleaveUpper(d, a0, a1),
+          hn::InterleaveLower(d, c0, c1), hn::InterleaveUpper(d, c0, c1)};
 #else
   const auto i4 = hn::ShiftLeft<2>(b.index);
   return {hn::GatherIndex(d, rec, i4), hn::GatherIndex(d, rec + 1, i4),
@@ -141,14 +137,6 @@ HWY_INLINE V load_pairs(D d, const double* p, std::size_t n) {
   return hn::Load(d, buf);
 }
 
-// The first n lanes of v to p (the entries after them belong to the next particle).
-HWY_INLINE void store_pairs(D d, V v, double* p, std::size_t n) {
-  if (n == hn::Lanes(d)) return hn::StoreU(v, d, p);
-  alignas(HWY_MAX_BYTES) double buf[kMaxLanes] = {};
-  hn::Store(v, d, buf);
-  for (std::size_t l = 0; l < n && l < kMaxLanes; ++l) p[l] = buf[l];
-}
-
 HWY_INLINE double sum(D d, V v) {
   return hn::GetLane(hn::SumOfLanes(d, v));
 }
@@ -178,7 +166,7 @@ template <typename K, bool Corr>
 void rates_loop(Solver::State& s) {
   const KernelEval<K> kern(s.h);
   const KernelCorrection& corr = std::get<KernelCorrection>(s.models);
-  start_rates(s);
+  volumes(s);  // no pair cache: the forces loop recomputes the gradient factor (cheaper here)
   pack<Corr>(s, false);
   const auto& list = s.nbr.list();
   const D d;
@@ -205,7 +193,6 @@ void rates_loop(Solver::State& s) {
       auto pair = hn::And(hn::Lt(r2, support2), hn::Ne(w, zero));
       if (valid < lanes) pair = hn::And(pair, hn::FirstN(d, valid));
       const V f = hn::IfThenElseZero(pair, grad_factor(d, kern, hn::Sqrt(r2)));
-      store_pairs(d, f, &s.gf[k], valid);  // the pair cache; 0 for every pair skipped
       links += hn::CountTrue(d, pair);
       const V gx = hn::Mul(f, dx), gy = hn::Mul(f, dy);
       const V vijx = hn::Sub(vxi, kin.c), vijy = hn::Sub(vyi, kin.d);
@@ -237,6 +224,7 @@ void rates_loop(Solver::State& s) {
 template <typename K, bool Visc, bool Corr>
 void forces_loop(Solver::State& s) {
   pack<Corr>(s, true);  // fracture and the stress update changed marks, densities, stresses
+  const KernelEval<K> kern(s.h);
   const auto& list = s.nbr.list();
   const D d;
   const std::size_t lanes = hn::Lanes(d);
@@ -250,21 +238,24 @@ void forces_loop(Solver::State& s) {
     const V vxi = hn::Set(d, s.vx[i]), vyi = hn::Set(d, s.vy[i]), rhoi = hn::Set(d, s.rho[i]);
     const V sxxi = hn::Set(d, s.srxx[i]), syyi = hn::Set(d, s.sryy[i]);
     const V sxyi = hn::Set(d, s.srxy[i]), syxi = hn::Set(d, Corr ? s.sryx[i] : s.srxy[i]);
-    const V zero = hn::Zero(d);
+    const V zero = hn::Zero(d), support2 = hn::Set(d, kern.support2);
     V ax = zero, ay = zero;
     const std::uint32_t end = list.offsets[i + 1];
     for (std::uint32_t k = list.offsets[i]; k < end; k += static_cast<std::uint32_t>(lanes)) {
       const std::size_t valid = std::min<std::size_t>(lanes, end - k);
-      const V g0 = load_pairs(d, &s.gf[k], valid);  // 0 in the padded lanes
-      const auto cached = hn::Ne(g0, zero);
-      if (hn::AllFalse(d, cached)) continue;
       const Block j(d, &list.indices[k], valid, i);
       const Four kin = gather4(d, s.simd_kin, j);  // x, y, vx, vy
       const Four aux = gather4(d, s.simd_aux, j);  // send, V, m, rho
-      const Four frc = gather4(d, s.simd_frc, j);  // srxx, sryy, srxy, sryx
-      const V w = hn::Mul(ri, aux.a);              // fracture may have broken pairs since
-      const V g = hn::IfThenElseZero(hn::And(cached, hn::Ne(w, zero)), g0);
       const V dx = hn::Sub(xi, kin.a), dy = hn::Sub(yi, kin.b);
+      const V r2 = hn::Add(hn::Mul(dx, dx), hn::Mul(dy, dy));
+      // The rates loop's pairs (positions have not moved) whose mark is still not 0: fracture
+      // may have broken pairs since.
+      const V w = hn::Mul(ri, aux.a);
+      auto pair = hn::And(hn::Lt(r2, support2), hn::Ne(w, zero));
+      if (valid < lanes) pair = hn::And(pair, hn::FirstN(d, valid));
+      if (hn::AllFalse(d, pair)) continue;
+      const Four frc = gather4(d, s.simd_frc, j);  // srxx, sryy, srxy, sryx
+      const V g = hn::IfThenElseZero(pair, grad_factor(d, kern, hn::Sqrt(r2)));
       const V gx = hn::Mul(g, dx), gy = hn::Mul(g, dy);
       V txx = hn::Add(sxxi, frc.a), tyy = hn::Add(syyi, frc.b);
       const V txy = hn::Add(sxyi, frc.c), tyx = hn::Add(syxi, frc.d);
@@ -273,7 +264,6 @@ void forces_loop(Solver::State& s) {
         const V vdotx = hn::Add(hn::Mul(vijx, dx), hn::Mul(vijy, dy));
         const auto approaching = hn::Lt(vdotx, zero);
         if (!hn::AllFalse(d, approaching)) {
-          const V r2 = hn::Add(hn::Mul(dx, dx), hn::Mul(dy, dy));
           const V mu = hn::Div(hn::Mul(h, vdotx), hn::Add(r2, eps));
           const V num = hn::Add(hn::Mul(alpha_cp, mu), hn::Mul(hn::Mul(beta, mu), mu));
           const V pi = hn::Div(num, hn::Mul(half, hn::Add(rhoi, aux.d)));

@@ -50,7 +50,10 @@ class RunWriter {
   void history(const HistoryRow& row);
   // Waits until every queued frame is written; rethrows the writer thread's first error.
   void flush();
-  static constexpr std::size_t kQueuedFrames = 2;
+  // One frame waits while one is written: each is a copy of the particles (about 270 bytes per
+  // particle with the derived fields), and frames come every few hundred steps, so a second
+  // waiting frame bought no time (docs/PERFORMANCE.md).
+  static constexpr std::size_t kQueuedFrames = 1;
 
   struct Frame {
     std::filesystem::path file;  // relative to the run folder
