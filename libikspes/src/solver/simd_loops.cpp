@@ -107,28 +107,6 @@ HWY_INLINE Four gather4(D d, const std::vector<double>& records, const Block& b)
 #endif
 }
 
-// Packs (x, y, vx, vy) and (send, V, m, rho) of every particle, and with `stress` the stress
-// cache (srxx, sryy, srxy, sryx; sryx = srxy without the kernel correction).
-template <bool Corr>
-void pack(Solver::State& s, bool stress) {
-  const std::size_t np = s.p.size();
-  s.simd_kin.resize(4 * np), s.simd_aux.resize(4 * np);
-  if (stress) s.simd_frc.resize(4 * np);
-  const auto n = static_cast<std::ptrdiff_t>(np);
-#pragma omp parallel for schedule(static) num_threads(s.threads)
-  for (std::ptrdiff_t q = 0; q < n; ++q) {
-    const auto i = static_cast<std::size_t>(q);
-    double* k = &s.simd_kin[4 * i];
-    k[0] = s.x[i], k[1] = s.y[i], k[2] = s.vx[i], k[3] = s.vy[i];
-    double* a = &s.simd_aux[4 * i];
-    a[0] = s.send[i], a[1] = s.vol[i], a[2] = s.m[i], a[3] = s.rho[i];
-    if (stress) {
-      double* f = &s.simd_frc[4 * i];
-      f[0] = s.srxx[i], f[1] = s.sryy[i], f[2] = s.srxy[i], f[3] = Corr ? s.sryx[i] : s.srxy[i];
-    }
-  }
-}
-
 // n entries of a per-pair array from p, zero beyond.
 HWY_INLINE V load_pairs(D d, const double* p, std::size_t n) {
   if (n == hn::Lanes(d)) return hn::LoadU(d, p);
@@ -163,17 +141,13 @@ HWY_INLINE V grad_factor(D d, const KernelEval<K>& kern, V r) {
 
 // The rates loop (updated_lagrangian.cpp rates_loop) without the energy equation.
 template <typename K, bool Corr>
-void rates_loop(Solver::State& s) {
+void rates_range(Solver::State& s, std::size_t first, std::size_t last) {
   const KernelEval<K> kern(s.h);
   const KernelCorrection& corr = std::get<KernelCorrection>(s.models);
-  volumes(s);  // no pair cache: the forces loop recomputes the gradient factor (cheaper here)
-  pack<Corr>(s, false);
   const auto& list = s.nbr.list();
   const D d;
   const std::size_t lanes = hn::Lanes(d);
-  const auto n = static_cast<std::ptrdiff_t>(s.active.size());
-#pragma omp parallel for schedule(static) num_threads(s.threads)
-  for (std::ptrdiff_t a = 0; a < n; ++a) {
+  for (std::size_t a = first; a < last; ++a) {
     const Index i = s.active[a];
     const V xi = hn::Set(d, s.x[i]), yi = hn::Set(d, s.y[i]), ri = hn::Set(d, s.recv[i]);
     const V vxi = hn::Set(d, s.vx[i]), vyi = hn::Set(d, s.vy[i]);
@@ -222,17 +196,14 @@ void rates_loop(Solver::State& s) {
 // The forces loop (updated_lagrangian.cpp forces_loop) without the energy equation and the
 // artificial stress: the pairs of the pair cache (gf != 0) whose mark is still not 0.
 template <typename K, bool Visc, bool Corr>
-void forces_loop(Solver::State& s) {
-  pack<Corr>(s, true);  // fracture and the stress update changed marks, densities, stresses
+void forces_range(Solver::State& s, std::size_t first, std::size_t last) {
   const KernelEval<K> kern(s.h);
   const auto& list = s.nbr.list();
   const D d;
   const std::size_t lanes = hn::Lanes(d);
   const V h = hn::Set(d, s.h), eps = hn::Set(d, 0.01 * s.h * s.h);
   const V alpha_cp = hn::Set(d, -s.alpha * s.cp), beta = hn::Set(d, s.beta), half = hn::Set(d, 0.5);
-  const auto n = static_cast<std::ptrdiff_t>(s.active.size());
-#pragma omp parallel for schedule(static) num_threads(s.threads)
-  for (std::ptrdiff_t a = 0; a < n; ++a) {
+  for (std::size_t a = first; a < last; ++a) {
     const Index i = s.active[a];
     const V xi = hn::Set(d, s.x[i]), yi = hn::Set(d, s.y[i]), ri = hn::Set(d, s.recv[i]);
     const V vxi = hn::Set(d, s.vx[i]), vyi = hn::Set(d, s.vy[i]), rhoi = hn::Set(d, s.rho[i]);
@@ -280,34 +251,12 @@ void forces_loop(Solver::State& s) {
   }
 }
 
-// Total Lagrangian: packs (ux, uy, send, 0) of every particle, and with `stress` the stress
-// cache P L0 / rho0^2 (srxx, sryy, srxy, sryx) that tl_rates wrote.
-void pack_tl(Solver::State& s, bool stress) {
-  const std::size_t np = s.p.size();
-  s.simd_kin.resize(4 * np);
-  if (stress) s.simd_frc.resize(4 * np);
-  const auto n = static_cast<std::ptrdiff_t>(np);
-#pragma omp parallel for schedule(static) num_threads(s.threads)
-  for (std::ptrdiff_t q = 0; q < n; ++q) {
-    const auto i = static_cast<std::size_t>(q);
-    double* k = &s.simd_kin[4 * i];
-    k[0] = s.ux[i], k[1] = s.uy[i], k[2] = s.send[i], k[3] = 0.0;
-    if (stress) {
-      double* f = &s.simd_frc[4 * i];
-      f[0] = s.srxx[i], f[1] = s.sryy[i], f[2] = s.srxy[i], f[3] = s.sryx[i];
-    }
-  }
-}
-
 // The total-Lagrangian rates (total_lagrangian.cpp tl_rates): H_i from the cached V0_j L0_i g_ij.
-void tl_rates(Solver::State& s) {
-  pack_tl(s, false);
+void tl_rates_range(Solver::State& s, std::size_t first, std::size_t last) {
   const auto& list = s.nbr0.list();
   const D d;
   const std::size_t lanes = hn::Lanes(d);
-  const auto n = static_cast<std::ptrdiff_t>(s.active.size());
-#pragma omp parallel for schedule(static) num_threads(s.threads)
-  for (std::ptrdiff_t a = 0; a < n; ++a) {
+  for (std::size_t a = first; a < last; ++a) {
     const Index i = s.active[a];
     const V uxi = hn::Set(d, s.ux[i]), uyi = hn::Set(d, s.uy[i]), ri = hn::Set(d, s.recv[i]);
     const V zero = hn::Zero(d);
@@ -337,14 +286,11 @@ void tl_rates(Solver::State& s) {
 }
 
 // The total-Lagrangian forces (total_lagrangian.cpp tl_forces), from the cached m_j g_ij.
-void tl_forces(Solver::State& s) {
-  pack_tl(s, true);
+void tl_forces_range(Solver::State& s, std::size_t first, std::size_t last) {
   const auto& list = s.nbr0.list();
   const D d;
   const std::size_t lanes = hn::Lanes(d);
-  const auto n = static_cast<std::ptrdiff_t>(s.active.size());
-#pragma omp parallel for schedule(static) num_threads(s.threads)
-  for (std::ptrdiff_t a = 0; a < n; ++a) {
+  for (std::size_t a = first; a < last; ++a) {
     const Index i = s.active[a];
     const V ri = hn::Set(d, s.recv[i]), zero = hn::Zero(d);
     const V sxxi = hn::Set(d, s.srxx[i]), sxyi = hn::Set(d, s.srxy[i]);
@@ -373,12 +319,12 @@ void tl_forces(Solver::State& s) {
 }  // namespace
 
 SimdPhases select_updated(KernelKind kernel, bool viscosity, bool correction) {
-  SimdPhases p{nullptr, nullptr, hwy::TargetName(HWY_TARGET), hn::Lanes(D())};
+  SimdPhases p{nullptr, nullptr, hwy::TargetName(HWY_TARGET), hn::Lanes(D()), nullptr, nullptr};
   with_kernel(kernel, [&]<typename K>(K) {
     dispatch_flags(
         [&]<bool Visc, bool Corr>() {
-          p.rates = &rates_loop<K, Corr>;
-          p.forces = &forces_loop<K, Visc, Corr>;
+          p.rates = &rates_range<K, Corr>;
+          p.forces = &forces_range<K, Visc, Corr>;
         },
         viscosity, correction);
   });
@@ -386,7 +332,8 @@ SimdPhases select_updated(KernelKind kernel, bool viscosity, bool correction) {
 }
 
 SimdPhases select_total() {
-  return {&tl_rates, &tl_forces, hwy::TargetName(HWY_TARGET), hn::Lanes(D())};
+  return {&tl_rates_range, &tl_forces_range, hwy::TargetName(HWY_TARGET),
+          hn::Lanes(D()),  nullptr,          nullptr};
 }
 
 }  // namespace ikspes::detail::HWY_NAMESPACE
@@ -395,15 +342,96 @@ HWY_AFTER_NAMESPACE();
 #if HWY_ONCE
 namespace ikspes::detail {
 
+namespace {
+
+// Packs (x, y, vx, vy) and (send, V, m, rho) of every particle, and with `stress` the stress
+// cache (srxx, sryy, srxy, sryx; sryx = srxy without the kernel correction). Plain code,
+// outside the per-target region, as the OpenMP loops below (clang 14 does not give the
+// outlined body of a parallel loop its function's target attributes).
+void pack(Solver::State& s, bool stress, bool corr) {
+  const std::size_t np = s.p.size();
+  s.simd_kin.resize(4 * np), s.simd_aux.resize(4 * np);
+  if (stress) s.simd_frc.resize(4 * np);
+  const auto n = static_cast<std::ptrdiff_t>(np);
+#pragma omp parallel for schedule(static) num_threads(s.threads)
+  for (std::ptrdiff_t q = 0; q < n; ++q) {
+    const auto i = static_cast<std::size_t>(q);
+    double* k = &s.simd_kin[4 * i];
+    k[0] = s.x[i], k[1] = s.y[i], k[2] = s.vx[i], k[3] = s.vy[i];
+    double* a = &s.simd_aux[4 * i];
+    a[0] = s.send[i], a[1] = s.vol[i], a[2] = s.m[i], a[3] = s.rho[i];
+    if (stress) {
+      double* f = &s.simd_frc[4 * i];
+      f[0] = s.srxx[i], f[1] = s.sryy[i], f[2] = s.srxy[i], f[3] = corr ? s.sryx[i] : s.srxy[i];
+    }
+  }
+}
+
+// Total Lagrangian: packs (ux, uy, send, 0) of every particle, and with `stress` the stress
+// cache P L0 / rho0^2 (srxx, sryy, srxy, sryx) that tl_rates wrote.
+void pack_tl(Solver::State& s, bool stress) {
+  const std::size_t np = s.p.size();
+  s.simd_kin.resize(4 * np);
+  if (stress) s.simd_frc.resize(4 * np);
+  const auto n = static_cast<std::ptrdiff_t>(np);
+#pragma omp parallel for schedule(static) num_threads(s.threads)
+  for (std::ptrdiff_t q = 0; q < n; ++q) {
+    const auto i = static_cast<std::size_t>(q);
+    double* k = &s.simd_kin[4 * i];
+    k[0] = s.ux[i], k[1] = s.uy[i], k[2] = s.send[i], k[3] = 0.0;
+    if (stress) {
+      double* f = &s.simd_frc[4 * i];
+      f[0] = s.srxx[i], f[1] = s.sryy[i], f[2] = s.srxy[i], f[3] = s.sryx[i];
+    }
+  }
+}
+
+// The particles of `active` in fixed chunks over the threads; each chunk is one call of the
+// instruction set's range function. Every particle is written by one call only.
+void in_chunks(Solver::State& s, SimdRange range) {
+  constexpr std::size_t kChunk = 256;
+  const std::size_t n = s.active.size();
+  const auto chunks = static_cast<std::ptrdiff_t>((n + kChunk - 1) / kChunk);
+#pragma omp parallel for schedule(static) num_threads(s.threads)
+  for (std::ptrdiff_t c = 0; c < chunks; ++c) {
+    const std::size_t first = std::size_t(c) * kChunk;
+    range(s, first, std::min(n, first + kChunk));
+  }
+}
+
+void ul_rates(Solver::State& s) {
+  volumes(s);  // no pair cache: the forces loop recomputes the gradient factor (cheaper here)
+  pack(s, false, s.scene.solver.kernel_correction);
+  in_chunks(s, s.simd_rates);
+}
+void ul_forces(Solver::State& s) {
+  pack(s, true, s.scene.solver.kernel_correction);  // fracture, the stress update changed them
+  in_chunks(s, s.simd_forces);
+}
+void tl_rates(Solver::State& s) {
+  pack_tl(s, false);
+  in_chunks(s, s.simd_rates);
+}
+void tl_forces(Solver::State& s) {
+  pack_tl(s, true);
+  in_chunks(s, s.simd_forces);
+}
+
+}  // namespace
+
 HWY_EXPORT(select_updated);
 HWY_EXPORT(select_total);
 
 SimdPhases simd_updated_lagrangian(KernelKind kernel, bool viscosity, bool correction) {
-  return HWY_DYNAMIC_DISPATCH(select_updated)(kernel, viscosity, correction);
+  SimdPhases p = HWY_DYNAMIC_DISPATCH(select_updated)(kernel, viscosity, correction);
+  p.rates_phase = &ul_rates, p.forces_phase = &ul_forces;
+  return p;
 }
 
 SimdPhases simd_total_lagrangian() {
-  return HWY_DYNAMIC_DISPATCH(select_total)();
+  SimdPhases p = HWY_DYNAMIC_DISPATCH(select_total)();
+  p.rates_phase = &tl_rates, p.forces_phase = &tl_forces;
+  return p;
 }
 
 }  // namespace ikspes::detail

@@ -13,11 +13,15 @@
 
 namespace ikspes::detail {
 
+using SimdRange = Solver::State::Range;
+
 struct SimdPhases {
-  Solver::State::Phase rates = nullptr;
-  Solver::State::Phase forces = nullptr;
+  SimdRange rates = nullptr;  // the instruction set's loops over a range of active particles
+  SimdRange forces = nullptr;
   const char* target = "";  // Highway's name of the instruction set, e.g. "AVX3" (AVX-512)
   std::size_t lanes = 1;    // doubles per vector
+  // The phases that pack the records and run the ranges over the threads.
+  Solver::State::Phase rates_phase = nullptr, forces_phase = nullptr;
 };
 
 // The updated-Lagrangian loops for a kernel, with or without the viscosity and the kernel
@@ -35,7 +39,8 @@ inline void use_simd(Solver::State& s, const SimdPhases& v) {
     s.simd = "scalar (no vector unit for Highway: " + std::string(v.target) + ")";
     return;
   }
-  s.rates = v.rates, s.forces = v.forces;
+  s.simd_rates = v.rates, s.simd_forces = v.forces;
+  s.rates = v.rates_phase, s.forces = v.forces_phase;
   s.simd = std::string(v.target) + " (" + std::to_string(v.lanes) + " doubles)";
 }
 

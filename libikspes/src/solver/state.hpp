@@ -69,6 +69,10 @@ struct Solver::State : SolverPersistent {
   // vx, vy), (send, V, m, rho), and the stress cache (srxx, sryy, srxy, sryx). Packed before
   // each loop; empty with the scalar loops.
   std::vector<double> simd_kin, simd_aux, simd_frc;
+  // The vectorised loops of the instruction set chosen: each runs the particles active[first,
+  // last) (simd_loops.cpp calls them chunk by chunk from its OpenMP loops).
+  using Range = void (*)(State&, std::size_t first, std::size_t last);
+  Range simd_rates = nullptr, simd_forces = nullptr;
   std::vector<std::uint8_t> held, failed_now;
   // The damage model (damage.cpp): each particle's failure indices of the step (tensile, shear;
   // float: they are averaged, not integrated), the energy of each cell this step, and the cells
