@@ -11,9 +11,6 @@
 #include <string>
 #include <vector>
 
-#include "ikspes/geometry/fissures.hpp"
-#include "ikspes/geometry/outline.hpp"
-#include "ikspes/geometry/seed.hpp"
 #include "ikspes/solver.hpp"
 #include "pipeline.hpp"
 
@@ -22,12 +19,16 @@ using namespace ikspes;
 namespace {
 
 Particles seed(const Scene& sc) {
-  GeometrySet g;
-  g.tunnels = geometry::build_outlines(sc);
-  g.fissures = geometry::build_fissures(sc);
-  return geometry::seed_particles(sc, g);
+  return pipeline::seed(sc, std::nullopt).particles;
 }
 
+// A fissured 30 m model around a 5 m tunnel, Dx = 0.5 m, a weak rock (ucs 25 MPa) that the
+// damage model breaks, with these stages.
+std::vector<std::string> fissured_scene(const std::string& stages) {
+  return {"domain.size=[30,30]", "discretisation.spacing=0.5", "tunnels.0.diameter=5",
+          "fissures.count=6",    "fissures.length_mean=6",     "material.ucs=25e6",
+          "stages=" + stages};
+}
 // The instruction sets the vectorised loops are compiled for that this processor runs, best
 // first; the last is the portable fallback (HWY_STATIC_TARGET of a baseline x86-64 build).
 std::vector<std::int64_t> targets() {
@@ -83,14 +84,9 @@ std::vector<Compared> compare(const Particles& a, const Particles& b) {
 // value, on every instruction set.
 TEST(SimdLoops, OneStepMatchesTheScalarLoopsToRoundOffOnEveryInstructionSet) {
   ASSERT_FALSE(targets().empty());
-  const std::vector<std::string> base = {
-      "domain.size=[30,30]",
-      "discretisation.spacing=0.5",
-      "tunnels.0.diameter=5",
-      "fissures.count=6",
-      "fissures.length_mean=6",
-      "material.ucs=25e6",
-      R"(stages=[{"kind":"balance","name":"b","steps":20},{"kind":"excavate","name":"e"},{"kind":"run","name":"r","steps":30}])"};
+  const std::vector<std::string> base =
+      fissured_scene(R"([{"kind":"balance","name":"b","steps":20},{"kind":"excavate","name":"e"},)"
+                     R"({"kind":"run","name":"r","steps":30}])");
   Particles start;
   {
     const Scene sc = default_scene(base);
@@ -150,15 +146,9 @@ TEST(SimdLoops, OneStepMatchesTheScalarLoopsToRoundOffOnEveryInstructionSet) {
 // runs are compared by the bench, not here (docs/PERFORMANCE.md). The vectorised loops stay
 // deterministic with them: the same bits for one and two threads.
 TEST(SimdLoops, AnElasticRunMatchesTheScalarLoopsAndAFracturingOneIsDeterministic) {
-  const std::vector<std::string> base = {
-      "domain.size=[30,30]",
-      "discretisation.spacing=0.5",
-      "tunnels.0.diameter=5",
-      "fissures.count=6",
-      "fissures.length_mean=6",
-      "material.ucs=25e6",
-      R"(stages=[{"kind":"balance","name":"b","steps":100},{"kind":"excavate","name":"e"},)"
-      R"({"kind":"run","name":"r","steps":250,"damping":{"kind":"viscous"}}])"};
+  const std::vector<std::string> base =
+      fissured_scene(R"([{"kind":"balance","name":"b","steps":100},{"kind":"excavate","name":"e"},)"
+                     R"({"kind":"run","name":"r","steps":250,"damping":{"kind":"viscous"}}])");
   const Particles start = seed(default_scene(base));
   auto run = [&](const char* simd, int threads, bool fracture) {
     std::vector<std::string> sets = base;

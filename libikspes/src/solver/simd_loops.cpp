@@ -139,6 +139,26 @@ HWY_INLINE V grad_factor(D d, const KernelEval<K>& kern, V r) {
   return hn::Mul(hn::Set(d, kern.norm_grad), f);
 }
 
+// One block of a particle's pairs as both updated-Lagrangian loops see them: the neighbours'
+// (x, y, vx, vy) and (send, V, m, rho), x_ij, r^2, the mark w = recv_i send_j, and the pairs
+// that count: inside the support, w not 0, a valid lane. The forces loop finds the rates loop's
+// pairs again (the positions have not moved), without those fracture broke in between.
+struct PairBlock {
+  Four kin, aux;
+  V dx, dy, r2, w;
+  hn::Mask<D> pair;
+};
+HWY_INLINE PairBlock pair_block(D d, const Solver::State& s, const Block& j, std::size_t valid,
+                                V xi, V yi, V ri, V support2) {
+  PairBlock b{gather4(d, s.simd_kin, j), gather4(d, s.simd_aux, j), {}, {}, {}, {}, {}};
+  b.dx = hn::Sub(xi, b.kin.a), b.dy = hn::Sub(yi, b.kin.b);
+  b.r2 = hn::Add(hn::Mul(b.dx, b.dx), hn::Mul(b.dy, b.dy));
+  b.w = hn::Mul(ri, b.aux.a);
+  b.pair = hn::And(hn::Lt(b.r2, support2), hn::Ne(b.w, hn::Zero(d)));
+  if (valid < hn::Lanes(d)) b.pair = hn::And(b.pair, hn::FirstN(d, valid));
+  return b;
+}
+
 // The rates loop (updated_lagrangian.cpp rates_loop) without the energy equation.
 template <typename K, bool Corr>
 void rates_range(Solver::State& s, std::size_t first, std::size_t last) {
@@ -158,16 +178,13 @@ void rates_range(Solver::State& s, std::size_t first, std::size_t last) {
     const std::uint32_t end = list.offsets[i + 1];
     for (std::uint32_t k = list.offsets[i]; k < end; k += static_cast<std::uint32_t>(lanes)) {
       const std::size_t valid = std::min<std::size_t>(lanes, end - k);
-      const Block j(d, &list.indices[k], valid, i);
-      const Four kin = gather4(d, s.simd_kin, j);  // x, y, vx, vy
-      const Four aux = gather4(d, s.simd_aux, j);  // send, V, m, rho
-      const V dx = hn::Sub(xi, kin.a), dy = hn::Sub(yi, kin.b);
-      const V r2 = hn::Add(hn::Mul(dx, dx), hn::Mul(dy, dy));
-      const V w = hn::Mul(ri, aux.a);
-      auto pair = hn::And(hn::Lt(r2, support2), hn::Ne(w, zero));
-      if (valid < lanes) pair = hn::And(pair, hn::FirstN(d, valid));
-      const V f = hn::IfThenElseZero(pair, grad_factor(d, kern, hn::Sqrt(r2)));
-      links += hn::CountTrue(d, pair);
+      const PairBlock b =
+          pair_block(d, s, Block(d, &list.indices[k], valid, i), valid, xi, yi, ri, support2);
+      const V dx = b.dx, dy = b.dy, w = b.w;
+      const Four& kin = b.kin;
+      const Four& aux = b.aux;
+      const V f = hn::IfThenElseZero(b.pair, grad_factor(d, kern, hn::Sqrt(b.r2)));
+      links += hn::CountTrue(d, b.pair);
       const V gx = hn::Mul(f, dx), gy = hn::Mul(f, dy);
       const V vijx = hn::Sub(vxi, kin.c), vijy = hn::Sub(vyi, kin.d);
       const V vol = hn::Mul(w, aux.b);
@@ -215,18 +232,13 @@ void forces_range(Solver::State& s, std::size_t first, std::size_t last) {
     for (std::uint32_t k = list.offsets[i]; k < end; k += static_cast<std::uint32_t>(lanes)) {
       const std::size_t valid = std::min<std::size_t>(lanes, end - k);
       const Block j(d, &list.indices[k], valid, i);
-      const Four kin = gather4(d, s.simd_kin, j);  // x, y, vx, vy
-      const Four aux = gather4(d, s.simd_aux, j);  // send, V, m, rho
-      const V dx = hn::Sub(xi, kin.a), dy = hn::Sub(yi, kin.b);
-      const V r2 = hn::Add(hn::Mul(dx, dx), hn::Mul(dy, dy));
-      // The rates loop's pairs (positions have not moved) whose mark is still not 0: fracture
-      // may have broken pairs since.
-      const V w = hn::Mul(ri, aux.a);
-      auto pair = hn::And(hn::Lt(r2, support2), hn::Ne(w, zero));
-      if (valid < lanes) pair = hn::And(pair, hn::FirstN(d, valid));
-      if (hn::AllFalse(d, pair)) continue;
+      const PairBlock b = pair_block(d, s, j, valid, xi, yi, ri, support2);
+      if (hn::AllFalse(d, b.pair)) continue;
+      const V dx = b.dx, dy = b.dy, r2 = b.r2, w = b.w;
+      const Four& kin = b.kin;
+      const Four& aux = b.aux;
       const Four frc = gather4(d, s.simd_frc, j);  // srxx, sryy, srxy, sryx
-      const V g = hn::IfThenElseZero(pair, grad_factor(d, kern, hn::Sqrt(r2)));
+      const V g = hn::IfThenElseZero(b.pair, grad_factor(d, kern, hn::Sqrt(r2)));
       const V gx = hn::Mul(g, dx), gy = hn::Mul(g, dy);
       V txx = hn::Add(sxxi, frc.a), tyy = hn::Add(syyi, frc.b);
       const V txy = hn::Add(sxyi, frc.c), tyx = hn::Add(syxi, frc.d);
