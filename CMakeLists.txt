@@ -44,6 +44,9 @@ target_compile_options(ikspes_flags INTERFACE -Wall -Wextra -Wpedantic -Wshadow 
 target_compile_options(ikspes_flags INTERFACE -fno-math-errno)
 if(IKSPES_NATIVE)
   target_compile_options(ikspes_flags INTERFACE -march=native)
+  # On a processor with AVX-512's "DL" extensions that is Highway's baseline, which it compiles
+  # only when asked (every file that includes Highway: the vectorised loops, their tests, the bench).
+  target_compile_definitions(ikspes_flags INTERFACE HWY_WANT_AVX3_DL=1)
 endif()
 if(IKSPES_WERROR)
   target_compile_options(ikspes_flags INTERFACE -Werror)

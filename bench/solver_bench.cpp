@@ -150,7 +150,7 @@ int main(int argc, char** argv) {
     variants = {{"scalar pair loops", {"solver.simd=scalar"}}};
     for (const std::int64_t t : {std::int64_t{HWY_AVX3}, std::int64_t{HWY_AVX2},
                                  std::int64_t{HWY_SSE4}, std::int64_t{HWY_STATIC_TARGET}})
-      if (hwy::SupportedTargets() & t)
+      if (hwy::SupportedTargets() & t & HWY_TARGETS)
         variants.push_back({std::string("vectorised, ") + hwy::TargetName(t), {}, t});
   }
   if (features) {

@@ -35,7 +35,7 @@ std::vector<std::int64_t> targets() {
   std::vector<std::int64_t> out;
   for (const std::int64_t t : {std::int64_t{HWY_AVX3}, std::int64_t{HWY_AVX2},
                                std::int64_t{HWY_SSE4}, std::int64_t{HWY_STATIC_TARGET}})
-    if (hwy::SupportedTargets() & t) out.push_back(t);
+    if (hwy::SupportedTargets() & t & HWY_TARGETS) out.push_back(t);  // compiled (IKSPES_NATIVE)
   return out;
 }
 
