@@ -47,6 +47,7 @@ struct Stats {
   double min, median, max;
   double cpu_median;   // particle-steps per CPU second (all threads), median
   StepProfile phases;  // of the last run, warm-up step excluded
+  std::string loops;   // Solver::simd(): the pair loops that ran
 };
 
 StepProfile minus(const StepProfile& a, const StepProfile& b) {
@@ -58,8 +59,10 @@ StepProfile minus(const StepProfile& a, const StepProfile& b) {
 Stats measure(const Scene& sc, const Particles& start, int steps, int repeat) {
   std::vector<double> rates, cpu_rates;
   StepProfile phases;
+  std::string loops;
   for (int r = 0; r < repeat; ++r) {
     Solver s(sc, start);
+    loops = s.simd();
     s.step();  // warm-up: first-touch page faults, neighbour storage
     const StepProfile before = s.profile();
     const auto t0 = std::chrono::steady_clock::now();
@@ -72,8 +75,9 @@ Stats measure(const Scene& sc, const Particles& start, int steps, int repeat) {
   }
   std::sort(rates.begin(), rates.end());
   std::sort(cpu_rates.begin(), cpu_rates.end());
-  return {rates.front(), rates[rates.size() / 2], rates.back(), cpu_rates[cpu_rates.size() / 2],
-          phases};
+  return {rates.front(), rates[rates.size() / 2],
+          rates.back(),  cpu_rates[cpu_rates.size() / 2],
+          phases,        loops};
 }
 
 void print_phases(const StepProfile& p) {
@@ -188,14 +192,13 @@ int main(int argc, char** argv) {
       base_start = &base;
     }
     hwy::SetSupportedTargetsForTest(v.target);  // 0: all the processor supports
-    const std::string loops = Solver(sc, *base_start).simd();
     const Stats st = measure(sc, *base_start, steps, repeat);
     hwy::SetSupportedTargetsForTest(0);
     std::printf(
         "  %-36s %zu particles  %.3g / %.3g / %.3g particle-steps/s (min/median/max), "
         "%.3g per CPU second; pair loops %s\n",
         v.name.c_str(), base_start->size(), st.min, st.median, st.max, st.cpu_median,
-        loops.c_str());
+        st.loops.c_str());
     print_phases(st.phases);
   }
   rusage ru{};

@@ -165,7 +165,7 @@ class Solver {
   // What the far-field layers do (domain.far_boundary): "fixed", or "infinite (exterior field
   // fitted to N particles ...)", or with "auto" the reason the model could not hold the fit.
   const std::string& far_boundary() const;
-  // The pair loops' instruction set (solver.simd): "AVX3 (8 doubles)" (AVX-512), "AVX2 (4
+  // The pair loops' instruction set (solver.simd): "AVX3 (4 doubles)" (AVX-512), "AVX2 (4
   // doubles)", ... as chosen for this processor, or "scalar (the reason)".
   const std::string& simd() const;
   // Forces dt for the following steps (tests; 0 restores the CFL step).

@@ -52,13 +52,14 @@ inline void for_each_cached_pair(const Solver::State& s, Index i, F&& f) {
   }
 }
 
-// Before the rates loop: the pair cache sized for this step's list (forces_loop reads it) and
-// the volumes V_j = m_j / rho_j, once a step.
+// The volumes V_j = m_j / rho_j, once a step, before the rates loop.
 inline void volumes(Solver::State& s) {
   const auto np = static_cast<std::ptrdiff_t>(s.p.size());
 #pragma omp parallel for schedule(static) num_threads(s.threads)
   for (std::ptrdiff_t i = 0; i < np; ++i) s.vol[i] = s.m[i] / s.rho[i];
 }
+// Before the scalar rates loop: the pair cache sized for this step's list (forces_loop reads
+// it) and the volumes.
 inline void start_rates(Solver::State& s) {
   s.gf.resize(s.nbr.list().pairs());
   volumes(s);

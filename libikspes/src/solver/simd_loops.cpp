@@ -2,12 +2,12 @@
 // HWY_BEFORE_NAMESPACE and HWY_AFTER_NAMESPACE once per instruction set (foreach_target.h
 // includes this file again for each); HWY_DYNAMIC_DISPATCH picks the best the processor supports.
 //
-// A particle's neighbour list is walked in blocks of one vector (N = 8 doubles with AVX-512,
-// 4 with AVX2, 2 with SSE4): the neighbours' fields gathered by index, the scalar loops' tests
-// (inside the support, the pair's mark, an approaching pair for the viscosity) as lane masks, and
-// each sum accumulated per lane and added across the lanes at the end of the particle. The
-// neighbours' fields come from records of 4 doubles per particle packed before each loop (one
-// load per neighbour, then a transpose). The last, partial block reads its indices and per-pair
+// A particle's neighbour list is walked in blocks of one vector (N = 4 doubles with AVX-512 and
+// AVX2, 2 with SSE4): the scalar loops' tests (inside the support, the pair's mark, an
+// approaching pair for the viscosity) as lane masks, and each sum accumulated per lane and added
+// across the lanes at the end of the particle. The neighbours' fields come from records of 4
+// doubles per particle packed before each loop (one load per neighbour, then a transpose; the
+// portable fallback gathers). The last, partial block reads its indices and per-pair
 // entries from a padded copy, so no load reads past a particle's range or the list. There is no
 // pair cache: the forces loop recomputes each pair's gradient factor (the positions have not
 // moved since the rates loop), which costs less than storing and reading 8 bytes a pair and
@@ -167,11 +167,11 @@ void rates_range(Solver::State& s, std::size_t first, std::size_t last) {
   const auto& list = s.nbr.list();
   const D d;
   const std::size_t lanes = hn::Lanes(d);
+  const V support2 = hn::Set(d, kern.support2), zero = hn::Zero(d);
   for (std::size_t a = first; a < last; ++a) {
     const Index i = s.active[a];
     const V xi = hn::Set(d, s.x[i]), yi = hn::Set(d, s.y[i]), ri = hn::Set(d, s.recv[i]);
     const V vxi = hn::Set(d, s.vx[i]), vyi = hn::Set(d, s.vy[i]);
-    const V support2 = hn::Set(d, kern.support2), zero = hn::Zero(d);
     V lxx = zero, lxy = zero, lyx = zero, lyy = zero, drho = zero;
     V mxx = zero, mxy = zero, myy = zero;
     std::size_t links = 0;
@@ -211,7 +211,7 @@ void rates_range(Solver::State& s, std::size_t first, std::size_t last) {
 }
 
 // The forces loop (updated_lagrangian.cpp forces_loop) without the energy equation and the
-// artificial stress: the pairs of the pair cache (gf != 0) whose mark is still not 0.
+// artificial stress: the rates loop's pairs (pair_block) whose mark is still not 0.
 template <typename K, bool Visc, bool Corr>
 void forces_range(Solver::State& s, std::size_t first, std::size_t last) {
   const KernelEval<K> kern(s.h);
@@ -220,13 +220,13 @@ void forces_range(Solver::State& s, std::size_t first, std::size_t last) {
   const std::size_t lanes = hn::Lanes(d);
   const V h = hn::Set(d, s.h), eps = hn::Set(d, 0.01 * s.h * s.h);
   const V alpha_cp = hn::Set(d, -s.alpha * s.cp), beta = hn::Set(d, s.beta), half = hn::Set(d, 0.5);
+  const V zero = hn::Zero(d), support2 = hn::Set(d, kern.support2);
   for (std::size_t a = first; a < last; ++a) {
     const Index i = s.active[a];
     const V xi = hn::Set(d, s.x[i]), yi = hn::Set(d, s.y[i]), ri = hn::Set(d, s.recv[i]);
     const V vxi = hn::Set(d, s.vx[i]), vyi = hn::Set(d, s.vy[i]), rhoi = hn::Set(d, s.rho[i]);
     const V sxxi = hn::Set(d, s.srxx[i]), syyi = hn::Set(d, s.sryy[i]);
     const V sxyi = hn::Set(d, s.srxy[i]), syxi = hn::Set(d, Corr ? s.sryx[i] : s.srxy[i]);
-    const V zero = hn::Zero(d), support2 = hn::Set(d, kern.support2);
     V ax = zero, ay = zero;
     const std::uint32_t end = list.offsets[i + 1];
     for (std::uint32_t k = list.offsets[i]; k < end; k += static_cast<std::uint32_t>(lanes)) {
@@ -356,46 +356,47 @@ namespace ikspes::detail {
 
 namespace {
 
-// Packs (x, y, vx, vy) and (send, V, m, rho) of every particle, and with `stress` the stress
-// cache (srxx, sryy, srxy, sryx; sryx = srxy without the kernel correction). Plain code,
-// outside the per-target region, as the OpenMP loops below (clang 14 does not give the
-// outlined body of a parallel loop its function's target attributes).
-void pack(Solver::State& s, bool stress, bool corr) {
-  const std::size_t np = s.p.size();
-  s.simd_kin.resize(4 * np), s.simd_aux.resize(4 * np);
-  if (stress) s.simd_frc.resize(4 * np);
-  const auto n = static_cast<std::ptrdiff_t>(np);
+// The packing of the neighbours' records, and the OpenMP loops: plain code outside the
+// per-target region (clang 14 does not give the outlined body of a parallel loop its
+// function's target attributes).
+template <typename F>
+void each_particle(Solver::State& s, F&& f) {
+  const auto n = static_cast<std::ptrdiff_t>(s.p.size());
 #pragma omp parallel for schedule(static) num_threads(s.threads)
-  for (std::ptrdiff_t q = 0; q < n; ++q) {
-    const auto i = static_cast<std::size_t>(q);
+  for (std::ptrdiff_t q = 0; q < n; ++q) f(static_cast<std::size_t>(q));
+}
+
+// Updated Lagrangian: (x, y, vx, vy) and (send, V, m, rho) of every particle. Before the forces
+// loop too: the stress update changed rho, the fracture check the marks and (the article's
+// model) a failed particle's velocity.
+void pack(Solver::State& s) {
+  s.simd_kin.resize(4 * s.p.size()), s.simd_aux.resize(4 * s.p.size());
+  each_particle(s, [&](std::size_t i) {
     double* k = &s.simd_kin[4 * i];
     k[0] = s.x[i], k[1] = s.y[i], k[2] = s.vx[i], k[3] = s.vy[i];
     double* a = &s.simd_aux[4 * i];
     a[0] = s.send[i], a[1] = s.vol[i], a[2] = s.m[i], a[3] = s.rho[i];
-    if (stress) {
-      double* f = &s.simd_frc[4 * i];
-      f[0] = s.srxx[i], f[1] = s.sryy[i], f[2] = s.srxy[i], f[3] = corr ? s.sryx[i] : s.srxy[i];
-    }
-  }
+  });
 }
 
-// Total Lagrangian: packs (ux, uy, send, 0) of every particle, and with `stress` the stress
-// cache P L0 / rho0^2 (srxx, sryy, srxy, sryx) that tl_rates wrote.
-void pack_tl(Solver::State& s, bool stress) {
-  const std::size_t np = s.p.size();
-  s.simd_kin.resize(4 * np);
-  if (stress) s.simd_frc.resize(4 * np);
-  const auto n = static_cast<std::ptrdiff_t>(np);
-#pragma omp parallel for schedule(static) num_threads(s.threads)
-  for (std::ptrdiff_t q = 0; q < n; ++q) {
-    const auto i = static_cast<std::size_t>(q);
+// Total Lagrangian: (ux, uy, send, 0) of every particle (nothing changes them before the
+// forces loop).
+void pack_tl(Solver::State& s) {
+  s.simd_kin.resize(4 * s.p.size());
+  each_particle(s, [&](std::size_t i) {
     double* k = &s.simd_kin[4 * i];
     k[0] = s.ux[i], k[1] = s.uy[i], k[2] = s.send[i], k[3] = 0.0;
-    if (stress) {
-      double* f = &s.simd_frc[4 * i];
-      f[0] = s.srxx[i], f[1] = s.sryy[i], f[2] = s.srxy[i], f[3] = s.sryx[i];
-    }
-  }
+  });
+}
+
+// The stress cache (srxx, sryy, srxy, sryx) of every particle; without the kernel correction
+// (updated Lagrangian) sryx is srxy.
+void pack_stress(Solver::State& s, bool yx) {
+  s.simd_frc.resize(4 * s.p.size());
+  each_particle(s, [&](std::size_t i) {
+    double* f = &s.simd_frc[4 * i];
+    f[0] = s.srxx[i], f[1] = s.sryy[i], f[2] = s.srxy[i], f[3] = yx ? s.sryx[i] : s.srxy[i];
+  });
 }
 
 // The particles of `active` in fixed chunks over the threads; each chunk is one call of the
@@ -413,19 +414,20 @@ void in_chunks(Solver::State& s, SimdRange range) {
 
 void ul_rates(Solver::State& s) {
   volumes(s);  // no pair cache: the forces loop recomputes the gradient factor (cheaper here)
-  pack(s, false, s.scene.solver.kernel_correction);
+  pack(s);
   in_chunks(s, s.simd_rates);
 }
 void ul_forces(Solver::State& s) {
-  pack(s, true, s.scene.solver.kernel_correction);  // fracture, the stress update changed them
+  pack(s);
+  pack_stress(s, s.scene.solver.kernel_correction);
   in_chunks(s, s.simd_forces);
 }
 void tl_rates(Solver::State& s) {
-  pack_tl(s, false);
+  pack_tl(s);
   in_chunks(s, s.simd_rates);
 }
 void tl_forces(Solver::State& s) {
-  pack_tl(s, true);
+  pack_stress(s, true);
   in_chunks(s, s.simd_forces);
 }
 
