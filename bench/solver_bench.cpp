@@ -160,6 +160,11 @@ int main(int argc, char** argv) {
   if (features) {
     variants.push_back({"default, scalar pair loops", {"solver.simd=scalar"}});
     variants.push_back({"article fracture model", {"solver.fracture.model=article"}});
+    // The article's fracture check alone: its preset also turns the kernel correction and the
+    // far boundary off (the start is the same excavated base case for every variant).
+    variants.push_back({"article fracture check, default options",
+                        {"solver.fracture.model=article", "solver.kernel_correction=true",
+                         "domain.far_boundary=auto"}});
     variants.push_back({"fracture off", {"solver.fracture.enabled=false"}});
     variants.push_back(
         {"viscosity off",
@@ -195,7 +200,7 @@ int main(int argc, char** argv) {
     const Stats st = measure(sc, *base_start, steps, repeat);
     hwy::SetSupportedTargetsForTest(0);
     std::printf(
-        "  %-36s %zu particles  %.3g / %.3g / %.3g particle-steps/s (min/median/max), "
+        "  %-40s %zu particles  %.3g / %.3g / %.3g particle-steps/s (min/median/max), "
         "%.3g per CPU second; pair loops %s\n",
         v.name.c_str(), base_start->size(), st.min, st.median, st.max, st.cpu_median,
         st.loops.c_str());

@@ -1,7 +1,8 @@
 // The vectorised pair loops (solver.simd, libikspes/src/solver/simd_loops.cpp) against the scalar
-// ones, on every instruction set this processor supports (Highway's dispatch restricted to one
-// at a time): the same pairs, the sums in another order, so the fields agree to round-off. The
-// tolerances are docs/PERFORMANCE.md's "Vectorised pair loops".
+// ones (and the damage model's nonlocal average, vectorised with them), on every instruction set
+// this processor supports (Highway's dispatch restricted to one at a time): the same pairs, the
+// sums in another order, so the fields agree to round-off. The tolerances are docs/PERFORMANCE.md's
+// "Vectorised pair loops".
 #include <gtest/gtest.h>
 #include <hwy/highway.h>
 #include <hwy/targets.h>
@@ -86,7 +87,7 @@ TEST(SimdLoops, OneStepMatchesTheScalarLoopsToRoundOffOnEveryInstructionSet) {
   ASSERT_FALSE(targets().empty());
   const std::vector<std::string> base =
       fissured_scene(R"([{"kind":"balance","name":"b","steps":20},{"kind":"excavate","name":"e"},)"
-                     R"({"kind":"run","name":"r","steps":30}])");
+                     R"({"kind":"run","name":"r","steps":15}])");
   Particles start;
   {
     const Scene sc = default_scene(base);
@@ -116,21 +117,30 @@ TEST(SimdLoops, OneStepMatchesTheScalarLoopsToRoundOffOnEveryInstructionSet) {
             const auto g = s.velocity_gradient(i);
             out.insert(out.end(), g.begin(), g.end());
           }
-          return std::make_pair(out, s.simd());
+          const Particles p = s.particles();
+          const auto d = p.real(Field::Damage, 0);
+          return std::make_tuple(out, std::vector<double>(d.begin(), d.end()), s.simd());
         };
-        const auto [scalar, scalar_name] = one_step("scalar");
+        const auto [scalar, scalar_damage, scalar_name] = one_step("scalar");
+        // The step grows damage (the nonlocal average runs, vectorised with the loops).
+        const auto d0 = start.real(Field::Damage, 0);
+        std::size_t grown = 0;
+        for (std::size_t i = 0; i < d0.size(); ++i) grown += scalar_damage[i] > d0[i];
+        EXPECT_GT(grown, 10u);
         EXPECT_EQ(scalar_name, "scalar (solver.simd)");
         for (const std::int64_t t : targets()) {
           const OnlyTarget only(t);
-          const auto [vec, name] = one_step("auto");
+          const auto [vec, damage, name] = one_step("auto");
           SCOPED_TRACE(std::string(kernel) + " viscosity " + visc + " correction " + corr + " " +
                        name);
           if (name.rfind("scalar (no vector unit", 0) == 0) {  // the 1-lane fallback
             EXPECT_EQ(relative_difference(scalar, vec), 0.0) << "the scalar loops run";
+            EXPECT_EQ(relative_difference(scalar_damage, damage), 0.0);
             continue;
           }
           EXPECT_EQ(name.rfind(hwy::TargetName(t), 0), 0u) << "dispatch did not follow";
           EXPECT_LT(relative_difference(scalar, vec), 1e-12);
+          EXPECT_LT(relative_difference(scalar_damage, damage), 1e-12);
           EXPECT_GT(relative_difference(scalar, vec), 0.0)
               << "identical bits: the vectorised loops did not run";
         }

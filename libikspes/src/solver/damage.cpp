@@ -8,8 +8,9 @@
 //    averages; the stress is degraded to the new damage at once;
 // 3. a particle whose damage reaches kFailedDamage takes the failed state of the mode that
 //    drove it (in index order, like check_fracture).
-// Cost: step 1 is one pass over the particles; step 2 runs only where damage can grow; no
-// structure of its own beyond 9 bytes per cell (a flag, the energy).
+// Cost: step 1 is one pass over the particles; step 2 runs only where damage can grow, packs
+// each cell's block of candidates once (per-thread scratch) and averages its particles
+// together; no structure of its own beyond 9 bytes per cell (a flag, the energy).
 // Determinism: each particle writes only its own entries; its sums run over the cells in a
 // fixed order (cells, then members by index), and the energy is summed per cell, then over the
 // cells in order.
@@ -64,10 +65,40 @@ bool compute_indices(Solver::State& s) {
   return hot != 0;
 }
 
+// The rock's particles of a block of cells, packed in the order the averages visit them (cells
+// row by row, members by index): x, y, V, and the two indices.
+struct Block {
+  std::vector<double> x, y, v, t, s;
+  void clear() {
+    for (auto* a : {&x, &y, &v, &t, &s}) a->clear();
+  }
+  std::size_t size() const { return x.size(); }
+};
+
+// The scalar nonlocal average (State::Average): point by point, candidate by candidate.
+void scalar_average(const Solver::State::AverageBlock& b, const double* xi, const double* yi,
+                    std::size_t m, double l2, double* sw, double* st, double* ss) {
+  for (std::size_t q = 0; q < m; ++q) {
+    double aw = 0.0, at = 0.0, as = 0.0;
+    for (std::size_t j = 0; j < b.n; ++j) {
+      const double dx = b.x[j] - xi[q], dy = b.y[j] - yi[q];
+      const double u = 1.0 - (dx * dx + dy * dy) / l2;
+      if (u <= 0.0) continue;  // outside l
+      const double w = u * u * b.v[j];
+      aw += w;
+      at += w * b.t[j];
+      as += w * b.s[j];
+    }
+    sw[q] = aw, st[q] = at, ss[q] = as;
+  }
+}
+
 // Steps 2-3. The neighbour search's cells are at least radius + skin wide and were filled at
 // the list's build, since which no particle has moved more than skin / 2: the particles within
 // l of a particle now were within l + skin of it then, in the cells within k = ceil((l + skin) /
-// cell size) of its cell.
+// cell size) of its cell. The particles of one cell share that block of cells: it is packed
+// once, and its particles are averaged together (State::Average, vectorised over them with the
+// vectorised loops).
 void grow_damage(Solver::State& s) {
   const CellList& cells = s.nbr.cells();
   const NonlocalDamage& dmg = std::get<NonlocalDamage>(s.models);
@@ -76,55 +107,67 @@ void grow_damage(Solver::State& s) {
   const auto count = static_cast<std::ptrdiff_t>(cells.cells());
   s.dissipated.assign(cells.cells(), 0.0);
   const double G = s.G, K = s.K, l2 = dmg.length * dmg.length;
+  const Solver::State::Average average = s.damage_average ? s.damage_average : &scalar_average;
   std::size_t failures = 0;
-#pragma omp parallel for schedule(dynamic, 16) num_threads(s.threads) reduction(+ : failures)
-  for (std::ptrdiff_t c = 0; c < count; ++c) {
-    const int cx = static_cast<int>(c % nx), cy = static_cast<int>(c / nx);
-    const int x0 = std::max(cx - k, 0), x1 = std::min(cx + k, nx - 1);
-    const int y0 = std::max(cy - k, 0), y1 = std::min(cy + k, ny - 1);
-    bool near_hot = false;
-    for (int y = y0; y <= y1 && !near_hot; ++y)
-      for (int x = x0; x <= x1; ++x) near_hot |= s.damage_hot[std::size_t(y) * nx + x] != 0;
-    if (!near_hot) continue;
-    double cell_energy = 0.0;
-    for (const std::uint32_t i : cells.cell(static_cast<std::size_t>(c))) {
-      if (!s.integrated(i) || !damageable(s.state[i])) continue;
-      double sw = 0.0, st = 0.0, ss = 0.0;
+#pragma omp parallel num_threads(s.threads) reduction(+ : failures)
+  {
+    Block b;
+    std::vector<std::uint32_t> own;
+    std::vector<double> xi, yi, sw, st, ss;
+#pragma omp for schedule(dynamic, 16)
+    for (std::ptrdiff_t c = 0; c < count; ++c) {
+      const int cx = static_cast<int>(c % nx), cy = static_cast<int>(c / nx);
+      const int x0 = std::max(cx - k, 0), x1 = std::min(cx + k, nx - 1);
+      const int y0 = std::max(cy - k, 0), y1 = std::min(cy + k, ny - 1);
+      bool near_hot = false;
+      for (int y = y0; y <= y1 && !near_hot; ++y)
+        for (int x = x0; x <= x1; ++x) near_hot |= s.damage_hot[std::size_t(y) * nx + x] != 0;
+      if (!near_hot) continue;
+      own.clear();
+      for (const std::uint32_t i : cells.cell(static_cast<std::size_t>(c)))
+        if (s.integrated(i) && damageable(s.state[i])) own.push_back(i);
+      if (own.empty()) continue;
+      b.clear();
       for (int y = y0; y <= y1; ++y)
         for (int x = x0; x <= x1; ++x)
           for (const std::uint32_t j : cells.cell(std::size_t(y) * nx + x)) {
-            const double dx = s.x[j] - s.x[i], dy = s.y[j] - s.y[i];
-            const double r2 = dx * dx + dy * dy;
-            if (r2 >= l2 || !in_rock(s.state[j])) continue;
-            const double w = dmg.weight(r2) * s.vol[j];
-            sw += w;
-            st += w * s.index_t[j];
-            ss += w * s.index_s[j];
+            if (!in_rock(s.state[j])) continue;
+            b.x.push_back(s.x[j]), b.y.push_back(s.y[j]), b.v.push_back(s.vol[j]);
+            b.t.push_back(s.index_t[j]), b.s.push_back(s.index_s[j]);
           }
-      const ParticleStrength str{s.ucs[i], s.sigt[i], s.coh[i]};
-      const double dt_ = dmg.tensile_curve(str).damage(st / sw);
-      const double ds_ = dmg.shear_curve(str).damage(ss / sw);
-      const double d_old = s.damage[i];
-      const double d_new = std::max({d_old, dt_, ds_});
-      if (d_new <= d_old) continue;
-      const PlaneStress e = dmg.effective({s.sxx[i], s.syy[i], s.szz[i], s.sxy[i]}, d_old);
-      const PlaneStress a = dmg.actual(e, d_new);
-      // Y dD V: Y the effective elastic energy density of what damage degrades (the deviator
-      // and a tensile pressure), the damage's energy release rate.
-      const double pe = -(e.xx + e.yy + e.zz) / 3.0;
-      const double qv = von_mises(e.xx + pe, e.yy + pe, e.zz + pe, e.xy);
-      const double Y = qv * qv / (6.0 * G) + (pe < 0.0 ? pe * pe / (2.0 * K) : 0.0);
-      cell_energy += Y * (d_new - d_old) * s.vol[i];
-      s.sxx[i] = a.xx, s.syy[i] = a.yy, s.szz[i] = a.zz, s.sxy[i] = a.xy;
-      s.damage[i] = d_new;
-      if (d_new >= kFailedDamage &&
-          s.state[i] == static_cast<std::uint8_t>(ParticleState::Intact)) {
-        s.failed_now[i] =
-            static_cast<std::uint8_t>(dt_ >= ds_ ? FailureMode::Tensile : FailureMode::Shear);
-        failures += 1;
+      const std::size_t m = own.size();
+      xi.resize(m), yi.resize(m), sw.resize(m), st.resize(m), ss.resize(m);
+      for (std::size_t q = 0; q < m; ++q) xi[q] = s.x[own[q]], yi[q] = s.y[own[q]];
+      average({b.x.data(), b.y.data(), b.v.data(), b.t.data(), b.s.data(), b.size()}, xi.data(),
+              yi.data(), m, l2, sw.data(), st.data(), ss.data());
+      double cell_energy = 0.0;
+      for (std::size_t q = 0; q < m; ++q) {
+        const std::uint32_t i = own[q];
+        const ParticleStrength str{s.ucs[i], s.sigt[i], s.coh[i]};
+        const double dt_ = dmg.tensile_curve(str).damage(st[q] / sw[q]);
+        const double ds_ = dmg.shear_curve(str).damage(ss[q] / sw[q]);
+        const double d_old = s.damage[i];
+        const double d_new = std::max({d_old, dt_, ds_});
+        if (d_new <= d_old) continue;
+        const PlaneStress e = dmg.effective({s.sxx[i], s.syy[i], s.szz[i], s.sxy[i]}, d_old);
+        const PlaneStress a = dmg.actual(e, d_new);
+        // Y dD V: Y the effective elastic energy density of what damage degrades (the deviator
+        // and a tensile pressure), the damage's energy release rate.
+        const double pe = -(e.xx + e.yy + e.zz) / 3.0;
+        const double qv = von_mises(e.xx + pe, e.yy + pe, e.zz + pe, e.xy);
+        const double Y = qv * qv / (6.0 * G) + (pe < 0.0 ? pe * pe / (2.0 * K) : 0.0);
+        cell_energy += Y * (d_new - d_old) * s.vol[i];
+        s.sxx[i] = a.xx, s.syy[i] = a.yy, s.szz[i] = a.zz, s.sxy[i] = a.xy;
+        s.damage[i] = d_new;
+        if (d_new >= kFailedDamage &&
+            s.state[i] == static_cast<std::uint8_t>(ParticleState::Intact)) {
+          s.failed_now[i] =
+              static_cast<std::uint8_t>(dt_ >= ds_ ? FailureMode::Tensile : FailureMode::Shear);
+          failures += 1;
+        }
       }
+      s.dissipated[static_cast<std::size_t>(c)] = cell_energy;
     }
-    s.dissipated[static_cast<std::size_t>(c)] = cell_energy;
   }
   for (const double e : s.dissipated) s.fracture_energy += e;
   if (failures == 0) return;

@@ -328,10 +328,43 @@ void tl_forces_range(Solver::State& s, std::size_t first, std::size_t last) {
   }
 }
 
+// The damage model's nonlocal average (State::Average): the points in groups of a full vector
+// (8 lanes with AVX-512: a cell's particles are about 7), each lane summing over the block in
+// its order, the candidates broadcast one by one. A lane outside l adds w = 0.
+void damage_average(const Solver::State::AverageBlock& b, const double* xi, const double* yi,
+                    std::size_t m, double l2, double* sw, double* st, double* ss) {
+  const hn::ScalableTag<double> d;
+  constexpr std::size_t kMax = HWY_MAX_BYTES / sizeof(double);
+  const std::size_t lanes = hn::Lanes(d);
+  HWY_ALIGN double px[kMax], py[kMax], ow[kMax], ot[kMax], os[kMax];
+  const auto one = hn::Set(d, 1.0), zero = hn::Zero(d), vl2 = hn::Set(d, l2);
+  for (std::size_t g = 0; g < m; g += lanes) {
+    const std::size_t c = std::min(lanes, m - g);
+    for (std::size_t q = 0; q < lanes; ++q) {
+      const std::size_t i = g + std::min(q, c - 1);  // the last point repeats
+      px[q] = xi[i], py[q] = yi[i];
+    }
+    const auto X = hn::Load(d, px), Y = hn::Load(d, py);
+    auto aw = zero, at = zero, as = zero;
+    for (std::size_t j = 0; j < b.n; ++j) {
+      const auto dx = hn::Sub(hn::Set(d, b.x[j]), X), dy = hn::Sub(hn::Set(d, b.y[j]), Y);
+      const auto r2 = hn::Add(hn::Mul(dx, dx), hn::Mul(dy, dy));
+      const auto u = hn::Max(hn::Sub(one, hn::Div(r2, vl2)), zero);
+      const auto w = hn::Mul(hn::Mul(u, u), hn::Set(d, b.v[j]));
+      aw = hn::Add(aw, w);
+      at = hn::Add(at, hn::Mul(w, hn::Set(d, b.t[j])));
+      as = hn::Add(as, hn::Mul(w, hn::Set(d, b.s[j])));
+    }
+    hn::Store(aw, d, ow), hn::Store(at, d, ot), hn::Store(as, d, os);
+    for (std::size_t q = 0; q < c; ++q) sw[g + q] = ow[q], st[g + q] = ot[q], ss[g + q] = os[q];
+  }
+}
+
 }  // namespace
 
 SimdPhases select_updated(KernelKind kernel, bool viscosity, bool correction) {
-  SimdPhases p{nullptr, nullptr, hwy::TargetName(HWY_TARGET), hn::Lanes(D()), nullptr, nullptr};
+  SimdPhases p{nullptr, nullptr,        hwy::TargetName(HWY_TARGET), hn::Lanes(D()), nullptr,
+               nullptr, &damage_average};
   with_kernel(kernel, [&]<typename K>(K) {
     dispatch_flags(
         [&]<bool Visc, bool Corr>() {
@@ -344,8 +377,8 @@ SimdPhases select_updated(KernelKind kernel, bool viscosity, bool correction) {
 }
 
 SimdPhases select_total() {
-  return {&tl_rates_range, &tl_forces_range, hwy::TargetName(HWY_TARGET),
-          hn::Lanes(D()),  nullptr,          nullptr};
+  return {&tl_rates_range, &tl_forces_range, hwy::TargetName(HWY_TARGET), hn::Lanes(D()), nullptr,
+          nullptr,         &damage_average};
 }
 
 }  // namespace ikspes::detail::HWY_NAMESPACE

@@ -22,6 +22,8 @@ struct SimdPhases {
   std::size_t lanes = 1;    // doubles per vector
   // The phases that pack the records and run the ranges over the threads.
   Solver::State::Phase rates_phase = nullptr, forces_phase = nullptr;
+  // The damage model's nonlocal average (damage.cpp), the same instruction set.
+  Solver::State::Average damage_average = nullptr;
 };
 
 // The updated-Lagrangian loops for a kernel, with or without the viscosity and the kernel
@@ -41,6 +43,7 @@ inline void use_simd(Solver::State& s, const SimdPhases& v) {
   }
   s.simd_rates = v.rates, s.simd_forces = v.forces;
   s.rates = v.rates_phase, s.forces = v.forces_phase;
+  s.damage_average = v.damage_average;
   s.simd = std::string(v.target) + " (" + std::to_string(v.lanes) + " doubles)";
 }
 

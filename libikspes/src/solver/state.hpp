@@ -82,6 +82,17 @@ struct Solver::State : SolverPersistent {
   // Per cell of the neighbour search's cell list (built with the list, at its positions): it
   // holds a particle past its onset this step; the average runs only near such cells.
   std::vector<std::uint8_t> damage_hot;
+  // The damage model's nonlocal average over one cell's packed block of candidates (damage.cpp):
+  // for m points (xi, yi), sw = sum of w, st = sum of w t, ss = sum of w s over the block, with
+  // w = (1 - r^2 / l2)^2 V inside l (0 outside), each point's sum in the block's order. The
+  // vectorised loops bring their own (simd_loops.cpp); null: the scalar one.
+  struct AverageBlock {
+    const double *x, *y, *v, *t, *s;
+    std::size_t n;
+  };
+  using Average = void (*)(const AverageBlock& b, const double* xi, const double* yi, std::size_t m,
+                           double l2, double* sw, double* st, double* ss);
+  Average damage_average = nullptr;
   std::vector<Index> active;    // particles that are integrated: not held, receive forces
   std::vector<Index> drifting;  // free fragments: failed, still moving
   NeighbourSearch nbr;
