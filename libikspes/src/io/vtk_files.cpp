@@ -12,6 +12,7 @@
 #include <vtkPointData.h>
 #include <vtkPoints.h>
 #include <vtkPolyData.h>
+#include <vtkSOADataArrayTemplate.h>
 #include <vtkSmartPointer.h>
 #include <vtkStringArray.h>
 #include <vtkUnsignedCharArray.h>
@@ -162,24 +163,30 @@ void name_components(vtkAbstractArray* a, Shape shape) {
       a->SetComponentName(c, kTensorComponentNames[static_cast<std::size_t>(c)].data());
 }
 
-// Copies a field into a new VTK array with the written component count; components the data
-// model does not store (vector z, tensor YZ and XZ) are zero.
-vtkSmartPointer<vtkAbstractArray> to_vtk_array(const Particles& p, const FieldInfo& f) {
+// A field as a VTK array without a copy: the array points at the particles' own storage
+// (which outlives it: the grid is written before write_particles_vtu returns), one component
+// at a time. Components the data model does not store (vector z, tensor YZ and XZ) point at
+// `zeros` (n zeros). The file is the same as from a copied, interleaved array: the writer reads
+// tuple by tuple.
+vtkSmartPointer<vtkAbstractArray> view_vtk_array(const Particles& p, const FieldInfo& f,
+                                                 const double* zeros) {
   const auto n = static_cast<vtkIdType>(p.size());
   const int stored = stored_components(f.shape);
   const int written = written_components(f.shape);
   vtkSmartPointer<vtkAbstractArray> result;
   switch (f.type) {
     case ValueType::Float64: {
-      auto a = vtkSmartPointer<vtkDoubleArray>::New();
-      a->SetNumberOfComponents(written);
-      a->SetNumberOfTuples(n);
-      double* out = a->GetPointer(0);
-      std::fill(out, out + n * written, 0.0);
-      for (int c = 0; c < stored; ++c) {
-        const auto src = p.real(f.id, c);
-        for (vtkIdType i = 0; i < n; ++i) out[i * written + c] = src[static_cast<std::size_t>(i)];
+      if (written == 1) {
+        auto a = vtkSmartPointer<vtkDoubleArray>::New();
+        a->SetArray(const_cast<double*>(p.real(f.id, 0).data()), n, 1);  // 1: not VTK's to free
+        result = a;
+        break;
       }
+      auto a = vtkSmartPointer<vtkSOADataArrayTemplate<double>>::New();
+      a->SetNumberOfComponents(written);
+      for (int c = 0; c < written; ++c)
+        a->SetArray(c, const_cast<double*>(c < stored ? p.real(f.id, c).data() : zeros), n,
+                    c == written - 1, true);
       result = a;
       break;
     }
@@ -187,16 +194,14 @@ vtkSmartPointer<vtkAbstractArray> to_vtk_array(const Particles& p, const FieldIn
       // The data model stores integer fields as scalars only (Particles::int32 has no component).
       if (f.shape != Shape::Scalar) throw std::logic_error("non-scalar int32 field");
       auto a = vtkSmartPointer<vtkIntArray>::New();
-      a->SetNumberOfTuples(n);
-      std::copy_n(p.int32(f.id).data(), n, a->GetPointer(0));
+      a->SetArray(const_cast<std::int32_t*>(p.int32(f.id).data()), n, 1);
       result = a;
       break;
     }
     case ValueType::UInt8: {
       if (f.shape != Shape::Scalar) throw std::logic_error("non-scalar uint8 field");
       auto a = vtkSmartPointer<vtkUnsignedCharArray>::New();
-      a->SetNumberOfTuples(n);
-      std::copy_n(p.uint8(f.id).data(), n, a->GetPointer(0));
+      a->SetArray(const_cast<std::uint8_t*>(p.uint8(f.id).data()), n, 1);
       result = a;
       break;
     }
@@ -326,17 +331,15 @@ void write_particles_vtu(const fs::path& file, const Particles& particles,
   const auto n = static_cast<vtkIdType>(particles.size());
   auto grid = vtkSmartPointer<vtkUnstructuredGrid>::New();
 
-  auto coords = vtkSmartPointer<vtkDoubleArray>::New();
+  // The views below point at the particles' storage and at these zeros (the z components).
+  const std::vector<double> zeros(particles.size(), 0.0);
+  auto coords = vtkSmartPointer<vtkSOADataArrayTemplate<double>>::New();
   coords->SetNumberOfComponents(3);
-  coords->SetNumberOfTuples(n);
-  const auto x = particles.real(Field::Position, 0);
-  const auto y = particles.real(Field::Position, 1);
-  double* xyz = coords->GetPointer(0);
-  for (vtkIdType i = 0; i < n; ++i) {
-    xyz[3 * i] = x[static_cast<std::size_t>(i)];
-    xyz[3 * i + 1] = y[static_cast<std::size_t>(i)];
-    xyz[3 * i + 2] = 0.0;
-  }
+  coords->SetArray(0, const_cast<double*>(particles.real(Field::Position, 0).data()), n, false,
+                   true);
+  coords->SetArray(1, const_cast<double*>(particles.real(Field::Position, 1).data()), n, false,
+                   true);
+  coords->SetArray(2, const_cast<double*>(zeros.data()), n, true, true);
   auto points = vtkSmartPointer<vtkPoints>::New();
   points->SetData(coords);
   grid->SetPoints(points);
@@ -357,7 +360,7 @@ void write_particles_vtu(const fs::path& file, const Particles& particles,
     if (!options.fields.empty() &&
         std::find(options.fields.begin(), options.fields.end(), f.id) == options.fields.end())
       continue;
-    grid->GetPointData()->AddArray(to_vtk_array(particles, f));
+    grid->GetPointData()->AddArray(view_vtk_array(particles, f, zeros.data()));
   }
 
   auto state_names = vtkSmartPointer<vtkStringArray>::New();
