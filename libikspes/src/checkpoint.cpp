@@ -152,8 +152,7 @@ struct PutMember {
   void operator()(const char*, T v) { o.pod<T>(v); }
 };
 
-void put_payload(Out& o, const Checkpoint& ck) {
-  const SolverSnapshot& c = ck.solver;
+void put_payload(Out& o, const CheckpointInfo& ck, const SolverSnapshotView& c) {
   const Particles& p = c.particles;
   std::uint32_t stored = 0;
   for (const auto& f : field_registry()) stored += !f.derived;
@@ -173,7 +172,7 @@ void put_payload(Out& o, const Checkpoint& ck) {
         o.vec(p.uint8(f.id));
     }
   }
-  SolverPersistent::visit(c, PutMember{o});
+  SolverPersistent::visit(c.persistent, PutMember{o});
   o.vec(c.neighbour_x), o.vec(c.neighbour_y);
   o.pod<std::uint64_t>(ck.history_rows);
   o.pod<std::uint64_t>(ck.frames.size());
@@ -347,6 +346,12 @@ std::uint64_t scene_hash(const Scene& scene) {
 }
 
 void write_checkpoint(const fs::path& file, const Checkpoint& ck) {
+  write_checkpoint(file, ck,
+                   {ck.solver, ck.solver.particles, ck.solver.neighbour_x, ck.solver.neighbour_y});
+}
+
+void write_checkpoint(const fs::path& file, const CheckpointInfo& ck,
+                      const SolverSnapshotView& solver) {
   write_atomically(file, [&](const fs::path& tmp) {
     File out;
     out.f = std::fopen(tmp.c_str(), "wb");
@@ -355,11 +360,11 @@ void write_checkpoint(const fs::path& file, const Checkpoint& ck) {
     Header h;
     h.version = ck.version;
     h.scene_hash = ck.scene_hash;
-    h.particles = ck.solver.particles.size();
-    h.step = ck.solver.step;
+    h.particles = solver.particles.size();
+    h.step = solver.persistent.step;
     auto head = encode(h);  // placeholder, rewritten with the payload's size and checksum
     if (std::fwrite(head.data(), 1, head.size(), out.f) != head.size()) o.fail();
-    put_payload(o, ck);
+    put_payload(o, ck, solver);
     h.payload_size = o.size();
     h.payload_hash = o.hash();
     head = encode(h);

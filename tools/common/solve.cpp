@@ -177,19 +177,16 @@ Solved run_solver(const Scene& scene, Solver& solver, io::RunWriter& writer, con
   const auto t0 = std::chrono::steady_clock::now();
 
   SolverHooks hooks;
-  hooks.frame = [&](const std::string& stage) {
-    writer.frame(solver.particles(), solver.step_count(), solver.time(), stage);
-  };
+  hooks.frame = [&](const std::string& stage) { writer.frame(solver, stage); };
   hooks.history = [&](const HistoryRow& r) { writer.history(r); };
   const std::uint64_t hash = scene_hash(scene);
   hooks.checkpoint = [&] {
-    Checkpoint ck;
+    CheckpointInfo ck;
     ck.version = ikspes_version();
     ck.scene_hash = hash;
-    ck.solver = solver.snapshot();
+    ck.frames = writer.records();  // waits for the writer: only complete frames are listed
     ck.history_rows = writer.history_rows();
-    ck.frames = writer.records();
-    write_checkpoint(checkpoint_file(dir), ck);
+    write_checkpoint(checkpoint_file(dir), ck, solver.snapshot_view());  // no copy of the state
   };
   hooks.stop = [] { return static_cast<int>(g_signal); };
   const StopSignals signals;

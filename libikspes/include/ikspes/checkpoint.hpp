@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -95,6 +96,13 @@ struct SolverSnapshot : SolverPersistent {
   Particles particles;
   std::vector<double> neighbour_x, neighbour_y;
 };
+// The same by reference (Solver::snapshot_view): what a checkpoint writes of a solver, without
+// a copy of its state. Valid until the solver steps or is destroyed.
+struct SolverSnapshotView {
+  const SolverPersistent& persistent;
+  const Particles& particles;
+  std::span<const double> neighbour_x, neighbour_y;
+};
 
 // A frame the run folder lists (io::RunWriter).
 struct FrameRecord {
@@ -104,13 +112,17 @@ struct FrameRecord {
   std::string stage;
 };
 
-struct Checkpoint {
+// What a checkpoint records besides the solver's state.
+struct CheckpointInfo {
   std::string version;           // ikspes version that wrote it
   std::uint64_t scene_hash = 0;  // scene_hash() of the scene it was written for
-  SolverSnapshot solver;
   // What the run folder held when it was written: history.csv rows and every frame written.
   std::uint64_t history_rows = 0;
   std::vector<FrameRecord> frames;
+};
+
+struct Checkpoint : CheckpointInfo {
+  SolverSnapshot solver;
 };
 
 // FNV-1a 64 of the resolved scene without the keys that do not change the results
@@ -125,6 +137,10 @@ std::string ikspes_version();
 // Writes the checkpoint atomically (temporary file, fsync, rename). InputError naming the file
 // when it cannot be written (disk full, unwritable folder).
 void write_checkpoint(const std::filesystem::path& file, const Checkpoint& ck);
+// The same file from a solver's state by reference (Solver::snapshot_view): no copy of the
+// state, so a checkpoint costs no memory beyond the solver's (the tools' checkpoint hooks).
+void write_checkpoint(const std::filesystem::path& file, const CheckpointInfo& info,
+                      const SolverSnapshotView& solver);
 // Reads and validates a checkpoint for `scene`: InputError naming the file and what differs
 // for a missing, truncated or corrupt file (checksum), another format or ikspes version, or
 // another scene.

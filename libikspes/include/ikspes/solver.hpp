@@ -122,7 +122,8 @@ class Interrupted : public std::runtime_error {
   long step_;
 };
 
-struct SolverSnapshot;  // checkpoint.hpp
+struct SolverSnapshot;      // checkpoint.hpp
+struct SolverSnapshotView;  // checkpoint.hpp
 
 class Solver {
  public:
@@ -182,6 +183,8 @@ class Solver {
   // snapshot of a solver built from the same scene and the snapshot's particles; run() then
   // continues from the snapshot's stage and step.
   SolverSnapshot snapshot() const;
+  // The same by reference, for writing a checkpoint without a copy (valid until the next step).
+  SolverSnapshotView snapshot_view() const;
   void restore(const SolverSnapshot& snap);
 
   struct State;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cinttypes>
 #include <cstdio>
+#include <optional>
 #include <sstream>
 
 #include <omp.h>
@@ -121,17 +122,21 @@ RunWriter::~RunWriter() {
   if (history_) std::fclose(history_);
 }
 
-void RunWriter::frame(const Particles& particles, long step, double time,
-                      const std::string& stage) {
+void RunWriter::frame(Particles particles, long step, double time, const std::string& stage) {
   char name[64];
   std::snprintf(name, sizeof name, "frame_%06d.vtu", count_++);
-  Job job{particles, {fs::path("frames") / name, step, time, stage}};
+  Job job{std::move(particles), {fs::path("frames") / name, step, time, stage}};
   std::unique_lock lock(mutex_);
   changed_.wait(lock, [&] { return jobs_.size() < kQueuedFrames || error_; });
   if (error_) delivered_ = true, std::rethrow_exception(error_);
   jobs_.push_back(std::move(job));
   lock.unlock();
   changed_.notify_all();
+}
+
+void RunWriter::frame(const Solver& solver, const std::string& stage) {
+  flush();  // no frame in flight: its copy is freed before the next is made
+  frame(solver.particles(), solver.step_count(), solver.time(), stage);
 }
 
 void RunWriter::flush() {
@@ -148,17 +153,18 @@ void RunWriter::work() {
   for (;;) {
     changed_.wait(lock, [&] { return !jobs_.empty() || stop_; });
     if (jobs_.empty()) return;  // stopped, and every frame written
-    Job job = std::move(jobs_.front());
+    std::optional<Job> job(std::move(jobs_.front()));
     jobs_.pop_front();
     busy_ = true;
     lock.unlock();
     changed_.notify_all();  // room in the queue
     std::exception_ptr failed;
     try {
-      if (!error_) write(job);
+      if (!error_) write(*job);
     } catch (...) {
       failed = std::current_exception();
     }
+    job.reset();  // its particles are freed before flush() can return (a checkpoint follows)
     lock.lock();
     busy_ = false;
     if (failed && !error_) error_ = failed;

@@ -265,6 +265,11 @@ SolverSnapshot Solver::snapshot() const {
   return c;
 }
 
+SolverSnapshotView Solver::snapshot_view() const {
+  const State& s = *s_;
+  return {s, s.p, s.nbr.built_x(), s.nbr.built_y()};
+}
+
 void Solver::restore(const SolverSnapshot& c) {
   State& s = *s_;
   const std::size_t n = s.p.size();

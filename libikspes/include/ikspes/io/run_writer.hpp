@@ -3,11 +3,11 @@
 // frames.csv (every frame with its step, time and stage) and history.csv (one complete line
 // per row, flushed).
 //
-// Frames are written off the solver's thread: frame() copies the particles into a bounded
-// queue (kQueuedFrames; a full queue makes it wait) and returns, and a writer thread computes
-// the derived fields and writes the VTU, the PVD and frames.csv, in order. records(), frames()
-// and flush() wait until every queued frame is on disk (a checkpoint lists only complete
-// frames), and rethrow the writer's first error; the destructor waits too.
+// Frames are written off the solver's thread: frame() takes the particles (a copy the caller
+// made, moved in) into a bounded queue (kQueuedFrames; a full queue makes it wait) and returns, and
+// a writer thread computes the derived fields and writes the VTU, the PVD and frames.csv, in order.
+// records(), frames() and flush() wait until every queued frame is on disk (a checkpoint lists only
+// complete frames), and rethrow the writer's first error; the destructor waits too.
 #pragma once
 
 #include <condition_variable>
@@ -46,13 +46,19 @@ class RunWriter {
   // Queues frames/frame_NNNNNN.vtu (derived fields computed first) and its listing in
   // result.pvd. A frame at the same step as the previous one (a stage boundary) replaces it in
   // the PVD; its file stays in frames/.
-  void frame(const Particles& particles, long step, double time, const std::string& stage);
+  // The particles are moved in: pass Solver::particles(), which is already a copy.
+  void frame(Particles particles, long step, double time, const std::string& stage);
+  // The same for the solver's particles at its step and time, copied only once no frame is in
+  // flight: the solver and one frame's copy are then all there is (a frame comes every
+  // output.every steps, which the writer takes far less time to write; at a stage's end, where
+  // two frames come at once, the solver waits for the first).
+  void frame(const Solver& solver, const std::string& stage);
   void history(const HistoryRow& row);
   // Waits until every queued frame is written; rethrows the writer thread's first error.
   void flush();
-  // One frame waits while one is written: each is a copy of the particles (about 270 bytes per
-  // particle with the derived fields), and frames come every few hundred steps, so a second
-  // waiting frame bought no time (docs/PERFORMANCE.md).
+  // frame(Particles): one frame waits while one is written. Each is a copy of the particles
+  // (about 270 bytes per particle with the derived fields), and frames come every few hundred
+  // steps, so a second waiting frame bought no time (docs/PERFORMANCE.md).
   static constexpr std::size_t kQueuedFrames = 1;
 
   struct Frame {
