@@ -173,7 +173,7 @@ int main(int argc, char** argv) {
                         {"solver.fracture.enabled=false", "solver.artificial_viscosity.alpha=0",
                          "solver.artificial_viscosity.beta=0"}});
     variants.push_back({"+ energy equation (Mie-Gruneisen)", {"solver.eos=mie_gruneisen"}});
-    variants.push_back({"+ kernel correction", {"solver.kernel_correction=true"}});
+    variants.push_back({"kernel correction off", {"solver.kernel_correction=false"}});
     variants.push_back({"+ artificial stress", {"solver.artificial_stress.enabled=true"}});
     variants.push_back({"Wendland C2 kernel", {"discretisation.kernel=wendland_c2"}});
   }

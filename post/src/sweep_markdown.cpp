@@ -53,6 +53,20 @@ const json& find_case(const json& cases, const std::string& n) {
   throw std::logic_error("case " + n);
 }
 
+// The clock sector of the first tunnel with the deepest mean of `key` (a sector's "depth_m":
+// the failed chains, "damaged_depth_m": the damaged zone), e.g. "10 o'clock (0.32 m)", or
+// "none".
+std::string deepest_sector(const json& tunnel, const char* key) {
+  int best = -1;
+  double deepest = 0.0;
+  for (int h = 0; h < 12; ++h) {
+    const double d = tunnel["sectors"][std::size_t(h)][key]["mean"].get<double>();
+    if (d > deepest) deepest = d, best = h;
+  }
+  if (best < 0) return "none";
+  return std::string(kHours[best]) + " o'clock (" + fmt("%.2f", deepest) + " m)";
+}
+
 // The cases of a set: failures and depths with their confidence intervals.
 void case_table(std::ostream& m, const json& cases, const json& set) {
   m << "\n\n| case | scene | n | tensile | shear | total | before excavation | since excavation "
@@ -69,21 +83,8 @@ void case_table(std::ostream& m, const json& cases, const json& set) {
       << mean_ci(c["failures"]["since_excavation"]["total"]) << " | "
       << mean_ci(c["wall_connected"]) << " | ";
     if (!c["tunnels"].empty()) {
-      m << mean_ci(c["tunnels"][0]["max_depth_m"], "%.2f") << " | ";
-      int best = -1;
-      double deepest = 0.0;
-      for (int h = 0; h < 12; ++h) {
-        const double d =
-            c["tunnels"][0]["sectors"][std::size_t(h)]["depth_m"]["mean"].get<double>();
-        if (d > deepest) {
-          deepest = d;
-          best = h;
-        }
-      }
-      if (best >= 0)
-        m << kHours[best] << " o'clock (" << fmt("%.2f", deepest) << " m)";
-      else
-        m << "none";
+      m << mean_ci(c["tunnels"][0]["max_depth_m"], "%.2f") << " | "
+        << deepest_sector(c["tunnels"][0], "depth_m");
     } else {
       m << " | ";
     }
@@ -97,7 +98,8 @@ void physical_table(std::ostream& m, const json& cases, const json& set) {
        "damaged: damage D > 0 or failed; damage-weighted: the sum of D V; damaged depth: the "
        "deepest damaged particle connected to the first tunnel's wall)\n\n"
        "| case | failed area (m²) | damaged area (m²) | damage-weighted area (m²) | "
-       "damaged depth (m) | fracture energy (J/m) |\n|---|---|---|---|---|---|\n";
+       "damaged depth (m) | deepest damaged sector (mean) | fracture energy (J/m) "
+       "|\n|---|---|---|---|---|---|---|\n";
   for (const auto& n : set["cases"]) {
     const json& c = find_case(cases, n.get<std::string>());
     const json& ph = c["physical"];
@@ -106,6 +108,8 @@ void physical_table(std::ostream& m, const json& cases, const json& set) {
       << mean_ci(ph["damage_weighted_area_m2"], "%.3g") << " | "
       << (c["tunnels"].empty() ? std::string()
                                : mean_ci(c["tunnels"][0]["damaged_depth_m"], "%.2f"))
+      << " | "
+      << (c["tunnels"].empty() ? std::string() : deepest_sector(c["tunnels"][0], "damaged_depth_m"))
       << " | " << mean_ci(ph["fracture_energy_j_per_m"], "%.4g") << " |\n";
   }
 }
@@ -140,8 +144,13 @@ void in_situ_stress(std::ostream& m, const json& cases, const json& set) {
     << " and " << st["kirsch_hoop_peak_hours"][1] << ").\n";
 }
 
-void depth_table(std::ostream& m, const json& cases, const json& set) {
-  m << "\nDamage depth (m) per clock hour, first tunnel: mean ± sd over the realisations\n\n| "
+// Per clock hour of the first tunnel, mean ± sd over the realisations: `key` "depth_m" (the
+// failed chains) or "damaged_depth_m" (the damaged zone).
+void depth_table(std::ostream& m, const json& cases, const json& set, const char* key,
+                 const char* what) {
+  m << "\n"
+    << what
+    << " (m) per clock hour, first tunnel: mean ± sd over the realisations\n\n| "
        "case |";
   for (const char* h : kHours) m << " " << h << " |";
   m << "\n|---|";
@@ -155,8 +164,8 @@ void depth_table(std::ostream& m, const json& cases, const json& set) {
       continue;
     }
     for (const auto& s : c["tunnels"][0]["sectors"])
-      m << " " << fmt("%.2f", s["depth_m"]["mean"].get<double>()) << " ± "
-        << fmt("%.2f", s["depth_m"]["sd"].get<double>()) << " |";
+      m << " " << fmt("%.2f", s[key]["mean"].get<double>()) << " ± "
+        << fmt("%.2f", s[key]["sd"].get<double>()) << " |";
     m << "\n";
   }
 }
@@ -229,7 +238,8 @@ std::string sweep_markdown(const json& j, const std::vector<std::string>& plots,
     physical_table(m, cases, set);
     realisations_table(m, cases, set);
     in_situ_stress(m, cases, set);
-    depth_table(m, cases, set);
+    depth_table(m, cases, set, "depth_m", "Failure depth");
+    depth_table(m, cases, set, "damaged_depth_m", "Damaged-zone depth");
     comparisons_table(m, j, set);
     for (const auto& p : plots)
       if (p.find("_" + sn + ".png") != std::string::npos) m << "\n![" << p << "](" << p << ")\n";

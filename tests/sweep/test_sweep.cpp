@@ -333,6 +333,22 @@ TEST_F(SweepDir, TinySweepRunsAggregatesAndResumes) {
   EXPECT_THAT(md, HasSubstr("rank-sum"));
   EXPECT_THAT(md, HasSubstr("since excavation"));
   EXPECT_THAT(md, HasSubstr("| tiny_circle |"));
+  // The damaged zone's clock table and its deepest sector, from sweep.json's sector means.
+  EXPECT_THAT(md, HasSubstr("Damaged-zone depth (m) per clock hour"));
+  for (const auto& c : j["cases"]) {
+    int best = -1;
+    double deepest = 0.0;
+    for (int h = 0; h < 12; ++h) {
+      const double d = c["tunnels"][0]["sectors"][h]["damaged_depth_m"]["mean"].get<double>();
+      if (d > deepest) deepest = d, best = h;
+    }
+    char cell[64];
+    if (best < 0)
+      std::snprintf(cell, sizeof cell, " | none | ");
+    else
+      std::snprintf(cell, sizeof cell, " | %d o'clock (%.2f m) | ", best == 0 ? 12 : best, deepest);
+    EXPECT_THAT(md, HasSubstr(cell)) << c["name"];
+  }
 
   // Resume: nothing runs again, the run folders are untouched.
   const auto stamp = fs::last_write_time(out / "tiny_circle" / "seed-1" / "summary.json");
