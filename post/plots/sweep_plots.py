@@ -7,7 +7,9 @@ For each set S of the sweep writes into OUT_DIR:
   failures_S.png  failures against the step since the excavation, tensile and shear in two
                   panels: the mean over the realisations per case, the band their min..max;
   counts_S.png    final tensile, shear and total failures per case: means with 95 % CIs;
-  rose_S.png      damage depth per clock sector (12 o'clock up), mean with sd whiskers, per case.
+  rose_S.png      failure depth per clock sector (12 o'clock up), mean with sd whiskers, per case;
+  damaged_rose_S.png  the same for the damaged zone (damage D > 0 or failed), which the damage
+                  model grows before anything fails.
 Each PNG is written under a temporary name and renamed into place. Exit codes: 0 done, 1 bad
 input, 3 matplotlib missing.
 """
@@ -38,7 +40,10 @@ def main(argv):
         title = f"Set {s['name']}" + (f": {s['varies']}" if s["varies"] else "")
         save(plt, failures_plot(plt, members, title), os.path.join(out, f"failures_{s['name']}.png"))
         save(plt, counts_plot(plt, members, title), os.path.join(out, f"counts_{s['name']}.png"))
-        save(plt, rose_plot(plt, members, title, sweep), os.path.join(out, f"rose_{s['name']}.png"))
+        save(plt, rose_plot(plt, members, title, "depth_m", "failure depth"),
+             os.path.join(out, f"rose_{s['name']}.png"))
+        save(plt, rose_plot(plt, members, title, "damaged_depth_m", "damaged-zone depth"),
+             os.path.join(out, f"damaged_rose_{s['name']}.png"))
     return 0
 
 
@@ -121,7 +126,8 @@ def counts_plot(plt, members, title):
     return fig
 
 
-def rose_plot(plt, members, title, sweep):
+def rose_plot(plt, members, title, key, what):
+    """The sectors' `key` ("depth_m": the failed chains, "damaged_depth_m": the damaged zone)."""
     n = max(len(members), 1)
     cols = min(n, 4)
     rows = math.ceil(n / cols)
@@ -130,7 +136,7 @@ def rose_plot(plt, members, title, sweep):
     for c in members:
         if c["tunnels"]:
             for s in c["tunnels"][0]["sectors"]:
-                rmax = max(rmax, s["depth_m"]["mean"] + s["depth_m"]["sd"])
+                rmax = max(rmax, s[key]["mean"] + s[key]["sd"])
     rmax *= 1.15
     for k, c in enumerate(members):
         ax = fig.add_subplot(rows, cols, k + 1, projection="polar")
@@ -139,8 +145,8 @@ def rose_plot(plt, members, title, sweep):
         if c["tunnels"]:
             sectors = c["tunnels"][0]["sectors"]
             theta = [math.radians(s["clock_deg"]) for s in sectors]
-            mean = [s["depth_m"]["mean"] for s in sectors]
-            sd = [s["depth_m"]["sd"] for s in sectors]
+            mean = [s[key]["mean"] for s in sectors]
+            sd = [s[key]["sd"] for s in sectors]
             ax.bar(theta, mean, width=math.radians(30) * 0.9, color="tab:purple", alpha=0.6,
                    edgecolor="black", linewidth=0.6)
             for t, m, e in zip(theta, mean, sd):  # radial whiskers: mean - sd to mean + sd
@@ -164,7 +170,7 @@ def rose_plot(plt, members, title, sweep):
         ax.set_xticklabels(["12"] + [str(h) for h in range(1, 12)])
         ax.set_rlabel_position(105)
         ax.set_title(f"{c['name']} (n = {c['n']})", fontsize=10, pad=14)
-    fig.suptitle(f"{title}\ndamage depth (m) per clock sector, mean ± sd; "
+    fig.suptitle(f"{title}\n{what} (m) per clock sector, mean ± sd; "
                  "green: in-situ σ1 (solid), σ3 (dashed) axes", fontsize=10)
     fig.tight_layout(rect=(0, 0, 1, 0.92))
     return fig

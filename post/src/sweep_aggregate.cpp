@@ -377,15 +377,15 @@ std::vector<std::string> draw_plots(const fs::path& sweep_dir, const Plan& plan)
     throw InputError(script.string() + ": plotting failed (exit code " + std::to_string(rc) +
                      "); pass --no-plots to aggregate without plots");
   for (const auto& set : plan.sets)
-    for (const char* kind : {"failures", "counts", "rose"}) {
+    for (const char* kind : {"failures", "counts", "rose", "damaged_rose"}) {
       const std::string name = std::string("plots/") + kind + "_" + set.name + ".png";
       if (fs::is_regular_file(sweep_dir / name)) plots.push_back(name);
     }
   return plots;
 }
 
-// Screenshots of the final fracture field, first realisation of each case (relative to the
-// sweep folder); stops at the first run the renderer cannot do.
+// Screenshots of the final fracture and damage fields, first realisation of each case
+// (relative to the sweep folder); stops at the first run the renderer cannot do.
 std::vector<std::string> take_screenshots(const fs::path& sweep_dir, const Plan& plan,
                                           const AggregateOptions& options) {
   std::vector<std::string> shots;
@@ -399,10 +399,14 @@ std::vector<std::string> take_screenshots(const fs::path& sweep_dir, const Plan&
       std::printf("note: no screenshots: %s\n", missing.c_str());
       break;
     }
-    const std::string name = "screenshots/" + c.name + "_fracture.png";
-    fs::copy_file(run / "screenshots" / "fracture.png", sweep_dir / name,
-                  fs::copy_options::overwrite_existing);
-    shots.push_back(name);
+    // The particle state, and the damage D (the damage model damages before anything fails).
+    for (const char* view : {"fracture", "damage"}) {
+      const fs::path from = run / "screenshots" / (std::string(view) + ".png");
+      if (!fs::is_regular_file(from)) continue;
+      const std::string name = "screenshots/" + c.name + "_" + view + ".png";
+      fs::copy_file(from, sweep_dir / name, fs::copy_options::overwrite_existing);
+      shots.push_back(name);
+    }
   }
   return shots;
 }

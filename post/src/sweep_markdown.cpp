@@ -245,7 +245,7 @@ std::string sweep_markdown(const json& j, const std::vector<std::string>& plots,
       if (p.find("_" + sn + ".png") != std::string::npos) m << "\n![" << p << "](" << p << ")\n";
   }
   if (!shots.empty()) {
-    m << "\n## Final fracture fields (ParaView, first realisation)\n";
+    m << "\n## Final fracture and damage fields (ParaView, first realisation)\n";
     for (const auto& s : shots) m << "\n![" << s << "](" << s << ")\n";
   }
   runs_section(m, j);

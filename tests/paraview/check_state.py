@@ -196,10 +196,13 @@ def check_loaded(label, run_dir, expect_failures, expect_fissures, out_dir):
           disp_rep.LookupTable.VectorMode == "Magnitude",
           label + ": displacement view colours by %s" % list(disp_rep.ColorArrayName))
     dmg_rep = rep_of("rock (excavated hidden)", "damage")
-    check(list(dmg_rep.ColorArrayName) == ["POINTS", "damage"] and
-          list(dmg_rep.LookupTable.RGBPoints)[0] == 0.0 and
-          list(dmg_rep.LookupTable.RGBPoints)[-4] == 1.0,
-          label + ": damage view colours by %s over [0, 1]" % list(dmg_rep.ColorArrayName))
+    top = rock.PointData["damage"].GetRange(0)[1]  # the last frame's (rock updated above)
+    top = top if top > 0.0 else 1.0
+    pts = list(dmg_rep.LookupTable.RGBPoints)
+    check(list(dmg_rep.ColorArrayName) == ["POINTS", "damage"] and pts[0] == 0.0 and
+          abs(pts[-4] - top) <= 1e-12 * top,
+          label + ": damage view colours by %s over [%g, %g], expected [0, %g] (the largest D)"
+          % (list(dmg_rep.ColorArrayName), pts[0], pts[-4], top))
     chart_rep = rep_of("history.csv", "failures")
     vis = list(chart_rep.SeriesVisibility)
     for s in ("tensile", "shear", "total"):

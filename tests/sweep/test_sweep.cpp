@@ -372,7 +372,8 @@ TEST_F(SweepDir, TinySweepRunsAggregatesAndResumes) {
   // The plots of the aggregate (matplotlib, as installed by scripts/install-deps.sh).
   r = run_command(tool() + " -o " + out.string() + " --aggregate-only");
   ASSERT_EQ(r.code, 0) << r.out;
-  for (const char* f : {"plots/failures_all.png", "plots/counts_all.png", "plots/rose_all.png"}) {
+  for (const char* f : {"plots/failures_all.png", "plots/counts_all.png", "plots/rose_all.png",
+                        "plots/damaged_rose_all.png"}) {
     EXPECT_TRUE(fs::is_regular_file(out / f)) << f << "\n" << r.out;
     EXPECT_GT(fs::file_size(out / f), 10000u) << f;
   }
