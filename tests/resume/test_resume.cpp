@@ -22,6 +22,8 @@
 #include <nlohmann/json.hpp>
 
 #include "ikspes/checkpoint.hpp"
+#include "ikspes/derived.hpp"
+#include "ikspes/io/run_writer.hpp"
 #include "ikspes/io/vtk_files.hpp"
 #include "ikspes/scene.hpp"
 #include "ikspes/solver.hpp"
@@ -318,6 +320,64 @@ TEST(Checkpoint, ASnapshotInsideTheFissureOpeningContinuesBitForBit) {
   }
   ASSERT_TRUE(inside);
   expect_every_snapshot_continues(scene, snaps, a, ra);
+}
+
+// The tools write checkpoints from the solver's state by reference (no copy of it): the file
+// is byte for byte the one written from a snapshot of the same state.
+TEST(Checkpoint, WrittenFromTheSolversStateIsTheSnapshotsFile) {
+  const Scene scene = test_scene(20);
+  Solver a(scene, pipeline::seed(scene).particles);
+  const fs::path dir = fs::temp_directory_path() / ("ikspes-ckv-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  int written = 0;
+  SolverHooks hooks;
+  hooks.checkpoint = [&] {
+    if (a.step_count() != 80) return;  // inside the ramp: every persistent array in use
+    Checkpoint ck;
+    ck.version = ikspes_version();
+    ck.scene_hash = scene_hash(scene);
+    ck.history_rows = 17;
+    ck.frames = {{"frames/frame_000000.vtu", 0, 0.0, "initial"}};
+    ck.solver = a.snapshot();
+    write_checkpoint(dir / "snapshot.bin", ck);
+    write_checkpoint(dir / "view.bin", ck, a.snapshot_view());
+    ++written;
+  };
+  a.run(hooks);
+  ASSERT_EQ(written, 1);
+  const std::string x = read_file(dir / "snapshot.bin"), y = read_file(dir / "view.bin");
+  fs::remove_all(dir);
+  EXPECT_GT(x.size(), 1000u);
+  EXPECT_TRUE(x == y) << "the files differ";
+}
+
+// RunWriter::frame(const Solver&), the tools' frame hook, waits until no frame is in flight
+// before it copies the particles (one copy at most, docs/PERFORMANCE.md "Memory per
+// particle"), and writes what a direct write of the solver's particles at its time gives.
+TEST(Checkpoint, AFrameOfTheSolverIsItsParticlesAtItsStep) {
+  const Scene scene = test_scene(20);
+  Solver a(scene, pipeline::seed(scene).particles);
+  for (int k = 0; k < 5; ++k) a.step();
+  const fs::path dir = fs::temp_directory_path() / ("ikspes-fr-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  Particles copy = a.particles();
+  compute_derived(copy);
+  io::write_particles_vtu(dir / "direct.vtu", copy, io::VtuOptions{.time = a.time(), .fields = {}});
+  {
+    io::RunWriter w(dir / "run", {});
+    w.frame(a, "r");
+    w.frame(a, "r");  // waits for the first; the same step: it replaces it in the PVD
+    const auto records = w.records();
+    ASSERT_EQ(records.size(), 2u);
+    EXPECT_EQ(records[1].step, a.step_count());
+    EXPECT_EQ(records[1].time, a.time());
+    EXPECT_EQ(w.frames().size(), 1u);
+  }
+  const std::string direct = read_file(dir / "direct.vtu");
+  EXPECT_GT(direct.size(), 1000u);
+  EXPECT_TRUE(read_file(dir / "run" / "frames" / "frame_000000.vtu") == direct);
+  EXPECT_TRUE(read_file(dir / "run" / "frames" / "frame_000001.vtu") == direct);
+  fs::remove_all(dir);
 }
 
 TEST(Checkpoint, FileRoundTripIsExact) {
