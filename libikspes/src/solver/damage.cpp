@@ -82,9 +82,7 @@ void scalar_average(const Solver::State::AverageBlock& b, const double* xi, cons
     double aw = 0.0, at = 0.0, as = 0.0;
     for (std::size_t j = 0; j < b.n; ++j) {
       const double dx = b.x[j] - xi[q], dy = b.y[j] - yi[q];
-      const double u = 1.0 - (dx * dx + dy * dy) / l2;
-      if (u <= 0.0) continue;  // outside l
-      const double w = u * u * b.v[j];
+      const double w = NonlocalDamage::bell(dx * dx + dy * dy, l2) * b.v[j];  // 0 outside l
       aw += w;
       at += w * b.t[j];
       as += w * b.s[j];

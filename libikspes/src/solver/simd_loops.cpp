@@ -330,7 +330,8 @@ void tl_forces_range(Solver::State& s, std::size_t first, std::size_t last) {
 
 // The damage model's nonlocal average (State::Average): the points in groups of a full vector
 // (8 lanes with AVX-512: a cell's particles are about 7), each lane summing over the block in
-// its order, the candidates broadcast one by one. A lane outside l adds w = 0.
+// its order, the candidates broadcast one by one; the weight is NonlocalDamage::bell's
+// expression, so a lane outside l adds w = 0.
 void damage_average(const Solver::State::AverageBlock& b, const double* xi, const double* yi,
                     std::size_t m, double l2, double* sw, double* st, double* ss) {
   const hn::ScalableTag<double> d;

@@ -127,11 +127,14 @@ struct NonlocalDamage {
             6.0 * sin_r / (3.0 - sin_r)};
   }
 
-  // The bell weight of the nonlocal average, (1 - r^2 / l^2)^2 inside l.
-  double weight(double r2) const {
-    const double u = 1.0 - r2 / (length * length);
+  // The bell weight of the nonlocal average, (1 - r^2 / l^2)^2 inside l (l2 = l^2): the
+  // solver's averages (damage.cpp, and simd_loops.cpp's vectorised one, which computes the
+  // same expression lane by lane).
+  static double bell(double r2, double l2) {
+    const double u = 1.0 - r2 / l2;
     return u > 0.0 ? u * u : 0.0;
   }
+  double weight(double r2) const { return bell(r2, length * length); }
 
   // The curves of a particle of these strengths.
   DamageCurve tensile_curve(const ParticleStrength& s) const {
