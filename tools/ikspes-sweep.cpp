@@ -37,8 +37,8 @@ int main(int argc, char** argv) {
       .flag("aggregate-only", 0, "run nothing: aggregate the finished runs")
       .flag("no-plots", 0, "skip the PNG plots (no matplotlib needed)")
       .flag("screenshots", 0,
-            "also render each case's final fracture field with ParaView (first realisation; "
-            "takes a while)")
+            "also render each case's final fracture field and damage with ParaView (first "
+            "realisation; takes a while)")
       .option("driver", 0, "PATH",
               "the ikspes driver to run (default: $IKSPES_BIN, else beside this tool)")
       .flag("slurm", 0,
