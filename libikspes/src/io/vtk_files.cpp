@@ -28,6 +28,7 @@
 #include <cmath>
 #include <cstdint>
 #include <optional>
+#include <span>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -163,6 +164,18 @@ void name_components(vtkAbstractArray* a, Shape shape) {
       a->SetComponentName(c, kTensorComponentNames[static_cast<std::size_t>(c)].data());
 }
 
+// A VTK array of one pointer per component (each n values), without a copy; VTK does not free
+// them.
+vtkSmartPointer<vtkSOADataArrayTemplate<double>> soa_view(std::span<const double* const> comps,
+                                                          vtkIdType n) {
+  auto a = vtkSmartPointer<vtkSOADataArrayTemplate<double>>::New();
+  const int count = static_cast<int>(comps.size());
+  a->SetNumberOfComponents(count);
+  for (int c = 0; c < count; ++c)  // the last one sets the tuple count
+    a->SetArray(c, const_cast<double*>(comps[std::size_t(c)]), n, c == count - 1, true);
+  return a;
+}
+
 // A field as a VTK array without a copy: the array points at the particles' own storage
 // (which outlives it: the grid is written before write_particles_vtu returns), one component
 // at a time. Components the data model does not store (vector z, tensor YZ and XZ) point at
@@ -182,12 +195,10 @@ vtkSmartPointer<vtkAbstractArray> view_vtk_array(const Particles& p, const Field
         result = a;
         break;
       }
-      auto a = vtkSmartPointer<vtkSOADataArrayTemplate<double>>::New();
-      a->SetNumberOfComponents(written);
+      std::array<const double*, 6> comps{};
       for (int c = 0; c < written; ++c)
-        a->SetArray(c, const_cast<double*>(c < stored ? p.real(f.id, c).data() : zeros), n,
-                    c == written - 1, true);
-      result = a;
+        comps[std::size_t(c)] = c < stored ? p.real(f.id, c).data() : zeros;
+      result = soa_view({comps.data(), std::size_t(written)}, n);
       break;
     }
     case ValueType::Int32: {
@@ -333,13 +344,9 @@ void write_particles_vtu(const fs::path& file, const Particles& particles,
 
   // The views below point at the particles' storage and at these zeros (the z components).
   const std::vector<double> zeros(particles.size(), 0.0);
-  auto coords = vtkSmartPointer<vtkSOADataArrayTemplate<double>>::New();
-  coords->SetNumberOfComponents(3);
-  coords->SetArray(0, const_cast<double*>(particles.real(Field::Position, 0).data()), n, false,
-                   true);
-  coords->SetArray(1, const_cast<double*>(particles.real(Field::Position, 1).data()), n, false,
-                   true);
-  coords->SetArray(2, const_cast<double*>(zeros.data()), n, true, true);
+  const std::array<const double*, 3> xyz{particles.real(Field::Position, 0).data(),
+                                         particles.real(Field::Position, 1).data(), zeros.data()};
+  const auto coords = soa_view(xyz, n);
   auto points = vtkSmartPointer<vtkPoints>::New();
   points->SetData(coords);
   grid->SetPoints(points);

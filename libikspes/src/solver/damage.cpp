@@ -73,6 +73,9 @@ struct Block {
     for (auto* a : {&x, &y, &v, &t, &s}) a->clear();
   }
   std::size_t size() const { return x.size(); }
+  Solver::State::AverageBlock view() const {
+    return {x.data(), y.data(), v.data(), t.data(), s.data(), size()};
+  }
 };
 
 // The scalar nonlocal average (State::Average): point by point, candidate by candidate.
@@ -136,8 +139,7 @@ void grow_damage(Solver::State& s) {
       const std::size_t m = own.size();
       xi.resize(m), yi.resize(m), sw.resize(m), st.resize(m), ss.resize(m);
       for (std::size_t q = 0; q < m; ++q) xi[q] = s.x[own[q]], yi[q] = s.y[own[q]];
-      average({b.x.data(), b.y.data(), b.v.data(), b.t.data(), b.s.data(), b.size()}, xi.data(),
-              yi.data(), m, l2, sw.data(), st.data(), ss.data());
+      average(b.view(), xi.data(), yi.data(), m, l2, sw.data(), st.data(), ss.data());
       double cell_energy = 0.0;
       for (std::size_t q = 0; q < m; ++q) {
         const std::uint32_t i = own[q];

@@ -255,19 +255,20 @@ std::array<double, 4> Solver::velocity_gradient(std::size_t i) {
 
 // ---- Checkpoints (checkpoint.hpp) -----------------------------------------------------------
 
-SolverSnapshot Solver::snapshot() const {
-  const State& s = *s_;
-  SolverSnapshot c;
-  static_cast<SolverPersistent&>(c) = s;
-  c.particles = s.p;
-  const auto bx = s.nbr.built_x(), by = s.nbr.built_y();
-  c.neighbour_x.assign(bx.begin(), bx.end()), c.neighbour_y.assign(by.begin(), by.end());
-  return c;
-}
-
 SolverSnapshotView Solver::snapshot_view() const {
   const State& s = *s_;
   return {s, s.p, s.nbr.built_x(), s.nbr.built_y()};
+}
+
+// A copy of what snapshot_view() refers to.
+SolverSnapshot Solver::snapshot() const {
+  const SolverSnapshotView v = snapshot_view();
+  SolverSnapshot c;
+  static_cast<SolverPersistent&>(c) = v.persistent;
+  c.particles = v.particles;
+  c.neighbour_x.assign(v.neighbour_x.begin(), v.neighbour_x.end());
+  c.neighbour_y.assign(v.neighbour_y.begin(), v.neighbour_y.end());
+  return c;
 }
 
 void Solver::restore(const SolverSnapshot& c) {
