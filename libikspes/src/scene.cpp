@@ -112,7 +112,35 @@ void read_discretisation(Section s, Scene& sc, bool article) {
   }
   s.set_resolved("boundary_layers", d.boundary_layers);
   // The accurate wall by default (docs/VALIDATION.md); the article's model keeps its lattice.
-  d.wall_layers = static_cast<int>(s.integer("wall_layers", article ? 0 : 3, "", 0, 100));
+  // The band of wall layers is a physical region, the same at every spacing: by default the
+  // fewest layers that are at least wall_thickness thick and span one kernel support (as the
+  // far-field layers), so 3 at the default 0.5 m and 6 at 0.25 m (docs/VALIDATION.md "The damage
+  // model at tunnel scale": a fixed count put the band's inner edge inside the damaged zone at
+  // the fine spacings only). A specimen has no tunnel, so no wall layers.
+  const bool gave_thickness = s.has("wall_thickness");
+  d.wall_thickness = s.number("wall_thickness", 1.5, "m", Range::positive());
+  const double from_thickness =
+      std::max(static_cast<double>(needed), std::ceil(d.wall_thickness / d.spacing - 1e-9));
+  const auto count = s.number_or_auto("wall_layers", "", Range::closed(0.0, 100.0));
+  if (count && *count != std::floor(*count))
+    s.fail("wall_layers", "expected an integer, got " + fmt(*count));
+  if (count && gave_thickness && *count != from_thickness)
+    s.fail("wall_layers", "contradicts wall_thickness " + fmt(d.wall_thickness) + " m (" +
+                              fmt(from_thickness) + " layers of " + fmt(d.spacing) +
+                              " m): give one of the two");
+  if (count) {
+    d.wall_layers = static_cast<int>(*count);
+  } else if (sc.domain.kind == DomainKind::Specimen ||
+             (article && !s.has("wall_layers") && !gave_thickness)) {
+    d.wall_layers = 0;
+  } else {
+    if (from_thickness > 100)
+      s.fail("wall_thickness", fmt(d.wall_thickness) + " m is " + fmt(from_thickness) +
+                                   " layers of spacing " + fmt(d.spacing) +
+                                   " m, at most 100 (give a thinner band or wall_layers)");
+    d.wall_layers = static_cast<int>(from_thickness);
+  }
+  s.set_resolved("wall_layers", d.wall_layers);
   // Below 1/2 every particle stays inside its own lattice cell (no two can meet).
   d.jitter = s.number("jitter", 0.0, "dx", Range{0.0, 0.5, false, true});
   d.jitter_seed = s.unsigned_integer("jitter_seed", 3);

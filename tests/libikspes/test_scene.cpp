@@ -122,6 +122,32 @@ TEST(SceneDefaults, DerivedValuesFollowTheirInputs) {
   EXPECT_EQ(o.domain.origin, (Vec2{-100, -50}));
 }
 
+// The wall layers cover a physical band (discretisation.wall_thickness, 1.5 m) and at least one
+// kernel support, so the band is the same rock at every spacing (docs/VALIDATION.md "The damage
+// model at tunnel scale"): 3 layers at 1 m and 0.5 m, 4 at 0.4 m, 5 at 1/3 m, 6 at 0.25 m.
+TEST(SceneDefaults, WallLayersCoverAFixedThickness) {
+  const auto layers = [](const std::string& disc, const std::vector<std::string>& sets = {}) {
+    return parse(R"({"discretisation": )" + disc + "}", sets).discretisation.wall_layers;
+  };
+  EXPECT_DOUBLE_EQ(default_scene().discretisation.wall_thickness, 1.5);
+  EXPECT_EQ(default_scene().discretisation.wall_layers, 3);
+  EXPECT_EQ(layers(R"({"spacing": 1.0})"), 3);  // one support: ceil(2 h / dx) = 3 > 1.5 m / 1 m
+  EXPECT_EQ(layers(R"({"particles_per_side": 250})"), 4);
+  EXPECT_EQ(layers(R"({"particles_per_side": 300})"), 5);  // 4.5 up: at least the thickness
+  EXPECT_EQ(layers(R"({"particles_per_side": 400})"), 6);
+  EXPECT_EQ(layers(R"({"spacing": 0.25, "wall_thickness": 3})"), 12);
+  EXPECT_EQ(layers(R"({"spacing": 0.25, "wall_layers": 3})"), 3);  // a count, as given
+  EXPECT_EQ(layers(R"({"spacing": 0.25, "wall_layers": "auto"})"), 6);
+  EXPECT_EQ(layers(R"({"spacing": 0.25, "wall_layers": 6, "wall_thickness": 1.5})"), 6);
+  // The article's model keeps its lattice unless a band is asked for.
+  const std::vector<std::string> article = {"solver.fracture.model=article"};
+  EXPECT_EQ(layers(R"({"spacing": 0.25})", article), 0);
+  EXPECT_EQ(layers(R"({"spacing": 0.25, "wall_thickness": 1.5})", article), 6);
+  // The resolved scene records the count.
+  const Scene r = parse(R"({"discretisation": {"spacing": 0.25}})");
+  EXPECT_EQ(nlohmann::json::parse(r.resolved_json).at("discretisation").at("wall_layers"), 6);
+}
+
 TEST(SceneDefaults, TensionPositiveFileIsTakenAsIs) {
   const Scene s = parse(R"({"in_situ_stress": {"convention": "tension_positive",
                                "sxx": -1e6, "syy": -2e6, "sxy": 0.5e6, "szz": -1e6}})");
@@ -147,6 +173,15 @@ TEST(SceneErrors, NameTheKey) {
               HasSubstr("particles_per_side: 200 contradicts spacing 0.4"));
   EXPECT_THAT(error_of(R"({"discretisation": {"boundary_layers": 2}})"),
               HasSubstr("boundary_layers: must be at least ceil(2 h/dx) = 3"));
+  EXPECT_THAT(error_of(R"({"discretisation": {"wall_layers": 2, "wall_thickness": 1}})"),
+              HasSubstr("discretisation.wall_layers: contradicts wall_thickness 1 m (3 layers of "
+                        "0.5 m): give one of the two"));
+  EXPECT_THAT(error_of(R"({"discretisation": {"wall_layers": 2.5}})"),
+              HasSubstr("discretisation.wall_layers: expected an integer, got 2.5"));
+  EXPECT_THAT(error_of(R"({"discretisation": {"wall_thickness": 0}})"),
+              HasSubstr("discretisation.wall_thickness: must be > 0"));
+  EXPECT_THAT(error_of(R"({"discretisation": {"spacing": 0.1, "wall_thickness": 20}})"),
+              HasSubstr("discretisation.wall_thickness: 20 m is 200 layers of spacing 0.1 m"));
   EXPECT_THAT(error_of(R"({"fissures": {"count": 2.5}})"),
               HasSubstr("fissures.count: expected an integer"));
   EXPECT_THAT(error_of(R"({"fissures": {"count": -1}})"), HasSubstr("fissures.count: must be in"));

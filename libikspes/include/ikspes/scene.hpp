@@ -54,6 +54,7 @@ struct DiscretisationSpec {
   double smoothing_ratio = 1.3;   // h / dx
   int boundary_layers = 3;        // layers outside the model; >= kernel support 2h / dx
   int wall_layers = 3;            // layers of particles that follow each tunnel outline, each side
+  double wall_thickness = 1.5;    // the band the wall layers cover by default [m] (resolved)
   double jitter = 0.0;            // random lattice perturbation, fraction of dx per coordinate
   std::uint64_t jitter_seed = 3;  // seed of the jitter stream (xoshiro256**, like the strengths)
   double smoothing_length() const { return smoothing_ratio * spacing; }
