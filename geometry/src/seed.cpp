@@ -703,8 +703,11 @@ Particles seed_particles(const Scene& scene, const GeometrySet& geometry, SeedCo
   std::fill_n(parts.real(Field::Stress, kXY).begin(), n, scene.in_situ.sxy);
 
   std::pair<double, double> relaxed{0.0, 0.0};
-  if (walls) {
-    // Relax everything within (L + 3) dx of an outline but the first layers' positions across
+  std::size_t relaxed_count = 0;
+  const Relaxation relax = scene.discretisation.relax;
+  if ((walls && relax == Relaxation::Wall) || relax == Relaxation::All) {
+    // Relax everything within (L + 3) dx of an outline (discretisation.relax "wall"), or every
+    // particle of the model ("all": a jittered lattice), but the first layers' positions across
     // their curves (relax_wall_zone).
     std::vector<Movable> movable;
     const double zone = (layers + 3) * p.dx;
@@ -714,12 +717,17 @@ Particles seed_particles(const Scene& scene, const GeometrySet& geometry, SeedCo
         movable.push_back({q, w.outline, 0.5 * p.dx});
         continue;
       }
+      if (relax == Relaxation::All) {
+        movable.push_back({q});
+        continue;
+      }
       for (const Outline& o : geometry.tunnels)
         if (outline_distance(o, {px[q], py[q]}) < zone) {
           movable.push_back({q});
           break;
         }
     }
+    relaxed_count = movable.size();
     relaxed = with_kernel(scene.discretisation.kernel, [&](auto kernel) {
       return relax_wall_zone<decltype(kernel)>(scene, geometry.tunnels, px, py, vol, movable);
     });
@@ -755,6 +763,7 @@ Particles seed_particles(const Scene& scene, const GeometrySet& geometry, SeedCo
     counts->tunnel = parts.count(ParticleState::Tunnel);
     counts->fissure = parts.count(ParticleState::Fissure);
     counts->wall = wall.size();
+    counts->relaxed = relaxed_count;
     counts->relax_before = relaxed.first;
     counts->relax_after = relaxed.second;
     counts->nx = static_cast<std::size_t>(p.nx);

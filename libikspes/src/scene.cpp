@@ -144,6 +144,22 @@ void read_discretisation(Section s, Scene& sc, bool article) {
   // Below 1/2 every particle stays inside its own lattice cell (no two can meet).
   d.jitter = s.number("jitter", 0.0, "dx", Range{0.0, 0.5, false, true});
   d.jitter_seed = s.unsigned_integer("jitter_seed", 3);
+  // The relaxation (docs/VALIDATION.md "Perturbed lattices"): a jittered rock mass is relaxed
+  // everywhere, as the wall zone is, unless the article's model is asked for; a specimen is
+  // never relaxed whole (its free surfaces, unbalanced from the start, would be pulled in).
+  const bool specimen = sc.domain.kind == DomainKind::Specimen;
+  enum class Given { Auto, None, Wall, All };
+  const Given relax = s.choice<Given>(
+      "relax", Given::Auto,
+      {{"auto", Given::Auto}, {"none", Given::None}, {"wall", Given::Wall}, {"all", Given::All}});
+  if (relax == Given::All && specimen)
+    s.fail("relax",
+           "\"all\" is for a rock mass: a specimen's free surfaces are unbalanced "
+           "from the start and would be pulled in (use \"wall\" or \"none\")");
+  const bool all =
+      relax == Given::All || (relax == Given::Auto && d.jitter > 0.0 && !article && !specimen);
+  d.relax = all ? Relaxation::All : relax == Given::None ? Relaxation::None : Relaxation::Wall;
+  s.set_resolved("relax", all ? "all" : relax == Given::None ? "none" : "wall");
   s.finish();
 }
 

@@ -620,3 +620,26 @@ TEST(SeedWallLayers, ZeroLayersIsThePlainLattice) {
                          a.parts.real(Field::Position, 0).end(),
                          b.real(Field::Position, 0).begin()));
 }
+
+// The scene's default count covers discretisation.wall_thickness (1.5 m) at every spacing, so the
+// band of wall layers is the same rock at 0.5 and 0.25 m: its particles' area is the ring's,
+// 4 pi a T on the two sides of a circle of radius a. A fixed count of 3 layers at 0.25 m covers
+// half of it (what the default did before 2026-12-18).
+TEST(SeedWallLayers, TheDefaultBandIsTheSameThicknessAtEverySpacing) {
+  const Outline o = circle({0, 0}, 6.2, 512);
+  const auto band_area = [&](const std::string& discretisation) {
+    const Scene s = parse_scene(R"({"domain": {"size": [40, 40]}, "fissures": {"count": 0},
+                                    "discretisation": )" +
+                                    discretisation + "}",
+                                "band.json", "/tmp");
+    SeedCounts c;
+    seed_particles(s, {{o}, {}}, &c);
+    const double dx = s.discretisation.spacing;
+    return static_cast<double>(c.wall) * dx * dx;  // each wall particle: arc spacing x dx
+  };
+  const double ring = 4 * std::numbers::pi * 6.2 * 1.5;
+  EXPECT_NEAR(band_area(R"({"spacing": 0.5})"), ring, 0.01 * ring);
+  EXPECT_NEAR(band_area(R"({"spacing": 0.25})"), ring, 0.01 * ring);
+  EXPECT_NEAR(band_area(R"({"spacing": 0.4})"), 4 * std::numbers::pi * 6.2 * 1.6, 0.01 * ring);
+  EXPECT_NEAR(band_area(R"({"spacing": 0.25, "wall_layers": 3})"), ring / 2, 0.01 * ring);
+}

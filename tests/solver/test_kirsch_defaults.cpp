@@ -1,13 +1,13 @@
 // The Kirsch case with the default options (issue 16 item 4; docs/VALIDATION.md "The accurate
 // defaults"): examples/kirsch.json, the article's 100 m model with its 12.4 m tunnel, elastic,
 // sudden excavation, the run stage 0.2 s of local damping, as bench/kirsch_sweep.sh runs it. The
-// default options are the wall layers (3), the bounded kernel correction, the well-balanced start
-// and the far boundary that follows the excavation (domain.far_boundary). Each error may be at most
-// 0.5 percentage points above the figure the bench measured (the constants below,
-// docs/validation/kirsch_defaults.csv), the far field on [3a, 5a] must meet the issue's 0.3 % (the
-// fixed far boundary gives 1.09 % at 0.5 m), and the observed order between the two resolutions is
-// guarded. The article's lattice without the options gives 9.37 % and 7.48 % and fails the bounds
-// by a factor 3.
+// default options are the wall layers (1.5 m: 3 layers at 1 and 0.5 m), the bounded kernel
+// correction, the well-balanced start and the far boundary that follows the excavation
+// (domain.far_boundary). Each error may be at most 0.5 percentage points above the figure the bench
+// measured (the constants below, docs/validation/kirsch_defaults.csv), the far field on [3a, 5a]
+// must meet the issue's 0.3 % (the fixed far boundary gives 1.09 % at 0.5 m), and the observed
+// order between the two resolutions is guarded. The article's lattice without the options
+// gives 9.37 % and 7.48 % and fails the bounds by a factor 3.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -95,4 +95,20 @@ TEST(KirschDefaults, TheDefaultTimeStepMovesTheErrorsByUnderAFifthOfAPoint) {
   EXPECT_LE(std::abs(d.tt_l2_1_3 - q.tt_l2_1_3), 0.002);
   EXPECT_LE(std::abs(pd - pq), 0.002);
   EXPECT_LE(double(steps_default), 0.4 * double(steps_quarter));
+}
+
+// A jittered lattice (discretisation.jitter 0.1) is relaxed by default (discretisation.relax
+// "auto" -> "all") and then gives about the regular lattice's error: the bench measured 2.96 %
+// against 2.80 % at 1 m and 1.71 % against 1.66 % at 0.5 m (unrelaxed 4.57 % and 6.29 %;
+// docs/VALIDATION.md "Perturbed lattices"). Pinned at the bench's figure + 0.5 points, which the
+// unrelaxed lattice misses, and within the issue's twice the regular error.
+TEST(KirschDefaults, AJitteredLatticeIsRelaxedToTheRegularError) {
+  constexpr double kL2JitteredAt1 = 0.0296;
+  const kirsch::Comparison regular = kirsch_at(1.0);
+  const kirsch::Comparison jittered = kirsch_at(1.0, {"discretisation.jitter=0.1"});
+  std::printf("L2(s_tt, [a, 3a]) regular %.2f %%, jittered and relaxed %.2f %%\n",
+              100 * regular.tt_l2_1_3, 100 * jittered.tt_l2_1_3);
+  EXPECT_LE(jittered.tt_l2_1_3, kL2JitteredAt1 + 0.005);
+  EXPECT_LE(jittered.tt_l2_1_3, 2 * regular.tt_l2_1_3);
+  EXPECT_LT(angle_error(jittered.peak_angle_sph, jittered.peak_angle_exact), 1.0);
 }

@@ -25,11 +25,11 @@ using ::testing::HasSubstr;
 
 namespace {
 
-Particles seed(const Scene& sc) {
+Particles seed(const Scene& sc, geometry::SeedCounts* counts = nullptr) {
   GeometrySet g;
   g.tunnels = geometry::build_outlines(sc);
   g.fissures = geometry::build_fissures(sc);
-  return geometry::seed_particles(sc, g);
+  return geometry::seed_particles(sc, g, counts);
 }
 
 // A 20 m model at dx = 1 m around a 6 m tunnel, no fissures, homogeneous.
@@ -143,9 +143,11 @@ struct Seeded {
   Particles particles;
 };
 
-// The plain lattice unless `more` says otherwise: the wall layers' relaxation moves the
-// particles near the tunnel, which these tests compare one by one with the regular lattice.
+// The plain lattice unless `more` says otherwise, not relaxed: the relaxation (of the wall zone,
+// or of the whole jittered model by default) moves the particles, which these tests compare one
+// by one with the regular lattice.
 Seeded seeded(std::vector<std::string> more) {
+  more.insert(more.begin(), "discretisation.relax=none");
   more.insert(more.begin(), "discretisation.wall_layers=0");
   Scene sc = default_scene(small_model(std::move(more)));
   Particles p = seed(sc);
@@ -203,6 +205,42 @@ TEST(StabilityJitter, DeterministicBoundedAndOnlyOnTheRockLattice) {
   EXPECT_LT(std::abs(sum_x / double(interior)), 4 * sd);
   EXPECT_LT(std::abs(sum_y / double(interior)), 4 * sd);
   EXPECT_GT(differ, interior * 9 / 10) << "another jitter_seed, another perturbation";
+}
+
+// By default a jittered rock mass is relaxed everywhere (discretisation.relax "auto" -> "all"),
+// the regular one near its walls only; the relaxation takes the zeroth-moment gradient of the
+// perturbed lattice down by a factor 5 and moves every particle by less than the jitter.
+TEST(StabilityJitter, AJitteredRockMassIsRelaxedEverywhere) {
+  EXPECT_EQ(default_scene().discretisation.relax, Relaxation::Wall);
+  const Scene sc = default_scene(small_model({"discretisation.jitter=0.1"}));
+  ASSERT_EQ(sc.discretisation.relax, Relaxation::All);
+  EXPECT_EQ(default_scene({"discretisation.jitter=0.1", "solver.fracture.model=article"})
+                .discretisation.relax,
+            Relaxation::Wall);  // the article's method as it is
+  geometry::SeedCounts c;
+  const Particles p = seed(sc, &c);
+  EXPECT_EQ(c.relaxed, c.interior);
+  EXPECT_LT(c.relax_after, 0.2 * c.relax_before);
+  const auto raw = seeded({"discretisation.jitter=0.1", "discretisation.wall_layers=auto"});
+  ASSERT_EQ(raw.particles.size(), p.size());
+  // Away from the wall zone ((L + 3) dx of the 3 m outline) the relaxation moves the jittered
+  // particles, and only by a fraction of a spacing.
+  double far = 0.0;
+  std::size_t moved = 0, counted = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double x = p.real(Field::Position, 0)[i], y = p.real(Field::Position, 1)[i];
+    if (p.state(i) == ParticleState::Boundary || std::hypot(x, y) < 3.0 + 6.0) continue;
+    const double d = std::hypot(x - raw.particles.real(Field::Position, 0)[i],
+                                y - raw.particles.real(Field::Position, 1)[i]);
+    far = std::max(far, d);
+    moved += d > 0.0, ++counted;
+  }
+  std::printf(
+      "relaxed %zu: max |g| h %.3g -> %.3g; beyond the wall zone %zu of %zu moved, at "
+      "most %.3g dx\n",
+      c.relaxed, c.relax_before, c.relax_after, moved, counted, far);
+  EXPECT_EQ(moved, counted);
+  EXPECT_LT(far, 0.5 * sc.discretisation.spacing);
 }
 
 TEST(StabilityJitter, VolumesMassesAndStatesStayConsistent) {

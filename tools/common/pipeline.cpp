@@ -129,9 +129,10 @@ std::string describe_counts(const Seeded& s) {
   o << s.particles.size() << " particles: " << s.counts.interior << " in the model (" << s.counts.nx
     << " x " << s.counts.ny << "), " << s.counts.boundary << " boundary, " << s.counts.tunnel
     << " tunnel, " << s.counts.fissure << " on fissures";
-  if (s.counts.wall > 0)
-    o << "; " << s.counts.wall << " in wall layers, relaxed: max |sum V grad W| h "
-      << s.counts.relax_before << " -> " << s.counts.relax_after;
+  if (s.counts.wall > 0) o << "; " << s.counts.wall << " in wall layers";
+  if (s.counts.relaxed > 0)
+    o << "; " << s.counts.relaxed << " relaxed: max |sum V grad W| h " << s.counts.relax_before
+      << " -> " << s.counts.relax_after;
   return o.str();
 }
 

@@ -17,6 +17,8 @@
 namespace ikspes {
 
 enum class Lattice { Square, Hexagonal };
+// Which seeded particles the seeder relaxes against sum_j V_j grad W_ij (discretisation.relax).
+enum class Relaxation { None, Wall, All };
 enum class KernelKind { CubicSpline, WendlandC2 };
 enum class StressConvention { CompressionPositive, TensionPositive };
 enum class TunnelShape { Circular, UShaped, Horseshoe, Polygon };
@@ -57,6 +59,7 @@ struct DiscretisationSpec {
   double wall_thickness = 1.5;    // the band the wall layers cover by default [m] (resolved)
   double jitter = 0.0;            // random lattice perturbation, fraction of dx per coordinate
   std::uint64_t jitter_seed = 3;  // seed of the jitter stream (xoshiro256**, like the strengths)
+  Relaxation relax = Relaxation::Wall;  // resolved from "auto"
   double smoothing_length() const { return smoothing_ratio * spacing; }
   double support_radius() const { return 2.0 * smoothing_length(); }
 };

@@ -16,8 +16,9 @@ struct SeedCounts {
   std::size_t tunnel = 0;
   std::size_t fissure = 0;
   std::size_t wall = 0;  // particles of the wall layers (discretisation.wall_layers)
-  // max |sum_j V_j grad W_ij| h over the relaxed particles near the outlines, before and after
-  // the relaxation (0 on a regular lattice).
+  // The particles relaxed (discretisation.relax), and max |sum_j V_j grad W_ij| h over them
+  // before and after the relaxation (0 on a regular lattice).
+  std::size_t relaxed = 0;
   double relax_before = 0.0, relax_after = 0.0;
   std::size_t nx = 0, ny = 0;  // interior lattice columns and rows
 };
@@ -32,6 +33,8 @@ struct SeedCounts {
 //   way to L layers of particles on each side of it that follow its offset curves at
 //   (k + 1/2) dx, and the particles within (L + 3) dx of an outline are relaxed towards a
 //   regular arrangement (the first layers slide along their curves); seed.cpp says how;
+//   discretisation.relax "all" (a jittered rock mass by default) relaxes every particle of the
+//   model the same way, "none" none;
 // - particles inside a tunnel outline: state tunnel, field tunnel = the outline's index in
 //   geometry.tunnels (-1 for every other particle); else within fissures.mark_distance of a
 //   fissure: state fissure, mark 0; every other particle mark 1 (boundary ones are never marked);
