@@ -644,6 +644,11 @@ Particles seed_particles(const Scene& scene, const GeometrySet& geometry, SeedCo
   // Wall layers replace the lattice nodes near the outlines (discretisation.wall_layers).
   const int layers = scene.discretisation.wall_layers;
   const bool walls = layers > 0 && !geometry.tunnels.empty();
+  if (walls && layers > 100)  // only a band (wall_thickness) gives more: a count is <= 100
+    throw InputError(scene.source + ": discretisation.wall_thickness: " +
+                     num(scene.discretisation.wall_thickness) + " m is " + std::to_string(layers) +
+                     " layers of spacing " + num(scene.discretisation.spacing) +
+                     " m, at most 100 (give a thinner band or wall_layers)");
   const std::vector<char> dropped =
       walls ? nodes_in_wall_band(p, geometry.tunnels, layers) : std::vector<char>(p.interior(), 0);
   const std::vector<WallPoint> wall =

@@ -128,17 +128,15 @@ void read_discretisation(Section s, Scene& sc, bool article) {
     s.fail("wall_layers", "contradicts wall_thickness " + fmt(d.wall_thickness) + " m (" +
                               fmt(from_thickness) + " layers of " + fmt(d.spacing) +
                               " m): give one of the two");
-  if (count) {
-    d.wall_layers = static_cast<int>(*count);
-  } else if (sc.domain.kind == DomainKind::Specimen ||
-             (article && !s.has("wall_layers") && !gave_thickness)) {
-    d.wall_layers = 0;
+  if (count || sc.domain.kind == DomainKind::Specimen ||
+      (article && !s.has("wall_layers") && !gave_thickness)) {
+    d.wall_layers = count ? static_cast<int>(*count) : 0;
+    // The count is not the band's: the scene as run gives the count alone (so it reads back).
+    if (!gave_thickness) s.drop_resolved("wall_thickness");
   } else {
-    if (from_thickness > 100)
-      s.fail("wall_thickness", fmt(d.wall_thickness) + " m is " + fmt(from_thickness) +
-                                   " layers of spacing " + fmt(d.spacing) +
-                                   " m, at most 100 (give a thinner band or wall_layers)");
-    d.wall_layers = static_cast<int>(from_thickness);
+    // More than 100 layers is refused by the seeder, after its memory check (a spacing too fine
+    // for the memory is the first thing to say).
+    d.wall_layers = static_cast<int>(std::min(from_thickness, 1e9));
   }
   s.set_resolved("wall_layers", d.wall_layers);
   // Below 1/2 every particle stays inside its own lattice cell (no two can meet).

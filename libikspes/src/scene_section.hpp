@@ -110,6 +110,7 @@ class Section {
     return v;
   }
   void set_resolved(const std::string& key, json v) { res_[key] = std::move(v); }
+  void drop_resolved(const std::string& key) { res_.erase(key); }
 
   long long integer(const std::string& key, long long def, const std::string& unit, long long lo,
                     long long hi) {

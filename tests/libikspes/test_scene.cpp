@@ -143,9 +143,18 @@ TEST(SceneDefaults, WallLayersCoverAFixedThickness) {
   const std::vector<std::string> article = {"solver.fracture.model=article"};
   EXPECT_EQ(layers(R"({"spacing": 0.25})", article), 0);
   EXPECT_EQ(layers(R"({"spacing": 0.25, "wall_thickness": 1.5})", article), 6);
-  // The resolved scene records the count.
-  const Scene r = parse(R"({"discretisation": {"spacing": 0.25}})");
-  EXPECT_EQ(nlohmann::json::parse(r.resolved_json).at("discretisation").at("wall_layers"), 6);
+  // The scene as run records the count, and the band only where the count is the band's; it
+  // reads back to the same scene (the seeder refuses more than 100 layers: docs/BAD_INPUT.md).
+  for (const auto& [text, sets] : std::vector<std::pair<std::string, std::vector<std::string>>>{
+           {R"({"discretisation": {"spacing": 0.25}})", {}},
+           {R"({"discretisation": {"spacing": 0.25, "wall_layers": 2}})", {}},
+           {R"({"discretisation": {"spacing": 0.25}})", article}}) {
+    const Scene r = parse(text, sets);
+    const auto d = nlohmann::json::parse(r.resolved_json).at("discretisation");
+    EXPECT_EQ(d.at("wall_layers"), r.discretisation.wall_layers) << text;
+    EXPECT_EQ(d.contains("wall_thickness"), r.discretisation.wall_layers == 6) << text;
+    EXPECT_EQ(parse(r.resolved_json).resolved_json, r.resolved_json) << text;
+  }
 }
 
 TEST(SceneDefaults, TensionPositiveFileIsTakenAsIs) {
@@ -180,8 +189,6 @@ TEST(SceneErrors, NameTheKey) {
               HasSubstr("discretisation.wall_layers: expected an integer, got 2.5"));
   EXPECT_THAT(error_of(R"({"discretisation": {"wall_thickness": 0}})"),
               HasSubstr("discretisation.wall_thickness: must be > 0"));
-  EXPECT_THAT(error_of(R"({"discretisation": {"spacing": 0.1, "wall_thickness": 20}})"),
-              HasSubstr("discretisation.wall_thickness: 20 m is 200 layers of spacing 0.1 m"));
   EXPECT_THAT(error_of(R"({"fissures": {"count": 2.5}})"),
               HasSubstr("fissures.count: expected an integer"));
   EXPECT_THAT(error_of(R"({"fissures": {"count": -1}})"), HasSubstr("fissures.count: must be in"));
