@@ -634,8 +634,9 @@ TEST(ReportEndToEnd, DamageAtTwoResolutionsOfASmallTunnel) {
   }
   const auto& coarse = reports[0].tunnels[0].damaged;
   const auto& fine = reports[1].tunnels[0].damaged;
-  EXPECT_NEAR(coarse.area / fine.area, 0.831,
-              0.05);  // measured 0.831; the target, 1/1.2, just not met
+  // The area's ratio: measured 0.831 (0.808 with 3 wall layers at both); the target, 1/1.2, not
+  // met.
+  EXPECT_NEAR(coarse.area / fine.area, 0.831, 0.05);
   EXPECT_NEAR(coarse.max_depth / fine.max_depth, 1.0, 0.20);  // measured 1.01
   EXPECT_EQ(coarse.hour, fine.hour);
 }
