@@ -209,7 +209,8 @@ TEST(StabilityJitter, DeterministicBoundedAndOnlyOnTheRockLattice) {
 
 // By default a jittered rock mass is relaxed everywhere (discretisation.relax "auto" -> "all"),
 // the regular one near its walls only; the relaxation takes the zeroth-moment gradient of the
-// perturbed lattice down by a factor 5 and moves every particle by less than the jitter.
+// perturbed lattice down by a factor 5 and moves every particle, away from the wall zone by less
+// than half a spacing.
 TEST(StabilityJitter, AJitteredRockMassIsRelaxedEverywhere) {
   EXPECT_EQ(default_scene().discretisation.relax, Relaxation::Wall);
   const Scene sc = default_scene(small_model({"discretisation.jitter=0.1"}));

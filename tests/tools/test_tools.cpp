@@ -105,7 +105,7 @@ TEST_F(Tools, RunWritesTheWholeChainAndSaysHowToOpenIt) {
   EXPECT_THAT(r.out, HasSubstr("Failures at the end:"));
   EXPECT_THAT(r.out, HasSubstr(at("run") + "/result.pvd"));
   const ikspes::Particles p = ikspes::io::read_particles_vtu(dir_ / "run" / "particles.vtu");
-  // The 80 x 80 lattice and 3 boundary layers, the wall layers (3: one kernel support)
+  // The 80 x 80 lattice and 3 boundary layers, the wall layers (3: the 1.5 m band at 0.5 m)
   // resampling the band around the tunnel with 2 particles more.
   EXPECT_EQ(p.size(), 80u * 80u + (86u * 86u - 80u * 80u) + 2u);
   EXPECT_GT(p.count(ikspes::ParticleState::Tunnel), 0u);
