@@ -11,6 +11,7 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -146,18 +147,22 @@ void read_discretisation(Section s, Scene& sc, bool article) {
   // everywhere, as the wall zone is, unless the article's model is asked for; a specimen is
   // never relaxed whole (its free surfaces, unbalanced from the start, would be pulled in).
   const bool specimen = sc.domain.kind == DomainKind::Specimen;
-  enum class Given { Auto, None, Wall, All };
-  const Given relax = s.choice<Given>(
-      "relax", Given::Auto,
-      {{"auto", Given::Auto}, {"none", Given::None}, {"wall", Given::Wall}, {"all", Given::All}});
-  if (relax == Given::All && specimen)
+  // One table of the names: "auto" is no value, resolved below and recorded by its name.
+  const std::vector<std::pair<std::string, std::optional<Relaxation>>> relaxations = {
+      {"auto", std::nullopt},
+      {"none", Relaxation::None},
+      {"wall", Relaxation::Wall},
+      {"all", Relaxation::All}};
+  const std::optional<Relaxation> relax =
+      s.choice<std::optional<Relaxation>>("relax", std::nullopt, relaxations);
+  if (relax == Relaxation::All && specimen)
     s.fail("relax",
            "\"all\" is for a rock mass: a specimen's free surfaces are unbalanced "
            "from the start and would be pulled in (use \"wall\" or \"none\")");
-  const bool all =
-      relax == Given::All || (relax == Given::Auto && d.jitter > 0.0 && !article && !specimen);
-  d.relax = all ? Relaxation::All : relax == Given::None ? Relaxation::None : Relaxation::Wall;
-  s.set_resolved("relax", all ? "all" : relax == Given::None ? "none" : "wall");
+  d.relax =
+      relax.value_or(d.jitter > 0.0 && !article && !specimen ? Relaxation::All : Relaxation::Wall);
+  for (const auto& [name, r] : relaxations)
+    if (r == d.relax) s.set_resolved("relax", name);
   s.finish();
 }
 
