@@ -3,6 +3,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <cctype>
 #include <chrono>
@@ -276,7 +277,10 @@ Result write_paraview_states(const fs::path& run_dir_in, const Options& options)
   // The X server, not the state, fails now and then when several pvbatch start together on a
   // loaded machine: Xvfb is not ready when pvbatch connects ("bad X server connection", then
   // SIGABRT inside vtkXOpenGLRenderWindow::CreateAWindow), or xvfb-run gives up on finding a
-  // display. Those, and only those, are retried, after 1, 2 and 4 s.
+  // display. Those, and only those, are retried, after 1, 2, 4 s and then every 4 s, 7 times in
+  // all: on a machine loaded with 5 processes on 2 cores about half of the starts failed
+  // (2026-12-18; pvbatch then fails at XOpenDisplay on a display that answers xdpyinfo, a race
+  // inside pvbatch that strace's slowdown hides), and 3 retries were not always enough.
   auto x_server_failed = [](const Ran& r) {
     return r.status != 0 &&
            (r.output.find("bad X server connection") != std::string::npos ||
@@ -284,8 +288,8 @@ Result write_paraview_states(const fs::path& run_dir_in, const Options& options)
             r.output.find("Xvfb failed to start") != std::string::npos);
   };
   Ran ran = run_command(cmd);
-  for (int retry = 0; retry < 3 && x_server_failed(ran); ++retry) {
-    std::this_thread::sleep_for(std::chrono::seconds(1 << retry));
+  for (int retry = 0; retry < 7 && x_server_failed(ran); ++retry) {
+    std::this_thread::sleep_for(std::chrono::seconds(1 << std::min(retry, 2)));
     ran = run_command(cmd);
   }
   auto cleanup = [&] {
