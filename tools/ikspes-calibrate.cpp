@@ -1,6 +1,7 @@
 // ikspes-calibrate: the calibration table of a scene's rock (post/calibration.hpp): virtual
-// uniaxial compression and direct tension specimens at the given particle spacings, the factors
-// that give the scene's strengths, their verification on other realisations, and a report.
+// uniaxial compression, direct tension and Brazilian disc specimens at the given particle
+// spacings, the factors that give the scene's strengths, their verification on other
+// realisations, and a report.
 #include <cstdlib>
 #include <sstream>
 #include <string>
@@ -34,9 +35,9 @@ std::vector<double> parse_spacings(const std::string& text) {
 
 int main(int argc, char** argv) {
   cli::Parser p("ikspes-calibrate",
-                "calibrate a scene's rock: virtual uniaxial compression and direct tension "
-                "specimens give the factors that make the simulated rock show the scene's "
-                "material.ucs and tensile_strength",
+                "calibrate a scene's rock: virtual uniaxial compression specimens and Brazilian "
+                "discs (or direct tension specimens) give the factors that make the simulated "
+                "rock show the scene's material.ucs and tensile_strength",
                 "[SCENE] -o DIR [--spacings DX,...] [--seeds N] [--threads T] [options]");
   p.positional("SCENE", "scene file (JSON) whose rock to calibrate; the built-in default if absent",
                false)
@@ -48,6 +49,13 @@ int main(int argc, char** argv) {
               "realisations per spacing and test, for the fit and again to verify (3)")
       .option("threads", 0, "T", "OpenMP threads of each specimen run (OMP_NUM_THREADS)")
       .option("iterations", 0, "K", "fixed-point iterations of the factors (2)")
+      .option("tension", 0, "TEST",
+              "the tensile test the tensile factor is fitted to: brazilian (the default: a lab's "
+              "tensile strength usually is one) or direct")
+      .flag("verify", 0,
+            "no fit: run the verification specimens with the scene's own factors (its "
+            "heterogeneity.calibration table's, heterogeneity.ucs_factor and tensile_factor, or "
+            "the default rock's) and report them against the targets")
       .flag("no-plots", 0, "no PNG plot (it needs Debian's python3-matplotlib)");
   pipeline::add_scene_options(p);
   p.example(
@@ -58,10 +66,13 @@ int main(int argc, char** argv) {
           "The specimens: the scene's material, heterogeneity (its seed and the next ones), "
           "fracture model and kernel, max(10 m, 5 x solver.fracture.damage.length) wide and twice "
           "as high between bonded platens, loaded over 57 P-wave transits with local damping 0.7 "
-          "(docs/CALIBRATION.md). ucs_factor = material.ucs / the mean compressive peak as "
-          "drawn, then K times factor x target / mean peak on the same realisations; the "
-          "verification runs use seeds 1000 on. Exit 0 also "
-          "when a target is missed: calibration.md says which.");
+          "(docs/CALIBRATION.md); the Brazilian disc is twice that width across, with flats "
+          "of 20 degrees under the platens, its indirect tensile strength 0.960 x 2 P / (pi D). "
+          "ucs_factor = material.ucs / the mean compressive peak as drawn (tensile_factor the "
+          "same with the --tension test), then K times factor x target / mean peak on the same "
+          "realisations; the verification runs (all three "
+          "tests) use seeds 1000 on. Exit 0 also when a target is missed: calibration.md says "
+          "which.");
 
   return cli::run_tool("ikspes-calibrate", [&] {
     const cli::Args a = p.parse(argc, argv);
@@ -73,6 +84,18 @@ int main(int argc, char** argv) {
     o.threads = cli::positive_int(a, "threads", 1, 4096, 0);
     o.iterations = cli::positive_int(a, "iterations", 0, 20, 2);
     o.plots = !a.has("no-plots");
+    o.verify = a.has("verify");
+    for (const char* fit : {"tension", "iterations"})
+      if (o.verify && a.get(fit))
+        throw UsageError(std::string("--verify fits nothing: --") + fit + " does not apply");
+    if (auto t = a.get("tension")) {
+      if (*t == "direct")
+        o.tension = calibration::Test::Tension;
+      else if (*t == "brazilian")
+        o.tension = calibration::Test::Brazilian;
+      else
+        throw UsageError("--tension: \"" + *t + "\" is not a tensile test (direct or brazilian)");
+    }
     const Scene rock = pipeline::scene_from_args(a);
     calibration::calibrate(rock, *out, o);
     return cli::kExitOk;

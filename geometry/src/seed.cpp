@@ -719,7 +719,7 @@ Particles seed_particles(const Scene& scene, const GeometrySet& geometry, SeedCo
     for (std::size_t q = 0; q < interior; ++q) {
       if (q >= first_wall && wall[q - first_wall].first) {
         const WallPoint& w = wall[q - first_wall];
-        movable.push_back({q, w.outline, 0.5 * p.dx});
+        if (scene.discretisation.first_layer_slides) movable.push_back({q, w.outline, 0.5 * p.dx});
         continue;
       }
       if (relax == Relaxation::All) {

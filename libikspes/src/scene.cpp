@@ -163,6 +163,7 @@ void read_discretisation(Section s, Scene& sc, bool article) {
       relax.value_or(d.jitter > 0.0 && !article && !specimen ? Relaxation::All : Relaxation::Wall);
   for (const auto& [name, r] : relaxations)
     if (r == d.relax) s.set_resolved("relax", name);
+  d.first_layer_slides = s.choice<bool>("first_layer", true, {{"slide", true}, {"fixed", false}});
   s.finish();
 }
 

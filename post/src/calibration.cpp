@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 #include <numeric>
 #include <sstream>
 
@@ -23,9 +24,23 @@ namespace ikspes::calibration {
 
 namespace fs = std::filesystem;
 using json = nlohmann::ordered_json;
+constexpr double kPi = std::numbers::pi;
 
 std::string to_string(Test t) {
-  return t == Test::Compression ? "compression" : "tension";
+  switch (t) {
+    case Test::Compression:
+      return "compression";
+    case Test::Tension:
+      return "tension";
+    case Test::Brazilian:
+      return "brazilian";
+  }
+  return "?";
+}
+
+double brazilian_factor() {
+  const double a = 0.5 * kBrazilianFlatAngle;
+  return (std::sin(2.0 * a) - a) / a;
 }
 
 namespace {
@@ -45,21 +60,52 @@ Shape shape_of(const Scene& rock, double spacing) {
   return s;
 }
 
+// The Brazilian disc's outline: the two regions of its box outside the disc and the platens,
+// removed by an excavation at the start (polygons inside the box: the seeding's tunnels).
+// R the radius, w and h0 the flats' half-width and height, X and top the box's half-sizes.
+json disc_cut(double R, double w, double h0, double X, double top, double dx) {
+  const double e = 1e-6 * dx, a = std::asin(w / R);
+  const auto n = static_cast<int>(std::ceil(kPi * R / (0.05 * dx)));  // chords of dx / 20
+  json left = json::array({{-X + e, top - e}, {-w, top - e}, {-w, h0}});
+  for (int k = 1; k < n; ++k) {  // the left arc, from the top flat's edge down to the bottom's
+    const double th = 0.5 * kPi + a + (kPi - 2.0 * a) * k / n;
+    left.push_back({R * std::cos(th), R * std::sin(th)});
+  }
+  for (const json& p : json::array({{-w, -h0}, {-w, -top + e}, {-X + e, -top + e}}))
+    left.push_back(p);
+  json right = json::array();
+  for (auto it = left.rbegin(); it != left.rend(); ++it)
+    right.push_back({-(*it)[0].get<double>(), (*it)[1].get<double>()});
+  return json::array({{{"name", "left"}, {"shape", "polygon"}, {"vertices", left}},
+                      {{"name", "right"}, {"shape", "polygon"}, {"vertices", right}}});
+}
+
 }  // namespace
 
 Scene specimen_scene(const Scene& rock, Test test, double spacing, std::uint64_t seed,
                      double ucs_factor, double tensile_factor) {
   const json res = json::parse(rock.resolved_json);
   const Shape g = shape_of(rock, spacing);
-  const double W = g.width, H = g.height, t = g.platen;
+  const bool disc = test == Test::Brazilian;
+  // The disc's diameter is the prism's height; its flats are loaded by the platens.
+  const double W = disc ? g.height : g.width, H = g.height, t = g.platen;
   const auto& m = rock.material;
   const double cp = std::sqrt((m.bulk_modulus() + 4.0 * m.shear_modulus() / 3.0) / m.density);
-  const double strain = test == Test::Compression ? 0.005 : 0.0008;
+  const double strain = test == Test::Tension ? 0.0008 : 0.005;
   const double duration = 57.0 * H / cp;  // the loading takes 57 P-wave transits of H
   const double speed = strain * H / duration;
   json s = json::object();
   s["description"] = "ikspes-calibrate: " + to_string(test) + " specimen of " + rock.source;
-  s["domain"] = {{"kind", "specimen"}, {"origin", {-W / 2, -H / 2 - t}}, {"size", {W, H + 2 * t}}};
+  // The disc: flats at +-h0 = R cos(alpha) of half-width w = R sin(alpha), in a box 2 spacings
+  // wider than the disc and platens at least t thick, its height a whole number of spacings.
+  const double R = 0.5 * H, w = R * std::sin(0.5 * kBrazilianFlatAngle),
+               h0 = R * std::cos(0.5 * kBrazilianFlatAngle);
+  const double top = std::ceil((h0 + t) / spacing - 1e-9) * spacing, X = R + 2.0 * spacing;
+  if (disc)
+    s["domain"] = {{"kind", "specimen"}, {"origin", {-X, -top}}, {"size", {2 * X, 2 * top}}};
+  else
+    s["domain"] = {
+        {"kind", "specimen"}, {"origin", {-W / 2, -H / 2 - t}}, {"size", {W, H + 2 * t}}};
   const json& d = res.at("discretisation");
   s["discretisation"] = {{"spacing", spacing},
                          {"lattice", d.at("lattice")},
@@ -76,19 +122,27 @@ Scene specimen_scene(const Scene& rock, Test test, double spacing, std::uint64_t
   json sol = res.at("solver");
   sol.erase("threads");
   s["solver"] = sol;
-  const double v = test == Test::Compression ? -speed : speed;
+  const double v = test == Test::Tension ? speed : -speed;
+  // The platens: the full width of the prism, the flats of the disc.
+  const double half = disc ? w + 1e-6 * spacing : W, yb = disc ? h0 : H / 2;
   s["boundaries"] = json::array(
-      {{{"name", "bottom"}, {"kind", "fixed"}, {"region", {-W, -H / 2 - t - 1, W, -H / 2}}},
+      {{{"name", "bottom"}, {"kind", "fixed"}, {"region", {-half, -yb - t - 1, half, -yb}}},
        {{"name", "top"},
         {"kind", "velocity"},
-        {"region", {-W, H / 2, W, H / 2 + t + 1}},
+        {"region", {-half, yb, half, yb + t + 1}},
         {"velocity", {0.0, v}},
         {"ramp_time", 0.04 * duration}}});
-  s["stages"] = json::array({{{"kind", "run"},
-                              {"name", "load"},
-                              {"steps", 100000000},
-                              {"duration", duration},
-                              {"damping", {{"kind", "local"}, {"coefficient", 0.7}}}}});
+  json load = {{"kind", "run"},
+               {"name", "load"},
+               {"steps", 100000000},
+               {"duration", duration},
+               {"damping", {{"kind", "local"}, {"coefficient", 0.7}}}};
+  if (disc) {
+    s["tunnels"] = disc_cut(R, w, h0, X, top, spacing);
+    s["stages"] = json::array({{{"kind", "excavate"}, {"name", "cut"}}, load});
+  } else {
+    s["stages"] = json::array({load});
+  }
   s["output"] = {{"every", 100000000}, {"history_every", 20}, {"checkpoint_every", 0}};
   return parse_scene(s.dump(), rock.source + " (" + to_string(test) + " specimen)", rock.base_dir);
 }
@@ -106,13 +160,19 @@ Run run_specimen(const Scene& specimen, Test test, int threads) {
   const auto& b = specimen.boundaries;
   const double top = b[1].region.min.y, base = b[0].region.max.y;
   const double width = specimen.domain.size.x, height = top - base;
-  const double sign = test == Test::Compression ? 1.0 : -1.0;
+  const double sign = test == Test::Tension ? -1.0 : 1.0;
+  // The disc's diameter (its flats are at +-R cos(alpha)), and the indirect tensile stress at
+  // its centre per unit load: k 2 / (pi D).
+  const double diameter = height / std::cos(0.5 * kBrazilianFlatAngle);
+  const double per_load =
+      test == Test::Brazilian ? 2.0 * brazilian_factor() / (kPi * diameter) : 1.0 / width;
+  const double length = test == Test::Brazilian ? diameter : height;
   SolverHooks hooks;
   hooks.history = [&](const HistoryRow& row) {
     if (row.regions.size() < 2) return;
     // The specimen pushes the top platen up in compression and pulls it down in tension.
-    r.stress.push_back(sign * row.regions[1].fy / width);
-    r.strain.push_back(-sign * (row.regions[1].uy - row.regions[0].uy) / height);
+    r.stress.push_back(sign * row.regions[1].fy * per_load);
+    r.strain.push_back(-sign * (row.regions[1].uy - row.regions[0].uy) / length);
   };
   const auto t0 = std::chrono::steady_clock::now();
   solver.run(hooks);
@@ -168,15 +228,20 @@ Result calibrate(const Scene& rock, const fs::path& out, const Options& o) {
   for (const double s : o.spacings) {  // every specimen scene is valid before anything runs
     specimen_scene(raw, Test::Compression, s, 1, 1.0, 1.0);
     specimen_scene(raw, Test::Tension, s, 1, 1.0, 1.0);
+    specimen_scene(raw, Test::Brazilian, s, 1, 1.0, 1.0);
   }
   Result res;
   const std::uint64_t seed0 = rock.heterogeneity.seed;
   // One pass over spacings, tests and realisations; `fit` 0 is the rock as drawn, 1, 2, ... the
-  // fixed-point iterations on the same realisations, -1 the verification on other ones.
+  // fixed-point iterations on the same realisations, -1 the verification on other ones. The
+  // fit runs compression and the tensile test it fits (o.tension); the verification all three.
   auto pass = [&](int fit, double fu, double ft) {
     const bool calibrated = fit < 0;
+    std::vector<Test> tests{Test::Compression};
+    if (calibrated || o.tension == Test::Tension) tests.push_back(Test::Tension);
+    if (calibrated || o.tension == Test::Brazilian) tests.push_back(Test::Brazilian);
     for (const double s : o.spacings)
-      for (const Test t : {Test::Compression, Test::Tension})
+      for (const Test t : tests)
         for (int k = 0; k < o.seeds; ++k) {
           // Verification runs are other realisations than the calibration's.
           const std::uint64_t seed = seed0 + std::uint64_t(k) + (calibrated ? 1000u : 0u);
@@ -192,8 +257,8 @@ Result calibrate(const Scene& rock, const fs::path& out, const Options& o) {
           res.runs.push_back(std::move(r));
         }
   };
-  std::printf("Calibrating %s: %d realisation(s) per spacing and test\n", rock.source.c_str(),
-              o.seeds);
+  std::printf("%s %s: %d realisation(s) per spacing and test\n",
+              o.verify ? "Verifying the factors of" : "Calibrating", rock.source.c_str(), o.seeds);
   auto peaks = [&](Test t, int fit) {
     std::vector<double> p;
     for (const Run& r : res.runs)
@@ -203,9 +268,13 @@ Result calibrate(const Scene& rock, const fs::path& out, const Options& o) {
   // The peaks are not proportional to the factors (the tensile and the shear envelope move
   // together, and a stronger rock is more brittle at the same fracture energy): a fixed point,
   // factor <- factor x target / mean peak, from the rock as drawn.
-  for (int fit = 0; fit <= o.iterations; ++fit) {
+  if (o.verify) {  // the scene's own factors (its table's, or the default rock's)
+    res.ucs_factor = rock.heterogeneity.ucs_factor;
+    res.tensile_factor = rock.heterogeneity.tensile_factor;
+  }
+  for (int fit = 0; fit <= o.iterations && !o.verify; ++fit) {
     pass(fit, res.ucs_factor, res.tensile_factor);
-    const double pc = peaks(Test::Compression, fit), pt = peaks(Test::Tension, fit);
+    const double pc = peaks(Test::Compression, fit), pt = peaks(o.tension, fit);
     if (!(pc > 0.0) || !(pt > 0.0))
       throw InputError(rock.source + ": a specimen carried no load (peak " + mpa(pc) + " / " +
                        mpa(pt) + " MPa): cannot calibrate");
@@ -216,9 +285,11 @@ Result calibrate(const Scene& rock, const fs::path& out, const Options& o) {
   pass(-1, res.ucs_factor, res.tensile_factor);
 
   // The targets (issue 15): compression within 5 % of ucs at every spacing and the spacings
-  // within 5 % of each other; tension within 10 % of tensile_strength.
+  // within 5 % of each other; the tensile test of the fit (the Brazilian disc by default)
+  // within 10 % of tensile_strength. The other one is reported: the two differ (the disc's
+  // tension peaks at its centre, direct tension finds the weakest patch of the whole prism).
   const auto vc = summarise(res.runs, Test::Compression, -1, o.spacings);
-  const auto vt = summarise(res.runs, Test::Tension, -1, o.spacings);
+  const auto vt = summarise(res.runs, o.tension, -1, o.spacings);
   bool met = true;
   double cmin = 1e300, cmax = 0;
   for (const auto& s : vc) {
@@ -245,6 +316,11 @@ Result calibrate(const Scene& rock, const fs::path& out, const Options& o) {
   table["ucs_factor"] = res.ucs_factor;
   table["tensile_factor"] = res.tensile_factor;
   table["targets_met"] = met;
+  table["tensile_fit"] = o.verify ? "none" : to_string(o.tension);  // the factor's fit
+  table["tensile_target"] = to_string(o.tension);                   // the test held to +-10 %
+  table["brazilian"] = {{"diameter_m", shape_of(rock, *lo).height},
+                        {"flat_angle_deg", kBrazilianFlatAngle * 180.0 / kPi},
+                        {"factor", brazilian_factor()}};
   json runs = json::array();
   for (const Run& r : res.runs)
     runs.push_back({{"test", to_string(r.test)},
@@ -269,30 +345,46 @@ Result calibrate(const Scene& rock, const fs::path& out, const Options& o) {
   write_text_file(out / "calibration.csv", csv.str());
 
   std::ostringstream md;
+  const Shape sh = shape_of(rock, *lo);
   md << "# Calibration of " << rock.source << "\n\n"
-     << "Virtual specimens of the scene's rock (" << shape_of(rock, *lo).width << " m x "
-     << shape_of(rock, *lo).height
-     << " m between bonded platens, local damping 0.7, loaded over 57 P-wave transits), " << o.seeds
-     << " realisation(s) per spacing and test. Factors: ucs_factor = " << res.ucs_factor
-     << ", tensile_factor = " << res.tensile_factor << " (" << o.iterations
-     << " fixed-point iteration(s) factor x target / mean peak from the rock as drawn, on the "
-        "same realisations), verified on other realisations.\n\n"
-     << "| test | dx (m) | as drawn: mean peak (MPa) | calibrated: mean peak (MPa) | range | "
+     << "Virtual specimens of the scene's rock: " << sh.width << " m x " << sh.height
+     << " m prisms in compression and direct tension and a Brazilian disc of " << sh.height
+     << " m with flats of " << kBrazilianFlatAngle * 180.0 / kPi
+     << " degrees (its indirect tensile strength k 2 P / (pi D) of the peak load P, k = "
+     << brazilian_factor()
+     << ", Hondros), between bonded platens, local damping 0.7, loaded over 57 P-wave "
+        "transits; "
+     << o.seeds << " realisation(s) per spacing and test. Factors: ucs_factor = " << res.ucs_factor
+     << ", tensile_factor = " << res.tensile_factor;
+  if (o.verify)
+    md << " (the scene's own, not fitted), verified.\n\n";
+  else
+    md << " (" << o.iterations
+       << " fixed-point iteration(s) factor x target / mean peak from the rock as drawn, on the "
+          "same realisations, compression and "
+       << (o.tension == Test::Brazilian ? "the Brazilian disc" : "direct tension")
+       << "), verified on other realisations.\n\n";
+  md << "| test | dx (m) | as drawn: mean peak (MPa) | calibrated: mean peak (MPa) | range | "
         "against the scene | target |\n|---|---:|---:|---:|---|---:|---|\n";
-  for (const Test t : {Test::Compression, Test::Tension}) {
-    const auto a = summarise(res.runs, t, 0, o.spacings);
+  for (const Test t : {Test::Compression, Test::Tension, Test::Brazilian}) {
+    const auto a = summarise(res.runs, t, 0, o.spacings);  // none for the disc
     const auto c = summarise(res.runs, t, -1, o.spacings);
     const double target =
         t == Test::Compression ? rock.material.ucs : rock.material.tensile_strength;
     for (std::size_t k = 0; k < c.size(); ++k)
-      md << "| " << to_string(t) << " | " << c[k].spacing << " | " << mpa(a[k].mean) << " | "
-         << mpa(c[k].mean) << " | " << mpa(c[k].lo) << "-" << mpa(c[k].hi) << " | "
-         << pct(c[k].mean / target - 1.0) << " | " << (t == Test::Compression ? "+-5 %" : "+-10 %")
-         << " of " << mpa(target) << " |\n";
+      md << "| " << to_string(t) << " | " << c[k].spacing << " | "
+         << (k < a.size() ? mpa(a[k].mean) : std::string("-")) << " | " << mpa(c[k].mean) << " | "
+         << mpa(c[k].lo) << "-" << mpa(c[k].hi) << " | " << pct(c[k].mean / target - 1.0) << " | "
+         << (t == Test::Compression ? "+-5 % of " + mpa(target)
+             : t == o.tension       ? "+-10 % of " + mpa(target)
+                                    : std::string("none (reported)"))
+         << " |\n";
   }
   md << "\nTargets " << (met ? "met" : "NOT met")
      << " (compression within 5 % at every spacing and the spacings within 5 % of each other; "
-        "tension within 10 %). Table: `calibration.json`, curves: `calibration.csv`"
+        "the "
+     << (o.tension == Test::Brazilian ? "Brazilian disc" : "direct tension")
+     << " within 10 %). Table: `calibration.json`, curves: `calibration.csv`"
      << (o.plots ? ", `calibration.png`" : "") << ". A scene uses the table as "
      << "`heterogeneity.calibration`.\n";
   write_text_file(out / "calibration.md", md.str());

@@ -545,6 +545,44 @@ TEST(SeedWallLayers, FirstLayersFollowTheCircle) {
             static_cast<std::size_t>(std::llround(2 * std::numbers::pi * 5.95 / 0.5)));
 }
 
+// discretisation.first_layer: the relaxation slides the first rock layer along its curve
+// ("slide", unevenly: gaps of 0.73-1.23 dx on this circle), or leaves it where the resampling
+// put it, evenly spaced ("fixed"): every gap the ring's length over its count. Either way it
+// stays dx/2 off the wall.
+TEST(SeedWallLayers, AFixedFirstLayerStaysEvenlySpaced) {
+  const Outline o = circle({0, 0}, 6.2, 512);
+  auto gaps = [&](bool slides) {
+    WallCase c{model_scene(), {{o}, {}}, Particles(0)};
+    c.scene.discretisation.wall_layers = 3;
+    c.scene.discretisation.first_layer_slides = slides;
+    c.parts = seed_particles(c.scene, c.geometry);
+    const auto x = c.parts.real(Field::Position, 0), y = c.parts.real(Field::Position, 1);
+    std::vector<double> angle;
+    for (std::size_t k = 0; k < c.parts.size(); ++k) {
+      if (c.parts.state(k) == ParticleState::Boundary || contains(o, {x[k], y[k]})) continue;
+      const double d = distance_to(o, {x[k], y[k]});
+      if (d < 0.5) {
+        EXPECT_NEAR(d, 0.25, 1e-3) << k;
+        angle.push_back(std::atan2(y[k], x[k]));
+      }
+    }
+    std::sort(angle.begin(), angle.end());
+    std::vector<double> g;
+    for (std::size_t k = 0; k < angle.size(); ++k)
+      g.push_back(k + 1 < angle.size() ? angle[k + 1] - angle[k]
+                                       : angle[0] + 2 * std::numbers::pi - angle[k]);
+    return g;
+  };
+  const auto fixed = gaps(false), sliding = gaps(true);
+  ASSERT_EQ(fixed.size(), 81u);  // 2 pi (a + dx/2) / dx
+  ASSERT_EQ(sliding.size(), 81u);
+  const double even = 2 * std::numbers::pi / 81.0;
+  for (const double g : fixed) EXPECT_NEAR(g / even, 1.0, 0.01);
+  const auto [lo, hi] = std::minmax_element(sliding.begin(), sliding.end());
+  EXPECT_LT(*lo / even, 0.9);
+  EXPECT_GT(*hi / even, 1.1);
+}
+
 TEST(SeedWallLayers, VolumeIsConservedAndSpacingKept) {
   const Outline o = circle({3, -4}, 6.2, 512);
   const WallCase c = wall_case(4, {o});

@@ -318,11 +318,32 @@ TEST_F(Tools, SeedRefusesOverlappingOutlinesFromAGeometryFile) {
 }
 
 // ikspes-calibrate at a CI size (the default rock at dx = 1 m, 8 realisations, the default two
-// iterations; about 45 s): the realisations' peaks spread by about 10 %, so fewer would not pin
-// the mean:
+// iterations, compression and the Brazilian disc, then all three tests to verify; about 60 s):
+// the realisations' peaks spread by about 10 %, so fewer would not pin the mean:
 // the table, the curves and the report are written; the calibrated compressive peak of other
 // realisations is within 10 % of material.ucs (issue 15 item 7) and a scene at that spacing
 // accepts the table while one at another spacing refuses it.
+// --verify fits nothing: the scene's own factors (here the default rock's) are run on the
+// verification realisations, all three tests, the Brazilian disc held to the target.
+TEST_F(Tools, CalibrateVerifiesTheScenesOwnFactors) {
+  const Result r = run("ikspes-calibrate",
+                       "-o " + at("v") + " --spacings 1 --seeds 1 --threads 1 --verify --no-plots");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto t = nlohmann::json::parse(read_file(dir_ / "v" / "calibration.json"));
+  EXPECT_EQ(t.at("tensile_fit"), "none");
+  EXPECT_EQ(t.at("tensile_target"), "brazilian");
+  EXPECT_DOUBLE_EQ(t.at("ucs_factor").get<double>(), ikspes::kDefaultRockUcsFactor);
+  EXPECT_DOUBLE_EQ(t.at("tensile_factor").get<double>(), ikspes::kDefaultRockTensileFactor);
+  std::vector<std::string> tests;
+  for (const auto& run : t.at("runs")) {
+    EXPECT_TRUE(run.at("calibrated").get<bool>());
+    EXPECT_GT(run.at("peak_pa").get<double>(), 0.0);
+    tests.push_back(run.at("test"));
+  }
+  EXPECT_EQ(tests, (std::vector<std::string>{"compression", "tension", "brazilian"}));
+  EXPECT_THAT(read_file(dir_ / "v" / "calibration.md"), HasSubstr("the scene's own, not fitted"));
+}
+
 TEST_F(Tools, CalibrateWritesATableThatGivesTheScenesStrength) {
   const Result r =
       run("ikspes-calibrate", "-o " + at("cal") + " --spacings 1 --seeds 8 --threads 1 --no-plots");
@@ -330,9 +351,11 @@ TEST_F(Tools, CalibrateWritesATableThatGivesTheScenesStrength) {
   for (const char* f : {"calibration.json", "calibration.csv", "calibration.md"})
     EXPECT_TRUE(fs::exists(dir_ / "cal" / f)) << f;
   const auto t = nlohmann::json::parse(read_file(dir_ / "cal" / "calibration.json"));
-  // The rock as drawn is far weaker than its tensile strength (its weakest patch fails first),
-  // nearly as strong as its ucs in compression.
-  EXPECT_GT(t.at("tensile_factor").get<double>(), 1.5);
+  // The rock as drawn shows about its strengths on the Brazilian disc (the tensile fit's test
+  // by default) and in compression; direct tension, far weaker (its weakest patch fails
+  // first), is verified but not fitted.
+  EXPECT_EQ(t.at("tensile_fit"), "brazilian");
+  EXPECT_NEAR(t.at("tensile_factor").get<double>(), 1.0, 0.3);
   EXPECT_NEAR(t.at("ucs_factor").get<double>(), 1.0, 0.3);
   std::vector<double> peaks;
   for (const auto& run : t.at("runs"))

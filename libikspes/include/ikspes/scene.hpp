@@ -60,6 +60,9 @@ struct DiscretisationSpec {
   double jitter = 0.0;            // random lattice perturbation, fraction of dx per coordinate
   std::uint64_t jitter_seed = 3;  // seed of the jitter stream (xoshiro256**, like the strengths)
   Relaxation relax = Relaxation::Wall;  // resolved from "auto"
+  // The first wall layer in the relaxation: slides along its curve ("slide"), or stays where
+  // the resampling put it, evenly along the curve ("fixed") (discretisation.first_layer).
+  bool first_layer_slides = true;
   double smoothing_length() const { return smoothing_ratio * spacing; }
   double support_radius() const { return 2.0 * smoothing_length(); }
 };
@@ -140,10 +143,10 @@ struct HeterogeneitySpec {
 };
 
 // The default rock's calibration: `ikspes-calibrate -o cal --spacings 0.5 --seeds 12 --iterations
-// 3` on the default scene with the accurate defaults (the table in docs/validation/default_rock/,
-// docs/CALIBRATION.md; the two-spacing table of the same options beside it).
-inline constexpr double kDefaultRockUcsFactor = 0.8720;
-inline constexpr double kDefaultRockTensileFactor = 2.161;
+// 3` on the default scene with the accurate defaults, the tensile factor fitted to the Brazilian
+// disc (the table in docs/validation/default_rock/, docs/CALIBRATION.md), rounded to 4 digits.
+inline constexpr double kDefaultRockUcsFactor = 1.014;
+inline constexpr double kDefaultRockTensileFactor = 1.075;
 
 enum class StageKind { Balance, Excavate, Run };
 enum class DampingKind { None, Local, Viscous };
