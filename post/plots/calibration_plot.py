@@ -54,7 +54,7 @@ def main(csv_path, json_path, out_png):
         if test == "brazilian":
             ax.set_xlabel("platens' approach / D")
             ax.set_ylabel("indirect tensile stress k 2P/(pi D) [MPa]")
-            ax.set_title("Brazilian disc: calibrated")
+            ax.set_title("Brazilian disc: calibrated (solid), as drawn (dashed)")
         else:
             ax.set_xlabel("axial strain")
             ax.set_ylabel(f"{test} stress [MPa]")
