@@ -593,14 +593,14 @@ TEST(ReportEndToEnd, SmallRealRun) {
 // scene (its 12.4 m tunnel, 20 fissures, the calibrated default rock) in a 50 m model at
 // dx = 0.5 and 1/3 m (10 000 and 22 500 particles), realisation 1 of rock and fissures (the
 // same rock at both: the random field), the run after the excavation to the same simulated
-// time. Measured by the report in physical units. The wall is damaged, hardly broken: one
-// particle fails at 1/3 m (0.11 m2), none at 0.5 m. The depth of the damaged zone connected to
-// the wall (D > 0) meets the target (the coarse within 20 % of the finer: 1.30 / 1.29 m,
-// both at 4 o'clock). Its area does NOT (13.02 / 16.11 m2, the coarse 19 % below; the target is
-// 1/1.2), nor does the energy dissipated (8.9 / 17.7 kJ/m): the area ratio is pinned at its
-// measured value as a regression bound, not at the target. Measured 2026-12-17 with the far
-// boundary that follows the excavation (domain.far_boundary "auto": here at 4a it matters most);
-// with the fixed layers the ratio was 0.744 (9.51 / 12.78 m2), below the bound.
+// time. Measured by the report in physical units. The wall is damaged, not broken: no particle
+// fails at either. The depth of the damaged zone connected to the wall (D > 0) meets the
+// issue's target (the coarse within 20 % of the finer: 1.23 / 1.19 m, both at 4 o'clock). Its
+// area does NOT (7.76 / 9.45 m2, the coarse 18 % below; the target is 1/1.2), nor does the
+// energy dissipated (3.8 / 4.4 kJ/m): the area ratio is pinned at its measured value as a
+// regression bound, not at the target. Measured 2026-12-18 with the rock fitted to the
+// Brazilian disc (factors 1.014 / 1.075; with the factors fitted to direct tension the ratio was
+// 0.831, 13.02 / 16.11 m2) and the far boundary that follows the excavation.
 TEST(ReportEndToEnd, DamageAtTwoResolutionsOfASmallTunnel) {
   const fs::path tools = IKSPES_TOOLS_DIR;
   ASSERT_TRUE(fs::exists(tools / "ikspes")) << "tools not built in " << tools;
@@ -628,15 +628,14 @@ TEST(ReportEndToEnd, DamageAtTwoResolutionsOfASmallTunnel) {
         "depth %.4g m at %d, energy %.4g J/m\n",
         r.spacing, r.failed_area_m2, r.damaged_area_m2, r.damage_weighted_area_m2, z.area,
         z.max_depth, z.hour, r.fracture_energy_j_per_m);
-    EXPECT_LE(r.total, 2);  // measured 0 and 1
+    EXPECT_LE(r.total, 2);  // measured 0 and 0
     EXPECT_LE(r.failed_area_m2, 0.25);
     EXPECT_GT(z.area, 1.0);  // a damaged zone exists (the wall is past the onset)
   }
   const auto& coarse = reports[0].tunnels[0].damaged;
   const auto& fine = reports[1].tunnels[0].damaged;
-  // The area's ratio: measured 0.831 (0.808 with 3 wall layers at both); the target, 1/1.2, not
-  // met.
-  EXPECT_NEAR(coarse.area / fine.area, 0.831, 0.05);
-  EXPECT_NEAR(coarse.max_depth / fine.max_depth, 1.0, 0.20);  // measured 1.01
+  // The area's ratio: measured 0.822; the target, 1/1.2, not met.
+  EXPECT_NEAR(coarse.area / fine.area, 0.822, 0.05);
+  EXPECT_NEAR(coarse.max_depth / fine.max_depth, 1.0, 0.20);  // measured 1.03
   EXPECT_EQ(coarse.hour, fine.hour);
 }
