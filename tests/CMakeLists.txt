@@ -35,7 +35,7 @@ if(TARGET test_resume)
   add_dependencies(test_resume ikspes ikspes-seed ikspes-solve)
 endif()
 # The default rock's calibration at the tunnel spacing (virtual specimens, docs/CALIBRATION.md).
-ikspes_test_suite(test_calibration calibration ikspes_post)
+ikspes_test_suite(test_calibration calibration ikspes_post ikspes_geometry)
 ikspes_test_suite(test_kirsch kirsch ikspes_post)
 if(TARGET test_kirsch)
   add_dependencies(test_kirsch ikspes ikspes-kirsch)
