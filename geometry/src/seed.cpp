@@ -372,7 +372,8 @@ struct Movable {
 // kernel's zeroth-moment gradient g_i = sum_j V_j grad W_ij (zero on a regular lattice), by
 // -0.1 h^2 g_i per iteration (at most 0.05 dx), 300 Jacobi iterations in index order
 // (deterministic); the first layer slides along its curve (unless discretisation.first_layer
-// is "fixed": then it is not movable), everything farther out stays where it is. Returns max |g| h before and after.
+// is "fixed": then it is not movable), everything farther out stays where it is. Returns max |g| h
+// before and after.
 template <typename K>
 std::pair<double, double> relax_wall_zone(const Scene& scene, const std::vector<Outline>& tunnels,
                                           std::span<double> px, std::span<double> py,
