@@ -86,9 +86,8 @@ Scene specimen_scene(const Scene& rock, Test test, double spacing, std::uint64_t
                      double ucs_factor, double tensile_factor) {
   const json res = json::parse(rock.resolved_json);
   const Shape g = shape_of(rock, spacing);
-  const bool disc = test == Test::Brazilian;
-  // The disc's diameter is the prism's height; its flats are loaded by the platens.
-  const double W = disc ? g.height : g.width, H = g.height, t = g.platen;
+  const bool disc = test == Test::Brazilian;  // its diameter is the prism's height H
+  const double W = g.width, H = g.height, t = g.platen;
   const auto& m = rock.material;
   const double cp = std::sqrt((m.bulk_modulus() + 4.0 * m.shear_modulus() / 3.0) / m.density);
   const double strain = test == Test::Tension ? 0.0008 : 0.005;

@@ -317,12 +317,6 @@ TEST_F(Tools, SeedRefusesOverlappingOutlinesFromAGeometryFile) {
   EXPECT_FALSE(fs::exists(dir_ / "o"));
 }
 
-// ikspes-calibrate at a CI size (the default rock at dx = 1 m, 8 realisations, the default two
-// iterations, compression and the Brazilian disc, then all three tests to verify; about 60 s):
-// the realisations' peaks spread by about 10 %, so fewer would not pin the mean:
-// the table, the curves and the report are written; the calibrated compressive peak of other
-// realisations is within 10 % of material.ucs (issue 15 item 7) and a scene at that spacing
-// accepts the table while one at another spacing refuses it.
 // --verify fits nothing: the scene's own factors (here the default rock's) are run on the
 // verification realisations, all three tests, the Brazilian disc held to the target.
 TEST_F(Tools, CalibrateVerifiesTheScenesOwnFactors) {
@@ -344,6 +338,12 @@ TEST_F(Tools, CalibrateVerifiesTheScenesOwnFactors) {
   EXPECT_THAT(read_file(dir_ / "v" / "calibration.md"), HasSubstr("the scene's own, not fitted"));
 }
 
+// ikspes-calibrate at a CI size (the default rock at dx = 1 m, 8 realisations, the default two
+// iterations, compression and the Brazilian disc, then all three tests to verify; about 60 s):
+// the realisations' peaks spread by about 10 %, so fewer would not pin the mean:
+// the table, the curves and the report are written; the calibrated compressive peak of other
+// realisations is within 10 % of material.ucs (issue 15 item 7) and a scene at that spacing
+// accepts the table while one at another spacing refuses it.
 TEST_F(Tools, CalibrateWritesATableThatGivesTheScenesStrength) {
   const Result r =
       run("ikspes-calibrate", "-o " + at("cal") + " --spacings 1 --seeds 8 --threads 1 --no-plots");

@@ -10,6 +10,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -22,7 +23,7 @@ std::string to_string(Test t);
 
 // The Brazilian disc's flats: 2 alpha = 20 degrees of arc (the flattened disc, Wang et al.
 // 2004: from about 20 degrees on the split starts at the centre), loaded by bonded platens.
-constexpr double kBrazilianFlatAngle = 20.0 * 3.14159265358979323846 / 180.0;
+constexpr double kBrazilianFlatAngle = 20.0 * std::numbers::pi / 180.0;
 // The indirect tensile strength sigma_t = k 2 P / (pi D) of a peak load P per unit thickness:
 // k = (sin 2 alpha - alpha) / alpha, the tension at the centre of a disc loaded by a uniform
 // pressure over the arcs 2 alpha (Hondros 1959); 0.9596 for 20 degrees.
