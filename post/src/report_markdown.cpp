@@ -77,7 +77,8 @@ void physical_units(std::ostream& m, const Report& r) {
     m << "**" << t.name << "**, damaged zone connected to the wall: " << area(z.area)
       << " m² (damage-weighted " << area(z.weighted_area) << " m², failed " << area(z.failed_area)
       << " m²), deepest " << metres(z.max_depth) << " m at " << hour_name(z.hour)
-      << ".\n\n| sector |";
+      << " (to the far edge of its cell; its centre at " << metres(z.max_centre_depth)
+      << " m).\n\n| sector |";
     for (const auto& s : t.sectors) m << " " << s.hour << " |";
     m << "\n|---|";
     for (std::size_t h = 0; h < 12; ++h) m << "---:|";
@@ -127,7 +128,8 @@ void tunnel_zone(std::ostream& m, const TunnelDamage& t) {
 
 void damage_zones(std::ostream& m, const Report& r) {
   m << "## Damage zone depth by clock direction\n\n"
-    << "Depth from the tunnel outline of the failed particles connected to the wall through "
+    << "Depth from the tunnel outline to the far edge of the cells (centre + sqrt(V)/2) of the "
+    << "failed particles connected to the wall through "
     << "failed particles closer than " << metres(r.link_distance) << " m ("
     << fmt("%.3g", r.link_distance / r.spacing) << " dx), crossing at "
     << "most " << r.fissure_hops << " consecutive fissure particles. 12 o'clock is +y (up), "

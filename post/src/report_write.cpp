@@ -45,7 +45,9 @@ json tunnel_json(const TunnelDamage& t) {
              {"axis_concentration", t.axis_concentration},
              {"damaged",
               {{"max_depth_m", t.damaged.max_depth},
+               {"max_centre_depth_m", t.damaged.max_centre_depth},
                {"hour", t.damaged.hour},
+               {"clock_deg", t.damaged.clock_deg},
                {"area_m2", t.damaged.area},
                {"weighted_area_m2", t.damaged.weighted_area},
                {"failed_area_m2", t.damaged.failed_area}}}};

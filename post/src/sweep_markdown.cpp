@@ -43,7 +43,8 @@ void introduction(std::ostream& m, const json& j) {
     << j["alpha"] << ". Failures before the excavation are the balance stage's (around the "
     << "fissures, before the tunnel exists); since the excavation, the rest. Damage depth: the "
        "deepest damage connected to the tunnel wall, measured "
-    << "from the outline, per 30° clock sector (12 o'clock up, 3 o'clock right; `docs/REPORT.md`). "
+    << "from the outline to the far edge of its particle's cell, per 30° clock sector (12 o'clock "
+       "up, 3 o'clock right; `docs/REPORT.md`). "
        "Failures against the step: steps counted from the start of the excavation.\n";
 }
 
@@ -95,8 +96,8 @@ void case_table(std::ostream& m, const json& cases, const json& set) {
 // The cases of a set in physical units (what compares across particle spacings).
 void physical_table(std::ostream& m, const json& cases, const json& set) {
   m << "\nIn physical units (areas per unit thickness over the rock outside the openings; "
-       "damaged: damage D > 0 or failed; damage-weighted: the sum of D V; damaged depth: the "
-       "deepest damaged particle connected to the first tunnel's wall)\n\n"
+       "damaged: damage D > 0 or failed; damage-weighted: the sum of D V; damaged depth: how far "
+       "the cells of the damaged particles connected to the first tunnel's wall reach from it)\n\n"
        "| case | failed area (m²) | damaged area (m²) | damage-weighted area (m²) | "
        "damaged depth (m) | deepest damaged sector (mean) | fracture energy (J/m) "
        "|\n|---|---|---|---|---|---|---|\n";

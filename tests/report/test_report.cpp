@@ -30,6 +30,8 @@ namespace {
 
 constexpr double kDx = 0.5;
 constexpr double kRadius = 3.1;  // tunnel outline; lattice rows at 3.0 (inside) and 3.5
+// Depths reach the far edge of a particle's cell: its centre's distance plus sqrt(V) / 2.
+constexpr double kHalfCell = kDx / 2.0;
 constexpr double kDeg = 180.0 / std::numbers::pi;
 
 void write(const fs::path& file, const std::string& text) {
@@ -82,6 +84,7 @@ class ConstructedRun : public ::testing::Test {
         p.int32(Field::Tunnel)[k] = -1;
         p.int32(Field::FailureStep)[k] = -1;
         p.real(Field::Mark)[k] = 1.0;
+        p.real(Field::Volume)[k] = kDx * kDx;
       }
     Outline circle{"tunnel", {}};
     for (int v = 0; v < 128; ++v) {
@@ -264,13 +267,15 @@ TEST_F(ConstructedRun, DepthPerSectorAndCounts) {
   EXPECT_NEAR(t.centre.x, 0.0, 1e-9);
   EXPECT_NEAR(t.centre.y, 0.0, 1e-9);
 
-  EXPECT_NEAR(sector(t, 12).depth, 2.4, 1e-9);  // through the fissure at y = 4.5
+  EXPECT_NEAR(sector(t, 12).depth, 2.4 + kHalfCell, 1e-9);  // through the fissure at y = 4.5
   EXPECT_EQ(sector(t, 12).tensile, 4u);
-  EXPECT_NEAR(sector(t, 3).depth, 1.4, 1e-9);  // the lone particle at 6.0 does not count
+  EXPECT_NEAR(sector(t, 3).depth, 1.4 + kHalfCell,
+              1e-9);  // the lone particle at 6.0 does not count
   EXPECT_EQ(sector(t, 3).shear, 3u);
   EXPECT_EQ(sector(t, 3).tensile, 0u);
-  EXPECT_NEAR(sector(t, 6).depth, 0.4, 1e-9);
-  EXPECT_NEAR(sector(t, 10).depth, 7.5 - kRadius, 2e-3);  // chord sagitta of the polygon
+  EXPECT_NEAR(sector(t, 6).depth, 0.4 + kHalfCell, 1e-9);
+  EXPECT_NEAR(sector(t, 10).depth, 7.5 - kRadius + kHalfCell,
+              2e-3);  // chord sagitta of the polygon
   EXPECT_EQ(sector(t, 10).tensile, stair_tensile);
   EXPECT_EQ(sector(t, 10).shear, stair_shear);
   for (int h : {1, 2, 4, 5, 7, 8, 9, 11}) {
@@ -316,8 +321,7 @@ TEST_F(ConstructedRun, DepthPerSectorAndCounts) {
 // The damage in physical units: areas from the particles' volumes and damage, the damaged zone
 // connected to the wall, the energy from history.csv.
 TEST_F(ConstructedRun, DamageInPhysicalUnits) {
-  constexpr double kV = kDx * kDx;
-  std::ranges::fill(p.real(Field::Volume), kV);
+  constexpr double kV = kDx * kDx;  // the fixture's volumes
   // 9 o'clock: a damaged (not failed) chain from the wall, depth 1.4; one damaged particle
   // away from everything (in the damaged area, not in the tunnel's zone).
   p.real(Field::Damage)[at(-3.5, 0.0)] = 0.5;
@@ -336,17 +340,23 @@ TEST_F(ConstructedRun, DamageInPhysicalUnits) {
   EXPECT_NEAR(z.failed_area, wall * kV, 1e-12);
   EXPECT_NEAR(z.area, (wall + 3.0) * kV, 1e-12);
   EXPECT_NEAR(z.weighted_area, (wall + 0.75) * kV, 1e-12);
-  EXPECT_NEAR(z.depth[9], 1.4, 1e-9);
-  EXPECT_NEAR(z.depth[12 % 12], 2.4, 1e-9);  // the failed chain through the fissure
-  EXPECT_NEAR(z.depth[10], 7.5 - kRadius, 2e-3);
+  EXPECT_NEAR(z.depth[9], 1.4 + kHalfCell, 1e-9);
+  EXPECT_NEAR(z.depth[12 % 12], 2.4 + kHalfCell, 1e-9);  // the failed chain through the fissure
+  EXPECT_NEAR(z.depth[10], 7.5 - kRadius + kHalfCell, 2e-3);
   EXPECT_EQ(z.hour, 10);
+  // The deepest, (-6, 4.5): 53.1 deg anticlockwise from 12 o'clock.
+  EXPECT_NEAR(z.clock_deg, 360.0 - std::atan2(6.0, 4.5) * 180.0 / std::numbers::pi, 1e-9);
   EXPECT_NEAR(z.max_depth, z.depth[10], 0.0);
+  EXPECT_NEAR(z.max_centre_depth, z.max_depth - kHalfCell, 1e-12);
   // The failed particles' depths are unchanged by the damaged ones.
   EXPECT_EQ(sector(r.tunnels[0], 9).depth, 0.0);
   const std::string j = report::to_json(r), md = report::to_markdown(r);
   const auto rj = nlohmann::json::parse(j);
   EXPECT_DOUBLE_EQ(rj["damage"]["damaged_area_m2"].get<double>(), r.damaged_area_m2);
   EXPECT_DOUBLE_EQ(rj["tunnels"][0]["damaged"]["max_depth_m"].get<double>(), z.max_depth);
+  EXPECT_DOUBLE_EQ(rj["tunnels"][0]["damaged"]["max_centre_depth_m"].get<double>(),
+                   z.max_centre_depth);
+  EXPECT_DOUBLE_EQ(rj["tunnels"][0]["damaged"]["clock_deg"].get<double>(), z.clock_deg);
   EXPECT_DOUBLE_EQ(rj["tunnels"][0]["sectors"][9]["damaged_depth_m"].get<double>(), z.depth[9]);
   EXPECT_NE(md.find("## Damage in physical units"), std::string::npos);
   EXPECT_NE(md.find("| energy dissipated by fracture (J/m) | 250 |"), std::string::npos);
@@ -405,13 +415,13 @@ TEST_F(ConstructedRun, FissureHops) {
   report::Options o;
   o.fissure_hops = 0;  // fissures block: the 12 o'clock chain stops below y = 4.5
   report::Report r = report::analyse_run(dir, o);
-  EXPECT_NEAR(sector(r.tunnels[0], 12).depth, 0.9, 1e-9);
+  EXPECT_NEAR(sector(r.tunnels[0], 12).depth, 0.9 + kHalfCell, 1e-9);
   EXPECT_EQ(sector(r.tunnels[0], 12).tensile, 2u);
   EXPECT_EQ(sector(r.tunnels[0], 1).depth, 0.0);
   o.fissure_hops = 3;  // now (2.0, 4.5) is reached along three fissure particles
   r = report::analyse_run(dir, o);
-  EXPECT_NEAR(sector(r.tunnels[0], 12).depth, 2.4, 1e-9);
-  EXPECT_NEAR(sector(r.tunnels[0], 1).depth, std::hypot(2.0, 4.5) - kRadius, 2e-3);
+  EXPECT_NEAR(sector(r.tunnels[0], 12).depth, 2.4 + kHalfCell, 1e-9);
+  EXPECT_NEAR(sector(r.tunnels[0], 1).depth, std::hypot(2.0, 4.5) - kRadius + kHalfCell, 2e-3);
   EXPECT_EQ(sector(r.tunnels[0], 1).shear, 1u);
   EXPECT_EQ(r.near_fissures, 5u);
 }
@@ -420,7 +430,7 @@ TEST_F(ConstructedRun, LinkFactor) {
   report::Options o;
   o.link_factor = 3.5;  // bridges the 1.5 m gap to the lone failure at (6, 0)
   const report::Report r = report::analyse_run(dir, o);
-  EXPECT_NEAR(sector(r.tunnels[0], 3).depth, 6.0 - kRadius, 1e-9);
+  EXPECT_NEAR(sector(r.tunnels[0], 3).depth, 6.0 - kRadius + kHalfCell, 1e-9);
   EXPECT_EQ(sector(r.tunnels[0], 3).tensile, 1u);
   EXPECT_EQ(r.isolated, 0u);
 }
@@ -438,15 +448,15 @@ TEST_F(ConstructedRun, WritesMarkdownJsonAndPlots) {
   }
   const auto j = nlohmann::json::parse(slurp(out / "report.json"));
   EXPECT_EQ(j["failures"]["tensile"].get<long>(), tensile);
-  EXPECT_NEAR(j["tunnels"][0]["sectors"][0]["depth_m"].get<double>(), 2.4, 1e-9);
+  EXPECT_NEAR(j["tunnels"][0]["sectors"][0]["depth_m"].get<double>(), 2.4 + kHalfCell, 1e-9);
   EXPECT_EQ(j["tunnels"][0]["sectors"][0]["hour"].get<int>(), 12);
   EXPECT_EQ(j["tunnels"][0]["deepest"]["hour"].get<int>(), 10);
   EXPECT_EQ(j["clusters"][0]["fissure"].get<int>(), 0);
   EXPECT_EQ(j["failures_vs_step"].size(), history.size());
   EXPECT_EQ(j["plots"].size(), 2u);
   const std::string md = slurp(out / "report.md");
-  EXPECT_NE(md.find("| 12 o'clock | 2.40 | 4 | 0 |"), std::string::npos) << md;
-  EXPECT_NE(md.find("| 3 o'clock | 1.40 | 0 | 3 |"), std::string::npos);
+  EXPECT_NE(md.find("| 12 o'clock | 2.65 | 4 | 0 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| 3 o'clock | 1.65 | 0 | 3 |"), std::string::npos);
   EXPECT_NE(md.find("![damage depth per clock sector](damage_rose.png)"), std::string::npos);
   EXPECT_NE(md.find("| tensile | " + std::to_string(tensile) + " |"), std::string::npos);
   // Nothing left behind under a temporary name.
@@ -594,8 +604,9 @@ TEST(ReportEndToEnd, SmallRealRun) {
 // dx = 0.5 and 1/3 m (10 000 and 22 500 particles), realisation 1 of rock and fissures (the
 // same rock at both: the random field), the run after the excavation to the same simulated
 // time. Measured by the report in physical units. The wall is damaged, not broken: no particle
-// fails at either. The depth of the damaged zone connected to the wall (D > 0) meets the
-// issue's target (the coarse within 20 % of the finer: 1.23 / 1.19 m, both at 4 o'clock). Its
+// fails at either. The depth of the damaged zone connected to the wall (D > 0, to the far edge
+// of its deepest cell) meets the target (the coarse within 20 % of the finer:
+// 1.48 / 1.36 m, both at 4 o'clock; to the particles' centres 1.23 / 1.19 m). Its
 // area does NOT (7.76 / 9.45 m2, the coarse 18 % below; the target is 1/1.2), nor does the
 // energy dissipated (3.8 / 4.4 kJ/m): the area ratio is pinned at its measured value as a
 // regression bound, not at the target. Measured 2026-12-18 with the rock fitted to the
@@ -636,6 +647,6 @@ TEST(ReportEndToEnd, DamageAtTwoResolutionsOfASmallTunnel) {
   const auto& fine = reports[1].tunnels[0].damaged;
   // The area's ratio: measured 0.822; the target, 1/1.2, not met.
   EXPECT_NEAR(coarse.area / fine.area, 0.822, 0.05);
-  EXPECT_NEAR(coarse.max_depth / fine.max_depth, 1.0, 0.20);  // measured 1.03
+  EXPECT_NEAR(coarse.max_depth / fine.max_depth, 1.0, 0.20);  // measured 1.085
   EXPECT_EQ(coarse.hour, fine.hour);
 }

@@ -90,14 +90,14 @@ struct StressDirections {
 
 struct Sector {
   int hour = 12;            // 12, 1, 2, ..., 11
-  double depth = 0.0;       // deepest damage in the sector [m], 0 if none
+  double depth = 0.0;       // deepest damage in the sector [m] (to its cell's edge), 0 if none
   std::size_t tensile = 0;  // damaged particles in the sector
   std::size_t shear = 0;
 };
 
 struct Deepest {
   bool any = false;
-  double depth = 0.0;  // [m] from the outline
+  double depth = 0.0;  // [m] from the outline to the far edge of its cell
   Vec2 position;
   int hour = 12;
   double clock_deg = 0.0;                           // clockwise from 12 o'clock, [0, 360)
@@ -111,8 +111,10 @@ struct Deepest {
 // particles' chains). With the article's model (D stays 0) it is the failed particles' zone.
 struct DamagedZone {
   std::array<double, 12> depth{};  // deepest in each clock sector [m], index hour % 12
-  double max_depth = 0.0;          // [m] from the outline
+  double max_depth = 0.0;          // [m] from the outline to the far edge of the deepest cell
+  double max_centre_depth = 0.0;   // [m] from the outline to the deepest particle's centre
   int hour = 12;                   // the sector of the deepest
+  double clock_deg = 0.0;          // the deepest's direction, clockwise from 12 o'clock [0, 360)
   double area = 0.0;               // sum of V [m^2]
   double weighted_area = 0.0;      // sum of D V [m^2], a failed particle counting D = 1
   double failed_area = 0.0;        // sum of V of its failed particles [m^2]
