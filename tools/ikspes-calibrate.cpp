@@ -56,6 +56,9 @@ int main(int argc, char** argv) {
             "no fit: run the verification specimens with the scene's own factors (its "
             "heterogeneity.calibration table's, heterogeneity.ucs_factor and tensile_factor, or "
             "the default rock's) and report them against the targets")
+      .flag("scenes", 0,
+            "also write every specimen's scene as run to DIR/scenes/ (TEST_dxS_seedK.json), to "
+            "run one again with `ikspes run SCENE -o RUN` and look at it in ParaView")
       .flag("no-plots", 0, "no PNG plot (it needs Debian's python3-matplotlib)");
   pipeline::add_scene_options(p);
   p.example(
@@ -85,6 +88,7 @@ int main(int argc, char** argv) {
     o.iterations = cli::positive_int(a, "iterations", 0, 20, 2);
     o.plots = !a.has("no-plots");
     o.verify = a.has("verify");
+    o.scenes = a.has("scenes");
     for (const char* fit : {"tension", "iterations"})
       if (o.verify && a.get(fit))
         throw UsageError(std::string("--verify fits nothing: --") + fit + " does not apply");

@@ -230,6 +230,7 @@ Result calibrate(const Scene& rock, const fs::path& out, const Options& o) {
     specimen_scene(raw, Test::Brazilian, s, 1, 1.0, 1.0);
   }
   Result res;
+  std::vector<std::pair<std::string, std::string>> scenes;  // file name, scene as run
   const std::uint64_t seed0 = rock.heterogeneity.seed;
   // One pass over spacings, tests and realisations; `fit` 0 is the rock as drawn, 1, 2, ... the
   // fixed-point iterations on the same realisations, -1 the verification on other ones. The
@@ -244,7 +245,16 @@ Result calibrate(const Scene& rock, const fs::path& out, const Options& o) {
         for (int k = 0; k < o.seeds; ++k) {
           // Verification runs are other realisations than the calibration's.
           const std::uint64_t seed = seed0 + std::uint64_t(k) + (calibrated ? 1000u : 0u);
-          Run r = run_specimen(specimen_scene(raw, t, s, seed, fu, ft), t, o.threads);
+          const Scene specimen = specimen_scene(raw, t, s, seed, fu, ft);
+          if (o.scenes) {
+            char name[96];
+            std::snprintf(name, sizeof name, "%s_dx%g_seed%llu", to_string(t).c_str(), s,
+                          static_cast<unsigned long long>(seed));
+            scenes.emplace_back(
+                std::string(name) + (calibrated ? "" : "_fit" + std::to_string(fit)) + ".json",
+                specimen.resolved_json);
+          }
+          Run r = run_specimen(specimen, t, o.threads);
           r.calibrated = calibrated;
           r.fit = fit;
           std::printf(
@@ -302,6 +312,11 @@ Result calibrate(const Scene& rock, const fs::path& out, const Options& o) {
   std::error_code ec;
   fs::create_directories(out, ec);
   if (ec) throw InputError(out.string() + ": cannot create: " + ec.message());
+  if (!scenes.empty()) {
+    fs::create_directories(out / "scenes", ec);
+    if (ec) throw InputError((out / "scenes").string() + ": cannot create: " + ec.message());
+    for (const auto& [name, text] : scenes) write_text_file(out / "scenes" / name, text);
+  }
   const auto [lo, hi] = std::minmax_element(o.spacings.begin(), o.spacings.end());
   json table = json::object();
   table["ikspes_calibration"] = 1;
@@ -392,9 +407,11 @@ Result calibrate(const Scene& rock, const fs::path& out, const Options& o) {
                  {out / "calibration.csv", out / "calibration.json"}, {out / "calibration.png"});
   std::printf(
       "ucs_factor %.4f, tensile_factor %.4f; targets %s\nWrote %s/calibration.json, "
-      "calibration.csv, calibration.md%s\n",
+      "calibration.csv, calibration.md%s%s\n",
       res.ucs_factor, res.tensile_factor, met ? "met" : "NOT met", out.c_str(),
-      o.plots ? ", calibration.png" : "");
+      o.plots ? ", calibration.png" : "",
+      scenes.empty() ? ""
+                     : (", scenes/ (" + std::to_string(scenes.size()) + " specimens)").c_str());
   return res;
 }
 

@@ -338,6 +338,44 @@ TEST_F(Tools, CalibrateVerifiesTheScenesOwnFactors) {
   EXPECT_THAT(read_file(dir_ / "v" / "calibration.md"), HasSubstr("the scene's own, not fitted"));
 }
 
+// --scenes writes each specimen's scene as run, and `ikspes run` of one gives the same peak as
+// the calibration did (the top platen's force over the prism's width, history.csv's top_fy).
+TEST_F(Tools, CalibrateWritesEachSpecimensSceneToRunAgain) {
+  const Result r = run("ikspes-calibrate", "-o " + at("v") +
+                                               " --spacings 1 --seeds 1 --threads 1 --verify "
+                                               "--no-plots --scenes");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("scenes/ (3 specimens)"));
+  const auto t = nlohmann::json::parse(read_file(dir_ / "v" / "calibration.json"));
+  const auto& first = t.at("runs").at(0);
+  ASSERT_EQ(first.at("test"), "compression");
+  const std::string name =
+      "compression_dx1_seed" + std::to_string(first.at("seed").get<long>()) + ".json";
+  for (const char* test : {"compression", "tension", "brazilian"})
+    EXPECT_TRUE(
+        fs::exists(dir_ / "v" / "scenes" / (std::string(test) + name.substr(name.find("_dx")))))
+        << test;
+  const Result again = run("ikspes", "run " + at("v/scenes/" + name) + " -o " + at("again"));
+  ASSERT_EQ(again.code, 0) << again.out;
+  const auto split = [](const std::string& text) {
+    std::vector<std::string> cells;
+    std::istringstream in(text);
+    for (std::string cell; std::getline(in, cell, ',');) cells.push_back(cell);
+    return cells;
+  };
+  std::istringstream history(read_file(dir_ / "again" / "history.csv"));
+  std::string line;
+  std::getline(history, line);
+  const auto columns = split(line);
+  const auto top = std::find(columns.begin(), columns.end(), "top_fy") - columns.begin();
+  ASSERT_LT(top, static_cast<long>(columns.size())) << line;
+  double peak = 0.0;
+  while (std::getline(history, line))
+    peak = std::max(peak, std::stod(split(line)[static_cast<std::size_t>(top)]));
+  const double width = 10.0;  // the prism: max(10 m, 5 damage lengths of 2 m)
+  EXPECT_NEAR(peak / width, first.at("peak_pa").get<double>(), 1e-6 * peak / width);
+}
+
 // ikspes-calibrate at a CI size (the default rock at dx = 1 m, 8 realisations, the default two
 // iterations, compression and the Brazilian disc, then all three tests to verify; about 60 s):
 // the realisations' peaks spread by about 10 %, so fewer would not pin the mean:

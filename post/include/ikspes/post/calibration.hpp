@@ -66,6 +66,9 @@ struct Options {
   // lab's tensile strength usually is) or direct tension (the verification runs both).
   Test tension = Test::Brazilian;
   bool verify = false;  // no fit: verify the scene's own factors (heterogeneity.*_factor)
+  // Also write every specimen's scene, as run, to OUT/scenes/ (TEST_dxS_seedK.json; fit passes
+  // TEST_dxS_seedK_fitF.json), so that one specimen can be run again with `ikspes run`.
+  bool scenes = false;
 };
 
 struct Result {
@@ -75,7 +78,8 @@ struct Result {
 };
 
 // Calibrates `rock` and writes OUT/calibration.json (the table), calibration.csv (every run's
-// curve), calibration.md (the report) and calibration.png (the curves).
+// curve), calibration.md (the report) and calibration.png (the curves); with options.scenes
+// also OUT/scenes/*.json.
 Result calibrate(const Scene& rock, const std::filesystem::path& out, const Options& options);
 
 }  // namespace ikspes::calibration
