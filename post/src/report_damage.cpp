@@ -37,9 +37,9 @@ double distance_to_outline(const Outline& o, Vec2 p) {
   return std::sqrt(best);
 }
 
-// The depth of particle i of frame f below outline o: how far its cell reaches from the wall,
-// the distance from its centre plus half the cell's width (sqrt V / 2). The zone's area counts
-// whole cells (the sum of V), so its depth does too; the centre alone lies on average half a
+// The depth below outline o of a particle at pos of volume V: how far its cell reaches from the
+// wall, the distance from its centre plus half the cell's width (sqrt V / 2). The zone's area
+// counts whole cells (the sum of V), so its depth does too; the centre alone lies on average half a
 // spacing inside the damaged rock it stands for.
 double cell_depth(const Outline& o, Vec2 pos, double volume) {
   return distance_to_outline(o, pos) + 0.5 * std::sqrt(std::max(volume, 0.0));

@@ -112,7 +112,7 @@ struct Deepest {
 struct DamagedZone {
   std::array<double, 12> depth{};  // deepest in each clock sector [m], index hour % 12
   double max_depth = 0.0;          // [m] from the outline to the far edge of the deepest cell
-  double max_centre_depth = 0.0;   // [m] from the outline to the deepest particle's centre
+  double max_centre_depth = 0.0;   // [m] from the outline to the deepest particle centre
   int hour = 12;                   // the sector of the deepest
   double clock_deg = 0.0;          // the deepest's direction, clockwise from 12 o'clock [0, 360)
   double area = 0.0;               // sum of V [m^2]
