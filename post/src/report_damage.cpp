@@ -37,12 +37,12 @@ double distance_to_outline(const Outline& o, Vec2 p) {
   return std::sqrt(best);
 }
 
-// The depth below outline o of a particle at pos of volume V: how far its cell reaches from the
-// wall, the distance from its centre plus half the cell's width (sqrt V / 2). The zone's area
-// counts whole cells (the sum of V), so its depth does too; the centre alone lies on average half a
+// Half the width of a particle's cell of volume V, sqrt V / 2: a damaged particle's depth is
+// how far its cell reaches from the wall, its centre's distance plus this. The zone's area counts
+// whole cells (the sum of V), so its depth does too; the centre alone lies on average half a
 // spacing inside the damaged rock it stands for.
-double cell_depth(const Outline& o, Vec2 pos, double volume) {
-  return distance_to_outline(o, pos) + 0.5 * std::sqrt(std::max(volume, 0.0));
+double half_cell(double volume) {
+  return 0.5 * std::sqrt(std::max(volume, 0.0));
 }
 
 Vec2 centroid(const Outline& o, double& area) {
@@ -305,7 +305,7 @@ void add_to_zone(const Frame& f, std::size_t i, const Outline& o, const StressDi
   const Vec2 d{pos.x - t.centre.x, pos.y - t.centre.y};
   const double clock = clock_angle_deg(d);
   const int hour = clock_hour(clock);
-  const double depth = cell_depth(o, pos, f.volume[i]);
+  const double depth = distance_to_outline(o, pos) + half_cell(f.volume[i]);
   Sector& sec = t.sectors[static_cast<std::size_t>(hour % 12)];
   sec.depth = std::max(sec.depth, depth);
   const bool shear = f.is_shear(i);
@@ -375,11 +375,11 @@ void damaged_zone(const Frame& f, const Graph& g, const Outline& o, int hops, Tu
     const Vec2 pos = f.position(i);
     const double clock = clock_angle_deg({pos.x - t.centre.x, pos.y - t.centre.y});
     const int hour = clock_hour(clock);
-    const double depth = cell_depth(o, pos, f.volume[i]);
+    const double centre = distance_to_outline(o, pos), depth = centre + half_cell(f.volume[i]);
     double& sector = z.depth[static_cast<std::size_t>(hour % 12)];
     sector = std::max(sector, depth);
     if (depth > z.max_depth) z.max_depth = depth, z.hour = hour, z.clock_deg = clock;
-    z.max_centre_depth = std::max(z.max_centre_depth, distance_to_outline(o, pos));
+    z.max_centre_depth = std::max(z.max_centre_depth, centre);
     const bool failed = is_failed(f.p.state(i));
     z.area += f.volume[i];
     z.weighted_area += (failed ? 1.0 : f.damage[i]) * f.volume[i];

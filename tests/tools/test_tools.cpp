@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "ikspes/io/vtk_files.hpp"
+#include "ikspes/post/report.hpp"
 #include "ikspes/scene.hpp"
 #include "run_command.hpp"
 #include "test_dir.hpp"
@@ -357,22 +358,11 @@ TEST_F(Tools, CalibrateWritesEachSpecimensSceneToRunAgain) {
         << test;
   const Result again = run("ikspes", "run " + at("v/scenes/" + name) + " -o " + at("again"));
   ASSERT_EQ(again.code, 0) << again.out;
-  const auto split = [](const std::string& text) {
-    std::vector<std::string> cells;
-    std::istringstream in(text);
-    for (std::string cell; std::getline(in, cell, ',');) cells.push_back(cell);
-    return cells;
-  };
-  std::istringstream history(read_file(dir_ / "again" / "history.csv"));
-  std::string line;
-  std::getline(history, line);
-  const auto columns = split(line);
-  const auto top = std::find(columns.begin(), columns.end(), "top_fy") - columns.begin();
-  ASSERT_LT(top, static_cast<long>(columns.size())) << line;
   double peak = 0.0;
-  while (std::getline(history, line))
-    peak = std::max(peak, std::stod(split(line)[static_cast<std::size_t>(top)]));
-  const double width = 10.0;  // the prism: max(10 m, 5 damage lengths of 2 m)
+  for (const auto& row : ikspes::report::read_history(dir_ / "again" / "history.csv", {"top_fy"}))
+    peak = std::max(peak, row.extra.at(0));
+  const auto scene = nlohmann::json::parse(read_file(dir_ / "v" / "scenes" / name));
+  const double width = scene.at("domain").at("size").at(0).get<double>();  // the prism's
   EXPECT_NEAR(peak / width, first.at("peak_pa").get<double>(), 1e-6 * peak / width);
 }
 
