@@ -2,9 +2,10 @@
 // 3 and 7): virtual specimens of the default scene (damage model, random field) at dx = 0.5 m
 // with the default strength factors (kDefaultRock..., ikspes-calibrate's table for this rock,
 // the tensile factor fitted to the Brazilian disc), the calibration's twelve verification
-// realisations (seeds 1002-1013). docs/CALIBRATION.md gives the figures: 152.5 MPa in
-// compression, 14.66 MPa on the Brazilian disc, and 7.34 MPa in direct tension (reported,
-// not a target: the weakest patch of the whole prism breaks first).
+// realisations (seeds 1002-1013). docs/CALIBRATION.md gives the figures (with the broken-index
+// bound of 2026-12-18): 153.0 MPa in compression, 14.84 MPa on the Brazilian disc, and 7.38 MPa
+// in direct tension (reported, not a target: the weakest patch of the whole prism breaks
+// first).
 #include <gtest/gtest.h>
 
 #include <array>
@@ -43,21 +44,21 @@ TEST(DefaultRock, UniaxialPeakIsTheScenesUcsAtTheTunnelSpacing) {
   const double peak = mean_peak(Specimen::Compression);
   const double ucs = ikspes::default_scene().material.ucs;
   EXPECT_NEAR(peak / ucs, 1.0, 0.10) << peak;
-  EXPECT_NEAR(peak / 152.5e6, 1.0, 0.03) << peak;
+  EXPECT_NEAR(peak / 153.0e6, 1.0, 0.03) << peak;
 }
 
 TEST(DefaultRock, BrazilianDiscShowsTheScenesTensileStrengthAtTheTunnelSpacing) {
   const double peak = mean_peak(Specimen::Brazilian);
   const double st = ikspes::default_scene().material.tensile_strength;
   EXPECT_NEAR(peak / st, 1.0, 0.10) << peak;
-  EXPECT_NEAR(peak / 14.66e6, 1.0, 0.03) << peak;
+  EXPECT_NEAR(peak / 14.84e6, 1.0, 0.03) << peak;
 }
 
 // Direct tension is not the strength the rock is calibrated to: pinned at its figure, about
 // half the Brazilian disc's.
 TEST(DefaultRock, DirectTensionFindsTheWeakestPatch) {
   const double peak = mean_peak(Specimen::Tension);
-  EXPECT_NEAR(peak / 7.34e6, 1.0, 0.03) << peak;
+  EXPECT_NEAR(peak / 7.38e6, 1.0, 0.03) << peak;
   EXPECT_LT(peak, 0.7 * ikspes::default_scene().material.tensile_strength) << peak;
 }
 

@@ -164,3 +164,25 @@ TEST(NonlocalDamage, WeightIsABellOfRadiusL) {
   EXPECT_EQ(d.weight(4.0), 0.0);
   EXPECT_EQ(d.weight(9.0), 0.0);
 }
+
+// The broken index: where the curve's stress is 1 % of the peak, f_p + f_s ln 100, so the damage
+// there is at least kFailedDamage; a broken particle (D >= kFailedDamage) brings at most
+// kBrokenIndexFactor times it to its neighbours' averages, and any other particle its own index.
+TEST(NonlocalDamage, ABrokenParticleBringsABoundedIndexToTheAverages) {
+  const DamageCurve t = DamageCurve::make(1.0, 1.0, 0.82);  // the default rock's tension
+  EXPECT_NEAR(t.broken(), 1.0 + 0.82 * std::log(100.0), 1e-12);
+  EXPECT_NEAR(t.stress(t.broken()), 0.01, 1e-12);
+  EXPECT_GE(t.damage(t.broken()), kFailedDamage);
+  const DamageCurve s = DamageCurve::make(0.4, 1.25, 1e-6);  // shear: an instantaneous drop
+  EXPECT_GE(s.damage(s.broken()), kFailedDamage);
+  EXPECT_NEAR(s.broken(), s.peak, 1e-5);
+  // Below the failed damage the index is the particle's own, however large.
+  EXPECT_EQ(broken_index(78.0, 0.5, t), 78.0);
+  EXPECT_EQ(broken_index(78.0, std::nextafter(kFailedDamage, 0.0), t), 78.0);
+  // Broken: bounded at 3 x the broken index (a failed particle's tension reached 78 x its
+  // strength in the compression prism that blew out), unchanged below the bound.
+  EXPECT_EQ(kBrokenIndexFactor, 3.0);
+  EXPECT_DOUBLE_EQ(broken_index(78.0, kFailedDamage, t), 3.0 * t.broken());
+  EXPECT_DOUBLE_EQ(broken_index(78.0, kMaxDamage, s), 3.0 * s.broken());
+  EXPECT_EQ(broken_index(2.0, kMaxDamage, t), 2.0);
+}

@@ -98,7 +98,29 @@ struct DamageCurve {
     if (f <= onset) return 0.0;
     return std::clamp(1.0 - stress(f) / f, 0.0, kMaxDamage);
   }
+  // The index at which the curve's stress is kBrokenStress of the peak, f_p + f_s ln(1 /
+  // kBrokenStress): its damage is then at least kFailedDamage. What a broken particle's index
+  // can bring to its neighbours' averages is a multiple of it (broken_index).
+  double broken() const { return peak + softening * std::log(1.0 / kBrokenStress); }
+  static constexpr double kBrokenStress = 0.01;
 };
+static_assert(DamageCurve::kBrokenStress <= 1.0 - kFailedDamage,
+              "at the broken index the damage 1 - h / f (f >= 1) reaches kFailedDamage");
+
+// The index a particle brings to the nonlocal averages. A broken particle (damage at least
+// kFailedDamage) brings at most kBrokenIndexFactor times its curve's broken index. Past it, its
+// effective strain is the opening of a crack rather than a strain of the rock, and it grows
+// without bound as the broken rock moves: a failed particle's effective tension reached 60-80
+// times its strength in a compression prism at 0.25 m, enough to damage all the rock within l
+// of it whatever that rock carries, a blow-out of a half-disc of rock 1.75 l wide
+// (docs/CALIBRATION.md "The broken index"). Not at the broken index itself (factor 1): a crack's
+// band must be able to pass it for the band's averages to reach it, and with factor 1 the
+// notched specimen no longer separates; with 3 it dissipates what it did without a bound
+// (-0.2 % and +0.4 % at its two spacings). Below kFailedDamage the index is the particle's own.
+inline constexpr double kBrokenIndexFactor = 3.0;
+inline double broken_index(double index, double damage, const DamageCurve& curve) {
+  return damage >= kFailedDamage ? std::min(index, kBrokenIndexFactor * curve.broken()) : index;
+}
 
 // The width of a crack's damage band in units of l, measured with the single-edge-notched tension
 // specimen of tests/solver/test_damage_energy.cpp (docs/CALIBRATION.md "Fracture energy"): its
