@@ -62,6 +62,20 @@ TEST(DefaultRock, DirectTensionFindsTheWeakestPatch) {
   EXPECT_LT(peak, 0.7 * ikspes::default_scene().material.tensile_strength) << peak;
 }
 
+// The blow-out (docs/CALIBRATION.md "The broken index"): realisation 1004's prism at 0.25 m
+// has a weak patch 0.6 m inside its free side. Without the bound on broken particles' indices the
+// damage around the failed patch spread over a half-disc 1.75 l wide, which left the prism, and
+// the peak was 105.4 MPa; with it 157.9 MPa, as the other realisations.
+TEST(DefaultRock, AFailedWeakPatchDoesNotBlowOutThePrismAtAQuarterMetre) {
+  const ikspes::Scene rock = ikspes::default_scene();
+  const auto sc = ikspes::calibration::specimen_scene(rock, Specimen::Compression, 0.25, 1004,
+                                                      rock.heterogeneity.ucs_factor,
+                                                      rock.heterogeneity.tensile_factor);
+  const double peak = ikspes::calibration::run_specimen(sc, Specimen::Compression, 2).peak;
+  EXPECT_GT(peak, 0.9 * rock.material.ucs) << peak;
+  EXPECT_NEAR(peak / 157.9e6, 1.0, 0.03) << peak;
+}
+
 }  // namespace
 
 namespace {
