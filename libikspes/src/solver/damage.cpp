@@ -1,8 +1,8 @@
 // The damage model's fracture check (models/nonlocal_damage.hpp), a template over the failure
 // criterion whose index drives it:
 // 1. every particle of the rock computes the failure indices of its effective stress (a broken
-//    particle's no higher than its curve's broken index: broken_index), and marks its cell hot
-//    when it is past its onset;
+//    particle's bounded: NonlocalDamage::averaged), and marks its cell hot when it is past its
+//    onset;
 // 2. in the cells near a hot one, the particles average the indices over l (the cells are the
 //    neighbour search's, built with its list: a particle's disc of radius l lies in the cells
 //    within (l + skin) / cell size of its own), and raise their damage to that of the
@@ -53,11 +53,11 @@ bool compute_indices(Solver::State& s) {
       continue;
     }
     const PlaneStress e = dmg.effective({s.sxx[i], s.syy[i], s.szz[i], s.sxy[i]}, s.damage[i]);
-    const FailureIndex f =
-        failure_index(crit, in_plane_principal(e.xx, e.yy, e.xy), {s.ucs[i], s.sigt[i], s.coh[i]});
     const ParticleStrength str{s.ucs[i], s.sigt[i], s.coh[i]};
-    s.index_t[i] = static_cast<float>(broken_index(f.tensile, s.damage[i], dmg.tensile_curve(str)));
-    s.index_s[i] = static_cast<float>(broken_index(f.shear, s.damage[i], dmg.shear_curve(str)));
+    const FailureIndex f = dmg.averaged(
+        failure_index(crit, in_plane_principal(e.xx, e.yy, e.xy), str), s.damage[i], str);
+    s.index_t[i] = static_cast<float>(f.tensile);
+    s.index_s[i] = static_cast<float>(f.shear);
     if (s.index_t[i] > 1.0f || s.index_s[i] > static_cast<float>(dmg.onset)) {
       hot = 1;  // every writer stores the same 1: relaxed atomics, no order needed
       std::atomic_ref<std::uint8_t>(s.damage_hot[cells.cell_of(static_cast<std::size_t>(i))])

@@ -165,6 +165,13 @@ struct NonlocalDamage {
   DamageCurve shear_curve(const ParticleStrength& s) const {
     return DamageCurve::make(onset, exponent, softening(shear_energy, s.ucs));
   }
+  // The indices a particle of these strengths and this damage brings to the averages: its own,
+  // each bounded (broken_index) once it is broken; the curves are built only then.
+  FailureIndex averaged(const FailureIndex& f, double damage, const ParticleStrength& s) const {
+    if (damage < kFailedDamage) return f;
+    return {broken_index(f.tensile, damage, tensile_curve(s)),
+            broken_index(f.shear, damage, shear_curve(s))};
+  }
   double softening(double energy, double peak_stress) const {
     return std::max(energy * youngs / (kBandWidth * length * peak_stress * peak_stress) - 0.5,
                     1e-6);
