@@ -1,11 +1,11 @@
 // The default rock shows its scene's strengths at the tunnel model's resolution (issue 15 item
 // 3 and 7): virtual specimens of the default scene (damage model, random field) at dx = 0.5 m
 // with the default strength factors (kDefaultRock..., ikspes-calibrate's table for this rock,
-// the tensile factor fitted to the Brazilian disc), the calibration's twelve verification
-// realisations (seeds 1002-1013). docs/CALIBRATION.md gives the figures (with the broken-index
-// bound of 2026-12-18): 153.0 MPa in compression, 14.84 MPa on the Brazilian disc, and 7.38 MPa
-// in direct tension (reported, not a target: the weakest patch of the whole prism breaks
-// first).
+// fitted to compression and the Brazilian disc at 0.5 and 0.25 m), the calibration's twelve
+// verification realisations (seeds 1002-1013). docs/CALIBRATION.md gives the figures (since
+// 2026-12-22): 151.7 MPa in compression (-2.1 %), 14.05 MPa on the Brazilian disc (-9.3 %), and
+// 6.86 MPa in direct tension (reported, not a target: the weakest patch of the whole prism
+// breaks first).
 #include <gtest/gtest.h>
 
 #include <array>
@@ -35,6 +35,7 @@ double mean_peak(Specimen test) {
         rock, test, 0.5, seed, rock.heterogeneity.ucs_factor, rock.heterogeneity.tensile_factor);
     sum += ikspes::calibration::run_specimen(sc, test, 1).peak;
   }
+  std::printf("mean peak of realisations 1002-1013 at 0.5 m: %.4f MPa\n", sum / 12.0 / 1e6);
   return sum / 12.0;
 }
 
@@ -44,36 +45,38 @@ TEST(DefaultRock, UniaxialPeakIsTheScenesUcsAtTheTunnelSpacing) {
   const double peak = mean_peak(Specimen::Compression);
   const double ucs = ikspes::default_scene().material.ucs;
   EXPECT_NEAR(peak / ucs, 1.0, 0.10) << peak;
-  EXPECT_NEAR(peak / 153.0e6, 1.0, 0.03) << peak;
+  EXPECT_NEAR(peak / 151.7e6, 1.0, 0.03) << peak;
 }
 
 TEST(DefaultRock, BrazilianDiscShowsTheScenesTensileStrengthAtTheTunnelSpacing) {
   const double peak = mean_peak(Specimen::Brazilian);
   const double st = ikspes::default_scene().material.tensile_strength;
   EXPECT_NEAR(peak / st, 1.0, 0.10) << peak;
-  EXPECT_NEAR(peak / 14.84e6, 1.0, 0.03) << peak;
+  EXPECT_NEAR(peak / 14.05e6, 1.0, 0.03) << peak;
 }
 
 // Direct tension is not the strength the rock is calibrated to: pinned at its figure, about
 // half the Brazilian disc's.
 TEST(DefaultRock, DirectTensionFindsTheWeakestPatch) {
   const double peak = mean_peak(Specimen::Tension);
-  EXPECT_NEAR(peak / 7.38e6, 1.0, 0.03) << peak;
+  EXPECT_NEAR(peak / 6.86e6, 1.0, 0.03) << peak;
   EXPECT_LT(peak, 0.7 * ikspes::default_scene().material.tensile_strength) << peak;
 }
 
 // The blow-out (docs/CALIBRATION.md "The broken index"): realisation 1004's prism at 0.25 m
 // has a weak patch 0.6 m inside its free side. Without the bound on broken particles' indices the
 // damage around the failed patch spread over a half-disc 1.75 l wide, which left the prism, and
-// the peak was 105.4 MPa; with it 157.9 MPa, as the other realisations.
+// the peak was 105.4 MPa (with the factors of 2026-12-18); with it 150.5 MPa, as the other
+// realisations.
 TEST(DefaultRock, AFailedWeakPatchDoesNotBlowOutThePrismAtAQuarterMetre) {
   const ikspes::Scene rock = ikspes::default_scene();
   const auto sc = ikspes::calibration::specimen_scene(rock, Specimen::Compression, 0.25, 1004,
                                                       rock.heterogeneity.ucs_factor,
                                                       rock.heterogeneity.tensile_factor);
   const double peak = ikspes::calibration::run_specimen(sc, Specimen::Compression, 2).peak;
+  std::printf("realisation 1004 at 0.25 m: %.4f MPa\n", peak / 1e6);
   EXPECT_GT(peak, 0.9 * rock.material.ucs) << peak;
-  EXPECT_NEAR(peak / 157.9e6, 1.0, 0.03) << peak;
+  EXPECT_NEAR(peak / 150.5e6, 1.0, 0.03) << peak;
 }
 
 }  // namespace

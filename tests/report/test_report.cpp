@@ -606,12 +606,12 @@ TEST(ReportEndToEnd, SmallRealRun) {
 // time. Measured by the report in physical units. The wall is damaged, not broken: no particle
 // fails at either. The depth of the damaged zone connected to the wall (D > 0, to the far edge
 // of its deepest cell) meets the target (the coarse within 20 % of the finer:
-// 1.48 / 1.36 m, both at 4 o'clock; to the particles' centres 1.23 / 1.19 m). Its
-// area does NOT (7.76 / 9.45 m2, the coarse 18 % below; the target is 1/1.2), nor does the
-// energy dissipated (3.8 / 4.4 kJ/m): the area ratio is pinned at its measured value as a
-// regression bound, not at the target. Measured 2026-12-18 with the rock fitted to the
-// Brazilian disc (factors 1.014 / 1.075; with the factors fitted to direct tension the ratio was
-// 0.831, 13.02 / 16.11 m2) and the far boundary that follows the excavation.
+// 1.475 / 1.36 m, both at 4 o'clock). Its area does NOT (8.01 / 10.11 m2, the coarse 21 %
+// below; the target is 1/1.2), nor does the energy dissipated (4.0 / 4.6 kJ/m): the area ratio
+// is pinned at its measured value as a regression bound, not at the target. Measured 2026-12-22
+// with the rock fitted at both spacings (factors 1.004 / 0.998; with the factors fitted at
+// 0.5 m alone, 1.014 / 1.075, the ratio was 0.822, 7.76 / 9.45 m2; with those fitted to direct
+// tension 0.831) and the far boundary that follows the excavation.
 TEST(ReportEndToEnd, DamageAtTwoResolutionsOfASmallTunnel) {
   const fs::path tools = IKSPES_TOOLS_DIR;
   ASSERT_TRUE(fs::exists(tools / "ikspes")) << "tools not built in " << tools;
@@ -645,8 +645,8 @@ TEST(ReportEndToEnd, DamageAtTwoResolutionsOfASmallTunnel) {
   }
   const auto& coarse = reports[0].tunnels[0].damaged;
   const auto& fine = reports[1].tunnels[0].damaged;
-  // The area's ratio: measured 0.822; the target, 1/1.2, not met.
-  EXPECT_NEAR(coarse.area / fine.area, 0.822, 0.05);
+  // The area's ratio: measured 0.792; the target, 1/1.2, not met.
+  EXPECT_NEAR(coarse.area / fine.area, 0.792, 0.05);
   EXPECT_NEAR(coarse.max_depth / fine.max_depth, 1.0, 0.20);  // measured 1.085
   EXPECT_EQ(coarse.hour, fine.hour);
 }

@@ -142,11 +142,11 @@ struct HeterogeneitySpec {
   double ucs_factor = 1.0, tensile_factor = 1.0;
 };
 
-// The default rock's calibration: `ikspes-calibrate -o cal --spacings 0.5 --seeds 12 --iterations
-// 3` on the default scene with the accurate defaults, the tensile factor fitted to the Brazilian
-// disc (the table in docs/validation/default_rock/, docs/CALIBRATION.md), rounded to 4 digits.
-inline constexpr double kDefaultRockUcsFactor = 1.014;
-inline constexpr double kDefaultRockTensileFactor = 1.075;
+// The default rock's calibration: `ikspes-calibrate -o cal --spacings 0.5,0.25 --seeds 12` on the
+// default scene with the accurate defaults, fitted at both spacings (compression and the Brazilian
+// disc; the table in docs/validation/default_rock/, docs/CALIBRATION.md), rounded to 4 digits.
+inline constexpr double kDefaultRockUcsFactor = 1.004;
+inline constexpr double kDefaultRockTensileFactor = 0.998;
 
 enum class StageKind { Balance, Excavate, Run };
 enum class DampingKind { None, Local, Viscous };
