@@ -66,8 +66,9 @@ TEST(DefaultRock, DirectTensionFindsTheWeakestPatch) {
 // The blow-out (docs/CALIBRATION.md "The broken index"): realisation 1004's prism at 0.25 m
 // has a weak patch 0.6 m inside its free side. Without the bound on broken particles' indices the
 // damage around the failed patch spread over a half-disc 1.75 l wide, which left the prism, and
-// the peak was 105.4 MPa (with the factors of 2026-12-18); with it 150.5 MPa, as the other
-// realisations.
+// the peak was 105.4 MPa with the factors of 2026-12-18 and 104.0 MPa with today's (measured
+// 2026-12-22 with the bound's factor set to 1e300: this test then fails); with it 150.5 MPa, as
+// the other realisations.
 TEST(DefaultRock, AFailedWeakPatchDoesNotBlowOutThePrismAtAQuarterMetre) {
   const ikspes::Scene rock = ikspes::default_scene();
   const auto sc = ikspes::calibration::specimen_scene(rock, Specimen::Compression, 0.25, 1004,
