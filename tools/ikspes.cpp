@@ -56,7 +56,9 @@ void print_plan(const Scene& scene, const GeometrySet& g, std::size_t particles)
       v.kernel_correction
           ? ("corrected (floor " + std::to_string(v.correction_floor).substr(0, 4) + ")").c_str()
           : "plain (SPEC §1)",
-      v.well_balanced ? "well-balanced" : "plain");
+      !v.well_balanced                                  ? "plain"
+      : v.balance_reference == BalanceReference::Stress ? "well-balanced (following the stress)"
+                                                        : "well-balanced (initial state)");
   if (scene.domain.kind == DomainKind::RockMass) {
     const auto fb = scene.domain.far_boundary;
     std::printf("  far field  %s\n", fb == FarBoundary::Fixed ? "fixed layers (SPEC §5)"

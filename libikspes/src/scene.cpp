@@ -760,6 +760,9 @@ void read_solver(Section s, Scene& sc, bool article) {
   // The rock mass's initial state is an equilibrium (its far-field layers hold the in-situ
   // stress); a specimen's free surfaces carry their real loads.
   v.well_balanced = s.boolean("well_balanced", !article && sc.domain.kind == DomainKind::RockMass);
+  v.balance_reference = s.choice<BalanceReference>(
+      "balance_reference", BalanceReference::Stress,
+      {{"stress", BalanceReference::Stress}, {"initial", BalanceReference::Initial}});
   {
     Section a = s.child("artificial_stress");
     v.artificial_stress = a.boolean("enabled", false);

@@ -604,14 +604,12 @@ TEST(ReportEndToEnd, SmallRealRun) {
 // dx = 0.5 and 1/3 m (10 000 and 22 500 particles), realisation 1 of rock and fissures (the
 // same rock at both: the random field), the run after the excavation to the same simulated
 // time. Measured by the report in physical units. The wall is damaged, not broken: no particle
-// fails at either. The depth of the damaged zone connected to the wall (D > 0, to the far edge
-// of its deepest cell) meets the target (the coarse within 20 % of the finer:
-// 1.475 / 1.36 m, both at 4 o'clock). Its area does NOT (8.01 / 10.11 m2, the coarse 21 %
-// below; the target is 1/1.2), nor does the energy dissipated (4.0 / 4.6 kJ/m): the area ratio
-// is pinned at its measured value as a regression bound, not at the target. Measured 2026-12-22
-// with the rock fitted at both spacings (factors 1.004 / 0.998; with the factors fitted at
-// 0.5 m alone, 1.014 / 1.075, the ratio was 0.822, 7.76 / 9.45 m2; with those fitted to direct
-// tension 0.831) and the far boundary that follows the excavation.
+// fails at either. Measured 2026-12-22 with the well-balanced reference that follows the stress
+// (solver.balance_reference "stress"): the damaged zone 8.51 / 9.11 m2 (ratio 0.934), its depth
+// 1.475 / 1.36 m, both at 4 o'clock, the energy 4.38 / 4.42 kJ/m: the target (the
+// coarse within 20 % of the finer) met by all three. With the initial state's reference alone
+// ("initial") the area was 8.01 / 10.11 m2 (0.792, not met) and the energy 4.0 / 4.6 kJ/m.
+// Pinned at the target, and the area ratio at its measured value as a regression bound.
 TEST(ReportEndToEnd, DamageAtTwoResolutionsOfASmallTunnel) {
   const fs::path tools = IKSPES_TOOLS_DIR;
   ASSERT_TRUE(fs::exists(tools / "ikspes")) << "tools not built in " << tools;
@@ -645,8 +643,13 @@ TEST(ReportEndToEnd, DamageAtTwoResolutionsOfASmallTunnel) {
   }
   const auto& coarse = reports[0].tunnels[0].damaged;
   const auto& fine = reports[1].tunnels[0].damaged;
-  // The area's ratio: measured 0.792; the target, 1/1.2, not met.
-  EXPECT_NEAR(coarse.area / fine.area, 0.792, 0.05);
+  const double area = coarse.area / fine.area;
+  EXPECT_GE(area, 1 / 1.2);
+  EXPECT_LE(area, 1.2);
+  EXPECT_NEAR(area, 0.934, 0.05);                             // measured
   EXPECT_NEAR(coarse.max_depth / fine.max_depth, 1.0, 0.20);  // measured 1.085
+  const double energy = reports[0].fracture_energy_j_per_m / reports[1].fracture_energy_j_per_m;
+  EXPECT_GE(energy, 1 / 1.2);  // measured 0.992
+  EXPECT_LE(energy, 1.2);
   EXPECT_EQ(coarse.hour, fine.hour);
 }

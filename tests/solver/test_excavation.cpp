@@ -8,6 +8,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "ikspes/checkpoint.hpp"
 #include "ikspes/geometry/fissures.hpp"
 #include "ikspes/geometry/outline.hpp"
 #include "ikspes/geometry/seed.hpp"
@@ -295,4 +296,50 @@ TEST(SolverFracture, ResidualFrictionalStrengthKeepsFailedParticlesInTheRock) {
       ASSERT_EQ(n.particles().real(Field::Mark)[i], 0.0);
     }
   }
+}
+
+// solver.balance_reference "stress" (docs/SOLVER.md "A well-balanced start"): on a disordered
+// arrangement (a lattice jittered by 0.1 dx and relaxed, with a tunnel of 4 m not yet
+// excavated, whose neighbours wait for it and are left out) a uniform stress change meets no
+// arrangement error. The solver starts at the in-situ stress (its reference computed there);
+// its state is then restored with every particle at another uniform stress, and one step of
+// 1e-12 s gives the accelerations of that state (the change is deviatoric: the step takes the
+// pressure from the density again). With the reference that follows the stress
+// they are round-off; with the initial state's reference alone ("initial") they are the
+// disorder's force on the stress change, about |delta sigma| |G| / rho^2 (a few 1e-3 of
+// |delta sigma| / (rho h)).
+TEST(SolverWellBalanced, AUniformStressChangeOnAJitteredArrangementMakesNoForce) {
+  auto accelerations = [](const char* reference) {
+    const Scene sc = default_scene(
+        {"domain.size=[20,20]", "discretisation.spacing=0.5", "tunnels.0.diameter=4",
+         "fissures.count=0", "heterogeneity.enabled=false", "solver.fracture.enabled=false",
+         "discretisation.jitter=0.1", std::string("solver.balance_reference=") + reference});
+    const Particles start = seed(sc);
+    Solver s(sc, start);
+    SolverSnapshot snap = s.snapshot();
+    const auto sxx = snap.particles.real(Field::Stress, kXX);
+    const auto syy = snap.particles.real(Field::Stress, kYY);
+    const auto sxy = snap.particles.real(Field::Stress, kXY);
+    for (std::size_t i = 0; i < snap.particles.size(); ++i)
+      sxx[i] += -20e6, syy[i] += 20e6, sxy[i] += 5e6;  // a deviatoric change, as at a wall
+    Solver t(sc, start);
+    t.restore(snap);
+    t.set_fixed_dt(1e-12);
+    t.step();
+    const auto ax = t.acceleration(0), ay = t.acceleration(1);
+    double worst = 0.0;
+    const double h = sc.discretisation.smoothing_length();
+    const Vec2 c = sc.tunnels[0].center;
+    const auto x = start.real(Field::Position, 0), y = start.real(Field::Position, 1);
+    for (std::size_t i = 0; i < start.size(); ++i)
+      if (start.state(i) == ParticleState::Intact && std::hypot(x[i] - c.x, y[i] - c.y) > 2 + 5 * h)
+        worst = std::max(worst, std::hypot(ax[i], ay[i]));
+    // The scale: the change's stress over rho h.
+    return worst / (20e6 / (sc.material.density * h));
+  };
+  const double follows = accelerations("stress"), initial = accelerations("initial");
+  std::printf("largest |a| rho h / |delta sigma|: following %.3g, initial %.3g\n", follows,
+              initial);
+  EXPECT_LT(follows, 1e-9);
+  EXPECT_GT(initial, 1e-3);
 }

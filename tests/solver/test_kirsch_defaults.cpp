@@ -54,8 +54,8 @@ double angle_error(double a, double b) {
 
 // The bench's figures (bench/kirsch_sweep.sh build k.csv 1.0 0.5 0.3333333333333333, the
 // default options; docs/validation/kirsch_defaults.csv).
-constexpr double kL2At1 = 0.0280, kPeakAt1 = -0.0071;
-constexpr double kL2At05 = 0.0166, kPeakAt05 = -0.0107;
+constexpr double kL2At1 = 0.0274, kPeakAt1 = -0.0123;
+constexpr double kL2At05 = 0.0161, kPeakAt05 = -0.0116;
 
 }  // namespace
 
@@ -68,13 +68,14 @@ TEST(KirschDefaults, ErrorsAtOneAndHalfAMetreAndTheirOrder) {
   EXPECT_LE(c05.tt_l2_1_3, kL2At05 + 0.005);
   EXPECT_LE(std::abs(p1), std::abs(kPeakAt1) + 0.005);
   EXPECT_LE(std::abs(p05), std::abs(kPeakAt05) + 0.005);
-  // sigma_theta on the ring [3a, 5a) at 0.5 m (the bench: 0.08 %; 1.09 % with the fixed layers).
+  // sigma_theta on the ring [3a, 5a) at 0.5 m (the bench: 0.05 %; 1.09 % with the fixed layers).
   ASSERT_EQ(c05.rings.size(), 3u);
   EXPECT_LE(c05.rings[2].tt, 0.003);
   EXPECT_LT(angle_error(c1.peak_angle_sph, c1.peak_angle_exact), 1.0);
   EXPECT_LT(angle_error(c05.peak_angle_sph, c05.peak_angle_exact), 1.0);
-  // Observed order of L2 between the two (the bench: 0.75; the first rock layer limits it,
-  // docs/VALIDATION.md; 0.43 with the fixed far boundary).
+  // Observed order of L2 between the two (the bench: 0.76, and 1.08 over the four spacings to
+  // 0.25 m; the first rock layer limits the coarse pair, docs/VALIDATION.md; 0.43 with the
+  // fixed far boundary).
   EXPECT_GE(std::log(c1.tt_l2_1_3 / c05.tt_l2_1_3) / std::log(2.0), 0.6);
 }
 

@@ -15,7 +15,9 @@
 
 namespace ikspes {
 
-inline constexpr std::uint32_t kCheckpointFormat = 6;
+inline constexpr std::uint32_t kCheckpointFormat = 7;
+// SolverPersistent::pend_tunnel of a particle next to more than one tunnel.
+inline constexpr std::uint32_t kEveryTunnel = 0xFFFFFFFFu;
 
 // The solver's persistent state between two steps, described once: Solver::State holds it (as
 // its base), Solver::snapshot() copies it out, Solver::restore() takes it back, and the
@@ -31,9 +33,17 @@ struct SolverPersistent {
   // The kernel correction matrix of the last rates pass (the stress cache reads it and a
   // particle that stopped being integrated keeps its last one); empty when the correction is off.
   std::vector<double> bxx, bxy, byx, byy;
-  // solver.well_balanced: the acceleration the initial stress gives the complete seeded
-  // arrangement, subtracted from every step's (empty when off).
-  std::vector<double> a0x, a0y;
+  // solver.well_balanced: subtracted from every step's acceleration, a0 + sigma_i(t) g0_i /
+  // rho_i(t)^2 (empty when off): with solver.balance_reference "stress", g0 is the complete
+  // seeded arrangement's imbalance per unit stress where it applies (0 elsewhere) and a0 the
+  // initial state's imbalance less its share of it; with "initial", a0 alone (g0 empty).
+  std::vector<double> a0x, a0y, g0x, g0y;
+  // With "stress", the particles whose support holds tunnel particles follow their stress only
+  // once that tunnel is excavated (a gradual ramp's tunnel particles carry a prescribed
+  // stress, which jumps across the wall): their index, the tunnel (kEveryTunnel: more than one),
+  // G and sigma(0) G / rho(0)^2, until then.
+  std::vector<std::uint32_t> pend, pend_tunnel;
+  std::vector<double> pend_gx, pend_gy, pend_cx, pend_cy;
   // solver.formulation "total_lagrangian": the initial positions (empty otherwise; x - u is not
   // bit-exact after many steps).
   std::vector<double> x0, y0;
@@ -72,7 +82,9 @@ struct SolverPersistent {
   static void visit(Self& s, F&& f) {
     f("ax", s.ax), f("ay", s.ay), f("isolated", s.isolated), f("prescribed", s.prescribed);
     f("bxx", s.bxx), f("bxy", s.bxy), f("byx", s.byx), f("byy", s.byy);
-    f("a0x", s.a0x), f("a0y", s.a0y);
+    f("a0x", s.a0x), f("a0y", s.a0y), f("g0x", s.g0x), f("g0y", s.g0y);
+    f("pend", s.pend), f("pend_tunnel", s.pend_tunnel), f("pend_gx", s.pend_gx);
+    f("pend_gy", s.pend_gy), f("pend_cx", s.pend_cx), f("pend_cy", s.pend_cy);
     f("x0", s.x0), f("y0", s.y0);
     f("far_ring", s.far_ring), f("far_edge", s.far_edge), f("far_x0", s.far_x0);
     f("far_y0", s.far_y0), f("far_cx", s.far_cx), f("far_cy", s.far_cy);

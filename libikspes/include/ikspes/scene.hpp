@@ -20,6 +20,10 @@ enum class Lattice { Square, Hexagonal };
 // Which seeded particles the seeder relaxes against sum_j V_j grad W_ij (discretisation.relax).
 enum class Relaxation { None, Wall, All };
 enum class KernelKind { CubicSpline, WendlandC2 };
+// What the well-balanced start subtracts (solver.balance_reference): the complete seeded
+// arrangement's imbalance for each particle's current stress (where the arrangement round it is
+// complete), or for the initial stress only.
+enum class BalanceReference { Stress, Initial };
 enum class StressConvention { CompressionPositive, TensionPositive };
 enum class TunnelShape { Circular, UShaped, Horseshoe, Polygon };
 enum class FissureSource { Random, File };
@@ -242,6 +246,11 @@ struct SolverSpec {
   // well-balanced start"). On by default for a rock mass (its far-field layers hold the
   // initial stress), off for a specimen and with the article's model.
   bool well_balanced = true;
+  // What it subtracts: "stress" (the default since 2026-12-22) the arrangement's imbalance for
+  // the particle's current stress, sigma_i(t) G_i / rho_i^2 with G_i = sum_j m_j (B_i + B_j)
+  // grad W_ij over the complete seeded arrangement, where the particle and its neighbours have
+  // complete supports (elsewhere, and with "initial", the initial state's imbalance only).
+  BalanceReference balance_reference = BalanceReference::Stress;
   bool artificial_stress = false;  // Monaghan-Gray
   double artificial_stress_epsilon = 0.3;
   double artificial_stress_exponent = 4.0;

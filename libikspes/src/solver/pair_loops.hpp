@@ -92,9 +92,18 @@ inline void finish_rates(Solver::State& s, const KernelCorrection& corr, Index i
 }
 
 // The well-balanced start's reference force (solver.well_balanced) comes off a particle that
-// still has neighbours; then the accelerations are stored.
+// still has neighbours: a0, and with solver.balance_reference "stress" the arrangement's
+// imbalance for the particle's current stress, sigma_i g0_i / rho_i^2 (balance_reference in
+// updated_lagrangian.cpp); then the accelerations are stored.
 inline void finish_forces(Solver::State& s, Index i, double ax, double ay) {
-  if (!s.a0x.empty() && !s.isolated[i]) ax -= s.a0x[i], ay -= s.a0y[i];
+  if (!s.a0x.empty() && !s.isolated[i]) {
+    ax -= s.a0x[i], ay -= s.a0y[i];
+    if (!s.g0x.empty()) {
+      const double inv = 1.0 / (s.rho[i] * s.rho[i]), gx = s.g0x[i], gy = s.g0y[i];
+      ax -= (s.sxx[i] * gx + s.sxy[i] * gy) * inv;
+      ay -= (s.sxy[i] * gx + s.syy[i] * gy) * inv;
+    }
+  }
   s.ax[i] = ax;
   s.ay[i] = ay;
 }

@@ -285,8 +285,14 @@ void Solver::restore(const SolverSnapshot& c) {
   need(c.bxx.size() == s.bxx.size() && c.bxy.size() == s.bxx.size() &&
            c.byx.size() == s.bxx.size() && c.byy.size() == s.bxx.size(),
        "kernel correction arrays of the wrong length");
-  need(c.a0x.size() == s.a0x.size() && c.a0y.size() == s.a0x.size(),
+  need(c.a0x.size() == s.a0x.size() && c.a0y.size() == s.a0x.size() &&
+           c.g0x.size() == s.g0x.size() && c.g0y.size() == s.g0x.size(),
        "well-balanced reference accelerations of the wrong length");
+  need(c.pend_tunnel.size() == c.pend.size() && c.pend_gx.size() == c.pend.size() &&
+           c.pend_gy.size() == c.pend.size() && c.pend_cx.size() == c.pend.size() &&
+           c.pend_cy.size() == c.pend.size() && c.pend.size() <= n &&
+           std::all_of(c.pend.begin(), c.pend.end(), [&](std::uint32_t i) { return i < n; }),
+       "well-balanced reference's waiting particles of the wrong length or out of range");
   need(c.x0.size() == s.x0.size() && c.y0.size() == s.x0.size(),
        "total-Lagrangian reference positions of the wrong length");
   // The far boundary's band and layers are the checkpoint's (the run's choice at its start),

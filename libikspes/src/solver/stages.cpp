@@ -64,6 +64,28 @@ void find_wall(Solver::State& s, const std::vector<char>& sel) {
   }
 }
 
+// solver.balance_reference "stress": the particles next to a tunnel just excavated follow
+// their stress from now on (balance_reference, updated_lagrangian.cpp).
+void activate_balance_followers(Solver::State& s) {
+  const bool every = std::all_of(s.opened.begin(), s.opened.end(), [](auto o) { return o != 0; });
+  std::size_t kept = 0;
+  for (std::size_t k = 0; k < s.pend.size(); ++k) {
+    const std::uint32_t t = s.pend_tunnel[k];
+    const Index i = s.pend[k];
+    if (t == kEveryTunnel ? every : s.opened[t] != 0) {
+      s.a0x[i] -= s.pend_cx[k], s.a0y[i] -= s.pend_cy[k];
+      s.g0x[i] = s.pend_gx[k], s.g0y[i] = s.pend_gy[k];
+      continue;
+    }
+    s.pend[kept] = i, s.pend_tunnel[kept] = t;
+    s.pend_gx[kept] = s.pend_gx[k], s.pend_gy[kept] = s.pend_gy[k];
+    s.pend_cx[kept] = s.pend_cx[k], s.pend_cy[kept] = s.pend_cy[k];
+    ++kept;
+  }
+  for (auto* v : {&s.pend, &s.pend_tunnel}) v->resize(kept);
+  for (auto* v : {&s.pend_gx, &s.pend_gy, &s.pend_cx, &s.pend_cy}) v->resize(kept);
+}
+
 // Tunnel particles of the selected tunnels become excavated (mark 0, at rest).
 std::size_t remove_tunnel_particles(Solver::State& s, const std::vector<char>& sel) {
   std::size_t count = 0;
@@ -77,6 +99,7 @@ std::size_t remove_tunnel_particles(Solver::State& s, const std::vector<char>& s
   }
   for (std::size_t t = 0; t < sel.size(); ++t)
     if (sel[t]) s.opened[t] = 1;
+  activate_balance_followers(s);
   s.ramp.clear();
   s.refresh_lists();
   return count;

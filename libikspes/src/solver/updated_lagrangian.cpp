@@ -106,22 +106,51 @@ inline std::array<double, 4> corrected_stress(double sxx, double syy, double sxy
 // the complete seeded arrangement: all pairs inside the support, marks ignored (an open
 // fissure's or a failed particle's lost pairs are a load, not a discretisation error), the
 // correction matrix of the complete neighbourhood (the identity for held particles, as in the
-// steps). forces_loop subtracts it, so the initial
-// state is an exact equilibrium; what a step changes (an excavation removing neighbours, a pair
-// breaking, a stress changing) acts as before. Once, at the start (a resumed run reads it).
+// steps). forces_loop subtracts it, so the initial state is an exact equilibrium; what a step
+// changes (an excavation removing neighbours, a pair breaking, a stress changing) acts as
+// before. Once, at the start (a resumed run reads it).
+//
+// With solver.balance_reference "stress" (the default) the subtraction follows the particle's
+// stress: for a uniform stress sigma the arrangement's force is sigma G_i / rho^2, G_i = sum_j
+// m_j (B_i + B_j) grad W_ij, zero on a regular lattice and of the size of its disorder on a
+// relaxed or jittered one (docs/SOLVER.md "A well-balanced start"). A step then subtracts a0_i +
+// sigma_i(t) g0_i / rho_i(t)^2 with g0_i = G_i and a0_i less sigma_i(0) G_i / rho_i(0)^2, so that
+// a stress change the excavation makes (not only the in-situ stress) meets no arrangement
+// error. Only where that G is the arrangement's and not a surface's: the particle and every
+// neighbour have a complete support (Shepard sum sum_k V_k W_jk, itself included, at least
+// kCompleteSupport); elsewhere g0 = 0 and the initial imbalance alone is subtracted, as with
+// "initial". Tunnel particles do not follow (a gradual excavation prescribes their stress), and
+// a particle whose support holds tunnel particles follows once that tunnel is excavated
+// (activate_balance_followers): while a gradual ramp's tunnel particles are there the stress
+// jumps across the wall and G is no arrangement error of the stress the particle carries
+// (measured: following during the ramp, the wall converged 11 % short of the analytic line,
+// SolverGroundReaction). Exact momentum balance then holds on a regular lattice (G is round-off
+// there) but not on a disordered arrangement: the pair forces stay antisymmetric, this term
+// does not. The term is not the gradient of an energy either, so it is bounded: |G_i| h /
+// (2 rho_i) (about |sum_j V_j grad W_ij| h, the disorder) is limited to kFollowLimit, G_i scaled
+// down above it (the relaxed wall zone's is 0.003 rms; measured 2026-12-22: unbounded, a
+// lattice jittered by 0.1 dx and not relaxed, up to 0.19, blew up within 0.2 s undamped after
+// the excavation and gave 754 % in the damped Kirsch run at 0.5 m; bounded at 0.02 it decays
+// and gives 5.4 % against the initial form's 6.3 %).
+constexpr double kCompleteSupport = 0.9;
+constexpr double kFollowLimit = 0.02;
+
 template <typename K, bool Corr>
 void balance_reference(Solver::State& s) {
   const KernelEval<K> kern(s.h);
   const KernelCorrection& corr = std::get<KernelCorrection>(s.models);
   const std::size_t np = s.p.size();
   const auto& list = s.nbr.list();
+  const bool follow = s.scene.solver.balance_reference == BalanceReference::Stress;
   std::vector<double> txx(np), tyy(np), txy(np), tyx(np);  // sigma B / rho^2 of each particle
+  std::vector<CorrectionMatrix> bm(follow ? np : 0);       // B of each particle
+  std::vector<char> complete(follow ? np : 0);             // a complete support
   auto each_pair = [&](Index i, auto&& f) {
     for (std::uint32_t k = list.offsets[i]; k < list.offsets[i + 1]; ++k) {
       const Index j = list.indices[k];
       const double dx = s.x[i] - s.x[j], dy = s.y[i] - s.y[j];
       const double r2 = dx * dx + dy * dy;
-      if (r2 < kern.support2) f(j, dx, dy, kern.grad_factor(std::sqrt(r2)));
+      if (r2 < kern.support2) f(j, dx, dy, r2, kern.grad_factor(std::sqrt(r2)));
     }
   };
   const auto n = static_cast<std::ptrdiff_t>(np);
@@ -131,27 +160,73 @@ void balance_reference(Solver::State& s) {
     CorrectionMatrix b;  // held particles keep the identity, as in the steps (allocate)
     if (Corr && !s.held[i]) {
       double mxx = 0, mxy = 0, myy = 0;
-      each_pair(i, [&](Index j, double dx, double dy, double f) {
+      each_pair(i, [&](Index j, double dx, double dy, double, double f) {
         const double v = s.m[j] / s.rho[j];
         mxx -= v * f * dx * dx, mxy -= v * f * dx * dy, myy -= v * f * dy * dy;
       });
       b = corr.inverse(mxx, mxy, myy);
     }
+    if (follow) {
+      double shepard = s.m[i] / s.rho[i] * kern.W(0.0);
+      each_pair(i, [&](Index j, double, double, double r2, double) {
+        shepard += s.m[j] / s.rho[j] * kern.W(std::sqrt(r2));
+      });
+      bm[i] = b;
+      complete[i] = shepard >= kCompleteSupport;
+    }
     const auto t = corrected_stress(s.sxx[i], s.syy[i], s.sxy[i], b, 1.0 / (s.rho[i] * s.rho[i]));
     txx[i] = t[0], txy[i] = t[1], tyx[i] = t[2], tyy[i] = t[3];
   }
   s.a0x.assign(np, 0.0), s.a0y.assign(np, 0.0);
+  s.g0x.assign(follow ? np : 0, 0.0), s.g0y.assign(follow ? np : 0, 0.0);
+  // Per particle: -1 no tunnel particle in its support, t >= 0 those of tunnel t only,
+  // kEveryTunnel several tunnels'; and G with sigma(0) G / rho(0)^2 where it waits.
+  std::vector<std::int64_t> waits(follow ? np : 0, -1);
+  std::vector<std::array<double, 4>> waiting(follow ? np : 0);
+  constexpr auto kTunnel = static_cast<std::uint8_t>(ParticleState::Tunnel);
 #pragma omp parallel for schedule(static) num_threads(s.threads)
   for (std::ptrdiff_t q = 0; q < n; ++q) {
     const auto i = static_cast<Index>(q);
     if (s.held[i]) continue;
-    double ax = 0, ay = 0;
-    each_pair(i, [&](Index j, double dx, double dy, double f) {
+    double ax = 0, ay = 0, gx0 = 0, gy0 = 0;
+    bool inside = follow && complete[i] && s.state[i] != kTunnel;
+    std::int64_t tunnel = -1;
+    each_pair(i, [&](Index j, double dx, double dy, double, double f) {
       const double gx = f * dx, gy = f * dy;
       ax += s.m[j] * ((txx[i] + txx[j]) * gx + (txy[i] + txy[j]) * gy);
       ay += s.m[j] * ((tyx[i] + tyx[j]) * gx + (tyy[i] + tyy[j]) * gy);
+      if (follow) {
+        const CorrectionMatrix &bi = bm[i], &bj = bm[j];
+        gx0 += s.m[j] * ((bi.xx + bj.xx) * gx + (bi.xy + bj.xy) * gy);
+        gy0 += s.m[j] * ((bi.yx + bj.yx) * gx + (bi.yy + bj.yy) * gy);
+        inside = inside && complete[j];
+        if (s.state[j] == kTunnel)
+          tunnel = tunnel == -1 || tunnel == s.tunnel[j] ? s.tunnel[j] : kEveryTunnel;
+      }
     });
+    if (inside) {  // sigma_i(0) G_i / rho_i(0)^2 moves from a0 to the term that follows sigma_i
+      const double eps = std::hypot(gx0, gy0) * s.h / (2.0 * s.rho[i]);
+      if (eps > kFollowLimit) gx0 *= kFollowLimit / eps, gy0 *= kFollowLimit / eps;
+      const double inv = 1.0 / (s.rho[i] * s.rho[i]);
+      const double cx = (s.sxx[i] * gx0 + s.sxy[i] * gy0) * inv;
+      const double cy = (s.sxy[i] * gx0 + s.syy[i] * gy0) * inv;
+      if (tunnel == -1) {
+        ax -= cx, ay -= cy;
+        s.g0x[i] = gx0, s.g0y[i] = gy0;
+      } else {
+        waits[i] = tunnel, waiting[i] = {gx0, gy0, cx, cy};
+      }
+    }
     s.a0x[i] = ax, s.a0y[i] = ay;
+  }
+  s.pend.clear(), s.pend_tunnel.clear(), s.pend_gx.clear(), s.pend_gy.clear();
+  s.pend_cx.clear(), s.pend_cy.clear();
+  for (std::size_t i = 0; i < waits.size(); ++i) {  // in index order (deterministic)
+    if (waits[i] < 0) continue;
+    s.pend.push_back(static_cast<std::uint32_t>(i));
+    s.pend_tunnel.push_back(static_cast<std::uint32_t>(waits[i]));
+    s.pend_gx.push_back(waiting[i][0]), s.pend_gy.push_back(waiting[i][1]);
+    s.pend_cx.push_back(waiting[i][2]), s.pend_cy.push_back(waiting[i][3]);
   }
 }
 
