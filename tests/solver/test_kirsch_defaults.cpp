@@ -54,8 +54,8 @@ double angle_error(double a, double b) {
 
 // The bench's figures (bench/kirsch_sweep.sh build k.csv 1.0 0.5 0.3333333333333333, the
 // default options; docs/validation/kirsch_defaults.csv).
-constexpr double kL2At1 = 0.0274, kPeakAt1 = -0.0123;
-constexpr double kL2At05 = 0.0161, kPeakAt05 = -0.0116;
+constexpr double kL2At1 = 0.0274, kPeakAt1 = -0.0119;
+constexpr double kL2At05 = 0.0161, kPeakAt05 = -0.0131;
 
 }  // namespace
 
@@ -68,12 +68,12 @@ TEST(KirschDefaults, ErrorsAtOneAndHalfAMetreAndTheirOrder) {
   EXPECT_LE(c05.tt_l2_1_3, kL2At05 + 0.005);
   EXPECT_LE(std::abs(p1), std::abs(kPeakAt1) + 0.005);
   EXPECT_LE(std::abs(p05), std::abs(kPeakAt05) + 0.005);
-  // sigma_theta on the ring [3a, 5a) at 0.5 m (the bench: 0.05 %; 1.09 % with the fixed layers).
+  // sigma_theta on the ring [3a, 5a) at 0.5 m (the bench: 0.04 %; 1.11 % with the fixed layers).
   ASSERT_EQ(c05.rings.size(), 3u);
   EXPECT_LE(c05.rings[2].tt, 0.003);
   EXPECT_LT(angle_error(c1.peak_angle_sph, c1.peak_angle_exact), 1.0);
   EXPECT_LT(angle_error(c05.peak_angle_sph, c05.peak_angle_exact), 1.0);
-  // Observed order of L2 between the two (the bench: 0.76, and 1.08 over the four spacings to
+  // Observed order of L2 between the two (the bench: 0.77, and 1.07 over the four spacings to
   // 0.25 m; the first rock layer limits the coarse pair, docs/VALIDATION.md; 0.43 with the
   // fixed far boundary).
   EXPECT_GE(std::log(c1.tt_l2_1_3 / c05.tt_l2_1_3) / std::log(2.0), 0.6);
@@ -99,12 +99,12 @@ TEST(KirschDefaults, TheDefaultTimeStepMovesTheErrorsByUnderAFifthOfAPoint) {
 }
 
 // A jittered lattice (discretisation.jitter 0.1) is relaxed by default (discretisation.relax
-// "auto" -> "all") and then gives about the regular lattice's error: the bench measured 2.96 %
-// against 2.80 % at 1 m and 1.71 % against 1.66 % at 0.5 m (unrelaxed 4.57 % and 6.29 %;
-// docs/VALIDATION.md "Perturbed lattices"). Pinned at the bench's figure + 0.5 points, which the
+// "auto" -> "all") and then gives about the regular lattice's error: the bench measured 2.93 %
+// against 2.74 % at 1 m and 1.63 % against 1.61 % at 0.5 m (unrelaxed 4.06 % and 5.45 %;
+// docs/VALIDATION.md "What each option gives"). Pinned at the bench's figure + 0.5 points, which the
 // unrelaxed lattice misses, and within the twice the regular error.
 TEST(KirschDefaults, AJitteredLatticeIsRelaxedToTheRegularError) {
-  constexpr double kL2JitteredAt1 = 0.0296;
+  constexpr double kL2JitteredAt1 = 0.0293;
   const kirsch::Comparison regular = kirsch_at(1.0);
   const kirsch::Comparison jittered = kirsch_at(1.0, {"discretisation.jitter=0.1"});
   std::printf("L2(s_tt, [a, 3a]) regular %.2f %%, jittered and relaxed %.2f %%\n",
