@@ -10,6 +10,7 @@
 // gives 9.37 % and 7.48 % and fails the bounds by a factor 3.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <string>
@@ -101,8 +102,8 @@ TEST(KirschDefaults, TheDefaultTimeStepMovesTheErrorsByUnderAFifthOfAPoint) {
 // A jittered lattice (discretisation.jitter 0.1) is relaxed by default (discretisation.relax
 // "auto" -> "all") and then gives about the regular lattice's error: the bench measured 2.93 %
 // against 2.74 % at 1 m and 1.63 % against 1.61 % at 0.5 m (unrelaxed 4.06 % and 5.45 %;
-// docs/VALIDATION.md "What each option gives"). Pinned at the bench's figure + 0.5 points, which the
-// unrelaxed lattice misses, and within the issue's twice the regular error.
+// docs/VALIDATION.md "What each option gives"). Pinned at the bench's figure + 0.5 points, which
+// the unrelaxed lattice misses, and within the issue's twice the regular error.
 TEST(KirschDefaults, AJitteredLatticeIsRelaxedToTheRegularError) {
   constexpr double kL2JitteredAt1 = 0.0293;
   const kirsch::Comparison regular = kirsch_at(1.0);
@@ -112,4 +113,34 @@ TEST(KirschDefaults, AJitteredLatticeIsRelaxedToTheRegularError) {
   EXPECT_LE(jittered.tt_l2_1_3, kL2JitteredAt1 + 0.005);
   EXPECT_LE(jittered.tt_l2_1_3, 2 * regular.tt_l2_1_3);
   EXPECT_LT(angle_error(jittered.peak_angle_sph, jittered.peak_angle_exact), 1.0);
+}
+
+// The bound on the reference that follows the stress (docs/SOLVER.md "A well-balanced start"): a
+// lattice jittered by 0.1 dx and not relaxed (discretisation.relax "wall"; its disorder reaches
+// |sum V grad W| h = 0.19), excavated and run 0.4 s without damping. The motion decays: the
+// kinetic energy over the last tenth of the run stays below a tenth of its peak (measured 1.4 %).
+// Without the bound (kFollowLimit 0.02) it grows to 1.1e9 J/m, 430 times the excavation's peak,
+// and this test fails (measured 2026-12-22).
+TEST(KirschDefaults, AnUnrelaxedJitteredLatticeStaysBoundedWithoutDamping) {
+  const Scene sc = load_scene(
+      std::string(IKSPES_SOURCE_DIR) + "/examples/kirsch.json",
+      {"discretisation.spacing=1", "discretisation.jitter=0.1", "discretisation.relax=wall",
+       R"(stages.2.damping={"kind":"none"})", "stages.2.duration=0.4", "output.history_every=20"});
+  const pipeline::Seeded seeded = pipeline::seed(sc, std::nullopt);
+  Solver s(sc, seeded.particles);
+  std::vector<std::pair<double, double>> ke;  // time, kinetic energy of the run stage
+  SolverHooks hooks;
+  hooks.history = [&](const HistoryRow& r) {
+    if (r.stage == "run") ke.emplace_back(r.time, r.kinetic_energy);
+  };
+  ASSERT_NO_THROW(s.run(hooks));
+  ASSERT_GT(ke.size(), 20u);
+  double peak = 0.0, late = 0.0;
+  const double end = ke.back().first, start = ke.front().first;
+  for (const auto& [t, e] : ke) {
+    peak = std::max(peak, e);
+    if (t >= end - 0.1 * (end - start)) late = std::max(late, e);
+  }
+  std::printf("kinetic energy: peak %.3g J/m, last tenth at most %.3g J/m\n", peak, late);
+  EXPECT_LT(late, 0.1 * peak);
 }
