@@ -21,8 +21,8 @@ enum class Lattice { Square, Hexagonal };
 enum class Relaxation { None, Wall, All };
 enum class KernelKind { CubicSpline, WendlandC2 };
 // What the well-balanced start subtracts (solver.balance_reference): the complete seeded
-// arrangement's imbalance for each particle's current stress (where the arrangement round it is
-// complete), or for the initial stress only.
+// arrangement's imbalance for each particle's current stress (where the arrangement around it
+// is complete), or for the initial stress only.
 enum class BalanceReference { Stress, Initial };
 enum class StressConvention { CompressionPositive, TensionPositive };
 enum class TunnelShape { Circular, UShaped, Horseshoe, Polygon };

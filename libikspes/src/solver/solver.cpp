@@ -291,7 +291,10 @@ void Solver::restore(const SolverSnapshot& c) {
   need(c.pend_tunnel.size() == c.pend.size() && c.pend_gx.size() == c.pend.size() &&
            c.pend_gy.size() == c.pend.size() && c.pend_cx.size() == c.pend.size() &&
            c.pend_cy.size() == c.pend.size() && c.pend.size() <= n &&
-           std::all_of(c.pend.begin(), c.pend.end(), [&](std::uint32_t i) { return i < n; }),
+           std::all_of(c.pend.begin(), c.pend.end(), [&](std::uint32_t i) { return i < n; }) &&
+           std::all_of(
+               c.pend_tunnel.begin(), c.pend_tunnel.end(),
+               [&](std::uint32_t t) { return t == kEveryTunnel || t < s.scene.tunnels.size(); }),
        "well-balanced reference's waiting particles of the wrong length or out of range");
   need(c.x0.size() == s.x0.size() && c.y0.size() == s.x0.size(),
        "total-Lagrangian reference positions of the wrong length");
