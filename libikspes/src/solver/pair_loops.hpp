@@ -3,6 +3,7 @@
 // ascending order, writing only its own particle.
 #pragma once
 
+#include <array>
 #include <cmath>
 #include <cstdint>
 
@@ -91,6 +92,14 @@ inline void finish_rates(Solver::State& s, const KernelCorrection& corr, Index i
   s.isolated[i] = links == 0;
 }
 
+// sigma_i g / rho_i^2: particle i's current stress on an arrangement imbalance g per unit
+// stress (solver.balance_reference "stress"; its reference, and the start's share of it).
+inline std::array<double, 2> stress_on_imbalance(const Solver::State& s, Index i, double gx,
+                                                 double gy) {
+  const double inv = 1.0 / (s.rho[i] * s.rho[i]);
+  return {(s.sxx[i] * gx + s.sxy[i] * gy) * inv, (s.sxy[i] * gx + s.syy[i] * gy) * inv};
+}
+
 // The well-balanced start's reference force (solver.well_balanced) comes off a particle that
 // still has neighbours: a0, and with solver.balance_reference "stress" the arrangement's
 // imbalance for the particle's current stress, sigma_i g0_i / rho_i^2 (balance_reference in
@@ -99,9 +108,8 @@ inline void finish_forces(Solver::State& s, Index i, double ax, double ay) {
   if (!s.a0x.empty() && !s.isolated[i]) {
     ax -= s.a0x[i], ay -= s.a0y[i];
     if (!s.g0x.empty()) {
-      const double inv = 1.0 / (s.rho[i] * s.rho[i]), gx = s.g0x[i], gy = s.g0y[i];
-      ax -= (s.sxx[i] * gx + s.sxy[i] * gy) * inv;
-      ay -= (s.sxy[i] * gx + s.syy[i] * gy) * inv;
+      const auto [fx, fy] = stress_on_imbalance(s, i, s.g0x[i], s.g0y[i]);
+      ax -= fx, ay -= fy;
     }
   }
   s.ax[i] = ax;

@@ -290,7 +290,7 @@ void Solver::restore(const SolverSnapshot& c) {
        "well-balanced reference accelerations of the wrong length");
   need(c.pend_tunnel.size() == c.pend.size() && c.pend_gx.size() == c.pend.size() &&
            c.pend_gy.size() == c.pend.size() && c.pend_cx.size() == c.pend.size() &&
-           c.pend_cy.size() == c.pend.size() && c.pend.size() <= n &&
+           c.pend_cy.size() == c.pend.size() &&
            std::all_of(c.pend.begin(), c.pend.end(), [&](std::uint32_t i) { return i < n; }) &&
            std::all_of(
                c.pend_tunnel.begin(), c.pend_tunnel.end(),

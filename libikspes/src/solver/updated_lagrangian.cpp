@@ -157,23 +157,19 @@ void balance_reference(Solver::State& s) {
 #pragma omp parallel for schedule(static) num_threads(s.threads)
   for (std::ptrdiff_t q = 0; q < n; ++q) {
     const auto i = static_cast<Index>(q);
-    CorrectionMatrix b;  // held particles keep the identity, as in the steps (allocate)
-    if (Corr && !s.held[i]) {
-      double mxx = 0, mxy = 0, myy = 0;
-      each_pair(i, [&](Index j, double dx, double dy, double, double f) {
+    // One pass over the pairs: the moment matrix (held particles keep the identity, as in the
+    // steps) and, with "stress", the Shepard sum of the support.
+    const bool moments = Corr && !s.held[i];
+    double mxx = 0, mxy = 0, myy = 0, shepard = s.m[i] / s.rho[i] * kern.W(0.0);
+    if (moments || follow)
+      each_pair(i, [&](Index j, double dx, double dy, double r2, double f) {
         const double v = s.m[j] / s.rho[j];
-        mxx -= v * f * dx * dx, mxy -= v * f * dx * dy, myy -= v * f * dy * dy;
+        if (moments) mxx -= v * f * dx * dx, mxy -= v * f * dx * dy, myy -= v * f * dy * dy;
+        if (follow) shepard += v * kern.W(std::sqrt(r2));
       });
-      b = corr.inverse(mxx, mxy, myy);
-    }
-    if (follow) {
-      double shepard = s.m[i] / s.rho[i] * kern.W(0.0);
-      each_pair(i, [&](Index j, double, double, double r2, double) {
-        shepard += s.m[j] / s.rho[j] * kern.W(std::sqrt(r2));
-      });
-      bm[i] = b;
-      complete[i] = shepard >= kCompleteSupport;
-    }
+    CorrectionMatrix b;  // (allocate)
+    if (moments) b = corr.inverse(mxx, mxy, myy);
+    if (follow) bm[i] = b, complete[i] = shepard >= kCompleteSupport;
     const auto t = corrected_stress(s.sxx[i], s.syy[i], s.sxy[i], b, 1.0 / (s.rho[i] * s.rho[i]));
     txx[i] = t[0], txy[i] = t[1], tyx[i] = t[2], tyy[i] = t[3];
   }
@@ -207,9 +203,7 @@ void balance_reference(Solver::State& s) {
     if (inside) {  // sigma_i(0) G_i / rho_i(0)^2 moves from a0 to the term that follows sigma_i
       const double eps = std::hypot(gx0, gy0) * s.h / (2.0 * s.rho[i]);
       if (eps > kFollowLimit) gx0 *= kFollowLimit / eps, gy0 *= kFollowLimit / eps;
-      const double inv = 1.0 / (s.rho[i] * s.rho[i]);
-      const double cx = (s.sxx[i] * gx0 + s.sxy[i] * gy0) * inv;
-      const double cy = (s.sxy[i] * gx0 + s.syy[i] * gy0) * inv;
+      const auto [cx, cy] = stress_on_imbalance(s, i, gx0, gy0);
       if (tunnel == -1) {
         ax -= cx, ay -= cy;
         s.g0x[i] = gx0, s.g0y[i] = gy0;
