@@ -18,12 +18,11 @@ sets=(--set stages.0.steps="$steps" --set stages.2.steps="$steps" --set output.e
 peak() { awk -F: '/Maximum resident set size/ {gsub(/ /, "", $2); print $2}' "$1"; }
 wall() { awk -F': ' '/Elapsed \(wall clock\)/ {print $2}' "$1"; }
 echo "particles_per_side,particles,seed_peak_kb,seed_wall,solve_peak_kb,solve_wall,checkpoint_bytes"
-# The damage model's 2 m needs 1.5 spacings of the 40 m model: a coarse size widens it.
+# The spalling model's length follows the spacing (3 dx, solver.fracture.damage.length "auto").
 for n in "${sides[@]}"; do
   out="$work/run$n"
   /usr/bin/time -v -o "$work/seed$n" "$build/tools/ikspes-seed" "$root/examples/small.json" \
     -o "$out" --set discretisation.particles_per_side="$n" "${sets[@]}" \
-    --set solver.fracture.damage.length="$(awk -v n="$n" 'BEGIN { l = 1.5 * 40 / n; print (l > 2 ? l : 2) }')" \
     > "$work/log$n" 2>&1
   /usr/bin/time -v -o "$work/solve$n" "$build/tools/ikspes-solve" -o "$out" >> "$work/log$n" 2>&1
   parts=$(python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['particles'])" \

@@ -58,24 +58,24 @@ smoke "$b/ikspes-bench-stability" fastest run
 
 # The sweeps (bench/*.sh), each at one coarse point.
 KIRSCH_SETS="--set discretisation.spacing=5 ${few[*]}" \
-  BASE_SETS="--set discretisation.spacing=5 --set solver.fracture.damage.length=8 ${few[*]}" \
+  BASE_SETS="--set discretisation.spacing=5 ${few[*]}" \
   SPECIMEN_SETS="--set discretisation.spacing=1 --set stages.0.duration=0.05" SPECIMEN_SEEDS=2 \
   PLATE_SETS="--set stages.0.duration=0.001" KERNELS=cubic_spline \
   smoke bash "$root/bench/timestep_study.sh" "$build" timestep.csv 0.25
 expect timestep.csv 5
 smoke python3 "$root/bench/timestep_table.py" timestep.csv 2
 KIRSCH_SETS="--set discretisation.spacing=5 --set stages.2.duration=0.005" \
-  BASE_SETS="--set discretisation.spacing=5 --set solver.fracture.damage.length=8 --set stages.2.duration=0.005" \
+  BASE_SETS="--set discretisation.spacing=5 --set stages.2.duration=0.005" \
   PLATE_SETS="--set stages.0.duration=0.001" \
   smoke bash "$root/bench/time_to_solution.sh" "$build" "$build" tts.csv 1
 expect tts.csv 7
 SETS="stages.0.steps=5 stages.2.steps=5" smoke bash "$root/bench/farfield_sweep.sh" "$build" \
   farfield 5 k0_0.3
 expect farfield/summary.csv 2
-smoke bash "$root/bench/fracture_convergence.sh" "$build" fracture 5 5 --set stages.0.steps=5 --set solver.fracture.damage.length=8
+smoke bash "$root/bench/fracture_convergence.sh" "$build" fracture 5 5 --set stages.0.steps=5
 expect fracture/base-5-5.history.csv 2
 PER_SIDES="20 25" DURATION=0.002 smoke bash "$root/bench/damage_convergence.sh" "$build" \
-  damage.csv 1 --set stages.0.steps=5 --set solver.fracture.damage.length=8
+  damage.csv 1 --set stages.0.steps=5
 expect damage.csv 3
 smoke python3 "$root/bench/damage_convergence_table.py" damage.csv
 smoke bash "$root/bench/kirsch_sweep.sh" "$build" kirsch.csv 5 -- "${few[@]}"
@@ -83,7 +83,7 @@ expect kirsch.csv 2
 # Debian's python3, which has matplotlib (scripts/install-deps.sh), not another one on PATH.
 smoke /usr/bin/python3 "$root/bench/pareto_plot.py" pareto.png kirsch.csv
 expect pareto.png
-smoke bash "$root/bench/main_job.sh" "$build" --set discretisation.spacing=5 --set solver.fracture.damage.length=8 "${few[@]}"
+smoke bash "$root/bench/main_job.sh" "$build" --set discretisation.spacing=5 "${few[@]}"
 STEPS=2 smoke bash "$root/bench/memory_sweep.sh" "$build" 20
 SIDES=20 STEPS=2 REPEAT=1 smoke bash "$root/bench/scaling.sh" "$build" scaling.csv
 smoke bash "$root/bench/ab_solver.sh" "$build" "$build" 1 1 2

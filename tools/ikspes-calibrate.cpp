@@ -1,7 +1,8 @@
 // ikspes-calibrate: the calibration table of a scene's rock (post/calibration.hpp): virtual
 // uniaxial compression, direct tension and Brazilian disc specimens at the given particle
 // spacings, the factors that give the scene's strengths, their verification on other
-// realisations, and a report.
+// realisations, and a report. With --triaxial: the triaxial series of the rock's strength
+// envelope instead.
 #include <cstdlib>
 #include <sstream>
 #include <string>
@@ -28,6 +29,24 @@ std::vector<double> parse_spacings(const std::string& text) {
                        "\" is not a spacing > 0 (metres, comma-separated)");
     out.push_back(v);
   }
+  return out;
+}
+
+// --triaxial: confinements in MPa (>= 0, compression positive), to Pa.
+std::vector<double> parse_confinements(const std::string& text) {
+  std::vector<double> out;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    char* end = nullptr;
+    const double v = std::strtod(item.c_str(), &end);
+    if (item.empty() || end != item.c_str() + item.size() || !(v >= 0.0) || !(v < 1e6))
+      throw UsageError("--triaxial: \"" + item +
+                       "\" is not a confinement >= 0 (MPa, compression positive, "
+                       "comma-separated)");
+    out.push_back(v * 1e6);
+  }
+  if (out.empty()) throw UsageError("--triaxial: lists no confinement (MPa, comma-separated)");
   return out;
 }
 
@@ -59,12 +78,20 @@ int main(int argc, char** argv) {
       .flag("scenes", 0,
             "also write every specimen's scene as run to DIR/scenes/ (TEST_dxS_seedK.json), to "
             "run one again with `ikspes run SCENE -o RUN` and look at it in ParaView")
+      .option("triaxial", 0, "S3,...",
+              "instead of the calibration: the triaxial series, plane-strain biaxial prisms "
+              "confined at these sigma3 (MPa, compression positive), with the scene's own "
+              "fracture model and factors, their peaks against the envelope the model claims; "
+              "writes triaxial.md, triaxial.csv, triaxial_curves.csv, triaxial_envelope.csv "
+              "and triaxial.png (at the scene's spacing unless --spacings)")
       .flag("no-plots", 0, "no PNG plot (it needs Debian's python3-matplotlib)");
   pipeline::add_scene_options(p);
   p.example(
        "ikspes-calibrate examples/base.json -o cal && ikspes run examples/base.json --set "
        "heterogeneity.calibration=$PWD/cal/calibration.json -o run",
        "calibrate the base case's rock at 0.5 and 0.25 m, then run the base case with it")
+      .example("ikspes-calibrate -o tri --triaxial 0,2,5,10,20 --seeds 3",
+               "the default rock's strength at five confinements against its envelope")
       .note(
           "The specimens: the scene's material, heterogeneity (its seed and the next ones), "
           "fracture model and kernel, max(10 m, 5 x solver.fracture.damage.length) wide and twice "
@@ -99,6 +126,18 @@ int main(int argc, char** argv) {
         o.tension = calibration::Test::Brazilian;
       else
         throw UsageError("--tension: \"" + *t + "\" is not a tensile test (direct or brazilian)");
+    }
+    if (auto t = a.get("triaxial")) {
+      for (const char* fit : {"verify", "tension", "iterations"})
+        if (a.has(fit))
+          throw UsageError(std::string("--triaxial runs no fit: --") + fit + " does not apply");
+      calibration::TriaxialOptions to;
+      to.confinements = parse_confinements(*t);
+      if (a.get("spacings")) to.spacings = o.spacings;
+      to.seeds = o.seeds, to.threads = o.threads, to.plots = o.plots, to.scenes = o.scenes;
+      const Scene rock = pipeline::scene_from_args(a);
+      calibration::triaxial(rock, *out, to);
+      return cli::kExitOk;
     }
     const Scene rock = pipeline::scene_from_args(a);
     calibration::calibrate(rock, *out, o);

@@ -13,10 +13,11 @@ using namespace ikspes;
 
 int main(int argc, char** argv) {
   cli::Parser p("ikspes-report",
-                "a run folder to its report: failures by mode and against the step, the damage "
-                "in physical units (failed and damaged areas in m^2, the energy dissipated in "
-                "J/m), damage zone depth per clock direction, deepest damage against the "
-                "in-situ principal stresses, wall convergence, run statistics",
+                "a run folder to its report: failures by mode and against the step, the failed "
+                "(D >= 0.99) and damaged (D > 0) zones in physical units (areas in m^2, the "
+                "energy dissipated in J/m), their depth per clock direction, the deepest failed "
+                "particle and the deepest point of the failed zone's D = 0.5 contour against "
+                "the in-situ principal stresses, wall convergence, run statistics",
                 "RUN_DIR [-o DIR] [options]");
   p.positional("RUN_DIR", "a finished run folder (ikspes run / ikspes-solve)", true)
       .option("output", 'o', "DIR",
@@ -30,11 +31,12 @@ int main(int argc, char** argv) {
            "damage is linked below F * dx (default 1.5: nearest lattice neighbours; 2.5 also "
            "bridges one intact particle)");
   p.note(
-      "Damage is the failed particles (tensile or shear) outside the openings. The damage zone of "
-      "a tunnel is the damage linked to its opening through failed particles closer than 1.5 dx; "
-      "depth is the distance from the tunnel outline; other damage is reported as clusters near "
-      "fissures or isolated. With the damage model, the damaged zone (damage D > 0 or failed, "
-      "linked the same way) has its own area and depth per clock direction (docs/REPORT.md). "
+      "A particle is failed when it broke (tensile or shear; with the damage models D >= 0.99) "
+      "and damaged when D > 0. The failed zone of a tunnel is the failed particles linked to its "
+      "opening through failed particles closer than 1.5 dx; depth is the distance from the "
+      "tunnel outline; other failures are reported as clusters near fissures or isolated. The "
+      "damaged zone (D > 0, linked the same way) has its own area and depth per clock "
+      "direction, and the failed zone's D = 0.5 contour an interpolated depth (docs/REPORT.md). "
       "Plots use /usr/bin/python3 with matplotlib "
       "($IKSPES_PYTHON overrides the interpreter).");
   p.example("ikspes-report out", "out/report.md, out/report.json and the plots");

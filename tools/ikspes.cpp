@@ -59,6 +59,21 @@ void print_plan(const Scene& scene, const GeometrySet& g, std::size_t particles)
       !v.well_balanced                                  ? "plain"
       : v.balance_reference == BalanceReference::Stress ? "well-balanced (following the stress)"
                                                         : "well-balanced (initial state)");
+  if (!v.fracture) {
+    std::printf("  fracture   off (elastic)\n");
+  } else if (v.fracture_model == FractureModel::Spalling) {
+    std::printf(
+        "  fracture   spalling (docs/SOLVER.md): damage from the crack initiation %.4g MPa at low "
+        "confinement, the spalling limit s1/s3 = %g, averaged over %g m\n",
+        scene.material.crack_initiation / 1e6, v.spalling_limit, v.damage.length);
+  } else if (v.fracture_model == FractureModel::DamagePeak) {
+    std::printf(
+        "  fracture   damage_peak: damage from %g of the lab peak envelope, averaged over "
+        "%g m\n",
+        v.damage.initiation, v.damage.length);
+  } else {
+    std::printf("  fracture   article (SPEC §2: instantaneous failure)\n");
+  }
   if (scene.domain.kind == DomainKind::RockMass) {
     const auto fb = scene.domain.far_boundary;
     std::printf("  far field  %s\n", fb == FarBoundary::Fixed ? "fixed layers (SPEC §5)"

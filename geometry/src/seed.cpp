@@ -492,7 +492,8 @@ std::vector<char> nodes_in_wall_band(const Plan& p, const std::vector<Outline>& 
 
 // Particles of fixed and velocity regions (scene.boundaries) get state boundary, mark 1 (a
 // platen or a clamp carries stress but neither fails nor carries a fissure); they keep their
-// tunnel index -1. Free regions only measure: their particles are left as they are.
+// tunnel index -1. Free regions only measure and traction regions load rock: their particles
+// are left as they are.
 void mark_boundary_regions(const Scene& scene, Particles& parts) {
   if (scene.boundaries.empty()) return;
   const auto px = parts.real(Field::Position, 0), py = parts.real(Field::Position, 1);
@@ -502,8 +503,8 @@ void mark_boundary_regions(const Scene& scene, Particles& parts) {
     for (std::size_t r = 0; r < scene.boundaries.size(); ++r) {
       const BoundarySpec& b = scene.boundaries[r];
       if (!b.contains({px[k], py[k]})) continue;
-      if (b.kind == BoundaryKind::Free && parts.state(k) == ParticleState::Boundary) break;
-      if (b.kind != BoundaryKind::Free && parts.state(k) != ParticleState::Tunnel) {
+      if (!b.holds() && parts.state(k) == ParticleState::Boundary) break;
+      if (b.holds() && parts.state(k) != ParticleState::Tunnel) {
         parts.set_state(k, ParticleState::Boundary);
         mark[k] = 1.0;
       }

@@ -1,5 +1,7 @@
 #include "boundary_conditions.hpp"
 
+#include <cmath>
+
 #include "block_sum.hpp"
 
 #include "ikspes/error.hpp"
@@ -10,7 +12,7 @@ namespace ikspes::detail {
 BoundaryConditions::BoundaryConditions(const Scene& scene, std::span<const double> x,
                                        std::span<const double> y,
                                        std::span<const std::uint8_t> state)
-    : specs_(scene.boundaries) {
+    : specs_(scene.boundaries), rho0_(scene.material.density) {
   if (specs_.empty()) return;
   const std::size_t n = x.size();
   region_.assign(n, -1);
@@ -18,9 +20,9 @@ BoundaryConditions::BoundaryConditions(const Scene& scene, std::span<const doubl
   for (std::size_t i = 0; i < n; ++i) {
     for (std::size_t r = 0; r < specs_.size(); ++r) {
       if (!specs_[r].contains({x[i], y[i]})) continue;
-      // A free region measures the body only, never the far-field layers.
-      if (specs_[r].kind == BoundaryKind::Free &&
-          state[i] == static_cast<std::uint8_t>(ParticleState::Boundary))
+      // A free region measures the body only, never the far-field layers; a traction region
+      // loads the body only.
+      if (!specs_[r].holds() && state[i] == static_cast<std::uint8_t>(ParticleState::Boundary))
         break;
       region_[i] = static_cast<std::int32_t>(r);
       members_[r].push_back(static_cast<std::uint32_t>(i));
@@ -36,11 +38,33 @@ BoundaryConditions::BoundaryConditions(const Scene& scene, std::span<const doubl
 void BoundaryConditions::apply(double t, std::span<double> vx, std::span<double> vy) const {
   for (std::size_t r = 0; r < specs_.size(); ++r) {
     const BoundarySpec& b = specs_[r];
-    if (b.kind == BoundaryKind::Free) continue;
+    if (!b.holds()) continue;
     const Vec2 v = b.velocity(t);
     for (const std::uint32_t i : members_[r]) {
       if (b.vx) vx[i] = v.x;
       if (b.vy) vy[i] = v.y;
+    }
+  }
+}
+
+Vec2 BoundaryConditions::traction_force(const BoundarySpec& b, double t, double m) const {
+  const Vec2 tr = b.traction_at(t);
+  const double length = std::sqrt(m / rho0_);  // the seeded volume's side, per unit thickness
+  return {tr.x * length, tr.y * length};
+}
+
+void BoundaryConditions::add_tractions(double t, std::span<const double> m,
+                                       std::span<const double> mark, std::span<double> ax,
+                                       std::span<double> ay) {
+  load_time_ = t;
+  for (std::size_t r = 0; r < specs_.size(); ++r) {
+    const BoundarySpec& b = specs_[r];
+    if (b.kind != BoundaryKind::Traction) continue;
+    for (const std::uint32_t i : members_[r]) {
+      if (mark[i] == 0.0) continue;  // it no longer takes part: its share of the load is lost
+      const Vec2 f = traction_force(b, t, m[i]);
+      ax[i] += f.x / m[i];
+      ay[i] += f.y / m[i];
     }
   }
 }
@@ -53,8 +77,15 @@ std::vector<RegionReading> BoundaryConditions::read(
   for (std::size_t r = 0; r < specs_.size(); ++r) {
     RegionReading g;
     g.name = specs_[r].name;
+    const bool loaded = specs_[r].kind == BoundaryKind::Traction;
     for (const std::uint32_t i : members_[r]) {  // serial: the same sum for any thread count
-      if (mark[i] != 0.0) g.fx += m[i] * ax[i], g.fy += m[i] * ay[i];
+      if (mark[i] != 0.0) {
+        g.fx += m[i] * ax[i], g.fy += m[i] * ay[i];
+        if (loaded) {  // the SPH forces only: less the load add_tractions put in a
+          const Vec2 f = traction_force(specs_[r], load_time_, m[i]);
+          g.fx -= f.x, g.fy -= f.y;
+        }
+      }
       g.ux += ux[i], g.uy += uy[i];
     }
     g.ux /= double(members_[r].size());

@@ -183,6 +183,15 @@ void read_material(Section s, Scene& sc) {
   s.set_resolved("cohesion", m.cohesion);
   s.set_resolved("tensile_strength", m.tensile_strength);
   m.fracture_energy = s.number("fracture_energy", 19.0, "J/m^2", Range::positive());
+  // The crack-initiation stress (models/spalling_limit.hpp): 0.4 of the UCS by default (Martin
+  // 1997: 0.3-0.5 in the lab; Nicksiar & Martin 2013: 0.42-0.47 unconfined), below the UCS.
+  m.crack_initiation = s.number_or_auto("crack_initiation", "Pa", Range::positive())
+                           .value_or(kDefaultCrackInitiationRatio * m.ucs);
+  if (m.crack_initiation >= m.ucs)
+    s.fail("crack_initiation", "must be below the ucs (" + fmt(m.ucs) + " Pa), got " +
+                                   fmt(m.crack_initiation) +
+                                   ": cracks initiate before the peak (0.3-0.5 of it in the lab)");
+  s.set_resolved("crack_initiation", m.crack_initiation);
   s.finish();
 }
 
@@ -432,6 +441,9 @@ json rock_of(const json& res) {
   rock["heterogeneity"] = h;
   json f = res.at("solver").at("fracture");
   for (const char* k : {"enabled", "mark", "free_fragments"}) f.erase(k);
+  // The spalling model's length follows the spacing: not the rock's (its lab test, ikspes-
+  // calibrate's specimens, runs damage_peak with that model's own length).
+  if (f.value("model", "") == "spalling" && f.contains("damage")) f["damage"].erase("length");
   rock["fracture"] = f;
   const json& d = res.at("discretisation");
   rock["kernel"] = {{"kernel", d.at("kernel")}, {"smoothing_ratio", d.at("smoothing_ratio")}};
@@ -541,12 +553,25 @@ void read_boundary(Section& s, std::size_t k, Scene& sc) {
   b.kind = s.choice<BoundaryKind>("kind", BoundaryKind::Fixed,
                                   {{"fixed", BoundaryKind::Fixed},
                                    {"velocity", BoundaryKind::Velocity},
-                                   {"free", BoundaryKind::Free}});
+                                   {"free", BoundaryKind::Free},
+                                   {"traction", BoundaryKind::Traction}});
   b.region = read_box(s, "region");
   const Box dom = sc.domain.box();
   if (b.region.max.x < dom.min.x || b.region.min.x > dom.max.x || b.region.max.y < dom.min.y ||
       b.region.min.y > dom.max.y)
     s.fail("region", "does not overlap the domain");
+  // A key of another kind, refused by name (a traction region with a velocity is either a
+  // platen or a load, not both).
+  if (b.kind != BoundaryKind::Traction && s.has("traction"))
+    s.fail("traction", std::string("is read with kind \"traction\" only (kind is \"") +
+                           (b.kind == BoundaryKind::Fixed      ? "fixed"
+                            : b.kind == BoundaryKind::Velocity ? "velocity"
+                                                               : "free") +
+                           "\")");
+  if (b.kind == BoundaryKind::Traction && s.has("velocity"))
+    s.fail("velocity",
+           "a traction region loads the body with a force; its particles move with the body "
+           "(a prescribed velocity is kind \"velocity\")");
   if (b.kind == BoundaryKind::Fixed) {
     s.hint("a fixed boundary takes: name, kind, region");
     b.vx = b.vy = 0.0;
@@ -567,6 +592,21 @@ void read_boundary(Section& s, std::size_t k, Scene& sc) {
     if (!c[0] && !c[1]) s.fail("velocity", "both components free: use kind \"free\"");
     b.vx = c[0], b.vy = c[1];
     s.record_raw("velocity", v, v, "m/s");
+    b.ramp_time = s.number("ramp_time", 0.0, "s", Range::nonnegative());
+  } else if (b.kind == BoundaryKind::Traction) {
+    // The force per unit area on the body, tension positive like the code's stress (sigma n of
+    // the outside): a confining pressure p on a left face (outward normal -x) is [p, 0].
+    s.hint("a traction boundary takes: name, kind, region, traction, ramp_time");
+    if (!s.has("traction"))
+      s.fail("traction",
+             "missing: give [tx, ty] in Pa, the force per unit area on the body (a confining "
+             "pressure p on a left face is [p, 0], on a right face [-p, 0])");
+    const json& v = s.raw("traction");
+    if (!v.is_array() || v.size() != 2)
+      s.fail("traction",
+             "expected [tx, ty], two numbers (Pa), got " +
+                 (v.is_array() ? "an array of " + std::to_string(v.size()) : type_name(v)));
+    b.traction = s.vec2("traction", {}, "Pa", Range::any());
     b.ramp_time = s.number("ramp_time", 0.0, "s", Range::nonnegative());
   } else {
     s.hint("a free boundary takes: name, kind, region");
@@ -710,17 +750,36 @@ void check_total_lagrangian(Section& s, const Scene& sc) {
 void read_damage(Section s, Scene& sc) {
   auto& d = sc.solver.damage;
   const double dx = sc.discretisation.spacing;
-  d.length = s.number("length", 2.0, "m", Range::positive());
-  if (d.length < 1.5 * dx)
-    s.fail("length", "must be at least 1.5 particle spacings (" + fmt(1.5 * dx) +
-                         " m) for the average to hold more than the nearest neighbours, got " +
-                         fmt(d.length) + " (it regularises once it is 3 h or more)");
+  const bool spalling = sc.solver.fracture_model == FractureModel::Spalling;
+  // The spalling model's length follows the resolution (docs/SOLVER.md "The spalling model": the
+  // smallest average the particles resolve, kSpallingLengthRatio spacings, stands in for the
+  // thickness of a spalling slab; its results hold as both shrink); damage_peak's is the 2 m
+  // rock-mass length the default rock was calibrated with.
+  d.length = s.number_or_auto("length", "m", Range::positive())
+                 .value_or(spalling ? kSpallingLengthRatio * dx : 2.0);
+  s.set_resolved("length", d.length);
+  const double least = spalling ? kSpallingLengthRatio : 1.5;
+  if (d.length < least * dx * (1.0 - 1e-9))
+    s.fail("length",
+           "must be at least " + fmt(least) + " particle spacings (" + fmt(least * dx) + " m) " +
+               (spalling ? "for the spalling model (its default; below it the failed zone "
+                           "grows as the spacing shrinks with the length, "
+                           "docs/SOLVER.md \"The spalling model\"), got "
+                         : "for the average to hold more than the nearest neighbours, "
+                           "got ") +
+               fmt(d.length));
   const Vec2 size = sc.domain.size;
   if (d.length > 0.5 * std::min(size.x, size.y))
     s.fail("length", "must be at most half the domain's smaller side (" +
                          fmt(0.5 * std::min(size.x, size.y)) + " m), got " + fmt(d.length) +
                          ": the default 2 m is a rock-mass length; give a specimen its own");
-  d.initiation = s.number("initiation", 0.4, "1", Range{0.0, 1.0, false, true});
+  // damage_peak's onset; the spalling model's envelope starts at material.crack_initiation.
+  if (sc.solver.fracture_model == FractureModel::Spalling && s.has("initiation"))
+    s.fail("initiation",
+           "is model \"damage_peak\"'s onset; model \"spalling\" starts damage on its "
+           "envelope, at material.crack_initiation (Pa)");
+  if (sc.solver.fracture_model != FractureModel::Spalling)
+    d.initiation = s.number("initiation", 0.4, "1", Range{0.0, 1.0, false, true});
   d.hardening_exponent = s.number("hardening_exponent", 1.25, "1", Range::closed(1.0, 4.0));
   d.shear_energy_ratio = s.number("shear_energy_ratio", 5.0, "1", Range::positive());
   s.finish();
@@ -774,16 +833,38 @@ void read_solver(Section s, Scene& sc, bool article) {
     Section f = s.child("fracture");
     v.fracture = f.boolean("enabled", true);
     check_total_lagrangian(s, sc);
-    v.fracture_model = f.choice<FractureModel>(
-        "model", FractureModel::Damage,
-        {{"damage", FractureModel::Damage}, {"article", FractureModel::Article}});
-    const bool damage = v.fracture_model == FractureModel::Damage;
+    // The in-situ envelope for a rock mass, the lab peak for a specimen (docs/SOLVER.md "The
+    // spalling model": a lab test measures the short-term peak).
+    if (f.has("model") && f.raw("model").is_string() &&
+        f.raw("model").get<std::string>() == "damage")
+      f.fail("model",
+             "\"damage\" is now \"damage_peak\" (the damage model on the lab peak envelope); "
+             "the default for a rock mass is \"spalling\" (docs/SOLVER.md)");
+    v.fracture_model =
+        f.choice<FractureModel>("model",
+                                sc.domain.kind == DomainKind::RockMass ? FractureModel::Spalling
+                                                                       : FractureModel::DamagePeak,
+                                {{"spalling", FractureModel::Spalling},
+                                 {"damage_peak", FractureModel::DamagePeak},
+                                 {"article", FractureModel::Article}});
+    const bool damage = is_damage_model(v.fracture_model);
+    const bool spalling = v.fracture_model == FractureModel::Spalling;
     // Read with fracture on, or when given (a scene's own section stays valid with
     // fracture switched off by --set).
     if (damage && (v.fracture || f.has("damage")))
       read_damage(f.child("damage"), sc);
     else if (f.has("damage"))
-      f.fail("damage", "is read with model \"damage\" only (model is \"article\")");
+      f.fail("damage", "is read with the damage models only (model is \"article\")");
+    if (spalling && (v.fracture || f.has("spalling"))) {
+      Section sp = f.child("spalling");
+      // sigma1 / sigma3 past which confinement suppresses spalling (Diederichs 2007: about 10;
+      // Kaiser, Diederichs, Martin, Sharp & Steiner 2000: 10-20).
+      v.spalling_limit = sp.number("limit", 10.0, "1", Range::closed(3.0, 50.0));
+      sp.finish();
+    } else if (f.has("spalling")) {
+      f.fail("spalling", std::string("is read with model \"spalling\" only (model is \"") +
+                             (damage ? "damage_peak" : "article") + "\")");
+    }
     v.criterion =
         f.choice<FailureCriterionKind>("criterion", FailureCriterionKind::MohrCoulomb,
                                        {{"mohr_coulomb", FailureCriterionKind::MohrCoulomb},

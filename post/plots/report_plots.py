@@ -76,14 +76,25 @@ def rose_plot(plt, report, out):
         ax.set_theta_direction(-1)  # clockwise, 3 o'clock right
         sectors = t["sectors"]
         theta = [math.radians(s["clock_deg"]) for s in sectors]
-        depth = [s["depth_m"] for s in sectors]
+        failed = [s["depth_m"] for s in sectors]
+        damaged = [s.get("damaged_depth_m", 0.0) for s in sectors]
+        contour = t.get("contour_depth_by_sector_m") or [0.0] * len(sectors)
         tensile = [s["tensile"] for s in sectors]
         shear = [s["shear"] for s in sectors]
+        width = math.radians(30)
+        # Behind: the damaged zone (D > 0), the wider outline; in front: the failed zone
+        # (D >= 0.99), coloured by its main mode; dots: the failed zone's D = 0.5 contour.
+        ax.bar(theta, damaged, width=width * 0.92, color="orange", alpha=0.35,
+               edgecolor="darkorange", linewidth=0.8, label="damaged zone (D > 0)")
         colours = ["tab:red" if sh > te else "tab:blue" if te > 0 else "lightgrey"
                    for te, sh in zip(tensile, shear)]
-        ax.bar(theta, depth, width=math.radians(30) * 0.92, color=colours, edgecolor="black",
-               linewidth=0.6, alpha=0.85)
-        rmax = max(max(depth), 0.5) * 1.15
+        ax.bar(theta, failed, width=width * 0.55, color=colours, edgecolor="black",
+               linewidth=0.6, alpha=0.9)
+        ax.bar([0.0], [0.0], color="lightgrey", edgecolor="black", linewidth=0.6,
+               label="failed zone (D ≥ 0.99)")  # the legend's entry, colour-neutral
+        ax.plot(theta, contour, linestyle="none", marker="o", markersize=4, color="black",
+                label="failed zone, D = 0.5 contour")
+        rmax = max(max(failed), max(damaged), max(contour), 0.5) * 1.15
         # Principal axes of the in-situ stress (angles from +x counter-clockwise -> clock).
         for name, angle, style in (("σ1", stress["sigma1_deg"], "-"),
                                    ("σ3", stress["sigma3_deg"], "--")):
@@ -99,13 +110,18 @@ def rose_plot(plt, report, out):
         ax.set_xticklabels(["12"] + [str(h) for h in range(1, 12)])
         ax.set_rlabel_position(105)
         deepest = t.get("deepest")
-        title = f"{t['name']}: damage depth (m) per clock sector"
+        title = f"{t['name']}: failed and damaged depth (m) per clock sector"
         if deepest:
-            title += (f"\ndeepest {deepest['depth_m']:.2f} m at {deepest['hour']} o'clock, "
+            title += (f"\ndeepest failed {deepest['depth_m']:.2f} m at {deepest['hour']} o'clock, "
                       f"{deepest['to_sigma1_deg']:.0f}° from σ1")
+        if t.get("contour_hour") is not None:
+            title += (f"\nfailed zone's D = 0.5 contour {t['contour_depth_m']:.2f} m at "
+                      f"{t['contour_hour']} o'clock")
+        if k == 0:
+            ax.legend(loc="lower left", bbox_to_anchor=(-0.12, -0.14), fontsize=7, frameon=False)
         ax.set_title(title, fontsize=10, pad=18)
-    fig.text(0.01, 0.01, "blue: mostly tensile, red: mostly shear; green: in-situ σ1 (solid), "
-             "σ3 (dashed) axes", fontsize=8)
+    fig.text(0.01, 0.01, "failed bars: blue mostly tensile, red mostly shear; green: in-situ σ1 "
+             "(solid), σ3 (dashed) axes", fontsize=8)
     fig.tight_layout(rect=(0, 0.03, 1, 1))
     fig.savefig(out, format="png")
     plt.close(fig)

@@ -17,6 +17,10 @@
 #include "ikspes/atomic_file.hpp"
 #include "ikspes/error.hpp"
 #include "ikspes/geometry/seed.hpp"
+#include "ikspes/models/hoek_brown.hpp"
+#include "ikspes/models/mohr_coulomb.hpp"
+#include "ikspes/models/spalling_limit.hpp"
+#include "ikspes/post/statistics.hpp"
 #include "ikspes/solver.hpp"
 #include "python.hpp"
 
@@ -82,19 +86,47 @@ json disc_cut(double R, double w, double h0, double X, double top, double dx) {
 
 }  // namespace
 
+double claimed_strength(const Scene& rock, double s3) {
+  const auto& m = rock.material;
+  const ParticleStrength st{m.ucs, m.tensile_strength, m.cohesion};
+  const bool spalling = rock.solver.fracture_model == FractureModel::Spalling;
+  auto deviator = [&](const auto& criterion) {
+    return spalling ? SpallingLimit::from(rock).deviator(criterion, s3, st)
+                    : peak_deviator(criterion, s3, st);
+  };
+  return s3 + (rock.solver.criterion == FailureCriterionKind::HoekBrown
+                   ? deviator(HoekBrown::from(rock))
+                   : deviator(MohrCoulomb::from(rock)));
+}
+
 Scene specimen_scene(const Scene& rock, Test test, double spacing, std::uint64_t seed,
-                     double ucs_factor, double tensile_factor) {
+                     double ucs_factor, double tensile_factor, const SpecimenSetup& setup) {
+  if (setup.triaxial && test != Test::Compression)
+    throw std::invalid_argument("specimen_scene: the triaxial test is a compression test");
   const json res = json::parse(rock.resolved_json);
   const Shape g = shape_of(rock, spacing);
   const bool disc = test == Test::Brazilian;  // its diameter is the prism's height H
   const double W = g.width, H = g.height, t = g.platen;
   const auto& m = rock.material;
   const double cp = std::sqrt((m.bulk_modulus() + 4.0 * m.shear_modulus() / 3.0) / m.density);
-  const double strain = test == Test::Tension ? 0.0008 : 0.005;
-  const double duration = 57.0 * H / cp;  // the loading takes 57 P-wave transits of H
+  double strain = test == Test::Tension ? 0.0008 : 0.005;
+  double duration = 57.0 * H / cp;  // the loading takes 57 P-wave transits of H
   const double speed = strain * H / duration;
+  const double s3 = setup.confinement;
+  if (setup.triaxial) {
+    // A confined prism is stronger: loaded at the same rate to at least 1.5 times the
+    // envelope's plane-strain elastic strain (S - s3) (1 - nu^2) / E (sigma3 held constant).
+    const double reach = 1.5 * (claimed_strength(rock, s3) - s3) *
+                         (1.0 - m.poisson_ratio * m.poisson_ratio) / m.youngs_modulus;
+    if (reach > strain) duration *= reach / strain, strain = reach;
+  }
   json s = json::object();
   s["description"] = "ikspes-calibrate: " + to_string(test) + " specimen of " + rock.source;
+  if (setup.triaxial) {
+    char b[64];
+    std::snprintf(b, sizeof b, " (triaxial, sigma3 = %g MPa)", s3 / 1e6);
+    s["description"] = s["description"].get<std::string>() + b;
+  }
   // The disc: flats at +-h0 = R cos(alpha) of half-width w = R sin(alpha), in a box 2 spacings
   // wider than the disc and platens at least t thick, its height a whole number of spacings.
   const double R = 0.5 * H, w = R * std::sin(0.5 * kBrazilianFlatAngle),
@@ -120,6 +152,32 @@ Scene specimen_scene(const Scene& rock, Test test, double spacing, std::uint64_t
   s["fissures"] = {{"count", 0}};
   json sol = res.at("solver");
   sol.erase("threads");
+  // A lab test measures the short-term peak: a rock mass's spalling model (its in-situ,
+  // long-term envelope) becomes the damage model on the peak envelope, with damage from the
+  // same crack-initiation stress and that model's own length (the 2 m the default rock was
+  // calibrated with; the spalling model's follows the tunnel model's spacing) (docs/SOLVER.md
+  // "The spalling model").
+  json& fr = sol["fracture"];
+  if (fr.value("model", "") == "spalling" && !setup.own_model) {
+    fr["model"] = "damage_peak";
+    fr.erase("spalling");
+    fr["damage"].erase("length");
+    fr["damage"]["initiation"] = m.crack_initiation / m.ucs;
+  } else if (fr.value("model", "") == "spalling" && fr.contains("damage")) {
+    // The spalling model's length follows the spacing (kSpallingLengthRatio spacings): the
+    // specimen's, resolved again.
+    fr["damage"].erase("length");
+  }
+  if (setup.triaxial) {
+    // The start is an equilibrium that the traction regions hold, not the arrangement's: no
+    // well-balanced subtraction (it would hold the free sides a second time).
+    sol["well_balanced"] = false;
+    s["in_situ_stress"] = {{"convention", "compression_positive"},
+                           {"sxx", s3},
+                           {"syy", s3},
+                           {"sxy", 0.0},
+                           {"szz", "auto"}};
+  }
   s["solver"] = sol;
   const double v = test == Test::Tension ? speed : -speed;
   // The platens: the full width of the prism, the flats of the disc.
@@ -130,7 +188,21 @@ Scene specimen_scene(const Scene& rock, Test test, double spacing, std::uint64_t
         {"kind", "velocity"},
         {"region", {-half, yb, half, yb + t + 1}},
         {"velocity", {0.0, v}},
-        {"ramp_time", 0.04 * duration}}});
+        {"ramp_time", 0.04 * (57.0 * H / cp)}}});
+  if (setup.triaxial) {
+    // The confinement on the free sides: the outermost column of particles (centres half a
+    // spacing inside the sides), between the platens (listed first, they keep the corners).
+    // The force per unit area on the body: +s3 in x on the left side, -s3 on the right.
+    const double yl = -H / 2 - t - 1, yh = H / 2 + t + 1, in = 0.99 * spacing;
+    s["boundaries"].push_back({{"name", "left"},
+                               {"kind", "traction"},
+                               {"region", {-W / 2 - 1, yl, -W / 2 + in, yh}},
+                               {"traction", {s3, 0.0}}});
+    s["boundaries"].push_back({{"name", "right"},
+                               {"kind", "traction"},
+                               {"region", {W / 2 - in, yl, W / 2 + 1, yh}},
+                               {"traction", {-s3, 0.0}}});
+  }
   json load = {{"kind", "run"},
                {"name", "load"},
                {"steps", 100000000},
@@ -410,6 +482,143 @@ Result calibrate(const Scene& rock, const fs::path& out, const Options& o) {
       "calibration.csv, calibration.md%s%s\n",
       res.ucs_factor, res.tensile_factor, met ? "met" : "NOT met", out.c_str(),
       o.plots ? ", calibration.png" : "",
+      scenes.empty() ? ""
+                     : (", scenes/ (" + std::to_string(scenes.size()) + " specimens)").c_str());
+  return res;
+}
+
+TriaxialResult triaxial(const Scene& rock, const fs::path& out, const TriaxialOptions& o) {
+  if (o.confinements.empty()) throw UsageError("ikspes-calibrate: --triaxial lists no confinement");
+  if (o.seeds < 1) throw UsageError("ikspes-calibrate: --seeds must be at least 1");
+  const std::vector<double> spacings =
+      o.spacings.empty() ? std::vector<double>{rock.discretisation.spacing} : o.spacings;
+  const double fu = rock.heterogeneity.ucs_factor, ft = rock.heterogeneity.tensile_factor;
+  const std::string model =
+      json::parse(rock.resolved_json).at("solver").at("fracture").value("model", "?");
+  auto setup = [](double s3) { return SpecimenSetup{s3, true, true}; };
+  for (const double dx : spacings)  // every specimen scene is valid before anything runs
+    for (const double s3 : o.confinements)
+      specimen_scene(rock, Test::Compression, dx, 1, fu, ft, setup(s3));
+  TriaxialResult res;
+  std::vector<std::pair<std::string, std::string>> scenes;  // file name, scene as run
+  std::printf(
+      "Triaxial series of %s (model %s, factors %.4g / %.4g): %d realisation(s) per "
+      "confinement and spacing\n",
+      rock.source.c_str(), model.c_str(), fu, ft, o.seeds);
+  // The verification's realisations (seeds 1000 on), the same at every confinement.
+  const std::uint64_t seed0 = rock.heterogeneity.seed + 1000u;
+  for (const double dx : spacings)
+    for (const double s3 : o.confinements)
+      for (int k = 0; k < o.seeds; ++k) {
+        const std::uint64_t seed = seed0 + std::uint64_t(k);
+        const Scene specimen = specimen_scene(rock, Test::Compression, dx, seed, fu, ft, setup(s3));
+        if (o.scenes) {
+          char name[96];
+          std::snprintf(name, sizeof name, "triaxial_s3%g_dx%g_seed%llu.json", s3 / 1e6, dx,
+                        static_cast<unsigned long long>(seed));
+          scenes.emplace_back(name, specimen.resolved_json);
+        }
+        Run r = run_specimen(specimen, Test::Compression, o.threads);
+        r.calibrated = true;
+        r.fit = -1;
+        const double env = claimed_strength(rock, s3);
+        std::printf(
+            "  triaxial sigma3 %-5g MPa dx %-6g seed %-5llu: peak %s MPa, envelope %s (%s) "
+            "(%zu particles, %.1f s)\n",
+            s3 / 1e6, dx, static_cast<unsigned long long>(seed), mpa(r.peak).c_str(),
+            mpa(env).c_str(), pct(r.peak / env - 1.0).c_str(), r.particles, r.seconds);
+        std::fflush(stdout);
+        res.runs.push_back(std::move(r));
+        res.confinement.push_back(s3);
+      }
+  res.targets_met = true;
+  for (const double dx : spacings)
+    for (const double s3 : o.confinements) {
+      std::vector<double> p;
+      for (std::size_t k = 0; k < res.runs.size(); ++k)
+        if (res.confinement[k] == s3 && res.runs[k].spacing == dx) p.push_back(res.runs[k].peak);
+      const sweep::Summary sm = sweep::summarise(p);
+      TriaxialPoint pt;
+      pt.confinement = s3, pt.spacing = dx, pt.envelope = claimed_strength(rock, s3);
+      pt.mean = sm.mean, pt.half_width = sm.has_ci ? sm.half_width : 0.0;
+      pt.lo = sm.min, pt.hi = sm.max, pt.n = sm.n;
+      pt.met = std::abs(pt.mean / pt.envelope - 1.0) <= o.tolerance;
+      res.targets_met &= pt.met;
+      res.points.push_back(pt);
+    }
+
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec) throw InputError(out.string() + ": cannot create: " + ec.message());
+  if (!scenes.empty()) {
+    fs::create_directories(out / "scenes", ec);
+    if (ec) throw InputError((out / "scenes").string() + ": cannot create: " + ec.message());
+    for (const auto& [name, text] : scenes) write_text_file(out / "scenes" / name, text);
+  }
+  std::ostringstream csv, curves, env;
+  csv << "sigma3_pa,spacing,seed,peak_pa,envelope_pa,ratio,peak_strain,particles,seconds\n";
+  curves << "sigma3_pa,spacing,seed,strain,stress_pa\n";
+  for (std::size_t k = 0; k < res.runs.size(); ++k) {
+    const Run& r = res.runs[k];
+    const double e = claimed_strength(rock, res.confinement[k]);
+    csv << res.confinement[k] << ',' << r.spacing << ',' << r.seed << ',' << r.peak << ',' << e
+        << ',' << r.peak / e << ',' << r.peak_strain << ',' << r.particles << ',' << r.seconds
+        << '\n';
+    for (std::size_t j = 0; j < r.strain.size(); ++j)
+      curves << res.confinement[k] << ',' << r.spacing << ',' << r.seed << ',' << r.strain[j] << ','
+             << r.stress[j] << '\n';
+  }
+  // The envelope the plot draws: the model's, and the criterion's peak beside it.
+  Scene peak = rock;
+  peak.solver.fracture_model = FractureModel::DamagePeak;
+  const double top = 1.2 * *std::max_element(o.confinements.begin(), o.confinements.end());
+  env << "sigma3_pa,envelope_pa,peak_pa\n";
+  for (int k = 0; k <= 200; ++k) {
+    const double s3 = (top > 0.0 ? top : 1e6) * k / 200.0;
+    env << s3 << ',' << claimed_strength(rock, s3) << ',' << claimed_strength(peak, s3) << '\n';
+  }
+  write_text_file(out / "triaxial.csv", csv.str());
+  write_text_file(out / "triaxial_curves.csv", curves.str());
+  write_text_file(out / "triaxial_envelope.csv", env.str());
+
+  std::ostringstream md;
+  const Shape sh = shape_of(rock, spacings.front());
+  md << "# Triaxial series of " << rock.source << "\n\n"
+     << "Plane-strain biaxial compression of " << sh.width << " m x " << sh.height
+     << " m prisms between bonded platens: the prism starts at the uniform in-plane stress "
+        "sigma3, held on its free sides by traction regions; the top platen then loads it "
+        "as in the compression test. Model \""
+     << model << "\" (the scene's own), factors " << fu << " / " << ft << ", " << o.seeds
+     << " realisation(s) per confinement (seeds " << seed0 << " on). The peak is the platen's "
+     << "reaction over the width (sigma3's share included); the envelope the model's claim for "
+        "the scene's material.\n\n"
+     << "| sigma3 (MPa) | dx (m) | mean peak (MPa) | 95 % interval | range | envelope (MPa) | "
+        "against it | target |\n|---:|---:|---:|---|---|---:|---:|---|\n";
+  char b[64];
+  for (const TriaxialPoint& pt : res.points) {
+    std::snprintf(b, sizeof b, "%g", pt.confinement / 1e6);
+    md << "| " << b << " | " << pt.spacing << " | " << mpa(pt.mean) << " | "
+       << (pt.n >= 2 ? "+-" + mpa(pt.half_width) : std::string("-")) << " | " << mpa(pt.lo) << "-"
+       << mpa(pt.hi) << " | " << mpa(pt.envelope) << " | " << pct(pt.mean / pt.envelope - 1.0)
+       << " | " << (pt.met ? "met" : "NOT met") << " |\n";
+  }
+  std::snprintf(b, sizeof b, "%g", 100.0 * o.tolerance);
+  md << "\nTargets " << (res.targets_met ? "met" : "NOT met") << " (each mean peak within " << b
+     << " % of the envelope). Runs: `triaxial.csv`, curves: `triaxial_curves.csv`, the "
+     << "envelope: `triaxial_envelope.csv`" << (o.plots ? ", `triaxial.png`" : "") << ".\n";
+  write_text_file(out / "triaxial.md", md.str());
+  if (o.plots)
+    python::draw("triaxial_plot.py", "IKSPES_TRIAXIAL_PLOT",
+                 {out / "triaxial.csv", out / "triaxial_envelope.csv"}, {out / "triaxial.png"});
+  std::printf("sigma3 (MPa)  dx (m)  mean peak (MPa)  envelope (MPa)  against it\n");
+  for (const TriaxialPoint& pt : res.points)
+    std::printf("%12g  %6g  %9s +-%5s  %14s  %s%s\n", pt.confinement / 1e6, pt.spacing,
+                mpa(pt.mean).c_str(), mpa(pt.half_width).c_str(), mpa(pt.envelope).c_str(),
+                pct(pt.mean / pt.envelope - 1.0).c_str(), pt.met ? "" : " (NOT met)");
+  std::printf(
+      "targets %s\nWrote %s/triaxial.csv, triaxial_curves.csv, triaxial_envelope.csv, "
+      "triaxial.md%s%s\n",
+      res.targets_met ? "met" : "NOT met", out.c_str(), o.plots ? ", triaxial.png" : "",
       scenes.empty() ? ""
                      : (", scenes/ (" + std::to_string(scenes.size()) + " specimens)").c_str());
   return res;

@@ -1,5 +1,7 @@
-// analyse_run: the run folder read and checked, the damage graph built, then the damage zone of
-// each tunnel and the clusters away from the walls (docs/REPORT.md defines every number).
+// analyse_run: the run folder read and checked, the graphs of the failed and the damaged
+// particles built, then the failed and damaged zones of each tunnel (one search and one measure
+// for both), the failed zone's D = 0.5 contour, and the failed clusters away from the walls
+// (docs/REPORT.md defines every number).
 #include <algorithm>
 #include <cmath>
 #include <deque>
@@ -11,6 +13,8 @@
 #include "ikspes/geometry/fissures.hpp"
 #include "ikspes/geometry/outline.hpp"
 #include "ikspes/io/vtk_files.hpp"
+#include "ikspes/kernel.hpp"
+#include "ikspes/models/nonlocal_damage.hpp"
 #include "ikspes/neighbours.hpp"
 #include "ikspes/particles.hpp"
 #include "ikspes/post/report.hpp"
@@ -100,17 +104,17 @@ StressDirections stress_directions(const InSituStress& s) {
   return d;
 }
 
-bool is_failed(ParticleState s) {
+bool is_failed_state(ParticleState s) {
   return s == ParticleState::TensileFailed || s == ParticleState::ShearFailed;
 }
 
 // ---------------------------------------------------------------------------------------------
-// Connectivity: a breadth-first search over the damage graph (failed particles, fissure
-// particles, openings), where a chain may pass through at most `hops` consecutive fissure
-// particles. Concatenating two chains at a failed particle resets the count, so "connected" is
-// an equivalence on failed particles and clusters are well defined.
+// Connectivity: a breadth-first search over the graph of a zone's particles (the failed or the
+// damaged ones: `Member` nodes), fissure particles and openings, where a chain may pass through
+// at most `hops` consecutive fissure particles. Concatenating two chains at a member resets the
+// count, so "connected" is an equivalence on members and clusters are well defined.
 
-enum class Node : std::uint8_t { Failed, Fissure, Opening };
+enum class Node : std::uint8_t { Member, Fissure, Opening };
 
 struct Graph {
   std::vector<std::size_t> particle;  // node -> particle index
@@ -136,7 +140,7 @@ void search(const Graph& g, const std::vector<std::uint32_t>& sources, int hops,
     for (const std::uint32_t v : g.links.of(u)) {
       if (g.kind[v] == Node::Opening) continue;
       const int run =
-          g.kind[v] == Node::Failed ? 0 : (g.kind[u] == Node::Fissure ? best[u] : 0) + 1;
+          g.kind[v] == Node::Member ? 0 : (g.kind[u] == Node::Fissure ? best[u] : 0) + 1;
       if (run > hops || run >= best[v]) continue;
       best[v] = run;
       queue.push_back(v);
@@ -221,14 +225,30 @@ struct Frame {
         damage(p.real(Field::Damage)),
         mode(p.uint8(Field::FailureMode)) {}
   Vec2 position(std::size_t i) const { return {xs[i], ys[i]}; }
-  // Damaged: D > 0 (the damage model) or failed (either model).
-  bool is_damaged(std::size_t i) const { return damage[i] > 0.0 || is_failed(p.state(i)); }
+  // Failed: a failed state (either model), or D >= 0.99 (the damage model fails the particle
+  // there: models/nonlocal_damage.hpp kFailedDamage).
+  bool is_failed(std::size_t i) const {
+    return is_failed_state(p.state(i)) || damage[i] >= kFailedDamage;
+  }
+  // The damage D a zone, a sum or the interpolation counts: 1 for a failed particle (the
+  // article's model fails particles and leaves D at 0).
+  double damage_of(std::size_t i) const { return is_failed(i) ? 1.0 : damage[i]; }
   bool is_shear(std::size_t i) const {
     return p.state(i) == ParticleState::ShearFailed ||
            (p.state(i) != ParticleState::TensileFailed &&
             mode[i] == static_cast<std::uint8_t>(FailureMode::Shear));
   }
 };
+
+// The particles of a zone, by their damage D (Frame::damage_of): the failed zone D >= 0.99, the
+// damaged zone D > 0. One rule, one graph, one search and one measure serve both.
+struct ZoneRule {
+  double threshold;
+  bool inclusive;  // D >= threshold, else D > threshold
+  bool member(double d) const { return inclusive ? d >= threshold : d > threshold; }
+};
+constexpr ZoneRule kFailedZone{kFailedDamage, true};
+constexpr ZoneRule kDamagedZone{0.0, false};
 
 // Which opening holds each particle: the `tunnel` array, or the outline (a failed particle the
 // array says is outside but lies within an outline still went with the excavation). Counts the
@@ -240,7 +260,7 @@ std::vector<int> openings(const Frame& f, const GeometrySet& geometry, Report& r
   for (std::size_t i = 0; i < f.p.size(); ++i) {
     ++r.states[static_cast<std::size_t>(f.p.state(i))];
     inside[i] = tunnel[i];
-    if (inside[i] < 0 && is_failed(f.p.state(i)))
+    if (inside[i] < 0 && f.is_failed(i))
       for (int k = 0; k < outlines; ++k)
         if (geometry::contains(geometry.tunnels[static_cast<std::size_t>(k)], f.position(i))) {
           inside[i] = k;
@@ -250,22 +270,20 @@ std::vector<int> openings(const Frame& f, const GeometrySet& geometry, Report& r
   return inside;
 }
 
-// The damage graph: the damage nodes (`damaged(i)`: the failed particles, or every damaged
-// one), fissure particles and openings, linked closer than link_distance.
-template <class Damaged>
-Graph damage_graph(const Frame& f, const std::vector<int>& inside, double link_distance,
-                   Damaged damaged) {
+// The graph of a zone: its particles (`rule`), fissure particles and openings, linked closer
+// than link_distance. A fissure particle is never a member (pre-existing, not damage).
+Graph zone_graph(const Frame& f, const std::vector<int>& inside, double link_distance,
+                 ZoneRule rule) {
   Graph g;
   std::vector<double> gx, gy;
   for (std::size_t i = 0; i < f.p.size(); ++i) {
-    const ParticleState s = f.p.state(i);
     Node kind;
     if (inside[i] >= 0) {
       kind = Node::Opening;
-    } else if (damaged(i)) {
-      kind = Node::Failed;
-    } else if (s == ParticleState::Fissure) {
+    } else if (f.p.state(i) == ParticleState::Fissure) {
       kind = Node::Fissure;
+    } else if (rule.member(f.damage_of(i))) {
+      kind = Node::Member;
     } else {
       continue;
     }
@@ -283,108 +301,238 @@ Graph damage_graph(const Frame& f, const std::vector<int>& inside, double link_d
 // inside an opening.
 void measure_areas(const Frame& f, const std::vector<int>& inside, Report& r) {
   for (std::size_t i = 0; i < f.p.size(); ++i) {
-    const bool failed = is_failed(f.p.state(i));
+    const bool failed = f.is_failed(i);
     if (inside[i] >= 0) {
       if (failed) ++r.failed_inside;
       continue;
     }
-    const double v = f.volume[i], d = failed ? 1.0 : f.damage[i];
+    const double v = f.volume[i], d = f.damage_of(i);
     if (failed) r.failed_area_m2 += v;
-    if (d > 0.0) r.damaged_area_m2 += v, r.damage_weighted_area_m2 += d * v;
+    if (kDamagedZone.member(d)) r.damaged_area_m2 += v, r.damage_weighted_area_m2 += d * v;
   }
 }
 
-// One failed particle of a tunnel's damage zone: its sector, the deepest damage, the sums of
-// the depth-weighted axial mean.
-struct AxisSums {
-  double c2 = 0.0, s2 = 0.0, wsum = 0.0;
-};
-void add_to_zone(const Frame& f, std::size_t i, const Outline& o, const StressDirections& stress,
-                 TunnelDamage& t, AxisSums& axis) {
-  const Vec2 pos = f.position(i);
-  const Vec2 d{pos.x - t.centre.x, pos.y - t.centre.y};
-  const double clock = clock_angle_deg(d);
-  const int hour = clock_hour(clock);
-  const double depth = distance_to_outline(o, pos) + half_cell(f.volume[i]);
-  Sector& sec = t.sectors[static_cast<std::size_t>(hour % 12)];
-  sec.depth = std::max(sec.depth, depth);
-  const bool shear = f.is_shear(i);
-  ++(shear ? sec.shear : sec.tensile);
-  ++(shear ? t.shear : t.tensile);
-  const double angle = wrap360(90.0 - clock);
-  axis.c2 += depth * std::cos(2.0 * angle / kDeg);
-  axis.s2 += depth * std::sin(2.0 * angle / kDeg);
-  axis.wsum += depth;
-  if (!t.deepest.any || depth > t.deepest.depth) {
-    t.deepest.any = true;
-    t.deepest.depth = depth;
-    t.deepest.position = pos;
-    t.deepest.hour = hour;
-    t.deepest.clock_deg = clock;
-    t.deepest.angle_deg = angle;
-    t.deepest.to_sigma1_deg = axis_angle(angle, stress.sigma1_deg);
-    t.deepest.to_sigma3_deg = axis_angle(angle, stress.sigma3_deg);
-    t.deepest.mode = shear ? "shear" : "tensile";
-  }
-}
-
-// Damage connected to tunnel k's wall: chains starting at its opening. Marks the failed nodes
-// it reaches in `connected`.
-TunnelDamage tunnel_damage(const Frame& f, const Graph& g, const Outline& o, int k, int hops,
-                           const StressDirections& stress, std::vector<char>& connected) {
+// The members of tunnel k's zone: the member nodes of g reached from its opening, in file order.
+std::vector<std::uint32_t> wall_zone(const Graph& g, int k, int hops) {
   const std::size_t nodes = g.particle.size();
+  std::vector<std::uint32_t> sources;
+  for (std::uint32_t n = 0; n < nodes; ++n)
+    if (g.opening[n] == k) sources.push_back(n);
+  std::vector<int> best(nodes, kUnreached);
+  search(g, sources, hops, best);
+  std::vector<std::uint32_t> members;
+  for (std::uint32_t n = 0; n < nodes; ++n)
+    if (g.kind[n] == Node::Member && best[n] != kUnreached) members.push_back(n);
+  return members;
+}
+
+// A zone measured from its members: depth per sector, the deepest, areas. `visit(i, depth,
+// hour, angle)` sees each member (its cell-edge depth, sector, direction from +x).
+template <class Visit>
+Zone measure_zone(const Frame& f, const Graph& g, const std::vector<std::uint32_t>& members,
+                  const Outline& o, Vec2 centre, const StressDirections& stress, Visit visit) {
+  Zone z;
+  for (const std::uint32_t n : members) {
+    const std::size_t i = g.particle[n];
+    const Vec2 pos = f.position(i);
+    const double clock = clock_angle_deg({pos.x - centre.x, pos.y - centre.y});
+    const int hour = clock_hour(clock);
+    const double centre_depth = distance_to_outline(o, pos);
+    const double depth = centre_depth + half_cell(f.volume[i]);
+    double& sector = z.depth[static_cast<std::size_t>(hour % 12)];
+    sector = std::max(sector, depth);
+    z.max_centre_depth = std::max(z.max_centre_depth, centre_depth);
+    const double angle = wrap360(90.0 - clock);
+    const bool failed = f.is_failed(i);
+    if (!z.deepest.any || depth > z.deepest.depth) {
+      Deepest& d = z.deepest;
+      d.any = true;
+      d.depth = depth;
+      d.position = pos;
+      d.hour = hour;
+      d.clock_deg = clock;
+      d.angle_deg = angle;
+      d.to_sigma1_deg = axis_angle(angle, stress.sigma1_deg);
+      d.to_sigma3_deg = axis_angle(angle, stress.sigma3_deg);
+      d.mode = !failed ? "damaged" : f.is_shear(i) ? "shear" : "tensile";
+    }
+    z.area += f.volume[i];
+    z.weighted_area += f.damage_of(i) * f.volume[i];
+    if (failed) z.failed_area += f.volume[i];
+    visit(i, depth, hour, angle);
+  }
+  return z;
+}
+
+// Tunnel k: its outline's name, centre and area, whether it is excavated, its failed zone (the
+// failed nodes it reaches are marked in `connected`) with counts per sector and axis, and its
+// damaged zone.
+TunnelDamage tunnel_damage(const Frame& f, const Graph& failed, const Graph& damaged,
+                           const Outline& o, int k, int hops, const StressDirections& stress,
+                           std::vector<char>& connected) {
   TunnelDamage t;
   t.index = k;
   t.name = o.name.empty() ? "tunnel " + std::to_string(k) : o.name;
   t.centre = centroid(o, t.area);
   for (int h = 0; h < 12; ++h) t.sectors[static_cast<std::size_t>(h)].hour = h == 0 ? 12 : h;
-  std::vector<std::uint32_t> sources;
-  for (std::uint32_t n = 0; n < nodes; ++n)
-    if (g.opening[n] == k) {
-      sources.push_back(n);
-      if (f.p.state(g.particle[n]) == ParticleState::Excavated) t.excavated = true;
-    }
-  std::vector<int> best(nodes, kUnreached);
-  search(g, sources, hops, best);
-  AxisSums axis;
-  for (std::uint32_t n = 0; n < nodes; ++n) {
-    if (g.kind[n] != Node::Failed || best[n] == kUnreached) continue;
-    connected[n] = 1;
-    add_to_zone(f, g.particle[n], o, stress, t, axis);
-  }
-  if (axis.wsum > 0.0) {
-    t.axis_deg = wrap180(0.5 * std::atan2(axis.s2, axis.c2) * kDeg);
+  for (std::uint32_t n = 0; n < failed.particle.size(); ++n)
+    if (failed.opening[n] == k && f.p.state(failed.particle[n]) == ParticleState::Excavated)
+      t.excavated = true;
+  const std::vector<std::uint32_t> members = wall_zone(failed, k, hops);
+  for (const std::uint32_t n : members) connected[n] = 1;
+  double c2 = 0.0, s2 = 0.0, wsum = 0.0;  // the depth-weighted axial mean
+  t.failed = measure_zone(f, failed, members, o, t.centre, stress,
+                          [&](std::size_t i, double depth, int hour, double angle) {
+                            Sector& sec = t.sectors[static_cast<std::size_t>(hour % 12)];
+                            const bool shear = f.is_shear(i);
+                            ++(shear ? sec.shear : sec.tensile);
+                            ++(shear ? t.shear : t.tensile);
+                            c2 += depth * std::cos(2.0 * angle / kDeg);
+                            s2 += depth * std::sin(2.0 * angle / kDeg);
+                            wsum += depth;
+                          });
+  if (wsum > 0.0) {
+    t.axis_deg = wrap180(0.5 * std::atan2(s2, c2) * kDeg);
     t.axis_to_sigma1_deg = axis_angle(t.axis_deg, stress.sigma1_deg);
-    t.axis_concentration = std::hypot(axis.c2, axis.s2) / axis.wsum;
+    t.axis_concentration = std::hypot(c2, s2) / wsum;
   }
+  t.damaged = measure_zone(f, damaged, wall_zone(damaged, k, hops), o, t.centre, stress,
+                           [](std::size_t, double, int, double) {});
   return t;
 }
 
-// Tunnel t's damaged zone (DamagedZone) over the graph of the damaged particles `g`.
-void damaged_zone(const Frame& f, const Graph& g, const Outline& o, int hops, TunnelDamage& t) {
-  const std::size_t nodes = g.particle.size();
-  std::vector<std::uint32_t> sources;
-  for (std::uint32_t n = 0; n < nodes; ++n)
-    if (g.opening[n] == t.index) sources.push_back(n);
-  std::vector<int> best(nodes, kUnreached);
-  search(g, sources, hops, best);
-  DamagedZone& z = t.damaged;
-  for (std::uint32_t n = 0; n < nodes; ++n) {
-    if (g.kind[n] != Node::Failed || best[n] == kUnreached) continue;
-    const std::size_t i = g.particle[n];
-    const Vec2 pos = f.position(i);
-    const double clock = clock_angle_deg({pos.x - t.centre.x, pos.y - t.centre.y});
-    const int hour = clock_hour(clock);
-    const double centre = distance_to_outline(o, pos), depth = centre + half_cell(f.volume[i]);
-    double& sector = z.depth[static_cast<std::size_t>(hour % 12)];
-    sector = std::max(sector, depth);
-    if (depth > z.max_depth) z.max_depth = depth, z.hour = hour, z.clock_deg = clock;
-    z.max_centre_depth = std::max(z.max_centre_depth, centre);
-    const bool failed = is_failed(f.p.state(i));
-    z.area += f.volume[i];
-    z.weighted_area += (failed ? 1.0 : f.damage[i]) * f.volume[i];
-    if (failed) z.failed_area += f.volume[i];
+// ---------------------------------------------------------------------------------------------
+// The failed zone's D = 0.5 contour: D interpolated from the final frame's rock particles (the
+// Shepard-normalised SPH sum, sum D_j V_j W / sum V_j W, with the scene's kernel and h), walked
+// out from the wall along rays from the tunnel centre while D >= 0.5. The rock is the particles
+// outside the openings but the fissure particles (a joint: D across a fissure band is that of the
+// rock on either side, as the zones' chains cross it); D counts a failed particle as 1.
+
+constexpr double kContourLevel = 0.5;
+
+// The rock's positions, V and D V in the order of a cell list of cells >= the kernel support.
+struct DamageField {
+  CellList cells;
+  std::vector<double> x, y, v, dv;  // in cell order
+};
+
+DamageField damage_field(const Frame& f, const std::vector<int>& inside, double support) {
+  DamageField field;
+  std::vector<double> x, y, v, dv;
+  for (std::size_t i = 0; i < f.p.size(); ++i) {
+    if (inside[i] >= 0 || f.p.state(i) == ParticleState::Fissure) continue;
+    x.push_back(f.xs[i]);
+    y.push_back(f.ys[i]);
+    v.push_back(f.volume[i]);
+    dv.push_back(f.damage_of(i) * f.volume[i]);
   }
+  if (x.empty()) return field;
+  field.cells.build(x, y, support, 1);
+  const auto order = field.cells.order();
+  field.x.assign(field.cells.sorted_x().begin(), field.cells.sorted_x().end());
+  field.y.assign(field.cells.sorted_y().begin(), field.cells.sorted_y().end());
+  field.v.resize(order.size());
+  field.dv.resize(order.size());
+  for (std::size_t q = 0; q < order.size(); ++q)
+    field.v[q] = v[order[q]], field.dv[q] = dv[order[q]];
+  return field;
+}
+
+// D at p: the Shepard-normalised sum over the rock within the support; 0 where there is none.
+template <class K>
+double damage_at(const DamageField& field, const KernelEval<K>& w, Vec2 p) {
+  const CellList& c = field.cells;
+  if (field.x.empty()) return 0.0;
+  const double inv = 1.0 / c.cell_size();
+  const long cx = static_cast<long>(std::floor((p.x - c.origin_x()) * inv));
+  const long cy = static_cast<long>(std::floor((p.y - c.origin_y()) * inv));
+  const long nx = static_cast<long>(c.nx()), ny = static_cast<long>(c.ny());
+  const auto start = c.cell_start();
+  double sum_v = 0.0, sum_dv = 0.0;
+  for (long j = std::max(cy - 1, 0L); j <= std::min(cy + 1, ny - 1); ++j)
+    for (long i = std::max(cx - 1, 0L); i <= std::min(cx + 1, nx - 1); ++i) {
+      const auto cell = static_cast<std::size_t>(j * nx + i);
+      for (std::uint32_t q = start[cell]; q < start[cell + 1]; ++q) {
+        const double dx = p.x - field.x[q], dy = p.y - field.y[q];
+        const double r2 = dx * dx + dy * dy;
+        if (r2 >= w.support2) continue;
+        const double wq = w.W(std::sqrt(r2));
+        sum_v += field.v[q] * wq;
+        sum_dv += field.dv[q] * wq;
+      }
+    }
+  return sum_v > 0.0 ? sum_dv / sum_v : 0.0;
+}
+
+// Where the ray centre + t u leaves the outline for the last time (the largest t), or -1.
+double wall_crossing(const Outline& o, Vec2 centre, Vec2 u) {
+  double best = -1.0;
+  const std::size_t n = o.vertices.size();
+  for (std::size_t k = 0; k < n; ++k) {
+    const Vec2 a = o.vertices[k], b = o.vertices[(k + 1) % n];
+    const Vec2 e{b.x - a.x, b.y - a.y}, w{a.x - centre.x, a.y - centre.y};
+    const double den = u.x * e.y - u.y * e.x;  // u x e
+    if (den == 0.0) continue;
+    const double t = (w.x * e.y - w.y * e.x) / den;  // (w x e) / (u x e)
+    const double s = (w.x * u.y - w.y * u.x) / den;  // (w x u) / (u x e)
+    if (s >= 0.0 && s <= 1.0 && t > best) best = t;
+  }
+  return best;
+}
+
+// Tunnel t's contour over `field`: rays every 360 / n degrees of clock angle (n a multiple of
+// 360 with at most dx / 2 of arc between rays at the outline), steps of dx / 10 along each.
+template <class K>
+Contour failed_contour(const DamageField& field, const KernelEval<K>& w, const Outline& o,
+                       Vec2 centre, double dx, const StressDirections& stress) {
+  Contour c;
+  double reach = 0.0;  // the outline's farthest vertex from the centre
+  for (const Vec2 v : o.vertices)
+    reach = std::max(reach, std::hypot(v.x - centre.x, v.y - centre.y));
+  const double per_360 = std::ceil(2.0 * kPi * reach / (0.5 * dx) / 360.0);
+  const std::size_t rays = 360 * static_cast<std::size_t>(std::max(1.0, per_360));
+  c.rays = rays;
+  const double step = dx / 10.0;
+  // No ray walks farther than the rock reaches (past it D is 0).
+  const CellList& cells = field.cells;
+  const double extent = std::hypot(cells.nx() * cells.cell_size(), cells.ny() * cells.cell_size());
+  const auto max_steps = static_cast<std::size_t>(std::ceil(extent / step)) + 1;
+  for (std::size_t k = 0; k < rays; ++k) {
+    const double clock = 360.0 * static_cast<double>(k) / static_cast<double>(rays);
+    const Vec2 u{std::sin(clock / kDeg), std::cos(clock / kDeg)};
+    const double t0 = wall_crossing(o, centre, u);
+    if (t0 < 0.0) continue;
+    auto at = [&](double t) { return Vec2{centre.x + t * u.x, centre.y + t * u.y}; };
+    double d_prev = damage_at(field, w, at(t0));
+    if (d_prev < kContourLevel) continue;
+    double t_cross = t0;
+    for (std::size_t s = 1; s <= max_steps; ++s) {
+      const double t = t0 + step * static_cast<double>(s);
+      const double d = damage_at(field, w, at(t));
+      if (d < kContourLevel) {
+        t_cross = t - step + step * (d_prev - kContourLevel) / (d_prev - d);
+        break;
+      }
+      d_prev = d;
+      t_cross = t;
+    }
+    const Vec2 p = at(t_cross);
+    const double depth = distance_to_outline(o, p);
+    const int hour = clock_hour(clock);
+    double& sector = c.depth_by_sector[static_cast<std::size_t>(hour % 12)];
+    sector = std::max(sector, depth);
+    if (!c.any || depth > c.depth) {
+      c.any = true;
+      c.depth = depth;
+      c.position = p;
+      c.hour = hour;
+      c.clock_deg = clock;
+      c.angle_deg = wrap360(90.0 - clock);
+      c.to_sigma1_deg = axis_angle(c.angle_deg, stress.sigma1_deg);
+      c.to_sigma3_deg = axis_angle(c.angle_deg, stress.sigma3_deg);
+    }
+  }
+  return c;
 }
 
 // A cluster of the given particles: counts, centroid, bounds, extent, the nearest fissure
@@ -431,18 +579,19 @@ Cluster make_cluster(const Frame& f, const std::vector<std::size_t>& members,
   return c;
 }
 
-// The rest of the damage: clusters, each assigned to the nearest fissure within reach (a
-// particle that would link to the fissure's band of marked particles); largest first.
+// The failed particles not connected to a wall: clusters, each assigned to the nearest fissure
+// within reach (a particle that would link to the fissure's band of marked particles); largest
+// first.
 void add_clusters(const Frame& f, const Graph& g, const GeometrySet& geometry, double reach,
                   int hops, const std::vector<char>& connected, Report& r) {
   const std::size_t nodes = g.particle.size();
   std::vector<int> assigned(nodes, kUnreached);
   for (std::uint32_t n = 0; n < nodes; ++n) {
-    if (g.kind[n] != Node::Failed || connected[n] || assigned[n] != kUnreached) continue;
+    if (g.kind[n] != Node::Member || connected[n] || assigned[n] != kUnreached) continue;
     search(g, {n}, hops, assigned);
     std::vector<std::size_t> members;
     for (std::uint32_t m = n; m < nodes; ++m)
-      if (g.kind[m] == Node::Failed && assigned[m] != kUnreached && assigned[m] >= 0) {
+      if (g.kind[m] == Node::Member && assigned[m] != kUnreached && assigned[m] >= 0) {
         members.push_back(g.particle[m]);
         assigned[m] = -1;  // taken; -1 < any run, so later searches never re-enter it
       }
@@ -504,17 +653,23 @@ Report analyse_run(const fs::path& run_dir, const Options& options) {
   const std::vector<int> inside = openings(f, geometry, r);
   measure_areas(f, inside, r);
   if (!r.history.empty()) r.fracture_energy_j_per_m = r.history.back().fracture_energy;
-  const Graph g = damage_graph(f, inside, r.link_distance,
-                               [&](std::size_t i) { return is_failed(p.state(i)); });
-  const Graph damaged =
-      damage_graph(f, inside, r.link_distance, [&](std::size_t i) { return f.is_damaged(i); });
+  const Graph g = zone_graph(f, inside, r.link_distance, kFailedZone);
+  const Graph damaged = zone_graph(f, inside, r.link_distance, kDamagedZone);
   std::vector<char> connected(g.particle.size(), 0);
-  for (int k = 0; k < outlines; ++k) {
-    const Outline& o = geometry.tunnels[static_cast<std::size_t>(k)];
-    r.tunnels.push_back(tunnel_damage(f, g, o, k, options.fissure_hops, r.stress, connected));
-    damaged_zone(f, damaged, o, options.fissure_hops, r.tunnels.back());
-  }
+  for (int k = 0; k < outlines; ++k)
+    r.tunnels.push_back(tunnel_damage(f, g, damaged, geometry.tunnels[static_cast<std::size_t>(k)],
+                                      k, options.fissure_hops, r.stress, connected));
   for (const char c : connected) r.wall_connected += c != 0 ? 1u : 0u;
+  r.smoothing_length = scene.discretisation.smoothing_length();
+  with_kernel(scene.discretisation.kernel, [&](auto kernel) {
+    using K = decltype(kernel);
+    r.kernel = std::string(K::kName);
+    const KernelEval<K> w(r.smoothing_length);
+    const DamageField field = damage_field(f, inside, w.support);
+    for (auto& t : r.tunnels)
+      t.contour = failed_contour(field, w, geometry.tunnels[static_cast<std::size_t>(t.index)],
+                                 t.centre, r.spacing, r.stress);
+  });
   add_clusters(f, g, geometry, r.link_distance + scene.fissures.mark_distance, options.fissure_hops,
                connected, r);
   add_notes(r);

@@ -44,11 +44,11 @@ void title(std::ostream& m, const Report& r) {
 }
 
 void failures_at_end(std::ostream& m, const Report& r) {
-  m << "## Failures at the end\n\n| mode | particles |\n|---|---:|\n"
+  m << "## Failures at the end\n\n| mode | failed particles |\n|---|---:|\n"
     << "| tensile | " << r.tensile << " |\n| shear | " << r.shear << " |\n| total | " << r.total
     << " |\n\n";
   m << "| where (final frame) | failed particles |\n|---|---:|\n"
-    << "| connected to a tunnel wall (damage zone) | " << r.wall_connected << " |\n"
+    << "| connected to a tunnel wall (failed zone) | " << r.wall_connected << " |\n"
     << "| around pre-existing fissures, not connected to a wall | " << r.near_fissures << " |\n"
     << "| isolated, away from walls and fissures | " << r.isolated << " |\n"
     << "| inside an opening (excavated with it) | " << r.failed_inside << " |\n\n"
@@ -63,9 +63,10 @@ std::string area(double a) {
 void physical_units(std::ostream& m, const Report& r) {
   m << "## Damage in physical units\n\n"
     << "Areas per unit thickness over the rock outside the openings (final frame), and the "
-    << "energy fracture dissipated (history.csv `fracture_energy`). Damaged: damage D > 0 "
-    << "(past the onset of the damage model) or failed; the damage-weighted area sums D V, a "
-    << "failed particle counting 1. Unlike particle counts, these compare across spacings.\n\n"
+    << "energy fracture dissipated (history.csv `fracture_energy`). Failed: damage D >= 0.99 or "
+    << "a failed state; damaged: D > 0 (past the onset of the damage model) or failed; the "
+    << "damage-weighted area sums D V, a failed particle counting 1. Unlike particle counts, "
+    << "these compare across spacings.\n\n"
     << "| quantity | value |\n|---|---:|\n"
     << "| failed area (m²) | " << area(r.failed_area_m2) << " |\n"
     << "| damaged area (m²) | " << area(r.damaged_area_m2) << " |\n"
@@ -73,19 +74,10 @@ void physical_units(std::ostream& m, const Report& r) {
     << "| energy dissipated by fracture (J/m) | " << fmt("%.4g", r.fracture_energy_j_per_m)
     << " |\n\n";
   for (const auto& t : r.tunnels) {
-    const DamagedZone& z = t.damaged;
-    m << "**" << t.name << "**, damaged zone connected to the wall: " << area(z.area)
-      << " m² (damage-weighted " << area(z.weighted_area) << " m², failed " << area(z.failed_area)
-      << " m²), deepest " << metres(z.max_depth) << " m at " << hour_name(z.hour)
-      << " (to the far edge of its cell; its centre at " << metres(z.max_centre_depth)
-      << " m).\n\n| sector |";
-    for (const auto& s : t.sectors) m << " " << s.hour << " |";
-    m << "\n|---|";
-    for (std::size_t h = 0; h < 12; ++h) m << "---:|";
-    m << "\n| damaged depth (m) |";
-    for (const auto& s : t.sectors)
-      m << " " << metres(z.depth[static_cast<std::size_t>(s.hour % 12)]) << " |";
-    m << "\n\n";
+    const Zone& z = t.damaged;
+    m << "**" << t.name << "**, connected to the wall: failed zone " << area(t.failed.area)
+      << " m²; damaged zone " << area(z.area) << " m² (damage-weighted " << area(z.weighted_area)
+      << " m², its failed particles " << area(z.failed_area) << " m²).\n\n";
   }
 }
 
@@ -101,46 +93,79 @@ void failures_against_step(std::ostream& m, const Report& r) {
   m << "\n(" << r.history.size() << " rows in history.csv; all of them in report.json.)\n\n";
 }
 
+// "2.87 m at 10 o'clock (clock 298.8°, 151.2° from +x)"
+std::string where(double depth, int hour, double clock_deg, double angle_deg) {
+  return metres(depth) + " m at " + hour_name(hour) + " (clock " + deg(clock_deg) + "°, " +
+         deg(angle_deg) + "° from +x)";
+}
+std::string axes(double to_sigma1, double to_sigma3) {
+  return deg(to_sigma1) + "° from the σ1 axis, " + deg(to_sigma3) + "° from the σ3 axis";
+}
+
 void tunnel_zone(std::ostream& m, const TunnelDamage& t) {
+  const std::size_t failed = t.tensile + t.shear;
   m << "### " << t.name << "\n\n"
     << "Centre (" << metres(t.centre.x) << ", " << metres(t.centre.y) << ") m, area "
-    << metres(t.area) << " m², " << (t.excavated ? "excavated" : "not excavated") << "; "
-    << (t.tensile + t.shear) << " damaged particles (" << t.tensile << " tensile, " << t.shear
+    << metres(t.area) << " m², " << (t.excavated ? "excavated" : "not excavated")
+    << "; failed zone: " << failed << " failed particles (" << t.tensile << " tensile, " << t.shear
     << " shear).\n\n"
-    << "| sector | depth (m) | tensile | shear |\n|---|---:|---:|---:|\n";
-  for (const auto& s : t.sectors)
-    m << "| " << hour_name(s.hour) << " | " << metres(s.depth) << " | " << s.tensile << " | "
-      << s.shear << " |\n";
+    << "| sector | failed depth (m) | failed, D = 0.5 contour (m) | damaged depth (m) | "
+       "failed tensile | failed shear |\n|---|---:|---:|---:|---:|---:|\n";
+  for (const auto& s : t.sectors) {
+    const auto h = static_cast<std::size_t>(s.hour % 12);
+    m << "| " << hour_name(s.hour) << " | " << metres(t.failed.depth[h]) << " | "
+      << metres(t.contour.depth_by_sector[h]) << " | " << metres(t.damaged.depth[h]) << " | "
+      << s.tensile << " | " << s.shear << " |\n";
+  }
   m << "\n";
-  if (t.deepest.any) {
-    m << "Deepest damage: " << metres(t.deepest.depth) << " m at " << hour_name(t.deepest.hour)
-      << " (clock " << deg(t.deepest.clock_deg) << "°, " << deg(t.deepest.angle_deg)
-      << "° from +x), a " << t.deepest.mode << " failure at (" << metres(t.deepest.position.x)
-      << ", " << metres(t.deepest.position.y) << "); " << deg(t.deepest.to_sigma1_deg)
-      << "° from the σ1 axis, " << deg(t.deepest.to_sigma3_deg) << "° from the σ3 axis.\n\n"
-      << "Damage axis (depth-weighted axial mean): " << deg(t.axis_deg) << "° from +x, "
+  const Deepest& d = t.failed.deepest;
+  if (d.any) {
+    m << "Deepest failed particle: " << where(d.depth, d.hour, d.clock_deg, d.angle_deg) << ", a "
+      << d.mode << " failure at (" << metres(d.position.x) << ", " << metres(d.position.y) << "); "
+      << axes(d.to_sigma1_deg, d.to_sigma3_deg) << ".\n\n"
+      << "Failed-zone axis (depth-weighted axial mean): " << deg(t.axis_deg) << "° from +x, "
       << deg(t.axis_to_sigma1_deg) << "° from the σ1 axis (concentration "
       << fmt("%.2f", t.axis_concentration) << ").\n\n";
   } else {
-    m << "No damage connected to this wall.\n\n";
+    m << "No failed particle connected to this wall.\n\n";
   }
+  const Contour& c = t.contour;
+  if (c.any)
+    m << "Failed zone's D = 0.5 contour, deepest: "
+      << where(c.depth, c.hour, c.clock_deg, c.angle_deg) << ", at (" << metres(c.position.x)
+      << ", " << metres(c.position.y) << "); " << axes(c.to_sigma1_deg, c.to_sigma3_deg) << ".\n\n";
+  else
+    m << "Failed zone's D = 0.5 contour: D < 0.5 all along the wall.\n\n";
+  const Zone& z = t.damaged;
+  if (z.deepest.any)
+    m << "Deepest damaged particle: "
+      << where(z.deepest.depth, z.deepest.hour, z.deepest.clock_deg, z.deepest.angle_deg)
+      << "; the deepest centre of a damaged particle at " << metres(z.max_centre_depth)
+      << " m.\n\n";
+  else
+    m << "No damaged particle connected to this wall.\n\n";
 }
 
-void damage_zones(std::ostream& m, const Report& r) {
-  m << "## Damage zone depth by clock direction\n\n"
-    << "Depth from the tunnel outline to the far edge of the cells (centre + sqrt(V)/2) of the "
-    << "failed particles connected to the wall through "
-    << "failed particles closer than " << metres(r.link_distance) << " m ("
-    << fmt("%.3g", r.link_distance / r.spacing) << " dx), crossing at "
-    << "most " << r.fissure_hops << " consecutive fissure particles. 12 o'clock is +y (up), "
-    << "3 o'clock +x; each sector spans 30 degrees centred on its hour.\n\n";
-  if (has_plot(r, "damage_rose.png")) m << "![damage depth per clock sector](damage_rose.png)\n\n";
+void zones(std::ostream& m, const Report& r) {
+  m << "## Failed and damaged zones by clock direction\n\n"
+    << "A zone's depth: from the tunnel outline to the far edge of the cells (centre + √V/2) of "
+    << "its particles connected to the wall through its particles closer than "
+    << metres(r.link_distance) << " m (" << fmt("%.3g", r.link_distance / r.spacing)
+    << " dx), crossing at most " << r.fissure_hops << " consecutive fissure particles; the "
+    << "failed zone of the failed particles (D >= 0.99 or a failed state), the damaged zone of "
+    << "the damaged ones (D > 0 or failed). The failed zone's D = 0.5 contour: where D, "
+    << "interpolated (" << r.kernel << " kernel, h = " << fmt("%.3g", r.smoothing_length)
+    << " m), falls below 0.5 walking out from the wall along rays from the centre; its depth "
+    << "from the outline, the deepest ray of each sector. 12 o'clock is +y (up), 3 o'clock +x; "
+    << "each sector spans 30 degrees centred on its hour.\n\n";
+  if (has_plot(r, "damage_rose.png"))
+    m << "![failed and damaged depth per clock sector](damage_rose.png)\n\n";
   for (const auto& t : r.tunnels) tunnel_zone(m, t);
 }
 
 void principal_stresses(std::ostream& m, const Report& r) {
   const auto& s = r.stress;
-  m << "## Damage against the in-situ principal stresses\n\n"
+  m << "## Failures against the in-situ principal stresses\n\n"
     << "In-situ stress (compression positive): σxx = " << mpa(s.sxx) << ", σyy = " << mpa(s.syy)
     << ", τxy = " << mpa(s.sxy) << " MPa.\n\n"
     << "| | MPa | axis (° from +x) | clock sectors |\n|---|---:|---:|---|\n"
@@ -150,30 +175,41 @@ void principal_stresses(std::ostream& m, const Report& r) {
     << s.hoop_peak_hours[0] << " and " << s.hoop_peak_hours[1] << " o'clock |\n\n"
     << "Kirsch, circular opening: the wall's hoop stress peaks at " << mpa(s.hoop_max)
     << " MPa (3σ1 − σ3) on the σ3 axis, perpendicular to σ1 (" << s.hoop_peak_hours[0] << " and "
-    << s.hoop_peak_hours[1] << " o'clock), where shear damage is expected; it is lowest, "
+    << s.hoop_peak_hours[1] << " o'clock), where shear failure is expected; it is lowest, "
     << mpa(s.hoop_min) << " MPa (3σ3 − σ1), on the σ1 axis.\n\n"
-    << "| tunnel | deepest (m) | sector | angle from +x (°) | to σ1 axis (°) | to σ3 axis (°) | "
-       "damage axis to σ1 (°) |\n|---|---:|---|---:|---:|---:|---:|\n";
+    << "| tunnel | failed zone | depth (m) | sector | angle from +x (°) | to σ1 axis (°) | "
+       "to σ3 axis (°) |\n|---|---|---:|---|---:|---:|---:|\n";
   for (const auto& t : r.tunnels) {
-    if (!t.deepest.any) {
-      m << "| " << t.name << " | 0.00 | | | | | |\n";
-      continue;
-    }
-    m << "| " << t.name << " | " << metres(t.deepest.depth) << " | " << hour_name(t.deepest.hour)
-      << " | " << deg(t.deepest.angle_deg) << " | " << deg(t.deepest.to_sigma1_deg) << " | "
-      << deg(t.deepest.to_sigma3_deg) << " | " << deg(t.axis_to_sigma1_deg) << " |\n";
+    const Deepest& d = t.failed.deepest;
+    const Contour& c = t.contour;
+    m << "| " << t.name << " | deepest failed particle | ";
+    if (d.any)
+      m << metres(d.depth) << " | " << hour_name(d.hour) << " | " << deg(d.angle_deg) << " | "
+        << deg(d.to_sigma1_deg) << " | " << deg(d.to_sigma3_deg) << " |\n";
+    else
+      m << "0.00 | | | | |\n";
+    m << "| " << t.name << " | failed zone's D = 0.5 contour, deepest | ";
+    if (c.any)
+      m << metres(c.depth) << " | " << hour_name(c.hour) << " | " << deg(c.angle_deg) << " | "
+        << deg(c.to_sigma1_deg) << " | " << deg(c.to_sigma3_deg) << " |\n";
+    else
+      m << "0.00 | | | | |\n";
+    if (d.any)
+      m << "| " << t.name << " | failed-zone axis (depth-weighted) | | | " << deg(t.axis_deg)
+        << " | " << deg(t.axis_to_sigma1_deg) << " | " << deg(90.0 - t.axis_to_sigma1_deg)
+        << " |\n";
   }
   m << "\n";
 }
 
 void clusters(std::ostream& m, const Report& r) {
-  m << "## Damage away from the tunnel walls\n\n";
+  m << "## Failed particles away from the tunnel walls\n\n";
   if (r.clusters.empty()) {
     m << "None: every failed particle outside the openings is connected to a wall.\n\n";
   } else {
-    m << r.clusters.size() << " cluster(s): " << r.near_fissures << " particles around fissures, "
-      << r.isolated << " isolated.\n\n"
-      << "| # | particles | tensile | shear | centroid (m) | extent (m) | near fissure | "
+    m << r.clusters.size() << " cluster(s) of failed particles: " << r.near_fissures
+      << " failed particles around fissures, " << r.isolated << " isolated.\n\n"
+      << "| # | failed particles | tensile | shear | centroid (m) | extent (m) | near fissure | "
          "distance (m) | to a wall (m) |\n|---:|---:|---:|---:|---|---:|---|---:|---:|\n";
     for (std::size_t k = 0; k < r.clusters.size() && k < 20; ++k) {
       const auto& c = r.clusters[k];
@@ -223,7 +259,7 @@ std::string to_markdown(const Report& r) {
   failures_at_end(m, r);
   physical_units(m, r);
   failures_against_step(m, r);
-  damage_zones(m, r);
+  zones(m, r);
   principal_stresses(m, r);
   clusters(m, r);
   wall_convergence(m, r);

@@ -22,44 +22,66 @@ using post::metres;
 
 namespace {
 
+json position(Vec2 p) {
+  return {p.x, p.y};
+}
+
+// A zone (failed or damaged), the same keys for both.
+json zone_json(const Zone& z) {
+  return {{"max_depth_m", z.deepest.depth},
+          {"max_centre_depth_m", z.max_centre_depth},
+          {"hour", z.deepest.hour},
+          {"clock_deg", z.deepest.clock_deg},
+          {"area_m2", z.area},
+          {"weighted_area_m2", z.weighted_area},
+          {"failed_area_m2", z.failed_area}};
+}
+
 json tunnel_json(const TunnelDamage& t) {
   json sectors = json::array();
-  for (const auto& s : t.sectors)
+  for (const auto& s : t.sectors) {
+    const auto h = static_cast<std::size_t>(s.hour % 12);
     sectors.push_back({{"hour", s.hour},
-                       {"clock_deg", 30.0 * (s.hour % 12)},
-                       {"depth_m", s.depth},
-                       {"damaged_depth_m", t.damaged.depth[static_cast<std::size_t>(s.hour % 12)]},
+                       {"clock_deg", 30.0 * static_cast<double>(h)},
+                       {"depth_m", t.failed.depth[h]},
+                       {"damaged_depth_m", t.damaged.depth[h]},
                        {"tensile", s.tensile},
                        {"shear", s.shear}});
+  }
+  const Contour& c = t.contour;
   json tj = {{"name", t.name},
              {"index", t.index},
-             {"centre", {t.centre.x, t.centre.y}},
+             {"centre", position(t.centre)},
              {"area_m2", t.area},
              {"excavated", t.excavated},
              {"tensile", t.tensile},
              {"shear", t.shear},
              {"sectors", sectors},
-             {"max_depth_m", t.deepest.depth},
+             {"max_depth_m", t.failed.deepest.depth},
              {"axis_deg", t.axis_deg},
              {"axis_to_sigma1_deg", t.axis_to_sigma1_deg},
              {"axis_concentration", t.axis_concentration},
-             {"damaged",
-              {{"max_depth_m", t.damaged.max_depth},
-               {"max_centre_depth_m", t.damaged.max_centre_depth},
-               {"hour", t.damaged.hour},
-               {"clock_deg", t.damaged.clock_deg},
-               {"area_m2", t.damaged.area},
-               {"weighted_area_m2", t.damaged.weighted_area},
-               {"failed_area_m2", t.damaged.failed_area}}}};
-  if (t.deepest.any)
-    tj["deepest"] = {{"depth_m", t.deepest.depth},
-                     {"position", {t.deepest.position.x, t.deepest.position.y}},
-                     {"hour", t.deepest.hour},
-                     {"clock_deg", t.deepest.clock_deg},
-                     {"angle_deg", t.deepest.angle_deg},
-                     {"to_sigma1_deg", t.deepest.to_sigma1_deg},
-                     {"to_sigma3_deg", t.deepest.to_sigma3_deg},
-                     {"mode", t.deepest.mode}};
+             {"failed", zone_json(t.failed)},
+             {"damaged", zone_json(t.damaged)},
+             {"contour_depth_m", c.depth},
+             {"contour_hour", c.any ? json(c.hour) : json(nullptr)},
+             {"contour_clock_deg", c.any ? json(c.clock_deg) : json(nullptr)},
+             {"contour_angle_deg", c.any ? json(c.angle_deg) : json(nullptr)},
+             {"contour_to_sigma1_deg", c.any ? json(c.to_sigma1_deg) : json(nullptr)},
+             {"contour_to_sigma3_deg", c.any ? json(c.to_sigma3_deg) : json(nullptr)},
+             {"contour_position", c.any ? position(c.position) : json(nullptr)},
+             {"contour_depth_by_sector_m", c.depth_by_sector},
+             {"contour_rays", c.rays}};
+  const Deepest& d = t.failed.deepest;
+  if (d.any)
+    tj["deepest"] = {{"depth_m", d.depth},
+                     {"position", position(d.position)},
+                     {"hour", d.hour},
+                     {"clock_deg", d.clock_deg},
+                     {"angle_deg", d.angle_deg},
+                     {"to_sigma1_deg", d.to_sigma1_deg},
+                     {"to_sigma3_deg", d.to_sigma3_deg},
+                     {"mode", d.mode}};
   else
     tj["deepest"] = nullptr;
   return tj;
@@ -97,12 +119,24 @@ std::string to_json(const Report& r) {
   j["run_dir"] = r.run_dir.string();
   j["frame"] = r.stats.frame.generic_string();
   j["final_time_s"] = r.stats.final_time;
-  j["definitions"] = {{"spacing_m", r.spacing},
-                      {"link_distance_m", r.link_distance},
-                      {"fissure_hops", r.fissure_hops},
-                      {"depth", "distance from the tunnel outline to the particle centre [m]"},
-                      {"clock", "12 o'clock +y, 3 o'clock +x, sectors of 30 deg centred on hours"},
-                      {"angles", "deg counter-clockwise from +x; stresses compression positive"}};
+  j["definitions"] = {
+      {"spacing_m", r.spacing},
+      {"link_distance_m", r.link_distance},
+      {"fissure_hops", r.fissure_hops},
+      {"failed", "state tensile_failed or shear_failed, or damage D >= 0.99; counts D = 1"},
+      {"damaged", "damage D > 0 or failed"},
+      {"depth",
+       "from the tunnel outline to the far edge of the particle's cell, centre + "
+       "sqrt(V)/2 [m]; unqualified depths, counts and 'deepest' are the failed zone's"},
+      {"contour",
+       "the failed zone's D = 0.5 contour: D interpolated (Shepard-normalised SPH "
+       "sum), walked out from the wall along rays from the tunnel centre; depth "
+       "from the outline [m], per sector the deepest ray (12 o'clock first)"},
+      {"contour_kernel", r.kernel},
+      {"contour_smoothing_length_m", r.smoothing_length},
+      {"contour_step_m", r.spacing / 10.0},
+      {"clock", "12 o'clock +y, 3 o'clock +x, sectors of 30 deg centred on hours"},
+      {"angles", "deg counter-clockwise from +x; stresses compression positive"}};
   j["failures"] = {{"tensile", r.tensile}, {"shear", r.shear}, {"total", r.total}};
   json states = json::object();
   for (std::size_t k = 0; k < kStateCount; ++k) states[std::string(kStateNames[k])] = r.states[k];
@@ -161,31 +195,42 @@ std::string to_json(const Report& r) {
   return j.dump(2) + "\n";
 }
 
+namespace {
+void by_hour(std::ostream& b, const std::string& name, const char* what,
+             const std::array<double, 12>& depth) {
+  b << "  " << name << ": " << what << " depth (m) by clock hour 12..11:";
+  for (const double d : depth) b << " " << fmt("%.1f", d);
+  b << "\n";
+}
+}  // namespace
+
 std::string brief(const Report& r) {
   std::ostringstream b;
   b << "Report: " << r.tensile << " tensile, " << r.shear << " shear failures; " << r.wall_connected
-    << " connected to the walls, " << r.near_fissures << " around fissures, " << r.isolated
+    << " failed connected to the walls, " << r.near_fissures << " around fissures, " << r.isolated
     << " isolated\n"
     << "  failed area " << fmt("%.3g", r.failed_area_m2) << " m², damaged (D > 0) "
     << fmt("%.3g", r.damaged_area_m2) << " m², damage-weighted "
     << fmt("%.3g", r.damage_weighted_area_m2) << " m²; fracture dissipated "
     << fmt("%.4g", r.fracture_energy_j_per_m) << " J/m\n";
   for (const auto& t : r.tunnels) {
-    b << "  " << t.name << ": depth (m) of the failed zone by clock hour 12..11:";
-    for (const auto& s : t.sectors) b << " " << fmt("%.1f", s.depth);
-    b << "\n";
-    if (t.damaged.area > 0.0) {
-      b << "  " << t.name << ": depth (m) of the damaged zone (D > 0) by clock hour 12..11:";
-      for (const auto& s : t.sectors)
-        b << " " << fmt("%.1f", t.damaged.depth[static_cast<std::size_t>(s.hour % 12)]);
-      b << "\n";
-    }
-    if (t.deepest.any)
-      b << "    deepest " << metres(t.deepest.depth) << " m at " << hour_name(t.deepest.hour)
-        << ", " << deg(t.deepest.to_sigma1_deg) << " deg from the sigma1 axis\n";
+    by_hour(b, t.name, "failed zone", t.failed.depth);
+    if (t.contour.any)
+      by_hour(b, t.name, "failed zone's D = 0.5 contour", t.contour.depth_by_sector);
+    if (t.damaged.area > 0.0) by_hour(b, t.name, "damaged zone (D > 0)", t.damaged.depth);
+    const Deepest& d = t.failed.deepest;
+    if (d.any)
+      b << "    failed zone " << fmt("%.3g", t.failed.area) << " m², deepest failed particle "
+        << metres(d.depth) << " m at " << hour_name(d.hour) << ", " << deg(d.to_sigma1_deg)
+        << " deg from the sigma1 axis\n";
+    const Contour& c = t.contour;
+    if (c.any)
+      b << "    failed zone's D = 0.5 contour: deepest " << metres(c.depth) << " m at "
+        << hour_name(c.hour) << " (clock " << deg(c.clock_deg) << " deg), " << deg(c.to_sigma1_deg)
+        << " deg from the sigma1 axis\n";
     if (t.damaged.area > 0.0)
-      b << "    damaged zone " << fmt("%.3g", t.damaged.area) << " m², deepest "
-        << metres(t.damaged.max_depth) << " m at " << hour_name(t.damaged.hour) << "\n";
+      b << "    damaged zone " << fmt("%.3g", t.damaged.area) << " m², deepest damaged particle "
+        << metres(t.damaged.deepest.depth) << " m at " << hour_name(t.damaged.deepest.hour) << "\n";
   }
   b << "  wall convergence " << fmt("%.4g", r.wall_convergence_m * 1e3) << " mm\n";
   return b.str();
@@ -254,7 +299,7 @@ std::vector<post::Written> write_report(Report& r, const fs::path& out_dir,
     }
     written.push_back({out_dir / "failures.png", "tensile, shear and total failures against step"});
     written.push_back(
-        {out_dir / "damage_rose.png", "rose diagram of damage depth per clock sector"});
+        {out_dir / "damage_rose.png", "rose diagram of failed and damaged depth per clock sector"});
   } else {
     write_text_file(out_dir / "report.json", js);
   }

@@ -214,14 +214,38 @@ TEST(SolverFracture, TensionBreaksParticlesAndCountsThem) {
 // solver.fracture.criterion selects the model of the fracture check: a uniform compression of
 // s3 = 10 MPa, s1 = 120 MPa is inside Mohr-Coulomb (40 deg: 201 MPa) and outside the default
 // Hoek-Brown rock mass (GSI 75: 94.8 MPa, tests/models/test_hoek_brown.cpp).
+// (The lab peak envelope, model damage_peak: on the spalling model's, SolverSpalling below.)
 TEST(SolverFracture, TheSceneChoosesTheFailureCriterion) {
   for (const bool hb : {false, true}) {
-    const Scene sc = scene_for(
-        1.0, 20.0,
-        {std::string("solver.fracture.criterion=") + (hb ? "hoek_brown" : "mohr_coulomb")});
+    const Scene sc =
+        scene_for(1.0, 20.0,
+                  {std::string("solver.fracture.criterion=") + (hb ? "hoek_brown" : "mohr_coulomb"),
+                   "solver.fracture.model=damage_peak"});
     Solver s(sc, block(10, 1.0, 3, -10e6, -120e6, 0, -26e6));
     s.step();
     EXPECT_EQ(s.shear_failures(), hb ? 100u : 0u) << (hb ? "hoek_brown" : "mohr_coulomb");
+    EXPECT_EQ(s.tensile_failures(), 0u);
+  }
+}
+
+// The spalling model (models/spalling_limit.hpp) in the solver, on the default rock (CI 62 MPa,
+// spalling limit 10): a uniform compression past the spalling limit (s3 = 10, s1 = 120 MPa: 12
+// > 10, inside the 201 MPa Mohr-Coulomb peak) breaks every particle in one step; below it
+// (s1 = 90 MPa: ratio 9, above CI + s3 = 72 MPa) none fails, nor does an unconfined 60 MPa
+// (below CI), while 70 MPa unconfined (above CI) breaks every one.
+TEST(SolverSpalling, UniformStressesBreakWhereTheEnvelopeSays) {
+  struct Case {
+    double s3, s1;
+    std::size_t failed;
+  };
+  for (const Case c :
+       {Case{10e6, 120e6, 100}, Case{10e6, 90e6, 0}, Case{0.0, 60e6, 0}, Case{0.0, 70e6, 100}}) {
+    const Scene sc = scene_for(1.0, 20.0, {"heterogeneity.enabled=false"});
+    ASSERT_EQ(sc.solver.fracture_model, FractureModel::Spalling);
+    // szz: the plane-strain in-situ value nu (s1 + s3), off the in-plane principal stresses.
+    Solver s(sc, block(10, 1.0, 3, -c.s3, -c.s1, 0, -0.2 * (c.s1 + c.s3)));
+    s.step();
+    EXPECT_EQ(s.shear_failures(), c.failed) << c.s3 / 1e6 << " / " << c.s1 / 1e6 << " MPa";
     EXPECT_EQ(s.tensile_failures(), 0u);
   }
 }
@@ -503,7 +527,7 @@ TEST(SolverProfile, CountsStepsAndTimesEveryPhase) {
 // momentum stays at round-off through the fracture (the pair forces stay antisymmetric).
 TEST(SolverDamage, MonotoneBoundedDamageAndMomentumThroughFracture) {
   const Scene sc = scene_for(1.0, 20.0);
-  ASSERT_EQ(sc.solver.fracture_model, FractureModel::Damage);
+  ASSERT_EQ(sc.solver.fracture_model, FractureModel::Spalling);  // the default: in tension alike
   Particles start = block(10, 1.0, 0, 0, 0, 0, 0);
   double scale = 0.0;  // sum of m |v|
   for (std::size_t i = 0; i < start.size(); ++i) {
@@ -551,7 +575,7 @@ TEST(SolverDamage, MonotoneBoundedDamageAndMomentumThroughFracture) {
 // sigma_j B_j / rho_j^2, the bounded B of each particle's current neighbourhood) stay
 // antisymmetric, so sum m v stays at round-off while particles break.
 TEST(SolverMomentum, ConservedThroughFractureWithAndWithoutTheCorrection) {
-  for (const char* model : {"article", "damage"}) {
+  for (const char* model : {"article", "spalling"}) {
     for (const bool corrected : {false, true}) {
       std::vector<std::string> sets = {
           std::string("solver.fracture.model=") + model,

@@ -12,13 +12,16 @@ using namespace ikspes;
 
 namespace {
 
+// The lab-peak damage model (damage_peak; the default rock mass's spalling model starts damage
+// on its envelope, onset 1: SolverSpalling, test_spalling_limit.cpp).
 NonlocalDamage default_damage() {
-  return NonlocalDamage::from(default_scene());
+  return NonlocalDamage::from(default_scene({"solver.fracture.model=damage_peak"}));
 }
 
 }  // namespace
 
 TEST(NonlocalDamage, ParametersFromTheScene) {
+  EXPECT_EQ(NonlocalDamage::from(default_scene()).onset, 1.0);  // spalling: on its envelope
   const NonlocalDamage d = default_damage();
   EXPECT_EQ(d.length, 2.0);
   EXPECT_EQ(d.onset, 0.4);

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -208,6 +209,19 @@ class ConstructedRun : public ::testing::Test {
     write(dir / "summary.json", sj.dump(2));
   }
 
+  // Back to no failure and no damage anywhere (the excavated opening and the fissures kept).
+  void clear_damage() {
+    for (std::size_t k = 0; k < p.size(); ++k) {
+      if (p.state(k) == ParticleState::TensileFailed || p.state(k) == ParticleState::ShearFailed)
+        p.set_state(
+            k, p.int32(Field::Tunnel)[k] >= 0 ? ParticleState::Excavated : ParticleState::Intact);
+      p.uint8(Field::FailureMode)[k] = 0;
+      p.int32(Field::FailureStep)[k] = -1;
+      p.real(Field::Damage)[k] = 0.0;
+    }
+    tensile = shear = 0;
+  }
+
   struct Row {
     long step, tensile, shear;
   };
@@ -222,11 +236,21 @@ class ConstructedRun : public ::testing::Test {
 const report::Sector& sector(const report::TunnelDamage& t, int hour) {
   return t.sectors[static_cast<std::size_t>(hour % 12)];
 }
+// The failed zone's depth in a clock sector.
+double failed_depth(const report::TunnelDamage& t, int hour) {
+  return t.failed.depth[static_cast<std::size_t>(hour % 12)];
+}
 
 double sigma1_deg_of_default_scene() {
   // SPEC §5, compression positive: sxx 38.89, syy 42.15, txy 5.85 MPa.
   double a = 0.5 * std::atan2(2.0 * 5.85, 38.89 - 42.15) * kDeg;
   return a < 0 ? a + 180.0 : a;
+}
+
+std::string two_decimals(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.2f", v);
+  return b;
 }
 
 bool is_png(const fs::path& file) {
@@ -267,19 +291,19 @@ TEST_F(ConstructedRun, DepthPerSectorAndCounts) {
   EXPECT_NEAR(t.centre.x, 0.0, 1e-9);
   EXPECT_NEAR(t.centre.y, 0.0, 1e-9);
 
-  EXPECT_NEAR(sector(t, 12).depth, 2.4 + kHalfCell, 1e-9);  // through the fissure at y = 4.5
+  EXPECT_NEAR(failed_depth(t, 12), 2.4 + kHalfCell, 1e-9);  // through the fissure at y = 4.5
   EXPECT_EQ(sector(t, 12).tensile, 4u);
-  EXPECT_NEAR(sector(t, 3).depth, 1.4 + kHalfCell,
+  EXPECT_NEAR(failed_depth(t, 3), 1.4 + kHalfCell,
               1e-9);  // the lone particle at 6.0 does not count
   EXPECT_EQ(sector(t, 3).shear, 3u);
   EXPECT_EQ(sector(t, 3).tensile, 0u);
-  EXPECT_NEAR(sector(t, 6).depth, 0.4 + kHalfCell, 1e-9);
-  EXPECT_NEAR(sector(t, 10).depth, 7.5 - kRadius + kHalfCell,
+  EXPECT_NEAR(failed_depth(t, 6), 0.4 + kHalfCell, 1e-9);
+  EXPECT_NEAR(failed_depth(t, 10), 7.5 - kRadius + kHalfCell,
               2e-3);  // chord sagitta of the polygon
   EXPECT_EQ(sector(t, 10).tensile, stair_tensile);
   EXPECT_EQ(sector(t, 10).shear, stair_shear);
   for (int h : {1, 2, 4, 5, 7, 8, 9, 11}) {
-    EXPECT_EQ(sector(t, h).depth, 0.0) << h;
+    EXPECT_EQ(failed_depth(t, h), 0.0) << h;
     EXPECT_EQ(sector(t, h).tensile + sector(t, h).shear, 0u) << h;
   }
   EXPECT_EQ(t.tensile, 4u + 1u + stair_tensile);
@@ -343,23 +367,225 @@ TEST_F(ConstructedRun, DamageInPhysicalUnits) {
   EXPECT_NEAR(z.depth[9], 1.4 + kHalfCell, 1e-9);
   EXPECT_NEAR(z.depth[12 % 12], 2.4 + kHalfCell, 1e-9);  // the failed chain through the fissure
   EXPECT_NEAR(z.depth[10], 7.5 - kRadius + kHalfCell, 2e-3);
-  EXPECT_EQ(z.hour, 10);
+  EXPECT_EQ(z.deepest.hour, 10);
   // The deepest, (-6, 4.5): 53.1 deg anticlockwise from 12 o'clock.
-  EXPECT_NEAR(z.clock_deg, 360.0 - std::atan2(6.0, 4.5) * 180.0 / std::numbers::pi, 1e-9);
-  EXPECT_NEAR(z.max_depth, z.depth[10], 0.0);
-  EXPECT_NEAR(z.max_centre_depth, z.max_depth - kHalfCell, 1e-12);
+  EXPECT_NEAR(z.deepest.clock_deg, 360.0 - std::atan2(6.0, 4.5) * 180.0 / std::numbers::pi, 1e-9);
+  EXPECT_NEAR(z.deepest.depth, z.depth[10], 0.0);
+  EXPECT_NEAR(z.max_centre_depth, z.deepest.depth - kHalfCell, 1e-12);
   // The failed particles' depths are unchanged by the damaged ones.
-  EXPECT_EQ(sector(r.tunnels[0], 9).depth, 0.0);
+  EXPECT_EQ(failed_depth(r.tunnels[0], 9), 0.0);
   const std::string j = report::to_json(r), md = report::to_markdown(r);
   const auto rj = nlohmann::json::parse(j);
   EXPECT_DOUBLE_EQ(rj["damage"]["damaged_area_m2"].get<double>(), r.damaged_area_m2);
-  EXPECT_DOUBLE_EQ(rj["tunnels"][0]["damaged"]["max_depth_m"].get<double>(), z.max_depth);
+  EXPECT_DOUBLE_EQ(rj["tunnels"][0]["damaged"]["max_depth_m"].get<double>(), z.deepest.depth);
   EXPECT_DOUBLE_EQ(rj["tunnels"][0]["damaged"]["max_centre_depth_m"].get<double>(),
                    z.max_centre_depth);
-  EXPECT_DOUBLE_EQ(rj["tunnels"][0]["damaged"]["clock_deg"].get<double>(), z.clock_deg);
+  EXPECT_DOUBLE_EQ(rj["tunnels"][0]["damaged"]["clock_deg"].get<double>(), z.deepest.clock_deg);
   EXPECT_DOUBLE_EQ(rj["tunnels"][0]["sectors"][9]["damaged_depth_m"].get<double>(), z.depth[9]);
   EXPECT_NE(md.find("## Damage in physical units"), std::string::npos);
   EXPECT_NE(md.find("| energy dissipated by fracture (J/m) | 250 |"), std::string::npos);
+}
+
+// The failed zone's D = 0.5 contour on notches of known shape. D is a step on the lattice (1 in
+// the notch, 0 elsewhere), and the kernel is symmetric, so across a straight front the
+// interpolated D crosses 0.5 midway between the last particle of the notch and the first outside
+// it: at the edge of the notch's cells, where the cell-edge depth puts it too.
+class ContourRun : public ConstructedRun {
+ protected:
+  // D = 1 on the rock particles whose centre is in the notch, nothing failed by state.
+  template <class InNotch>
+  void notch(InNotch in_notch) {
+    clear_damage();
+    const auto x = p.real(Field::Position, 0), y = p.real(Field::Position, 1);
+    for (std::size_t k = 0; k < p.size(); ++k)
+      if (p.state(k) == ParticleState::Intact && in_notch(x[k], y[k]))
+        p.real(Field::Damage)[k] = 1.0;
+    write_files();
+  }
+  // A notch at 3 o'clock whose tip is a flat front of three particles at x = 4.0 (cells to
+  // 4.25 m, 1.15 m from the wall), widening by one particle each side per row towards the wall.
+  static bool flat_notch(double x, double y) {
+    return x > kRadius && x <= 4.0 + 1e-9 && std::abs(y) <= 0.5 + (4.0 - x) + 1e-9;
+  }
+};
+
+// Its depth: the tip's front, 4.25 - 3.1 = 1.15 m, within dx / 10 (the front's D = 0.5 crossing
+// is exact by symmetry but for the tip's finite width and the wall's one-sided support, which
+// move it by a small fraction of dx: measured 0.009 m). Its angle: the notch's axis, clock 90
+// degrees; the field is mirror-symmetric about it, so within one ray spacing (1 degree).
+TEST_F(ContourRun, DepthAndAngleOfAFlatNotch) {
+  notch(flat_notch);
+  const report::Report r = report::analyse_run(dir);
+  const auto& t = r.tunnels.at(0);
+  const auto& c = t.contour;
+  ASSERT_TRUE(c.any);
+  EXPECT_EQ(c.rays, 360u);  // 1 degree apart: at most dx / 2 of arc at the wall (3.1 m)
+  EXPECT_NEAR(c.depth, 4.25 - kRadius, kDx / 10.0);
+  EXPECT_NEAR(c.clock_deg, 90.0, 1.0);
+  EXPECT_EQ(c.hour, 3);
+  EXPECT_NEAR(c.angle_deg, 0.0, 1.0);
+  EXPECT_NEAR(c.position.x, 4.25, kDx / 10.0);
+  EXPECT_NEAR(c.position.y, 0.0, kDx / 10.0);
+  const double s1 = sigma1_deg_of_default_scene();  // 52.8 deg from +x
+  EXPECT_NEAR(c.to_sigma1_deg, s1, 1.0);
+  EXPECT_NEAR(c.to_sigma1_deg + c.to_sigma3_deg, 90.0, 1e-9);
+  // Per sector: the deepest ray of each; the notch (16 degrees each side at the wall) reaches
+  // into 2 and 4 o'clock, never past them.
+  EXPECT_DOUBLE_EQ(c.depth_by_sector[3], c.depth);
+  for (int h : {5, 6, 7, 8, 9, 10, 11, 12, 1}) EXPECT_EQ(c.depth_by_sector[h % 12], 0.0) << h;
+  // Counted as failed (D >= 0.99), the same notch in cells reaches its corners' far edges: the
+  // contour lies within them, and within dx / 10 of their front on the axis.
+  ASSERT_TRUE(t.failed.deepest.any);
+  EXPECT_LE(c.depth, t.failed.deepest.depth);
+  EXPECT_EQ(r.wall_connected, 5u + 3u);
+  // report.json and report.md carry it.
+  const auto j = nlohmann::json::parse(report::to_json(r))["tunnels"][0];
+  EXPECT_DOUBLE_EQ(j["contour_depth_m"].get<double>(), c.depth);
+  EXPECT_DOUBLE_EQ(j["contour_clock_deg"].get<double>(), c.clock_deg);
+  EXPECT_DOUBLE_EQ(j["contour_to_sigma1_deg"].get<double>(), c.to_sigma1_deg);
+  EXPECT_EQ(j["contour_depth_by_sector_m"].size(), 12u);
+  EXPECT_DOUBLE_EQ(j["contour_depth_by_sector_m"][3].get<double>(), c.depth);
+  char line[96];
+  std::snprintf(line, sizeof line, "Failed zone's D = 0.5 contour, deepest: %.2f m at 3 o'clock",
+                c.depth);
+  EXPECT_NE(report::to_markdown(r).find(line), std::string::npos) << line;
+}
+
+// The article's model fails particles and leaves D at 0: a failed particle counts D = 1, so the
+// same notch failed by state has the same contour, to the last bit.
+TEST_F(ContourRun, FailedStateCountsAsDamageOne) {
+  notch(flat_notch);
+  const report::Contour by_damage = report::analyse_run(dir).tunnels.at(0).contour;
+  const auto x = p.real(Field::Position, 0), y = p.real(Field::Position, 1);
+  for (std::size_t k = 0; k < p.size(); ++k)
+    if (p.real(Field::Damage)[k] == 1.0) {
+      p.real(Field::Damage)[k] = 0.0;
+      fail(x[k], y[k], FailureMode::Shear);
+    }
+  write_files();
+  const report::Contour by_state = report::analyse_run(dir).tunnels.at(0).contour;
+  EXPECT_EQ(by_state.depth, by_damage.depth);
+  EXPECT_EQ(by_state.clock_deg, by_damage.clock_deg);
+  EXPECT_EQ(by_state.depth_by_sector, by_damage.depth_by_sector);
+}
+
+// A wedge whose depth falls linearly with the angle from its axis (at clock 300 degrees,
+// 10 o'clock, off the lattice's axes): its contour is deepest on the axis, within 3 degrees (the
+// lattice's staircase along the wedge's sides shifts its tip by up to a quarter cell sideways,
+// 1.6 degrees at 4.6 m, plus one ray spacing). A sharp tip is not a straight front: the
+// smoothing rounds it, and the contour reaches about the tip particle's centre, half a cell short
+// of its cells' far edge (measured 0.16 and 0.17 m short), never beyond it.
+TEST_F(ContourRun, AngleOfAWedge) {
+  for (const double axis : {300.0, 37.0}) {
+    notch([&](double x, double y) {
+      const double c = std::abs(report::clock_angle_deg({x, y}) - axis);
+      return std::hypot(x, y) - kRadius <= 1.5 * (1.0 - std::min(c, 360.0 - c) / 20.0);
+    });
+    const report::Report r = report::analyse_run(dir);
+    const auto& c = r.tunnels.at(0).contour;
+    ASSERT_TRUE(c.any) << axis;
+    EXPECT_NEAR(c.clock_deg, axis, 3.0);
+    EXPECT_LE(c.depth, r.tunnels[0].failed.deepest.depth) << axis;
+    EXPECT_GE(c.depth, r.tunnels[0].failed.deepest.depth - kDx / 2.0) << axis;
+  }
+}
+
+// Only what is connected to the wall along a ray counts: a notch behind two intact rows has no
+// contour (D < 0.5 all along the wall), as it has no failed zone (it is a cluster).
+TEST_F(ContourRun, DetachedNotchIsNotTheContour) {
+  notch([](double x, double y) { return flat_notch(x - 1.0, y) && x > 4.2; });
+  const report::Report r = report::analyse_run(dir);
+  EXPECT_FALSE(r.tunnels.at(0).contour.any);
+  EXPECT_EQ(r.tunnels[0].contour.depth, 0.0);
+  EXPECT_EQ(r.wall_connected, 0u);
+  EXPECT_EQ(r.isolated, 5u + 3u);
+  EXPECT_NE(report::to_markdown(r).find("D < 0.5 all along the wall"), std::string::npos);
+  EXPECT_TRUE(
+      nlohmann::json::parse(report::to_json(r))["tunnels"][0]["contour_clock_deg"].is_null());
+}
+
+// The failed zone (D >= 0.99, a failed state counting 1) and the damaged zone (D > 0) come from
+// one search and one measure with the threshold as parameter. With the article's model (D is 0
+// but on failed particles) the damaged zone is the failed zone, so every number is the same to
+// the last bit (the same members in the same order); the failed zone's numbers are those pinned
+// above (DepthPerSectorAndCounts), as before the two shared the search.
+TEST_F(ConstructedRun, OneSearchForBothZones) {
+  constexpr double kV = kDx * kDx;
+  report::Report r = report::analyse_run(dir);
+  const auto& t = r.tunnels.at(0);
+  for (const report::Zone* z : {&t.failed, &t.damaged}) {
+    EXPECT_NEAR(z->depth[0], 2.4 + kHalfCell, 1e-9);
+    EXPECT_NEAR(z->depth[3], 1.4 + kHalfCell, 1e-9);
+    EXPECT_NEAR(z->depth[6], 0.4 + kHalfCell, 1e-9);
+    EXPECT_EQ(z->area, static_cast<double>(r.wall_connected) * kV);  // quarters: exact
+    EXPECT_EQ(z->weighted_area, z->area);
+    EXPECT_EQ(z->failed_area, z->area);
+  }
+  EXPECT_EQ(t.damaged.depth, t.failed.depth);
+  EXPECT_EQ(t.damaged.deepest.depth, t.failed.deepest.depth);
+  EXPECT_EQ(t.damaged.deepest.clock_deg, t.failed.deepest.clock_deg);
+  EXPECT_EQ(t.damaged.deepest.mode, t.failed.deepest.mode);
+  EXPECT_EQ(t.damaged.max_centre_depth, t.failed.max_centre_depth);
+
+  // The thresholds: D = 0.995 on an intact particle at (5, 0) is failed (D >= 0.99) and extends
+  // the 3 o'clock failed chain; D = 0.98 at (5.5, 0) is damaged only, and links the damaged zone
+  // on to the lone failure at (6, 0), which stays an isolated cluster of the failed particles.
+  p.real(Field::Damage)[at(5.0, 0.0)] = 0.995;
+  p.real(Field::Damage)[at(5.5, 0.0)] = 0.98;
+  write_files();
+  r = report::analyse_run(dir);
+  const auto& u = r.tunnels.at(0);
+  EXPECT_NEAR(u.failed.depth[3], 5.0 - kRadius + kHalfCell, 1e-9);
+  EXPECT_NEAR(u.damaged.depth[3], 6.0 - kRadius + kHalfCell, 1e-9);
+  EXPECT_EQ(r.isolated, 1u);
+  EXPECT_EQ(r.wall_connected, t.tensile + t.shear + 1u);
+  EXPECT_EQ(u.failed.area, static_cast<double>(r.wall_connected) * kV);
+  EXPECT_EQ(u.damaged.area, u.failed.area + 2.0 * kV);
+  EXPECT_EQ(u.damaged.failed_area, u.failed.area + kV);  // the lone failure, through (5.5, 0)
+  EXPECT_NEAR(u.damaged.weighted_area, u.failed.area + (1.0 + 0.98) * kV, 1e-12);
+}
+
+// "Failed" and "damaged" as docs/REPORT.md defines them, in report.md, report.json and the
+// terminal summary: a count of failed particles says failed, a depth says whose zone it is.
+TEST_F(ConstructedRun, FailedAndDamagedNamedAsDefined) {
+  p.real(Field::Damage)[at(-3.5, 0.0)] = 0.5;  // a damaged, not failed, chain at 9 o'clock
+  p.real(Field::Damage)[at(-4.0, 0.0)] = 0.2;
+  write_files();
+  const report::Report r = report::analyse_run(dir);
+  const auto& t = r.tunnels.at(0);
+  const std::string md = report::to_markdown(r);
+  EXPECT_NE(md.find("failed zone: " + std::to_string(t.tensile + t.shear) + " failed particles (" +
+                    std::to_string(t.tensile) + " tensile, " + std::to_string(t.shear) + " shear)"),
+            std::string::npos);
+  for (const char* old : {"damaged particles", "Deepest damage:", "Damage axis", "damage zone"})
+    EXPECT_EQ(md.find(old), std::string::npos) << old;
+  // Every line of report.md and of the summary that gives a depth or a zone names it.
+  auto lines_name_their_zone = [](const std::string& text) {
+    std::istringstream in(text);
+    std::string line;
+    while (std::getline(in, line)) {
+      const bool measure = line.find("depth") != std::string::npos ||
+                           line.find("eepest") != std::string::npos ||
+                           line.find("zone") != std::string::npos;
+      if (measure && line.find("failed") == std::string::npos &&
+          line.find("damaged") == std::string::npos && line.find("Failed") == std::string::npos)
+        ADD_FAILURE() << "names neither failed nor damaged: " << line;
+    }
+  };
+  lines_name_their_zone(md);
+  lines_name_their_zone(report::brief(r));
+  EXPECT_NE(report::brief(r).find(" failed connected to the walls"), std::string::npos);
+  EXPECT_NE(report::brief(r).find("failed zone's D = 0.5 contour: deepest"), std::string::npos);
+  // report.json: the definitions, and the two zones under the same keys.
+  const auto j = nlohmann::json::parse(report::to_json(r));
+  EXPECT_TRUE(j["definitions"]["failed"].is_string());
+  EXPECT_TRUE(j["definitions"]["damaged"].is_string());
+  const auto& tj = j["tunnels"][0];
+  ASSERT_TRUE(tj["failed"].is_object() && tj["damaged"].is_object());
+  for (const auto& [key, value] : tj["failed"].items())
+    EXPECT_TRUE(tj["damaged"].contains(key)) << key;
+  EXPECT_DOUBLE_EQ(tj["failed"]["max_depth_m"].get<double>(), tj["max_depth_m"].get<double>());
+  EXPECT_DOUBLE_EQ(tj["damaged"]["max_depth_m"].get<double>(), t.damaged.deepest.depth);
 }
 
 TEST_F(ConstructedRun, DeepestAgainstPrincipalStresses) {
@@ -375,7 +601,7 @@ TEST_F(ConstructedRun, DeepestAgainstPrincipalStresses) {
   EXPECT_EQ(r.stress.sigma1_hours, (std::array<int, 2>{1, 7}));
   EXPECT_EQ(r.stress.hoop_peak_hours, (std::array<int, 2>{10, 4}));
 
-  const auto& d = r.tunnels[0].deepest;
+  const auto& d = r.tunnels[0].failed.deepest;
   ASSERT_TRUE(d.any);
   EXPECT_EQ(d.hour, 10);
   EXPECT_DOUBLE_EQ(d.position.x, -6.0);
@@ -415,13 +641,13 @@ TEST_F(ConstructedRun, FissureHops) {
   report::Options o;
   o.fissure_hops = 0;  // fissures block: the 12 o'clock chain stops below y = 4.5
   report::Report r = report::analyse_run(dir, o);
-  EXPECT_NEAR(sector(r.tunnels[0], 12).depth, 0.9 + kHalfCell, 1e-9);
+  EXPECT_NEAR(failed_depth(r.tunnels[0], 12), 0.9 + kHalfCell, 1e-9);
   EXPECT_EQ(sector(r.tunnels[0], 12).tensile, 2u);
-  EXPECT_EQ(sector(r.tunnels[0], 1).depth, 0.0);
+  EXPECT_EQ(failed_depth(r.tunnels[0], 1), 0.0);
   o.fissure_hops = 3;  // now (2.0, 4.5) is reached along three fissure particles
   r = report::analyse_run(dir, o);
-  EXPECT_NEAR(sector(r.tunnels[0], 12).depth, 2.4 + kHalfCell, 1e-9);
-  EXPECT_NEAR(sector(r.tunnels[0], 1).depth, std::hypot(2.0, 4.5) - kRadius + kHalfCell, 2e-3);
+  EXPECT_NEAR(failed_depth(r.tunnels[0], 12), 2.4 + kHalfCell, 1e-9);
+  EXPECT_NEAR(failed_depth(r.tunnels[0], 1), std::hypot(2.0, 4.5) - kRadius + kHalfCell, 2e-3);
   EXPECT_EQ(sector(r.tunnels[0], 1).shear, 1u);
   EXPECT_EQ(r.near_fissures, 5u);
 }
@@ -430,7 +656,7 @@ TEST_F(ConstructedRun, LinkFactor) {
   report::Options o;
   o.link_factor = 3.5;  // bridges the 1.5 m gap to the lone failure at (6, 0)
   const report::Report r = report::analyse_run(dir, o);
-  EXPECT_NEAR(sector(r.tunnels[0], 3).depth, 6.0 - kRadius + kHalfCell, 1e-9);
+  EXPECT_NEAR(failed_depth(r.tunnels[0], 3), 6.0 - kRadius + kHalfCell, 1e-9);
   EXPECT_EQ(sector(r.tunnels[0], 3).tensile, 1u);
   EXPECT_EQ(r.isolated, 0u);
 }
@@ -455,9 +681,15 @@ TEST_F(ConstructedRun, WritesMarkdownJsonAndPlots) {
   EXPECT_EQ(j["failures_vs_step"].size(), history.size());
   EXPECT_EQ(j["plots"].size(), 2u);
   const std::string md = slurp(out / "report.md");
-  EXPECT_NE(md.find("| 12 o'clock | 2.65 | 4 | 0 |"), std::string::npos) << md;
-  EXPECT_NE(md.find("| 3 o'clock | 1.65 | 0 | 3 |"), std::string::npos);
-  EXPECT_NE(md.find("![damage depth per clock sector](damage_rose.png)"), std::string::npos);
+  // Per sector: failed depth, failed zone's contour, damaged depth, failed tensile and shear.
+  const auto& contour = r.tunnels[0].contour.depth_by_sector;
+  EXPECT_NE(md.find("| 12 o'clock | 2.65 | " + two_decimals(contour[0]) + " | 2.65 | 4 | 0 |"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| 3 o'clock | 1.65 | " + two_decimals(contour[3]) + " | 1.65 | 0 | 3 |"),
+            std::string::npos);
+  EXPECT_NE(md.find("![failed and damaged depth per clock sector](damage_rose.png)"),
+            std::string::npos);
   EXPECT_NE(md.find("| tensile | " + std::to_string(tensile) + " |"), std::string::npos);
   // Nothing left behind under a temporary name.
   for (const auto& e : fs::directory_iterator(out))
@@ -599,7 +831,8 @@ TEST(ReportEndToEnd, SmallRealRun) {
 }
 #endif
 
-// The damage model at two resolutions of a small tunnel model (issue 15 item 7): the default
+// The damage model on the lab peak (solver.fracture.model "damage_peak", the default before the
+// spalling model) at two resolutions of a small tunnel model (issue 15 item 7): the default
 // scene (its 12.4 m tunnel, 20 fissures, the calibrated default rock) in a 50 m model at
 // dx = 0.5 and 1/3 m (10 000 and 22 500 particles), realisation 1 of rock and fissures (the
 // same rock at both: the random field), the run after the excavation to the same simulated
@@ -625,7 +858,8 @@ TEST(ReportEndToEnd, DamageAtTwoResolutionsOfASmallTunnel) {
         std::to_string(per_side) +
         " --set stages.2.steps=100000000 --set stages.2.duration=0.05"
         " --set output.every=100000000 --set output.checkpoint_every=0"
-        " --set heterogeneity.seed=1 --set fissures.seed=1");
+        " --set heterogeneity.seed=1 --set fissures.seed=1"
+        " --set solver.fracture.model=damage_peak");
     ASSERT_EQ(ran.code, 0) << ikspes::testing::output_tail(ran.out);
     reports.push_back(report::analyse_run(dir, {.plots = report::Plots::None}));
     fs::remove_all(dir);
@@ -636,7 +870,7 @@ TEST(ReportEndToEnd, DamageAtTwoResolutionsOfASmallTunnel) {
         "dx %.4g: failed %.4g m2, damaged %.4g m2, weighted %.4g m2, zone %.4g m2, "
         "depth %.4g m at %d, energy %.4g J/m\n",
         r.spacing, r.failed_area_m2, r.damaged_area_m2, r.damage_weighted_area_m2, z.area,
-        z.max_depth, z.hour, r.fracture_energy_j_per_m);
+        z.deepest.depth, z.deepest.hour, r.fracture_energy_j_per_m);
     EXPECT_LE(r.total, 2);  // measured 0 and 0
     EXPECT_LE(r.failed_area_m2, 0.25);
     EXPECT_GT(z.area, 1.0);  // a damaged zone exists (the wall is past the onset)
@@ -646,10 +880,60 @@ TEST(ReportEndToEnd, DamageAtTwoResolutionsOfASmallTunnel) {
   const double area = coarse.area / fine.area;
   EXPECT_GE(area, 1 / 1.2);
   EXPECT_LE(area, 1.2);
-  EXPECT_NEAR(area, 0.934, 0.05);                             // measured
-  EXPECT_NEAR(coarse.max_depth / fine.max_depth, 1.0, 0.20);  // measured 1.085
+  EXPECT_NEAR(area, 0.934, 0.05);                                     // measured
+  EXPECT_NEAR(coarse.deepest.depth / fine.deepest.depth, 1.0, 0.20);  // measured 1.085
   const double energy = reports[0].fracture_energy_j_per_m / reports[1].fracture_energy_j_per_m;
   EXPECT_GE(energy, 1 / 1.2);  // measured 0.992
   EXPECT_LE(energy, 1.2);
-  EXPECT_EQ(coarse.hour, fine.hour);
+  EXPECT_EQ(coarse.deepest.hour, fine.deepest.hour);
+}
+
+// The spalling model (the default, docs/SOLVER.md "The spalling model") on a small tunnel in CI
+// size: the default 12.4 m tunnel in a 50 m model at dx = 0.5 m (10 000 particles), homogeneous
+// rock (its crack-initiation stress CI = 62 MPa everywhere), no fissures, the default in-situ
+// stress scaled so that the elastic wall's largest hoop stress sigma_max = 3 s1 - s3 is 0.3 and
+// 0.68 (the default's ratio) of the ucs, excavated gradually. Physical targets (SPEC §8.1): below
+// the onset (sigma_max / sigma_c = 0.4) no particle fails; at 0.68 the wall fails, in a zone
+// connected to the wall whose deepest failure lies on the sigma3 axis (within 15 deg, the issue's
+// Mine-by tolerance).
+TEST(ReportEndToEnd, SpallingOnTheSigma3AxisAboveTheOnsetOnly) {
+  const fs::path tools = IKSPES_TOOLS_DIR;
+  ASSERT_TRUE(fs::exists(tools / "ikspes")) << "tools not built in " << tools;
+  // The default in-situ stress (compression positive) and its sigma_max / ucs = 105.3 / 155.
+  const double sxx = 38.89e6, syy = 42.15e6, sxy = 5.85e6, ratio0 = 105.28 / 155.0;
+  for (const double ratio : {0.3, 0.68}) {
+    SCOPED_TRACE(ratio);
+    const double k = ratio / ratio0;
+    const fs::path dir =
+        fs::temp_directory_path() /
+        ("ikspes-spall-" + std::to_string(int(ratio * 100)) + "-" + std::to_string(::getpid()));
+    fs::remove_all(dir);
+    char stress[200];
+    std::snprintf(stress, sizeof stress,
+                  " --set in_situ_stress.sxx=%.6g --set in_situ_stress.syy=%.6g"
+                  " --set in_situ_stress.sxy=%.6g",
+                  k * sxx, k * syy, k * sxy);
+    const auto ran = ikspes::testing::run_command(
+        (tools / "ikspes").string() + " run -o '" + dir.string() +
+        "' --set domain.size=[50,50] --set discretisation.spacing=0.5"
+        " --set fissures.count=0 --set heterogeneity.enabled=false"
+        " --set stages.1.steps=1500 --set stages.2.duration=0.05"
+        " --set output.every=100000000 --set output.checkpoint_every=0" +
+        std::string(stress));
+    ASSERT_EQ(ran.code, 0) << ikspes::testing::output_tail(ran.out);
+    const report::Report r = report::analyse_run(dir, {.plots = report::Plots::None});
+    fs::remove_all(dir);
+    const auto& t = r.tunnels.at(0);
+    std::printf(
+        "sigma_max/sigma_c %.2f: %ld failed (%zu at the wall), deepest %.3g m, %.3g deg "
+        "from sigma3\n",
+        ratio, r.total, r.wall_connected, t.failed.deepest.depth, t.failed.deepest.to_sigma3_deg);
+    if (ratio < 0.4) {
+      EXPECT_EQ(r.total, 0);
+      continue;
+    }
+    EXPECT_GT(r.wall_connected, 0u);
+    EXPECT_EQ(static_cast<long>(r.wall_connected), r.total);  // every failure at the wall
+    EXPECT_LE(t.failed.deepest.to_sigma3_deg, 15.0);
+  }
 }

@@ -130,9 +130,9 @@ TEST(SolverStages, ExcavationSequenceOpensTheNamedTunnels) {
 
 // Both fracture models; the damage model's rock is weakened (ucs 25 MPa) so that it breaks.
 TEST(SolverDeterminism, FissuredRunWithFractureIsIdenticalForOneAndTwoThreads) {
-  for (const char* model : {"article", "damage"}) {
+  for (const char* model : {"article", "spalling"}) {
     SCOPED_TRACE(model);
-    const bool damage = std::string(model) == "damage";
+    const bool damage = std::string(model) == "spalling";
     const Scene sc = default_scene(
         {"domain.size=[30,30]", "discretisation.spacing=0.5", "tunnels.0.diameter=5",
          "fissures.count=6", "fissures.length_mean=6",
@@ -342,4 +342,30 @@ TEST(SolverWellBalanced, AUniformStressChangeOnAJitteredArrangementMakesNoForce)
               initial);
   EXPECT_LT(follows, 1e-9);
   EXPECT_GT(initial, 1e-3);
+}
+
+// The article's preset (solver.fracture.model "article": its lattice, instantaneous failure,
+// per-particle strengths) on the default scene, the README's `--set solver.fracture.model=
+// article` run. Its failure count is ill-conditioned: a change of 1e-12 in the in-situ stress
+// moves it between 35 and 50 tensile and 7 and 8 shear failures (measured 2026-12-24), so the
+// vectorised loops' summation order (solver.simd "auto" since eb00fb7) gives 35 / 7 where the
+// scalar loops give 45 / 7, both the article's method. Pinned: the scalar loops' counts exactly
+// (a regression pin of the deterministic path), the default loops' within the measured band.
+TEST(ArticlePreset, FailureCountsOnTheDefaultScene) {
+  for (const char* simd : {"scalar", "auto"}) {
+    SCOPED_TRACE(simd);
+    const Scene sc =
+        default_scene({"solver.fracture.model=article", std::string("solver.simd=") + simd});
+    Solver s(sc, seed(sc));
+    s.run();
+    if (std::string(simd) == "scalar") {
+      EXPECT_EQ(s.tensile_failures(), 45u);
+      EXPECT_EQ(s.shear_failures(), 7u);
+    } else {
+      EXPECT_GE(s.tensile_failures(), 35u);
+      EXPECT_LE(s.tensile_failures(), 50u);
+      EXPECT_GE(s.shear_failures(), 7u);
+      EXPECT_LE(s.shear_failures(), 8u);
+    }
+  }
 }

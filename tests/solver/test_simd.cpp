@@ -88,7 +88,10 @@ TEST(SimdLoops, OneStepMatchesTheScalarLoopsToRoundOffOnEveryInstructionSet) {
   std::vector<std::string> base =
       fissured_scene(R"([{"kind":"balance","name":"b","steps":20},{"kind":"excavate","name":"e"},)"
                      R"({"kind":"run","name":"r","steps":15}])");
-  base.push_back("material.ucs=22e6");  // the step grows damage at 14-15 particles
+  // The lab-peak damage model, whose damage grows gradually: the step grows damage at 14-15
+  // particles (the spalling model's brittle drop breaks a few at once; the average is the same).
+  base.push_back("solver.fracture.model=damage_peak");
+  base.push_back("material.ucs=22e6");
   Particles start;
   {
     const Scene sc = default_scene(base);

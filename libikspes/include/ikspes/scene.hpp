@@ -82,6 +82,10 @@ struct MaterialSpec {
   // G_f [J/m^2]: mode I fracture energy, from K_IC = 1 MPa sqrt(m) (SPEC §8) by
   // G_f = K_IC^2 (1 - nu^2) / E. Read by the damage model (models/nonlocal_damage.hpp).
   double fracture_energy = 19.0;
+  // CI [Pa]: the crack-initiation stress, where damage starts in an unconfined test (resolved:
+  // 0.4 ucs, Martin 1997; Nicksiar & Martin 2013: 0.42-0.47). Read by the spalling model
+  // (models/spalling_limit.hpp).
+  double crack_initiation = 0.0;
   double bulk_modulus() const { return youngs_modulus / (3.0 * (1.0 - 2.0 * poisson_ratio)); }
   double shear_modulus() const { return youngs_modulus / (2.0 * (1.0 + poisson_ratio)); }
 };
@@ -150,6 +154,12 @@ struct HeterogeneitySpec {
 // default scene with the accurate defaults, fitted at both spacings (compression and the Brazilian
 // disc; the table in docs/validation/default_rock/, docs/CALIBRATION.md), rounded to 4 digits.
 inline constexpr double kDefaultRockUcsFactor = 1.004;
+// material.crack_initiation's default, a ratio of the ucs (Martin 1997; Nicksiar & Martin 2013).
+inline constexpr double kDefaultCrackInitiationRatio = 0.4;
+// The spalling model's damage.length in particle spacings: its default, and the least it may be
+// (docs/SOLVER.md "The spalling model": measured to converge as the spacing and the length
+// shrink together).
+inline constexpr double kSpallingLengthRatio = 3.0;
 inline constexpr double kDefaultRockTensileFactor = 0.998;
 
 enum class StageKind { Balance, Excavate, Run };
@@ -210,15 +220,22 @@ enum class Formulation { UpdatedLagrangian, TotalLagrangian };
 // chosen at run time (Highway's dynamic dispatch: AVX-512, AVX2, SSE4), or the scalar loops.
 enum class SimdMode { Auto, Scalar };
 
-// What failure is (solver.fracture.model): the regularised damage model (SPEC §8, the default,
-// models/nonlocal_damage.hpp), or the article's instantaneous drop (SPEC §2: mark 0, or the
-// frictional residual strength).
-enum class FractureModel { Damage, Article };
+// What failure is (solver.fracture.model): the regularised damage model (SPEC §8,
+// models/nonlocal_damage.hpp) driven by the in-situ envelope of brittle rock ("spalling",
+// models/spalling_limit.hpp: damage from the crack-initiation stress at low confinement; the
+// default for a rock mass) or by the lab peak envelope ("damage_peak": damage from a fraction of
+// the peak; the default for a specimen), or the article's instantaneous drop ("article", SPEC §2:
+// mark 0, or the frictional residual strength).
+enum class FractureModel { Spalling, DamagePeak, Article };
+// Whether a fracture model is one of the damage model's (a damage D per particle).
+inline bool is_damage_model(FractureModel m) {
+  return m != FractureModel::Article;
+}
 
 // solver.fracture.damage (models/nonlocal_damage.hpp).
 struct DamageSpec {
-  double length = 2.0;               // l: averaging radius and band width [m]
-  double initiation = 0.4;           // crack initiation in compression, ratio of the peak [1]
+  double length = 2.0;      // l: averaging radius and band width [m] (spalling: 3 dx, resolved)
+  double initiation = 0.4;  // damage_peak: the onset in compression, ratio of the peak [1]
   double hardening_exponent = 1.25;  // n of the pre-peak branch [1]
   double shear_energy_ratio = 5.0;   // G_II / G_I [1]
 };
@@ -255,8 +272,9 @@ struct SolverSpec {
   double artificial_stress_epsilon = 0.3;
   double artificial_stress_exponent = 4.0;
   bool fracture = true;
-  FractureModel fracture_model = FractureModel::Damage;
-  DamageSpec damage;  // read with fracture_model Damage only
+  FractureModel fracture_model = FractureModel::Spalling;
+  DamageSpec damage;             // read with the damage models only
+  double spalling_limit = 10.0;  // spalling: sigma1 / sigma3 of the spalling limit [1]
   FailureCriterionKind criterion = FailureCriterionKind::MohrCoulomb;
   HoekBrownSpec hoek_brown;        // read with criterion hoek_brown only
   MarkMode mark = MarkMode::Pair;  // xi_ij = xi_i xi_j, or the article's literal xi_i
@@ -283,24 +301,41 @@ struct OutputSpec {
 // A boundary region: every particle whose initial position lies in the box (the first region
 // listed wins). fixed: velocity 0 (a clamp); velocity: each component prescribed (ramped up
 // linearly from 0 over ramp_time), or free (nullopt) and integrated as usual; free: nothing
-// prescribed, the region only measures. Particles of a fixed or velocity region are seeded with
-// state boundary: they carry stress but never fail. Each region's reaction (the sum of the SPH
-// forces on its particles, N/m) and mean displacement go into history.csv.
-enum class BoundaryKind { Fixed, Velocity, Free };
+// prescribed, the region only measures; traction: a surface load, the force per unit area
+// `traction` (ramped like a velocity) applied to each of its particles over its share of the
+// surface, sqrt(V_i) per unit thickness (a region of one row or column of surface particles).
+// Particles of a fixed or velocity region are seeded with state boundary: they carry stress but
+// never fail; those of a free or traction region stay rock. Each region's reaction (the sum of
+// the SPH forces on its particles, N/m; without the traction's own force) and mean displacement
+// go into history.csv.
+enum class BoundaryKind { Fixed, Velocity, Free, Traction };
 
 struct BoundarySpec {
   std::string name;
   BoundaryKind kind = BoundaryKind::Fixed;
   Box region;
   std::optional<double> vx, vy;  // [m/s]; nullopt = free component
-  double ramp_time = 0.0;        // [s]
+  // traction: the force per unit area on the body [Pa], tension positive as the code's stress:
+  // sigma n of the outside on the body's outward normal n, so [p, 0] is a confining pressure p
+  // on a face whose outward normal is -x (a left face).
+  Vec2 traction;
+  double ramp_time = 0.0;  // [s]
   bool contains(Vec2 p) const {
     return p.x >= region.min.x && p.x <= region.max.x && p.y >= region.min.y && p.y <= region.max.y;
   }
+  // The region prescribes its particles' velocity (fixed, velocity): seeded as state boundary.
+  bool holds() const { return kind == BoundaryKind::Fixed || kind == BoundaryKind::Velocity; }
+  // The ramp's factor at time t: t / ramp_time, then 1.
+  double ramp(double t) const { return ramp_time > 0.0 && t < ramp_time ? t / ramp_time : 1.0; }
   // The prescribed velocity at time t (a free component reads 0).
   Vec2 velocity(double t) const {
-    const double f = ramp_time > 0.0 && t < ramp_time ? t / ramp_time : 1.0;
+    const double f = ramp(t);
     return {f * vx.value_or(0.0), f * vy.value_or(0.0)};
+  }
+  // The traction at time t [Pa].
+  Vec2 traction_at(double t) const {
+    const double f = ramp(t);
+    return {f * traction.x, f * traction.y};
   }
 };
 

@@ -37,10 +37,20 @@ bool damageable(std::uint8_t st) {
          st == static_cast<std::uint8_t>(ParticleState::ShearFailed);
 }
 
-// Step 1: the indices, and the hot cells; returns whether any particle is past its onset.
-template <typename Criterion>
-bool compute_indices(Solver::State& s) {
+// The shear index of the scene's envelope: the criterion's peak (damage_peak), or the spalling
+// envelope on it (spalling).
+template <typename Criterion, bool Spalling>
+FailureIndex indices(const Solver::State& s, const InPlanePrincipal& p,
+                     const ParticleStrength& str) {
   const Criterion& crit = std::get<Criterion>(s.models);
+  FailureIndex f = failure_index(crit, p, str);
+  if constexpr (Spalling) f.shear = std::get<SpallingLimit>(s.models).index(crit, p, str);
+  return f;
+}
+
+// Step 1: the indices, and the hot cells; returns whether any particle is past its onset.
+template <typename Criterion, bool Spalling>
+bool compute_indices(Solver::State& s) {
   const NonlocalDamage& dmg = std::get<NonlocalDamage>(s.models);
   const CellList& cells = s.nbr.cells();
   s.damage_hot.assign(cells.cells(), 0);
@@ -54,8 +64,9 @@ bool compute_indices(Solver::State& s) {
     }
     const PlaneStress e = dmg.effective({s.sxx[i], s.syy[i], s.szz[i], s.sxy[i]}, s.damage[i]);
     const ParticleStrength str{s.ucs[i], s.sigt[i], s.coh[i]};
-    const FailureIndex f = dmg.averaged(
-        failure_index(crit, in_plane_principal(e.xx, e.yy, e.xy), str), s.damage[i], str);
+    const FailureIndex f =
+        dmg.averaged(indices<Criterion, Spalling>(s, in_plane_principal(e.xx, e.yy, e.xy), str),
+                     s.damage[i], str);
     s.index_t[i] = static_cast<float>(f.tensile);
     s.index_s[i] = static_cast<float>(f.shear);
     if (s.index_t[i] > 1.0f || s.index_s[i] > static_cast<float>(dmg.onset)) {
@@ -177,17 +188,18 @@ void grow_damage(Solver::State& s) {
     if (s.failed_now[i]) s.record_failure(i);
 }
 
-template <typename Criterion>
+template <typename Criterion, bool Spalling>
 void check_damage(Solver::State& s) {
-  if (!compute_indices<Criterion>(s)) return;
+  if (!compute_indices<Criterion, Spalling>(s)) return;
   grow_damage(s);
 }
 
 }  // namespace
 
 void select_damage(Solver::State& s) {
+  const bool spalling = s.scene.solver.fracture_model == FractureModel::Spalling;
   with_failure_criterion(s.scene, [&]<typename Criterion>(std::type_identity<Criterion>) {
-    s.check_fracture = &check_damage<Criterion>;
+    s.check_fracture = spalling ? &check_damage<Criterion, true> : &check_damage<Criterion, false>;
   });
 }
 

@@ -55,7 +55,7 @@ decltype(auto) with_residual_strength(const Scene& s, F&& f) {
 
 // The damage model runs (the stress update degrades, the fracture check evolves the damage).
 inline bool damage_model(const Scene& s) {
-  return s.solver.fracture && s.solver.fracture_model == FractureModel::Damage;
+  return s.solver.fracture && is_damage_model(s.solver.fracture_model);
 }
 
 // No damping: the force as it is.

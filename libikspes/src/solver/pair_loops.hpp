@@ -101,11 +101,19 @@ inline std::array<double, 2> stress_on_imbalance(const Solver::State& s, Index i
 }
 
 // The well-balanced start's reference force (solver.well_balanced) comes off a particle that
-// still has neighbours: a0, and with solver.balance_reference "stress" the arrangement's
-// imbalance for the particle's current stress, sigma_i g0_i / rho_i^2 (balance_reference in
-// updated_lagrangian.cpp); then the accelerations are stored.
+// still has neighbours and has not failed: a0, and with solver.balance_reference "stress" the
+// arrangement's imbalance for the particle's current stress, sigma_i g0_i / rho_i^2
+// (balance_reference in updated_lagrangian.cpp); then the accelerations are stored. A failed
+// particle's neighbourhood is no longer the seeded arrangement whose discretisation error the
+// reference removes (its pairs are cracks, and it may leave them): first-layer particles broken
+// by a sudden excavation's unloading wave kept it as a constant force, about 560 m/s^2, and
+// were carried 3 m into the opening at 58 m/s within 0.1 s (the default scene at 0.25 m).
+inline bool failed_state(std::uint8_t st) {
+  return st == static_cast<std::uint8_t>(ParticleState::TensileFailed) ||
+         st == static_cast<std::uint8_t>(ParticleState::ShearFailed);
+}
 inline void finish_forces(Solver::State& s, Index i, double ax, double ay) {
-  if (!s.a0x.empty() && !s.isolated[i]) {
+  if (!s.a0x.empty() && !s.isolated[i] && !failed_state(s.state[i])) {
     ax -= s.a0x[i], ay -= s.a0y[i];
     if (!s.g0x.empty()) {
       const auto [fx, fy] = stress_on_imbalance(s, i, s.g0x[i], s.g0y[i]);

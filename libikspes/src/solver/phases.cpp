@@ -112,6 +112,7 @@ void Solver::State::recompute_accelerations() {
   rates(*this);
   cache_stress(*this);
   forces(*this);
+  bc.add_tractions(time, m, xi, ax, ay);  // traction regions: the surface loads at this time
   dt = keep;
 }
 

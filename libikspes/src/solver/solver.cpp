@@ -24,7 +24,7 @@ ModelSet derive_models(const Scene& scene) {
           FrictionalJoint::from(scene),    OpenFissure::from(scene),
           NoResidualStrength::from(scene), FrictionalResidualStrength::from(scene),
           MonaghanGray::from(scene, w_dx), NonlocalDamage::from(scene),
-          KernelCorrection::from(scene)};
+          SpallingLimit::from(scene),      KernelCorrection::from(scene)};
 }
 
 // The constants of the material and the method.
@@ -85,7 +85,7 @@ void allocate(Solver::State& s) {
   }
   if (sol.artificial_stress)
     for (auto* v : {&s.rxx, &s.ryy, &s.rxy}) v->assign(n, 0.0);
-  if (sol.fracture && sol.fracture_model == FractureModel::Damage) {
+  if (sol.fracture && is_damage_model(sol.fracture_model)) {
     s.index_t.assign(n, 0.0f);
     s.index_s.assign(n, 0.0f);
   }

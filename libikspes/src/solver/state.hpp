@@ -21,6 +21,7 @@
 #include "ikspes/models/monaghan_gray.hpp"
 #include "ikspes/models/nonlocal_damage.hpp"
 #include "ikspes/models/residual_strength.hpp"
+#include "ikspes/models/spalling_limit.hpp"
 #include "ikspes/neighbours.hpp"
 #include "ikspes/solver.hpp"
 
@@ -32,7 +33,7 @@ using Index = std::uint32_t;
 // phases read the one they were instantiated for with std::get.
 using ModelSet = std::tuple<LinearEos, MieGruneisen, MohrCoulomb, HoekBrown, FrictionalJoint,
                             OpenFissure, NoResidualStrength, FrictionalResidualStrength,
-                            MonaghanGray, NonlocalDamage, KernelCorrection>;
+                            MonaghanGray, NonlocalDamage, SpallingLimit, KernelCorrection>;
 
 struct Solver::State : SolverPersistent {
   using Phase = void (*)(State&);

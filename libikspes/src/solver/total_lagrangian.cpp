@@ -29,6 +29,7 @@ void total_lagrangian_step(Solver::State& s) {
   s.rates(s);  // F, E, the Cauchy stress and P L0 / rho0^2 (tl_rates)
   clock.lap(&StepProfile::rates);
   s.forces(s);  // a_i = sum_j m_j (P_i L0_i + P_j L0_j) g_ij / rho0^2
+  s.bc.add_tractions(s.time + s.dt, s.m, s.xi, s.ax, s.ay);  // traction regions: surface loads
   clock.lap(&StepProfile::forces);
   s.kick(0.5 * s.dt);  // v(n+1) = v(n+1/2) + dt/2 a(n+1)
   s.bc.apply(s.time + s.dt, s.vx, s.vy);

@@ -140,8 +140,9 @@ struct NonlocalDamage {
     const auto& d = scene.solver.damage;
     const double sin_r =
         std::sin(scene.solver.residual_friction_angle_deg * std::numbers::pi / 180);
+    // The spalling model's envelope is the crack-initiation threshold itself: damage starts on it.
     return {d.length,
-            d.initiation,
+            scene.solver.fracture_model == FractureModel::Spalling ? 1.0 : d.initiation,
             d.hardening_exponent,
             scene.material.youngs_modulus,
             scene.material.fracture_energy,

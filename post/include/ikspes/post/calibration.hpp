@@ -36,9 +36,31 @@ double brazilian_factor();
 // diameter of 2 W with flats of kBrazilianFlatAngle, the platens on the flats, loaded as the
 // compression specimen (a diametral strain of 0.005 in 57 P-wave transits of the diameter);
 // the lattice outside the disc is cut away by an excavation before the load. The rock's
-// material, heterogeneity (seed `seed`), fracture model and kernel; factors as given.
+// material, heterogeneity (seed `seed`), fracture model and kernel; factors as given. A lab test
+// runs a spalling rock (its in-situ envelope) on the peak envelope ("damage_peak"), unless
+// `setup` keeps the scene's own model.
+struct SpecimenSetup {
+  // The triaxial (plane-strain biaxial) test, compression only: the confining stress sigma3
+  // [Pa, compression positive]. The prism starts at the uniform in-plane stress sigma3 (sxx =
+  // syy = sigma3, szz plane strain), held on its free sides by traction regions "left" and
+  // "right" of one column of particles each (boundaries 2 and 3, the platens 0 and 1), so the
+  // start is an equilibrium; the top platen then loads it as in the compression test, at the
+  // same strain rate, to the strain of 0.005 or 1.5 times the envelope's elastic strain,
+  // whichever is larger. The platen's reaction over the width is sigma1, sigma3's share included.
+  double confinement = 0.0;
+  bool triaxial = false;
+  // The rock's own fracture model (a spalling rock stays spalling, its damage length the
+  // specimen spacing's), not the lab test's peak envelope.
+  bool own_model = false;
+};
 Scene specimen_scene(const Scene& rock, Test test, double spacing, std::uint64_t seed,
-                     double ucs_factor, double tensile_factor);
+                     double ucs_factor, double tensile_factor, const SpecimenSetup& setup = {});
+
+// The strength sigma1 [Pa] the scene's fracture model claims at the confinement s3 >= 0 [Pa]
+// (compression positive) for its material's strengths: model "spalling" the envelope
+// min(peak(s3), max(CI + s3, L s3)) of models/spalling_limit.hpp, the damage_peak and article
+// models the peak envelope of the criterion (Mohr-Coulomb or Hoek-Brown).
+double claimed_strength(const Scene& rock, double s3);
 
 struct Run {
   Test test = Test::Compression;
@@ -76,6 +98,36 @@ struct Result {
   std::vector<Run> runs;
   bool targets_met = false;
 };
+
+// The triaxial series (ikspes-calibrate --triaxial, docs/CALIBRATION.md "The triaxial series"):
+// for each confinement, realisations of the triaxial prism (SpecimenSetup) with the scene's own
+// fracture model and factors, their peaks against claimed_strength.
+struct TriaxialOptions {
+  std::vector<double> confinements{0.0, 2e6, 5e6, 10e6, 20e6};  // sigma3 [Pa]
+  std::vector<double> spacings;  // empty: the scene's discretisation.spacing
+  int seeds = 3;                 // realisations per confinement and spacing (seeds seed + 1000 on)
+  int threads = 0;
+  bool plots = true;
+  bool scenes = false;      // also OUT/scenes/triaxial_s3M_dxS_seedK.json
+  double tolerance = 0.05;  // the target: each mean peak within this of the envelope
+};
+struct TriaxialPoint {  // one confinement at one spacing
+  double confinement = 0.0, spacing = 0.0;
+  double envelope = 0.0;                                    // claimed_strength [Pa]
+  double mean = 0.0, half_width = 0.0, lo = 0.0, hi = 0.0;  // of the peaks [Pa]; 95 % t interval
+  std::size_t n = 0;
+  bool met = false;  // |mean / envelope - 1| <= tolerance
+};
+struct TriaxialResult {
+  std::vector<Run> runs;            // Run::test Compression; confinement in `confinement`
+  std::vector<double> confinement;  // per run [Pa]
+  std::vector<TriaxialPoint> points;
+  bool targets_met = false;
+};
+// Runs the series and writes OUT/triaxial.csv (every run), triaxial_curves.csv, triaxial.md and
+// with plots triaxial.png (sigma1 against sigma3 with the envelope).
+TriaxialResult triaxial(const Scene& rock, const std::filesystem::path& out,
+                        const TriaxialOptions& options);
 
 // Calibrates `rock` and writes OUT/calibration.json (the table), calibration.csv (every run's
 // curve), calibration.md (the report) and calibration.png (the curves); with options.scenes

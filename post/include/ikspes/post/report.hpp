@@ -1,7 +1,8 @@
 // The run report (issue 4, "Report tool (one run)"; docs/REPORT.md defines every number):
-// failure counts by mode at the end and against the step, the damage zone depth around each
-// tunnel per clock direction, damage around distant fissures kept apart, the deepest damage
-// against the in-situ principal stress directions, wall convergence and run statistics.
+// failure counts by mode at the end and against the step, the failed and damaged zones around
+// each tunnel and their depth per clock direction (the failed zone also as its interpolated
+// D = 0.5 contour), failures around distant fissures kept apart, the deepest failure against the
+// in-situ principal stress directions, wall convergence and run statistics.
 //
 // analyse_run() reads and checks the whole run folder in memory (nothing is written; bad input
 // throws InputError naming the file); write_report() then writes report.md, report.json and the
@@ -27,11 +28,11 @@ enum class Plots {
 };
 
 struct Options {
-  // Damage is linked when two particles are closer than link_factor * dx (strictly): on a square
+  // Zone particles are linked when closer than link_factor * dx (strictly): on a square
   // lattice the 8 nearest neighbours (1 and 1.41 dx), on a hexagonal one the 6 (1 dx).
   double link_factor = 1.5;
-  // A chain of damage may cross a pre-existing fissure, passing through at most this many
-  // consecutive fissure particles (a fissure band is 1 to 2 particles wide), but may not run
+  // A chain of a zone's particles may cross a pre-existing fissure, passing through at most this
+  // many consecutive fissure particles (a fissure band is 1 to 2 particles wide), but may not run
   // along one. 0: fissures block chains.
   int fissure_hops = 2;
   Plots plots = Plots::Required;
@@ -88,13 +89,17 @@ struct StressDirections {
   std::array<int, 2> sigma1_hours{};     // the two clock sectors of the sigma1 axis
 };
 
+// "Failed" and "damaged" (docs/REPORT.md): a particle is failed when its state is tensile or
+// shear failed or its damage D reaches 0.99 (the damage model then fails it), damaged when
+// D > 0 or failed. A failed particle counts D = 1 wherever D is summed or interpolated.
+
 struct Sector {
   int hour = 12;            // 12, 1, 2, ..., 11
-  double depth = 0.0;       // deepest damage in the sector [m] (to its cell's edge), 0 if none
-  std::size_t tensile = 0;  // damaged particles in the sector
+  std::size_t tensile = 0;  // failed particles of the tunnel's failed zone in the sector
   std::size_t shear = 0;
 };
 
+// The deepest particle of a zone.
 struct Deepest {
   bool any = false;
   double depth = 0.0;  // [m] from the outline to the far edge of its cell
@@ -103,21 +108,35 @@ struct Deepest {
   double clock_deg = 0.0;                           // clockwise from 12 o'clock, [0, 360)
   double angle_deg = 0.0;                           // counter-clockwise from +x, [0, 360)
   double to_sigma1_deg = 0.0, to_sigma3_deg = 0.0;  // angle to the axis, [0, 90]
-  std::string mode;                                 // "tensile" or "shear"
+  std::string mode;  // "tensile" or "shear" (a failed particle), "damaged" (not failed)
 };
 
-// The damaged zone of a tunnel, in physical units: the rock particles with damage D > 0 or
-// failed, connected to the wall through such particles (the links and fissure hops of the failed
-// particles' chains). With the article's model (D stays 0) it is the failed particles' zone.
-struct DamagedZone {
+// A zone connected to a tunnel's wall: the failed zone (failed particles) or the damaged zone
+// (damaged particles), each linked to the opening through its own kind of particle (links and
+// fissure hops of Options). One search and one measure serve both, the threshold on D their
+// parameter.
+struct Zone {
   std::array<double, 12> depth{};  // deepest in each clock sector [m], index hour % 12
-  double max_depth = 0.0;          // [m] from the outline to the far edge of the deepest cell
-  double max_centre_depth = 0.0;   // [m] from the outline to the deepest particle centre
-  int hour = 12;                   // the sector of the deepest
-  double clock_deg = 0.0;          // the deepest's direction, clockwise from 12 o'clock [0, 360)
+  Deepest deepest;                 // its deepest particle (first in file order on a tie)
+  double max_centre_depth = 0.0;   // [m] from the outline to its deepest particle centre
   double area = 0.0;               // sum of V [m^2]
   double weighted_area = 0.0;      // sum of D V [m^2], a failed particle counting D = 1
   double failed_area = 0.0;        // sum of V of its failed particles [m^2]
+};
+
+// The failed zone's extent without the cell quantisation: the D = 0.5 contour of the
+// interpolated damage (Shepard-normalised SPH sum of the final frame, the scene's kernel), walked
+// out from the wall along rays from the tunnel centre; per ray its depth from the outline.
+struct Contour {
+  bool any = false;                          // some ray starts at the wall with D >= 0.5
+  double depth = 0.0;                        // deepest over the rays [m] (0 if none)
+  std::array<double, 12> depth_by_sector{};  // deepest ray in each clock sector, index hour % 12
+  Vec2 position;                             // the deepest ray's crossing of D = 0.5
+  int hour = 12;
+  double clock_deg = 0.0;  // its ray's direction, clockwise from 12 o'clock, [0, 360)
+  double angle_deg = 0.0;  // counter-clockwise from +x, [0, 360)
+  double to_sigma1_deg = 0.0, to_sigma3_deg = 0.0;  // angle to the axis, [0, 90]
+  std::size_t rays = 0;                             // rays cast (at least 360, evenly in angle)
 };
 
 struct TunnelDamage {
@@ -126,16 +145,17 @@ struct TunnelDamage {
   Vec2 centre;    // area centroid of the outline
   double area = 0.0;
   bool excavated = false;              // some particle of it is in state excavated
-  std::size_t tensile = 0, shear = 0;  // damage connected to this tunnel's wall
+  std::size_t tensile = 0, shear = 0;  // failed particles connected to this tunnel's wall
   std::array<Sector, 12> sectors{};    // index = hour % 12 (12 o'clock first)
-  Deepest deepest;
-  // Axial mean direction of the damage, weighted by depth (counter-clockwise from +x in
+  Zone failed;                         // the failed zone
+  Zone damaged;                        // the damaged zone (the failed one with D stays 0)
+  Contour contour;                     // the failed zone's D = 0.5 contour
+  // Axial mean direction of the failed zone, weighted by depth (counter-clockwise from +x in
   // [0, 180)), its angle to sigma1, and the concentration in [0, 1] (0: no preferred axis).
   double axis_deg = 0.0, axis_to_sigma1_deg = 0.0, axis_concentration = 0.0;
-  DamagedZone damaged;
 };
 
-// Damage not connected to any tunnel wall: one connected cluster.
+// Failed particles not connected to any tunnel wall: one connected cluster.
 struct Cluster {
   std::size_t tensile = 0, shear = 0;
   Vec2 centroid;
@@ -150,6 +170,8 @@ struct Cluster {
 struct Report {
   std::filesystem::path run_dir;
   double spacing = 0.0;
+  std::string kernel;             // the scene's kernel, of the contour's interpolation
+  double smoothing_length = 0.0;  // h [m], of the contour's interpolation
   double link_distance = 0.0;
   int fissure_hops = 0;
   long tensile = 0, shear = 0, total = 0;  // at the end (summary.json)
@@ -159,8 +181,8 @@ struct Report {
   std::size_t near_fissures = 0;           // in clusters around fissures
   std::size_t isolated = 0;                // in clusters far from any fissure
   // The final frame in physical units, over the particles outside the openings (areas per unit
-  // thickness): failed (sum of V), damaged (D > 0 or failed, sum of V), damage-weighted (sum of
-  // D V, a failed particle counting D = 1), and the energy dissipated by fracture (history.csv).
+  // thickness): failed (sum of V), damaged (sum of V), damage-weighted (sum of D V), and the
+  // energy dissipated by fracture (history.csv).
   double failed_area_m2 = 0.0, damaged_area_m2 = 0.0, damage_weighted_area_m2 = 0.0;
   double fracture_energy_j_per_m = 0.0;
   std::vector<HistoryPoint> history;
@@ -179,7 +201,8 @@ Report analyse_run(const std::filesystem::path& run_dir, const Options& options 
 
 std::string to_markdown(const Report& report);
 std::string to_json(const Report& report);
-// A few lines for a terminal: counts, depth per tunnel, deepest damage.
+// A few lines for a terminal: counts, the failed and damaged zones' depths per tunnel, the
+// failed zone's deepest particle and D = 0.5 contour.
 std::string brief(const Report& report);
 
 // Writes report.md, report.json and (per options.plots) failures.png and damage_rose.png into
