@@ -62,7 +62,7 @@ row = {"sigma_max_over_ucs": f"{(3 * 60e6 - 11e6) / scene['material']['ucs']:.4g
        "roof_rf_over_a": f"{roof:.4g}", "floor_rf_over_a": f"{floor:.4g}",
        "observed_rf_over_a": 1.45,
        "deepest_failed_m": f"{t['max_depth_m']:.4g}",
-       "deepest_to_sigma3_deg": f"{t['deepest']['to_sigma3_deg']:.4g}",
+       "deepest_to_sigma3_deg": f"{(t.get('deepest') or {}).get('to_sigma3_deg', float('nan')):.4g}",
        "contour_depth_m": f"{t.get('contour_depth_m') or 0.0:.4g}",
        "contour_to_sigma3_deg": f"{t.get('contour_to_sigma3_deg') or 0.0:.4g}",
        "wall_s": f"{wall:.1f}"}

@@ -78,6 +78,14 @@ PER_SIDES="20 25" DURATION=0.002 smoke bash "$root/bench/damage_convergence.sh" 
   damage.csv 1 --set stages.0.steps=5
 expect damage.csv 3
 smoke python3 "$root/bench/damage_convergence_table.py" damage.csv
+RATIOS="0.5 1.0" STEPS=5 smoke bash "$root/bench/depth_of_failure.sh" "$build" depth.csv \
+  --set discretisation.spacing=5 --set stages.0.steps=5 --set stages.2.duration=0.002
+expect depth.csv 3
+expect depth.png
+smoke bash "$root/bench/mine_by.sh" "$build" mine_by --set discretisation.spacing=1 --set heterogeneity.correlation_length=1 \
+  --set stages.0.steps=5 --set stages.1.steps=5 --set stages.2.duration=0.001
+expect mine_by/mine_by.csv 2
+expect mine_by/mine_by.png
 smoke bash "$root/bench/kirsch_sweep.sh" "$build" kirsch.csv 5 -- "${few[@]}"
 expect kirsch.csv 2
 # Debian's python3, which has matplotlib (scripts/install-deps.sh), not another one on PATH.

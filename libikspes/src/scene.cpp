@@ -755,11 +755,14 @@ void read_damage(Section s, Scene& sc) {
   // smallest average the particles resolve, kSpallingLengthRatio spacings, stands in for the
   // thickness of a spalling slab; its results hold as both shrink); damage_peak's is the 2 m
   // rock-mass length the default rock was calibrated with.
-  d.length = s.number_or_auto("length", "m", Range::positive())
-                 .value_or(spalling ? kSpallingLengthRatio * dx : 2.0);
+  const Vec2 size = sc.domain.size;
+  const double half = 0.5 * std::min(size.x, size.y);
+  const auto given = s.number_or_auto("length", "m", Range::positive());
+  // "auto" in a model too small for 3 spacings (a few particles across) takes half its side.
+  d.length = given.value_or(spalling ? std::min(kSpallingLengthRatio * dx, half) : 2.0);
   s.set_resolved("length", d.length);
   const double least = spalling ? kSpallingLengthRatio : 1.5;
-  if (d.length < least * dx * (1.0 - 1e-9))
+  if ((given || !spalling) && d.length < least * dx * (1.0 - 1e-9))
     s.fail("length",
            "must be at least " + fmt(least) + " particle spacings (" + fmt(least * dx) + " m) " +
                (spalling ? "for the spalling model (its default; below it the failed zone "
@@ -768,10 +771,9 @@ void read_damage(Section s, Scene& sc) {
                          : "for the average to hold more than the nearest neighbours, "
                            "got ") +
                fmt(d.length));
-  const Vec2 size = sc.domain.size;
-  if (d.length > 0.5 * std::min(size.x, size.y))
-    s.fail("length", "must be at most half the domain's smaller side (" +
-                         fmt(0.5 * std::min(size.x, size.y)) + " m), got " + fmt(d.length) +
+  if (d.length > half)
+    s.fail("length", "must be at most half the domain's smaller side (" + fmt(half) + " m), got " +
+                         fmt(d.length) +
                          ": the default 2 m is a rock-mass length; give a specimen its own");
   // damage_peak's onset; the spalling model's envelope starts at material.crack_initiation.
   if (sc.solver.fracture_model == FractureModel::Spalling && s.has("initiation"))

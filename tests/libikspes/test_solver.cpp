@@ -313,8 +313,10 @@ TEST(SolverBlowUp, AbsurdTimeStepEndsWithAMessage) {
   }
 }
 
+// (The lab-peak damage model, whose 2 m length breaks this small hole's wall; the spalling
+// model's determinism: SolverDeterminism.FissuredRunWithFractureIsIdenticalForOneAndTwoThreads.)
 TEST(SolverDeterminism, OneAndTwoThreadsGiveTheSameBits) {
-  const Scene sc = scene_for(1.0, 24.0);
+  const Scene sc = scene_for(1.0, 24.0, {"solver.fracture.model=damage_peak"});
   Particles p = block(24, 1.0, 3, -38e6, -42e6, -5.8e6, -16e6);
   // Open a hole by hand: the particles within 3 m of the centre are excavated.
   for (std::size_t i = 0; i < p.size(); ++i)

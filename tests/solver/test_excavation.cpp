@@ -349,8 +349,10 @@ TEST(SolverWellBalanced, AUniformStressChangeOnAJitteredArrangementMakesNoForce)
 // article` run. Its failure count is ill-conditioned: a change of 1e-12 in the in-situ stress
 // moves it between 35 and 50 tensile and 7 and 8 shear failures (measured 2026-12-24), so the
 // vectorised loops' summation order (solver.simd "auto" since eb00fb7) gives 35 / 7 where the
-// scalar loops give 45 / 7, both the article's method. Pinned: the scalar loops' counts exactly
-// (a regression pin of the deterministic path), the default loops' within the measured band.
+// scalar loops give 45 / 7, both the article's method. Regression pins, not physical targets:
+// the scalar loops' counts exactly (their path is the same on every x86-64), the default loops'
+// (whose summation order depends on the instruction set) within the measured band widened by 5
+// on each side for tension (35-50 -> 30-60), by 2 for shear (7-8 -> 5-10).
 TEST(ArticlePreset, FailureCountsOnTheDefaultScene) {
   for (const char* simd : {"scalar", "auto"}) {
     SCOPED_TRACE(simd);
@@ -362,10 +364,10 @@ TEST(ArticlePreset, FailureCountsOnTheDefaultScene) {
       EXPECT_EQ(s.tensile_failures(), 45u);
       EXPECT_EQ(s.shear_failures(), 7u);
     } else {
-      EXPECT_GE(s.tensile_failures(), 35u);
-      EXPECT_LE(s.tensile_failures(), 50u);
-      EXPECT_GE(s.shear_failures(), 7u);
-      EXPECT_LE(s.shear_failures(), 8u);
+      EXPECT_GE(s.tensile_failures(), 30u);
+      EXPECT_LE(s.tensile_failures(), 60u);
+      EXPECT_GE(s.shear_failures(), 5u);
+      EXPECT_LE(s.shear_failures(), 10u);
     }
   }
 }

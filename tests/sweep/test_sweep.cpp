@@ -213,7 +213,8 @@ TEST(SweepPlan, TheDamageStudyFileHasTenRealisationsAndFourResolutions) {
   EXPECT_EQ(p.sets.back().cases.size(), 4u);
   EXPECT_EQ(p.cases.size(), 19u);
   EXPECT_EQ(p.runs.size(), (19u - 4u) * 10u);
-  EXPECT_TRUE(p.overrides.empty());
+  // The lab-peak damage model it was run with (the default until 2026-12-24), set by the file.
+  EXPECT_EQ(p.overrides, std::vector<std::string>{"solver.fracture.model=damage_peak"});
 }
 
 TEST_F(SweepDir, BadSweepFilesNameTheFileAndKey) {
