@@ -182,13 +182,8 @@ int main(int argc, char** argv) {
   std::vector<Variant> order;  // --rounds: the variants one after the other, R times
   for (int r = 0; r < rounds; ++r) order.insert(order.end(), variants.begin(), variants.end());
   for (const auto& v : order) {
+    // (The spalling model's length follows the spacing: a smoke-size run needs no override.)
     std::vector<std::string> sets = {n};
-    // The damage model's 2 m needs at least 1.5 spacings: a smoke-size run widens it.
-    const double dx = 100.0 / per_side;
-    const bool article = std::find(v.sets.begin(), v.sets.end(),
-                                   std::string("solver.fracture.model=article")) != v.sets.end();
-    if (!article && 1.5 * dx > 2.0)
-      sets.push_back("solver.fracture.damage.length=" + std::to_string(1.5 * dx));
     sets.insert(sets.end(), extra.begin(), extra.end());
     sets.insert(sets.end(), v.sets.begin(), v.sets.end());
     const Scene sc = default_scene(sets);

@@ -42,7 +42,8 @@ constexpr std::array<FieldInfo, kFieldCount> kRegistry = {{
     {Field::Tunnel, "tunnel", Shape::Scalar, ValueType::Int32, "", true, false,
      "index of the tunnel outline holding the particle, -1 outside every tunnel"},
     {Field::Damage, "damage", Shape::Scalar, ValueType::Float64, "1", true, false,
-     "damage D: 0 intact, 1 broken (solver.fracture.model \"damage\"; failed at 0.99)"},
+     "damage D: 0 intact, 1 broken (the damage models, solver.fracture.model \"spalling\" or "
+     "\"damage_peak\"; failed at 0.99)"},
     {Field::Pressure, "pressure", Shape::Scalar, ValueType::Float64, "Pa", true, true,
      "pressure p = -tr(stress)/3, compression positive"},
     {Field::Sigma1, "sigma1", Shape::Scalar, ValueType::Float64, "Pa", true, true,
