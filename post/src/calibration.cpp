@@ -161,7 +161,7 @@ Scene specimen_scene(const Scene& rock, Test test, double spacing, std::uint64_t
   if (fr.value("model", "") == "spalling" && !setup.own_model) {
     fr["model"] = "damage_peak";
     fr.erase("spalling");
-    fr["damage"].erase("length");
+    if (fr.contains("damage")) fr["damage"].erase("length");
     fr["damage"]["initiation"] = m.crack_initiation / m.ucs;
   } else if (fr.value("model", "") == "spalling" && fr.contains("damage")) {
     // The spalling model's length follows the spacing (kSpallingLengthRatio spacings): the

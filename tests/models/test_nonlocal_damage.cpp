@@ -188,4 +188,16 @@ TEST(NonlocalDamage, ABrokenParticleBringsABoundedIndexToTheAverages) {
   EXPECT_DOUBLE_EQ(broken_index(78.0, kFailedDamage, t), 3.0 * t.broken());
   EXPECT_DOUBLE_EQ(broken_index(78.0, kMaxDamage, s), 3.0 * s.broken());
   EXPECT_EQ(broken_index(2.0, kMaxDamage, t), 2.0);
+  // The spalling model's bound is the broken index itself (factor 1), the lab-peak model's 3.
+  const NonlocalDamage spalling = NonlocalDamage::from(default_scene());
+  EXPECT_EQ(spalling.broken_factor, kSpallingBrokenIndexFactor);
+  EXPECT_EQ(kSpallingBrokenIndexFactor, 1.0);
+  EXPECT_EQ(default_damage().broken_factor, kBrokenIndexFactor);
+  const ParticleStrength rock{155e6, 15.5e6, 36e6};
+  const FailureIndex big{78.0, 78.0};
+  const FailureIndex a = spalling.averaged(big, kMaxDamage, rock);
+  EXPECT_DOUBLE_EQ(a.tensile, spalling.tensile_curve(rock).broken());
+  EXPECT_DOUBLE_EQ(a.shear, spalling.shear_curve(rock).broken());
+  const FailureIndex b = default_damage().averaged(big, kMaxDamage, rock);
+  EXPECT_DOUBLE_EQ(b.shear, 3.0 * default_damage().shear_curve(rock).broken());
 }

@@ -118,8 +118,16 @@ static_assert(DamageCurve::kBrokenStress <= 1.0 - kFailedDamage,
 // notched specimen no longer separates; with 3 it dissipates what it did without a bound
 // (-0.2 % and +0.4 % at its two spacings). Below kFailedDamage the index is the particle's own.
 inline constexpr double kBrokenIndexFactor = 3.0;
-inline double broken_index(double index, double damage, const DamageCurve& curve) {
-  return damage >= kFailedDamage ? std::min(index, kBrokenIndexFactor * curve.broken()) : index;
+// The spalling model's factor: a broken particle brings at most its broken index itself. With
+// 3, the averages of the intact rock beside a failed particle passed the envelope at a third of
+// its own index, and failures ran out in bands a few particles wide from the Mine-by tunnel's
+// notches (Rf/a 2.50 in the roof, 1757 failed particles; with 1: 1.49 in the floor, the D = 0.5
+// contour at 1.40, 516 failed; docs/SOLVER.md "The spalling model"). Its cracks need no band
+// that passes the broken index: its drop is instantaneous at the tunnel scale.
+inline constexpr double kSpallingBrokenIndexFactor = 1.0;
+inline double broken_index(double index, double damage, const DamageCurve& curve,
+                           double factor = kBrokenIndexFactor) {
+  return damage >= kFailedDamage ? std::min(index, factor * curve.broken()) : index;
 }
 
 // The width of a crack's damage band in units of l, measured with the single-edge-notched tension
@@ -128,26 +136,29 @@ inline double broken_index(double index, double damage, const DamageCurve& curve
 inline constexpr double kBandWidth = 1.4;
 
 struct NonlocalDamage {
-  double length = 2.0;           // l: the averaging radius and the band width [m]
-  double onset = 0.4;            // c in compression
-  double exponent = 1.25;        // n
-  double youngs = 50.59e9;       // E [Pa]
-  double tensile_energy = 19.0;  // G_f [J/m^2]
-  double shear_energy = 190.0;   // [J/m^2]
-  double friction = 0.0;         // M
+  double length = 2.0;                        // l: the averaging radius and the band width [m]
+  double onset = 0.4;                         // c in compression
+  double exponent = 1.25;                     // n
+  double youngs = 50.59e9;                    // E [Pa]
+  double tensile_energy = 19.0;               // G_f [J/m^2]
+  double shear_energy = 190.0;                // [J/m^2]
+  double friction = 0.0;                      // M
+  double broken_factor = kBrokenIndexFactor;  // of broken_index
 
   static NonlocalDamage from(const Scene& scene) {
     const auto& d = scene.solver.damage;
     const double sin_r =
         std::sin(scene.solver.residual_friction_angle_deg * std::numbers::pi / 180);
     // The spalling model's envelope is the crack-initiation threshold itself: damage starts on it.
+    const bool spalling = scene.solver.fracture_model == FractureModel::Spalling;
     return {d.length,
-            scene.solver.fracture_model == FractureModel::Spalling ? 1.0 : d.initiation,
+            spalling ? 1.0 : d.initiation,
             d.hardening_exponent,
             scene.material.youngs_modulus,
             scene.material.fracture_energy,
             d.shear_energy_ratio * scene.material.fracture_energy,
-            6.0 * sin_r / (3.0 - sin_r)};
+            6.0 * sin_r / (3.0 - sin_r),
+            spalling ? kSpallingBrokenIndexFactor : kBrokenIndexFactor};
   }
 
   // The bell weight of the nonlocal average, (1 - r^2 / l^2)^2 inside l (l2 = l^2): the
@@ -170,8 +181,8 @@ struct NonlocalDamage {
   // each bounded (broken_index) once it is broken; the curves are built only then.
   FailureIndex averaged(const FailureIndex& f, double damage, const ParticleStrength& s) const {
     if (damage < kFailedDamage) return f;
-    return {broken_index(f.tensile, damage, tensile_curve(s)),
-            broken_index(f.shear, damage, shear_curve(s))};
+    return {broken_index(f.tensile, damage, tensile_curve(s), broken_factor),
+            broken_index(f.shear, damage, shear_curve(s), broken_factor)};
   }
   double softening(double energy, double peak_stress) const {
     return std::max(energy * youngs / (kBandWidth * length * peak_stress * peak_stress) - 0.5,
