@@ -533,12 +533,13 @@ TEST_F(ConstructedRun, OneSearchForBothZones) {
   p.real(Field::Damage)[at(5.0, 0.0)] = 0.995;
   p.real(Field::Damage)[at(5.5, 0.0)] = 0.98;
   write_files();
+  const auto failures_before = t.tensile + t.shear;  // t refers into r, which is replaced next
   r = report::analyse_run(dir);
   const auto& u = r.tunnels.at(0);
   EXPECT_NEAR(u.failed.depth[3], 5.0 - kRadius + kHalfCell, 1e-9);
   EXPECT_NEAR(u.damaged.depth[3], 6.0 - kRadius + kHalfCell, 1e-9);
   EXPECT_EQ(r.isolated, 1u);
-  EXPECT_EQ(r.wall_connected, t.tensile + t.shear + 1u);
+  EXPECT_EQ(r.wall_connected, failures_before + 1u);
   EXPECT_EQ(u.failed.area, static_cast<double>(r.wall_connected) * kV);
   EXPECT_EQ(u.damaged.area, u.failed.area + 2.0 * kV);
   EXPECT_EQ(u.damaged.failed_area, u.failed.area + kV);  // the lone failure, through (5.5, 0)
