@@ -17,35 +17,35 @@ using namespace ikspes;
 
 namespace {
 
-std::vector<double> parse_spacings(const std::string& text) {
+// A comma-separated list of numbers for `option`, each kept by `ok`, times `scale`; `what` says
+// what an item must be.
+template <typename Ok>
+std::vector<double> parse_list(const std::string& text, const char* option, Ok ok, const char* what,
+                               double scale = 1.0) {
   std::vector<double> out;
   std::stringstream in(text);
   std::string item;
   while (std::getline(in, item, ',')) {
     char* end = nullptr;
     const double v = std::strtod(item.c_str(), &end);
-    if (item.empty() || end != item.c_str() + item.size() || !(v > 0.0))
-      throw UsageError("--spacings: \"" + item +
-                       "\" is not a spacing > 0 (metres, comma-separated)");
-    out.push_back(v);
+    if (item.empty() || end != item.c_str() + item.size() || !ok(v))
+      throw UsageError(std::string(option) + ": \"" + item + "\" is not " + what);
+    out.push_back(v * scale);
   }
   return out;
 }
 
+std::vector<double> parse_spacings(const std::string& text) {
+  return parse_list(
+      text, "--spacings", [](double v) { return v > 0.0; },
+      "a spacing > 0 (metres, comma-separated)");
+}
+
 // --triaxial: confinements in MPa (>= 0, compression positive), to Pa.
 std::vector<double> parse_confinements(const std::string& text) {
-  std::vector<double> out;
-  std::stringstream in(text);
-  std::string item;
-  while (std::getline(in, item, ',')) {
-    char* end = nullptr;
-    const double v = std::strtod(item.c_str(), &end);
-    if (item.empty() || end != item.c_str() + item.size() || !(v >= 0.0) || !(v < 1e6))
-      throw UsageError("--triaxial: \"" + item +
-                       "\" is not a confinement >= 0 (MPa, compression positive, "
-                       "comma-separated)");
-    out.push_back(v * 1e6);
-  }
+  const auto out = parse_list(
+      text, "--triaxial", [](double v) { return v >= 0.0 && v < 1e6; },
+      "a confinement >= 0 (MPa, compression positive, comma-separated)", 1e6);
   if (out.empty()) throw UsageError("--triaxial: lists no confinement (MPa, comma-separated)");
   return out;
 }

@@ -84,6 +84,18 @@ json disc_cut(double R, double w, double h0, double X, double top, double dx) {
                       {{"name", "right"}, {"shape", "polygon"}, {"vertices", right}}});
 }
 
+// The output folder, and in it scenes/ with every specimen's scene as run (if any).
+void create_output(const fs::path& out,
+                   const std::vector<std::pair<std::string, std::string>>& scenes) {
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec) throw InputError(out.string() + ": cannot create: " + ec.message());
+  if (scenes.empty()) return;
+  fs::create_directories(out / "scenes", ec);
+  if (ec) throw InputError((out / "scenes").string() + ": cannot create: " + ec.message());
+  for (const auto& [name, text] : scenes) write_text_file(out / "scenes" / name, text);
+}
+
 }  // namespace
 
 double claimed_strength(const Scene& rock, double s3) {
@@ -157,16 +169,16 @@ Scene specimen_scene(const Scene& rock, Test test, double spacing, std::uint64_t
   // same crack-initiation stress and that model's own length (the 2 m the default rock was
   // calibrated with; the spalling model's follows the tunnel model's spacing) (docs/SOLVER.md
   // "The spalling model").
+  // Either way the rock's length is not the specimen's: damage_peak's own, or the spalling
+  // model's kSpallingLengthRatio spacings of the specimen, resolved again.
   json& fr = sol["fracture"];
-  if (fr.value("model", "") == "spalling" && !setup.own_model) {
-    fr["model"] = "damage_peak";
-    fr.erase("spalling");
+  if (fr.value("model", "") == "spalling") {
     if (fr.contains("damage")) fr["damage"].erase("length");
-    fr["damage"]["initiation"] = m.crack_initiation / m.ucs;
-  } else if (fr.value("model", "") == "spalling" && fr.contains("damage")) {
-    // The spalling model's length follows the spacing (kSpallingLengthRatio spacings): the
-    // specimen's, resolved again.
-    fr["damage"].erase("length");
+    if (!setup.own_model) {
+      fr["model"] = "damage_peak";
+      fr.erase("spalling");
+      fr["damage"]["initiation"] = m.crack_initiation / m.ucs;
+    }
   }
   if (setup.triaxial) {
     // The start is an equilibrium that the traction regions hold, not the arrangement's: no
@@ -381,14 +393,7 @@ Result calibrate(const Scene& rock, const fs::path& out, const Options& o) {
   for (const auto& s : vt) met &= std::abs(s.mean / rock.material.tensile_strength - 1.0) <= 0.10;
   res.targets_met = met;
 
-  std::error_code ec;
-  fs::create_directories(out, ec);
-  if (ec) throw InputError(out.string() + ": cannot create: " + ec.message());
-  if (!scenes.empty()) {
-    fs::create_directories(out / "scenes", ec);
-    if (ec) throw InputError((out / "scenes").string() + ": cannot create: " + ec.message());
-    for (const auto& [name, text] : scenes) write_text_file(out / "scenes" / name, text);
-  }
+  create_output(out, scenes);
   const auto [lo, hi] = std::minmax_element(o.spacings.begin(), o.spacings.end());
   json table = json::object();
   table["ikspes_calibration"] = 1;
@@ -547,14 +552,7 @@ TriaxialResult triaxial(const Scene& rock, const fs::path& out, const TriaxialOp
       res.points.push_back(pt);
     }
 
-  std::error_code ec;
-  fs::create_directories(out, ec);
-  if (ec) throw InputError(out.string() + ": cannot create: " + ec.message());
-  if (!scenes.empty()) {
-    fs::create_directories(out / "scenes", ec);
-    if (ec) throw InputError((out / "scenes").string() + ": cannot create: " + ec.message());
-    for (const auto& [name, text] : scenes) write_text_file(out / "scenes" / name, text);
-  }
+  create_output(out, scenes);
   std::ostringstream csv, curves, env;
   csv << "sigma3_pa,spacing,seed,peak_pa,envelope_pa,ratio,peak_strain,particles,seconds\n";
   curves << "sigma3_pa,spacing,seed,strain,stress_pa\n";

@@ -104,10 +104,6 @@ StressDirections stress_directions(const InSituStress& s) {
   return d;
 }
 
-bool is_failed_state(ParticleState s) {
-  return s == ParticleState::TensileFailed || s == ParticleState::ShearFailed;
-}
-
 // ---------------------------------------------------------------------------------------------
 // Connectivity: a breadth-first search over the graph of a zone's particles (the failed or the
 // damaged ones: `Member` nodes), fissure particles and openings, where a chain may pass through
@@ -228,7 +224,7 @@ struct Frame {
   // Failed: a failed state (either model), or D >= 0.99 (the damage model fails the particle
   // there: models/nonlocal_damage.hpp kFailedDamage).
   bool is_failed(std::size_t i) const {
-    return is_failed_state(p.state(i)) || damage[i] >= kFailedDamage;
+    return ikspes::is_failed(p.state(i)) || damage[i] >= kFailedDamage;
   }
   // The damage D a zone, a sum or the interpolation counts: 1 for a failed particle (the
   // article's model fails particles and leaves D at 0).

@@ -179,21 +179,19 @@ void principal_stresses(std::ostream& m, const Report& r) {
     << mpa(s.hoop_min) << " MPa (3σ3 − σ1), on the σ1 axis.\n\n"
     << "| tunnel | failed zone | depth (m) | sector | angle from +x (°) | to σ1 axis (°) | "
        "to σ3 axis (°) |\n|---|---|---:|---|---:|---:|---:|\n";
+  // A deepest point (the failed particle's, or the contour's: the same fields) as a table row.
+  const auto row = [&](const std::string& name, const char* what, const auto& x) {
+    m << "| " << name << " | " << what << " | ";
+    if (x.any)
+      m << metres(x.depth) << " | " << hour_name(x.hour) << " | " << deg(x.angle_deg) << " | "
+        << deg(x.to_sigma1_deg) << " | " << deg(x.to_sigma3_deg) << " |\n";
+    else
+      m << "0.00 | | | | |\n";
+  };
   for (const auto& t : r.tunnels) {
     const Deepest& d = t.failed.deepest;
-    const Contour& c = t.contour;
-    m << "| " << t.name << " | deepest failed particle | ";
-    if (d.any)
-      m << metres(d.depth) << " | " << hour_name(d.hour) << " | " << deg(d.angle_deg) << " | "
-        << deg(d.to_sigma1_deg) << " | " << deg(d.to_sigma3_deg) << " |\n";
-    else
-      m << "0.00 | | | | |\n";
-    m << "| " << t.name << " | failed zone's D = 0.5 contour, deepest | ";
-    if (c.any)
-      m << metres(c.depth) << " | " << hour_name(c.hour) << " | " << deg(c.angle_deg) << " | "
-        << deg(c.to_sigma1_deg) << " | " << deg(c.to_sigma3_deg) << " |\n";
-    else
-      m << "0.00 | | | | |\n";
+    row(t.name, "deepest failed particle", d);
+    row(t.name, "failed zone's D = 0.5 contour, deepest", t.contour);
     if (d.any)
       m << "| " << t.name << " | failed-zone axis (depth-weighted) | | | " << deg(t.axis_deg)
         << " | " << deg(t.axis_to_sigma1_deg) << " | " << deg(90.0 - t.axis_to_sigma1_deg)

@@ -28,6 +28,10 @@ enum class ParticleState : std::uint8_t {
   Boundary = 6,  // far-field layer outside the model, held at the in-situ stress
 };
 inline constexpr std::size_t kStateCount = 7;
+// A particle that broke, in tension or in shear (either fracture model).
+inline constexpr bool is_failed(ParticleState s) {
+  return s == ParticleState::TensileFailed || s == ParticleState::ShearFailed;
+}
 static_assert(static_cast<std::size_t>(ParticleState::Boundary) + 1 == kStateCount,
               "kStateCount and the tables below follow ParticleState");
 inline constexpr std::array<std::string_view, kStateCount> kStateNames = {

@@ -108,12 +108,8 @@ inline std::array<double, 2> stress_on_imbalance(const Solver::State& s, Index i
 // reference removes (its pairs are cracks, and it may leave them): first-layer particles broken
 // by a sudden excavation's unloading wave kept it as a constant force, about 560 m/s^2, and
 // were carried 3 m into the opening at 58 m/s within 0.1 s (the default scene at 0.25 m).
-inline bool failed_state(std::uint8_t st) {
-  return st == static_cast<std::uint8_t>(ParticleState::TensileFailed) ||
-         st == static_cast<std::uint8_t>(ParticleState::ShearFailed);
-}
 inline void finish_forces(Solver::State& s, Index i, double ax, double ay) {
-  if (!s.a0x.empty() && !s.isolated[i] && !failed_state(s.state[i])) {
+  if (!s.a0x.empty() && !s.isolated[i] && !is_failed(static_cast<ParticleState>(s.state[i]))) {
     ax -= s.a0x[i], ay -= s.a0y[i];
     if (!s.g0x.empty()) {
       const auto [fx, fy] = stress_on_imbalance(s, i, s.g0x[i], s.g0y[i]);
