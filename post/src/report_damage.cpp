@@ -602,6 +602,22 @@ void add_clusters(const Frame& f, const Graph& g, const GeometrySet& geometry, d
                    [](const Cluster& a, const Cluster& b) { return a.size() > b.size(); });
 }
 
+// The fissures within `reach` of a failed particle connected to a wall (Report::fissures_met).
+std::vector<int> fissures_met(const Frame& f, const Graph& g, const std::vector<char>& connected,
+                              const GeometrySet& geometry, double reach) {
+  std::vector<int> met;
+  for (std::size_t k = 0; k < geometry.fissures.size(); ++k)
+    for (std::size_t n = 0; n < g.particle.size(); ++n) {
+      if (!connected[n]) continue;
+      const std::size_t i = g.particle[n];
+      if (geometry::squared_distance({f.xs[i], f.ys[i]}, geometry.fissures[k]) <= reach * reach) {
+        met.push_back(static_cast<int>(k));
+        break;
+      }
+    }
+  return met;
+}
+
 // Consistency remarks: the final frame, history.csv and summary.json should agree.
 void add_notes(Report& r) {
   const auto frame_tensile = static_cast<long>(r.states[1]);
@@ -666,8 +682,9 @@ Report analyse_run(const fs::path& run_dir, const Options& options) {
       t.contour = failed_contour(field, w, geometry.tunnels[static_cast<std::size_t>(t.index)],
                                  t.centre, r.spacing, r.stress);
   });
-  add_clusters(f, g, geometry, r.link_distance + scene.fissures.mark_distance, options.fissure_hops,
-               connected, r);
+  const double reach = r.link_distance + scene.fissures.mark_distance;
+  add_clusters(f, g, geometry, reach, options.fissure_hops, connected, r);
+  r.fissures_met = fissures_met(f, g, connected, geometry, reach);
   add_notes(r);
   return r;
 }

@@ -52,7 +52,8 @@ void failures_at_end(std::ostream& m, const Report& r) {
     << "| around pre-existing fissures, not connected to a wall | " << r.near_fissures << " |\n"
     << "| isolated, away from walls and fissures | " << r.isolated << " |\n"
     << "| inside an opening (excavated with it) | " << r.failed_inside << " |\n\n"
-    << "Pre-existing fissure particles (not damage): " << r.states[3] << ".\n\n";
+    << "Pre-existing fissure particles (not damage): " << r.states[3] << ". Fissures the failed "
+    << "zone meets: " << r.fissures_met.size() << ".\n\n";
 }
 
 std::string area(double a) {

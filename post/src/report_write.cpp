@@ -144,6 +144,7 @@ std::string to_json(const Report& r) {
   j["damage"] = {{"wall_connected", r.wall_connected},
                  {"near_fissures", r.near_fissures},
                  {"isolated", r.isolated},
+                 {"fissures_met", r.fissures_met},
                  {"inside_openings", r.failed_inside},
                  {"failed_area_m2", r.failed_area_m2},
                  {"damaged_area_m2", r.damaged_area_m2},

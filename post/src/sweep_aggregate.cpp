@@ -90,6 +90,7 @@ json tunnels_json(const std::vector<RunData>& runs, const fs::path& owner_dir) {
     tunnels.push_back({{"name", runs.front().tunnel_names[t]},
                        {"max_depth_m", over(runs, [&](auto& r) { return r.max_depth[t]; })},
                        {"damaged_depth_m", over(runs, [&](auto& r) { return r.damaged_depth[t]; })},
+                       {"contour_depth_m", over(runs, [&](auto& r) { return r.contour_depth[t]; })},
                        {"sectors", sectors}});
   }
   return tunnels;
@@ -111,6 +112,8 @@ json realisations_json(const std::vector<RunData>& runs) {
                {"wall_connected", r.wall_connected},
                {"max_depth_m", r.max_depth},
                {"damaged_depth_m", r.damaged_depth},
+               {"contour_depth_m", r.contour_depth},
+               {"fissures_met", r.fissures_met},
                {"failed_area_m2", r.failed_area},
                {"damaged_area_m2", r.damaged_area},
                {"damage_weighted_area_m2", r.weighted_area},
@@ -130,7 +133,8 @@ const std::vector<Quantity>& physical_quantities() {
       {"failed_area_m2", [](const RunData& r) { return r.failed_area; }},
       {"damaged_area_m2", [](const RunData& r) { return r.damaged_area; }},
       {"damage_weighted_area_m2", [](const RunData& r) { return r.weighted_area; }},
-      {"fracture_energy_j_per_m", [](const RunData& r) { return r.fracture_energy; }}};
+      {"fracture_energy_j_per_m", [](const RunData& r) { return r.fracture_energy; }},
+      {"fissures_met", [](const RunData& r) { return r.fissures_met; }}};
   return q;
 }
 
@@ -179,7 +183,9 @@ const std::vector<Quantity>& quantities() {
         {"max_depth_m",
          [](const RunData& r) { return r.max_depth.empty() ? 0.0 : r.max_depth.front(); }},
         {"damaged_depth_m",
-         [](const RunData& r) { return r.damaged_depth.empty() ? 0.0 : r.damaged_depth.front(); }}};
+         [](const RunData& r) { return r.damaged_depth.empty() ? 0.0 : r.damaged_depth.front(); }},
+        {"contour_depth_m",
+         [](const RunData& r) { return r.contour_depth.empty() ? 0.0 : r.contour_depth.front(); }}};
     for (const auto& p : physical_quantities()) v.push_back(p);
     return v;
   }();

@@ -96,22 +96,29 @@ void case_table(std::ostream& m, const json& cases, const json& set) {
 // The cases of a set in physical units (what compares across particle spacings).
 void physical_table(std::ostream& m, const json& cases, const json& set) {
   m << "\nIn physical units (areas per unit thickness over the rock outside the openings; "
-       "damaged: damage D > 0 or failed; damage-weighted: the sum of D V; damaged depth: how far "
-       "the cells of the damaged particles connected to the first tunnel's wall reach from it)\n\n"
-       "| case | failed area (m²) | damaged area (m²) | damage-weighted area (m²) | "
-       "damaged depth (m) | deepest damaged sector (mean) | fracture energy (J/m) "
-       "|\n|---|---|---|---|---|---|---|\n";
+       "failed: D >= 0.99 or a failed state; damaged: damage D > 0 or failed; damage-weighted: "
+       "the sum of D V; the depths are the first tunnel's: failed and damaged, how far the cells "
+       "of its wall-connected failed or damaged particles reach from the wall; contour, the "
+       "deepest point of the failed zone's D = 0.5 contour; fissures met: pre-existing fissures "
+       "the wall-connected failed zone reaches)\n\n"
+       "| case | failed area (m²) | failed depth (m) | D = 0.5 contour depth (m) | "
+       "damaged area (m²) | damage-weighted area (m²) | damaged depth (m) | deepest damaged "
+       "sector (mean) | fracture energy (J/m) | fissures met "
+       "|\n|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& n : set["cases"]) {
     const json& c = find_case(cases, n.get<std::string>());
     const json& ph = c["physical"];
+    const bool none = c["tunnels"].empty();
+    auto depth = [&](const char* key) {
+      return none ? std::string() : mean_ci(c["tunnels"][0][key], "%.2f");
+    };
     m << "| " << c["name"].get<std::string>() << " | " << mean_ci(ph["failed_area_m2"], "%.3g")
-      << " | " << mean_ci(ph["damaged_area_m2"], "%.3g") << " | "
-      << mean_ci(ph["damage_weighted_area_m2"], "%.3g") << " | "
-      << (c["tunnels"].empty() ? std::string()
-                               : mean_ci(c["tunnels"][0]["damaged_depth_m"], "%.2f"))
-      << " | "
-      << (c["tunnels"].empty() ? std::string() : deepest_sector(c["tunnels"][0], "damaged_depth_m"))
-      << " | " << mean_ci(ph["fracture_energy_j_per_m"], "%.4g") << " |\n";
+      << " | " << depth("max_depth_m") << " | " << depth("contour_depth_m") << " | "
+      << mean_ci(ph["damaged_area_m2"], "%.3g") << " | "
+      << mean_ci(ph["damage_weighted_area_m2"], "%.3g") << " | " << depth("damaged_depth_m")
+      << " | " << (none ? std::string() : deepest_sector(c["tunnels"][0], "damaged_depth_m"))
+      << " | " << mean_ci(ph["fracture_energy_j_per_m"], "%.4g") << " | "
+      << mean_ci(ph["fissures_met"], "%.2g") << " |\n";
   }
 }
 

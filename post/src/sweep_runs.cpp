@@ -38,10 +38,12 @@ RunData read_run(const fs::path& dir, const Run& run) {
     d.damaged_area = dmg.at("damaged_area_m2").get<double>();
     d.weighted_area = dmg.at("damage_weighted_area_m2").get<double>();
     d.fracture_energy = dmg.at("fracture_energy_j_per_m").get<double>();
+    d.fissures_met = static_cast<double>(dmg.at("fissures_met").size());
     for (const auto& t : j.at("tunnels")) {
       d.tunnel_names.push_back(t.at("name").get<std::string>());
       d.max_depth.push_back(t.at("max_depth_m").get<double>());
       d.damaged_depth.push_back(t.at("damaged").at("max_depth_m").get<double>());
+      d.contour_depth.push_back(t.at("contour_depth_m").get<double>());
       std::array<double, 12> s{}, z{};
       for (const auto& sec : t.at("sectors")) {
         const auto h = static_cast<std::size_t>(sec.at("hour").get<int>() % 12);

@@ -314,6 +314,9 @@ TEST_F(ConstructedRun, DepthPerSectorAndCounts) {
   EXPECT_EQ(r.failed_inside, 1u);
   EXPECT_EQ(r.near_fissures, 6u);
   EXPECT_EQ(r.isolated, 1u);
+  // The wall-connected zone meets fissure 1 (its 12 o'clock chain crosses it); fissure 0 has
+  // failures beside it, but none connected to a wall.
+  EXPECT_EQ(r.fissures_met, std::vector<int>{1});
   ASSERT_EQ(r.clusters.size(), 3u);
   const auto& c = r.clusters[0];
   EXPECT_EQ(c.size(), 5u);

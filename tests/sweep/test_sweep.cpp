@@ -288,6 +288,10 @@ TEST_F(SweepDir, TinySweepRunsAggregatesAndResumes) {
         EXPECT_EQ(c["realisations"][k - 1][q], rep["damage"][q]) << q;
       EXPECT_EQ(c["realisations"][k - 1]["damaged_depth_m"][0],
                 rep["tunnels"][0]["damaged"]["max_depth_m"]);
+      EXPECT_EQ(c["realisations"][k - 1]["contour_depth_m"][0],
+                rep["tunnels"][0]["contour_depth_m"]);
+      EXPECT_EQ(c["realisations"][k - 1]["fissures_met"].get<double>(),
+                static_cast<double>(rep["damage"]["fissures_met"].size()));
       EXPECT_GE(c["realisations"][k - 1]["late_failures"].get<double>(), 0.0);
       EXPECT_TRUE(c["realisations"][k - 1]["settled"].is_boolean());
     }
@@ -303,10 +307,10 @@ TEST_F(SweepDir, TinySweepRunsAggregatesAndResumes) {
     EXPECT_NE(s1["fissures"]["seed"], s2["fissures"]["seed"]);
     EXPECT_NE(s1["heterogeneity"]["seed"], s2["heterogeneity"]["seed"]);
   }
-  // One comparison per quantity (tensile, shear, total, since the excavation, max depth, failed,
-  // damaged and damage-weighted areas, damaged depth, fracture energy) between the two cases of
-  // the set "all", each with the three tests.
-  EXPECT_EQ(j["comparisons"].size(), 10u);
+  // One comparison per quantity (tensile, shear, total, since the excavation, max depth, damaged
+  // depth, contour depth, failed, damaged and damage-weighted areas, fracture energy, fissures
+  // met) between the two cases of the set "all", each with the three tests.
+  EXPECT_EQ(j["comparisons"].size(), 12u);
   std::vector<double> paired;
   for (const auto& cmp : j["comparisons"]) {
     EXPECT_TRUE(cmp.contains("p_rank_holm")) << cmp.dump();

@@ -180,6 +180,10 @@ struct Report {
   std::size_t wall_connected = 0;          // failed particles connected to some tunnel wall
   std::size_t near_fissures = 0;           // in clusters around fissures
   std::size_t isolated = 0;                // in clusters far from any fissure
+  // The pre-existing fissures the wall-connected failed zone meets: a failed particle connected
+  // to a wall within reach of the fissure (the link distance plus the fissure's marking
+  // distance, the reach of the clusters'); fissure indices in geometry order, ascending.
+  std::vector<int> fissures_met;
   // The final frame in physical units, over the particles outside the openings (areas per unit
   // thickness): failed (sum of V), damaged (sum of V), damage-weighted (sum of D V), and the
   // energy dissipated by fracture (history.csv).
