@@ -23,7 +23,7 @@ ikspes_test_suite(test_libikspes libikspes ikspes_core nlohmann_json::nlohmann_j
 ikspes_test_suite(test_models models ikspes_core)
 ikspes_test_suite(test_io io ikspes_io VTK::CommonCore VTK::CommonDataModel VTK::IOXML)
 ikspes_test_suite(test_geometry geometry ikspes_geometry)
-ikspes_test_suite(test_solver solver ikspes_cli)
+ikspes_test_suite(test_solver solver ikspes_cli VTK::CommonCore VTK::CommonDataModel VTK::IOXML)
 ikspes_test_suite(test_tools tools ikspes_io ikspes_post nlohmann_json::nlohmann_json)
 ikspes_test_suite(test_report report ikspes_post ikspes_io ikspes_geometry)
 if(TARGET test_report)

@@ -28,7 +28,7 @@ EXPECTED_STATES = {
     5: ("excavated (hidden)", None),
     6: ("boundary", None),
 }
-VIEWS = ["stress", "fracture", "displacement", "damage", "failures"]
+VIEWS = ["stress", "fracture", "displacement", "damage", "failure_index", "failures"]
 
 checks = 0
 
@@ -203,6 +203,18 @@ def check_loaded(label, run_dir, expect_failures, expect_fissures, out_dir):
           abs(pts[-4] - top) <= 1e-12 * top,
           label + ": damage view colours by %s over [%g, %g], expected [0, %g] (the largest D)"
           % (list(dmg_rep.ColorArrayName), pts[0], pts[-4], top))
+    # The failure index: in every frame (the solver writes it), coloured over [0, 2] about the
+    # envelope's 1; a run with fracture has some rock near the envelope at the wall (index > 0.5).
+    fi_rep = rep_of("rock (excavated hidden)", "failure_index")
+    pts = list(fi_rep.LookupTable.RGBPoints)
+    check(list(fi_rep.ColorArrayName) == ["POINTS", "failure_index"] and pts[0] == 0.0 and
+          pts[-4] == 2.0, label + ": failure index view colours by %s over [%g, %g], expected "
+          "[0, 2]" % (list(fi_rep.ColorArrayName), pts[0], pts[-4]))
+    fi_top = rock.PointData["failure_index"].GetRange(0)[1]
+    if expect_failures:
+        check(fi_top > 0.5, label + ": largest failure index %g, expected the wall's > 0.5" % fi_top)
+    else:
+        check(fi_top == 0.0, label + ": failure index %g with fracture off, expected 0" % fi_top)
     chart_rep = rep_of("history.csv", "failures")
     vis = list(chart_rep.SeriesVisibility)
     for s in ("tensile", "shear", "total"):
@@ -254,7 +266,7 @@ def main():
     run_dir = os.path.abspath(a.run_dir)
     for f in ("ikspes_state.py", "ikspes.pvsm", "screenshots/stress.png",
               "screenshots/fracture.png", "screenshots/displacement.png",
-              "screenshots/damage.png",
+              "screenshots/damage.png", "screenshots/failure_index.png",
               "screenshots/failures.png", "screenshots/stress_fracture.png"):
         check(os.path.exists(os.path.join(run_dir, f)), run_dir + "/" + f + ": not written")
     for f in os.listdir(os.path.join(run_dir, "screenshots")):

@@ -213,6 +213,7 @@ Result write_paraview_states(const fs::path& run_dir_in, const Options& options)
       {"displacement_array", info(Field::Displacement).name},
       {"displacement_unit", info(Field::Displacement).unit},
       {"damage_array", info(Field::Damage).name},
+      {"failure_index_array", info(Field::FailureIndex).name},
       {"stress_fields", stress},
       {"stress_shown", shown},
       {"generator", std::string("ikspes-pvstate ") + IKSPES_VERSION},
@@ -311,7 +312,7 @@ Result write_paraview_states(const fs::path& run_dir_in, const Options& options)
     throw InputError(pvsm.string() + ": cannot be written: " + ec.message());
   }
   result.written.push_back({pvsm,
-                            "ParaView XML state: stress | fracture, displacement, damage, failures "
+                            "ParaView XML state: stress | fracture, displacement, damage, failure index, failures "
                             "(File > Load State)"});
   if (options.screenshots) {
     fs::remove_all(shots, ec);
@@ -320,7 +321,8 @@ Result write_paraview_states(const fs::path& run_dir_in, const Options& options)
       cleanup();
       throw InputError(shots.string() + ": cannot be written: " + ec.message());
     }
-    for (const char* name : {"stress", "fracture", "displacement", "failures", "stress_fracture"}) {
+    for (const char* name : {"stress", "fracture", "displacement", "damage", "failure_index",
+                             "failures", "stress_fracture"}) {
       const fs::path png = shots / (std::string(name) + ".png");
       if (fs::exists(png)) result.written.push_back({png, std::string(name) + " view (PNG)"});
     }

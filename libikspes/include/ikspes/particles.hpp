@@ -112,13 +112,15 @@ enum class Field : std::uint8_t {
   InternalEnergy,
   Tunnel,
   Damage,
-  // Derived fields: computed from the state for output (compute_derived), never read back.
+  // Derived fields: computed from the state for output (compute_derived; the failure index by the
+  // solver's fracture model, Solver::failure_index), never read back.
   Pressure,
   Sigma1,
   Sigma3,
   Sigma1Direction,
   VonMises,
   MaxShear,
+  FailureIndex,
   kCount
 };
 inline constexpr std::size_t kFieldCount = static_cast<std::size_t>(Field::kCount);

@@ -178,6 +178,10 @@ class Solver {
   std::array<double, 4> velocity_gradient(std::size_t i);
   // Where the time went (StepProfile).
   const StepProfile& profile() const;
+  // The fracture model's failure index of each particle's current stress (Field::FailureIndex's
+  // description), into out (one entry per particle). A pure function of the state: the same
+  // after a resume, and for any thread count.
+  void failure_index(std::span<double> out) const;
 
   // Everything needed to continue bit for bit (checkpoint.hpp), and back. restore() takes a
   // snapshot of a solver built from the same scene and the snapshot's particles; run() then

@@ -136,7 +136,9 @@ void RunWriter::frame(Particles particles, long step, double time, const std::st
 
 void RunWriter::frame(const Solver& solver, const std::string& stage) {
   flush();  // no frame in flight: its copy is freed before the next is made
-  frame(solver.particles(), solver.step_count(), solver.time(), stage);
+  Particles copy = solver.particles();
+  solver.failure_index(copy.real(Field::FailureIndex));  // the solver's models, not the writer's
+  frame(std::move(copy), solver.step_count(), solver.time(), stage);
 }
 
 void RunWriter::flush() {

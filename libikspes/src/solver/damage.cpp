@@ -196,6 +196,36 @@ void check_damage(Solver::State& s) {
 
 }  // namespace
 
+void failure_index(const Solver::State& s, std::span<double> out) {
+  if (!s.scene.solver.fracture) return std::fill(out.begin(), out.end(), 0.0);
+  const bool damage = damage_model(s.scene);
+  const bool spalling = s.scene.solver.fracture_model == FractureModel::Spalling;
+  with_failure_criterion(s.scene, [&]<typename Criterion>(std::type_identity<Criterion>) {
+    const Criterion& crit = std::get<Criterion>(s.models);
+    const NonlocalDamage& dmg = std::get<NonlocalDamage>(s.models);
+    const auto n = static_cast<std::ptrdiff_t>(s.p.size());
+#pragma omp parallel for schedule(static) num_threads(s.threads)
+    for (std::ptrdiff_t i = 0; i < n; ++i) {
+      if (!in_rock(s.state[i])) {
+        out[i] = 0.0;
+        continue;
+      }
+      const ParticleStrength str{s.ucs[i], s.sigt[i], s.coh[i]};
+      FailureIndex f;
+      if (damage) {  // what compute_indices gives the average
+        const PlaneStress e = dmg.effective({s.sxx[i], s.syy[i], s.szz[i], s.sxy[i]}, s.damage[i]);
+        const InPlanePrincipal p = in_plane_principal(e.xx, e.yy, e.xy);
+        f = dmg.averaged(spalling ? indices<Criterion, true>(s, p, str)
+                                  : indices<Criterion, false>(s, p, str),
+                         s.damage[i], str);
+      } else {  // the article's strength test, on the stress as it is
+        f = failure_index(crit, in_plane_principal(s.sxx[i], s.syy[i], s.sxy[i]), str);
+      }
+      out[i] = std::max(f.tensile, f.shear);
+    }
+  });
+}
+
 void select_damage(Solver::State& s) {
   const bool spalling = s.scene.solver.fracture_model == FractureModel::Spalling;
   with_failure_criterion(s.scene, [&]<typename Criterion>(std::type_identity<Criterion>) {

@@ -210,6 +210,11 @@ Particles& Solver::particles() {
 const StepProfile& Solver::profile() const {
   return s_->profile;
 }
+void Solver::failure_index(std::span<double> out) const {
+  if (out.size() != s_->p.size())
+    throw std::invalid_argument("Solver::failure_index: one entry per particle expected");
+  detail::failure_index(*s_, out);
+}
 long Solver::step_count() const {
   return s_->step;
 }

@@ -194,6 +194,8 @@ void select_updated_lagrangian(Solver::State& s);
 void select_total_lagrangian(Solver::State& s);
 void select_fracture(Solver::State& s);
 void select_damage(Solver::State& s);  // the damage model's fracture check (damage.cpp)
+// Solver::failure_index (damage.cpp, beside the indices it repeats).
+void failure_index(const Solver::State& s, std::span<double> out);
 // domain.far_boundary "infinite" (far_field.cpp): choose the band and the layers (a fresh
 // start; InputError naming domain.far_boundary when the model cannot hold the fit), and
 // precompute the bases and the fit from the persistent lists (a start and a restore alike).
