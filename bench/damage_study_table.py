@@ -1,72 +1,102 @@
 #!/usr/bin/env python3
-"""The damage study's figures beyond sweep.md (docs/ARTICLE.md "Results: the study with the
-damage model"): per case the means of the physical quantities, the resolution set against the
-issue's convergence targets, the deepest damaged sector of each realisation at the four
-resolutions, and the comparisons significant after Holm over the whole study.
+"""The damage and spalling studies' figures beyond sweep.md (docs/ARTICLE.md "Results: the study
+with the damage model" and "Results: the study with the spalling model"): per case the means of
+the physical quantities, the resolution set against issue 15's and issue 33's convergence
+targets, the direction of each realisation at the four resolutions, and the comparisons
+significant after Holm over the whole study.
 
     python3 bench/damage_study_table.py STUDY_DIR
 
-STUDY_DIR is an ikspes-sweep folder of examples/article/damage.sweep.json (sweep.json and the
-run folders' report.json)."""
+STUDY_DIR is an ikspes-sweep folder of examples/article/damage.sweep.json or
+spalling.sweep.json (sweep.json and the run folders' report.json)."""
 import json
+import math
 import sys
 from pathlib import Path
 
 study = Path(sys.argv[1])
 j = json.loads((study / "sweep.json").read_text())
 cases = {c["name"]: c for c in j["cases"]}
-Q = [("damaged_area_m2", "zone (m²)"), ("damaged_depth_m", "depth (m)"),
-     ("damage_weighted_area_m2", "Σ D V (m²)"), ("fracture_energy_j_per_m", "energy (J/m)"),
-     ("failed_area_m2", "failed (m²)")]
+# (key, label, where: "physical" or "tunnel")
+Q = [("failed_area_m2", "failed (m²)", "physical"),
+     ("max_depth_m", "failed depth (m)", "tunnel"),
+     ("contour_depth_m", "D = 0.5 contour depth (m)", "tunnel"),
+     ("fracture_energy_j_per_m", "energy (J/m)", "physical"),
+     ("fissures_met", "fissures met", "physical"),
+     ("damaged_area_m2", "damaged zone (m²)", "physical"),
+     ("damaged_depth_m", "damaged depth (m)", "tunnel"),
+     ("damage_weighted_area_m2", "Σ D V (m²)", "physical")]
 
 
-def mean(c, q):
-    if q == "damaged_depth_m":
-        return c["tunnels"][0]["damaged_depth_m"]["mean"]
-    return c["physical"][q]["mean"]
+def stat(c, key, where):
+    """The quantity's summary, or None where the study predates it (damage.sweep.json's)."""
+    return (c["tunnels"][0] if where == "tunnel" else c["physical"]).get(key)
 
 
-print("## Means per case\n")
-print("| case | " + " | ".join(n for _, n in Q) + " | settled | runs |")
+def mean(c, key, where):
+    s = stat(c, key, where)
+    return math.nan if s is None else s["mean"]
+
+
+print("## Means per case (± the 95 % interval's half width)\n")
+print("| case | " + " | ".join(n for _, n, _ in Q) + " | settled | runs |")
 print("|---" * (len(Q) + 3) + "|")
 for s in j["sets"]:
     for n in s["cases"]:
         c = cases[n]
-        print(f"| {n} | " + " | ".join(f"{mean(c, q):.4g}" for q, _ in Q) +
+        cells = []
+        for q, _, w in Q:
+            st = stat(c, q, w)
+            if st is None:
+                cells.append("—")
+                continue
+            h = st.get("ci95_half_width")
+            cells.append(f"{st['mean']:.3g}" + (f" ± {h:.2g}" if h is not None else ""))
+        print(f"| {n} | " + " | ".join(cells) +
               f" | {c['settled']} / {c['n']} | {c['shares_runs_with'] or 'own'} |")
 
 res = ["res-40000", "res-62500", "res-90000", "res-160000"]
 if all(r in cases for r in res):
-    print("\n## Resolution (case A1): the issue's targets\n")
-    print("| quantity | " + " | ".join(res) + " | 90 000 vs 160 000 (≤ 10 %) | 40 000 vs 160 000 (≤ 20 %) |")
+    print("\n## Resolution (case A1): the convergence targets\n")
+    print("| quantity | " + " | ".join(res) +
+          " | 90 000 vs 160 000 (≤ 10 %) | 40 000 vs 160 000 (≤ 20 %) |")
     print("|---" * (len(res) + 3) + "|")
-    for q, name in Q[:4]:
-        v = [mean(cases[r], q) for r in res]
+    for q, name, w in Q:
+        v = [mean(cases[r], q, w) for r in res]
+        if v[3] == 0 or any(math.isnan(x) for x in v):
+            print(f"| {name} | " + " | ".join(f"{x:.4g}" for x in v) + " | — | — |")
+            continue
         fine = (v[2] - v[3]) / v[3] * 100
         coarse = (v[0] - v[3]) / v[3] * 100
         print(f"| {name} | " + " | ".join(f"{x:.4g}" for x in v) +
               f" | {fine:+.1f} % ({'met' if abs(fine) <= 10 else 'not met'}) | "
               f"{coarse:+.1f} % ({'met' if abs(coarse) <= 20 else 'not met'}) |")
-    print("\n## Deepest damaged sector per realisation (o'clock)\n")
-    print("| realisation | " + " | ".join(res) + " | the same at all four |")
-    print("|---" * (len(res) + 2) + "|")
-    same = 0
-    within = 0
-    for k in range(1, j["cases"][0]["n"] + 1):
-        hours = []
+
+    n = j["cases"][0]["n"]
+    print("\n## Direction per realisation: deepest damaged sector (o'clock) and the D = 0.5 "
+          "contour's angle to the σ3 axis (deg)\n")
+    print("| realisation | " + " | ".join(res) + " | damaged sector the same at all four | "
+          "contour within 15° of σ3 at all four |")
+    print("|---" * (len(res) + 3) + "|")
+    same = within = 0
+    for k in range(1, n + 1):
+        cells, hours, angles = [], [], []
         for r in res:
             run = cases[r]["shares_runs_with"] or r
             rep = json.loads((study / run / f"seed-{k}" / "report.json").read_text())
-            hours.append(rep["tunnels"][0]["damaged"]["hour"])
+            t = rep["tunnels"][0]
+            hours.append(t["damaged"]["hour"])
+            a = t.get("contour_to_sigma3_deg")
+            angles.append(a)
+            cells.append(f"{t['damaged']['hour']}" + (f", {a:.0f}°" if a is not None else ", —"))
         ok = len(set(hours)) == 1
+        on_axis = all(a is not None and a <= 15 for a in angles)
         same += ok
-        # within one sector of the first, either end of the same axis (h and h + 6) counted
-        axis = lambda h: min((h - hours[3]) % 12, (hours[3] - h) % 12, (h - hours[3] - 6) % 12,
-                             (hours[3] + 6 - h) % 12)
-        within += all(axis(h) <= 1 for h in hours)
-        print(f"| {k} | " + " | ".join(str(h) for h in hours) + f" | {'yes' if ok else 'no'} |")
-    print(f"\nthe same sector at all four: {same} of {j['cases'][0]['n']}; on the same axis "
-          f"within one sector (either end): {within}")
+        within += on_axis
+        print(f"| {k} | " + " | ".join(cells) + f" | {'yes' if ok else 'no'} | "
+              f"{'yes' if on_axis else 'no'} |")
+    print(f"\nthe same damaged sector at all four: {same} of {n}; the contour within 15° of the "
+          f"σ3 axis at all four: {within} of {n}")
 
 print("\n## Significant after Holm over the whole study (paired t-test)\n")
 print("| set | quantity | a | b | mean a − b | p (paired) | p (Holm, study) |")
