@@ -29,6 +29,11 @@ ikspes_test_suite(test_report report ikspes_post ikspes_io ikspes_geometry)
 if(TARGET test_report)
   add_dependencies(test_report ikspes ikspes-report)
 endif()
+# Every scene under examples/ through `ikspes run`, with cut step budgets (issue 35 item 7).
+ikspes_test_suite(test_examples examples nlohmann_json::nlohmann_json)
+if(TARGET test_examples)
+  add_dependencies(test_examples ikspes)
+endif()
 # Checkpoints, resume, signals, a full disk (docs/RELIABILITY.md).
 ikspes_test_suite(test_resume resume ikspes_cli nlohmann_json::nlohmann_json)
 if(TARGET test_resume)

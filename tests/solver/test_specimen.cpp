@@ -252,7 +252,8 @@ TEST(SpecimenSolver, TimedRunEndsAtItsDurationWithoutAStepBudget) {
 TEST(SpecimenBench, OscillatingPlateShort) {
   const auto [sc, t, uy, energy, end, T] = run_plate(
       {"discretisation.spacing=0.005", "stages.0.duration=0.2",
-       "boundaries.1.region=[0.195,-0.02,0.21,0.02]", "initial_velocity.tip_factor=0.01"});
+       "boundaries.1.region=[0.195,-0.02,0.21,0.02]", "initial_velocity.tip_factor=0.01",
+       "solver.formulation=updated_lagrangian"});
   EXPECT_NEAR(T, 0.2541, 1e-4);
   EXPECT_NEAR(end, 0.2, 1e-4);
   const double quarter = specimen::first_extremum(t, uy);
@@ -271,7 +272,7 @@ TEST(SpecimenBench, OscillatingPlateShort) {
 TEST(SpecimenBench, OscillatingPlateWithKernelCorrectionKeepsItsEnergy) {
   const auto [sc, t, uy, energy, end, T] =
       run_plate({"stages.0.duration=0.1", "initial_velocity.tip_factor=0.01",
-                 "solver.kernel_correction=true"});
+                 "solver.formulation=updated_lagrangian", "solver.kernel_correction=true"});
   EXPECT_NEAR(end, 0.1, 1e-4);
   const double quarter = specimen::first_extremum(t, uy);
   EXPECT_GT(quarter / (0.25 * T), 1.0);

@@ -135,15 +135,17 @@ inline double broken_index(double index, double damage, const DamageCurve& curve
 // dissipated energy gives w = 1.47 l at f_s = 2.1 and 1.41 l at f_s = 1.17.
 inline constexpr double kBandWidth = 1.4;
 
+// Its parameters come from the scene alone (from()): the scene's table of keys (docs/SCENE.md)
+// holds the one copy of their defaults, so the members carry none (0 until from()).
 struct NonlocalDamage {
-  double length = 2.0;                        // l: the averaging radius and the band width [m]
-  double onset = 0.4;                         // c in compression
-  double exponent = 1.25;                     // n
-  double youngs = 50.59e9;                    // E [Pa]
-  double tensile_energy = 19.0;               // G_f [J/m^2]
-  double shear_energy = 190.0;                // [J/m^2]
-  double friction = 0.0;                      // M
-  double broken_factor = kBrokenIndexFactor;  // of broken_index
+  double length = 0.0;          // l: the averaging radius and the band width [m]
+  double onset = 0.0;           // c in compression
+  double exponent = 0.0;        // n
+  double youngs = 0.0;          // E [Pa]
+  double tensile_energy = 0.0;  // G_f [J/m^2]
+  double shear_energy = 0.0;    // solver.damage.shear_energy_ratio G_f [J/m^2]
+  double friction = 0.0;        // M
+  double broken_factor = 0.0;   // of broken_index (kBrokenIndexFactor, or the spalling model's)
 
   static NonlocalDamage from(const Scene& scene) {
     const auto& d = scene.solver.damage;

@@ -36,9 +36,10 @@ inline double peak_deviator(const HoekBrown& hb, double s3, const ParticleStreng
   return s.ucs * std::pow(hb.m_b * s3 / s.ucs + hb.s, hb.a);
 }
 
+// Parameters from the scene alone (from(); the defaults are the scene's, docs/SCENE.md).
 struct SpallingLimit {
-  double initiation = 0.4;  // CI / UCS [1]
-  double limit = 10.0;      // L: sigma1 / sigma3 of the spalling limit [1]
+  double initiation = 0.0;  // CI / UCS [1]
+  double limit = 0.0;       // L: sigma1 / sigma3 of the spalling limit [1]
 
   static SpallingLimit from(const Scene& scene) {
     return {scene.material.crack_initiation / scene.material.ucs, scene.solver.spalling_limit};
