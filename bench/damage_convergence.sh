@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The damage model at tunnel scale over resolutions (issue 15 item 4): the base case (the default
 # scene: damage model, random-field strengths) at particle spacings 0.5, 0.4, 1/3 and 0.25 m,
-# realisations 1..R (heterogeneity.seed = fissures.seed = k: realisation k is the same rock and
-# fissures at every spacing), the run stage to the same simulated time (the default run's 0.1 s;
+# realisations 1..R (--realisation k, the one seed scheme: realisation k is the same rock and
+# fissures at every spacing and in every tool, ikspes-sweep's seed-k runs included; before
+# 2026-12-24 the seeds were k themselves), the run stage to the same simulated time (the default run's 0.1 s;
 # DURATION=SECONDS sets another). Per run, from ikspes-report's report.json (docs/REPORT.md):
 # the failed area (D >= 0.99 or failed), the damaged area (D > 0) and the damage-weighted area
 # sum D V (m^2), the damaged zone connected to the wall (m^2), its depth (m: to the far edge of
@@ -30,8 +31,8 @@ for k in $(seq "${FIRST:-1}" $((${FIRST:-1} + reps - 1))); do
   for n in ${PER_SIDES:-200 250 300 400}; do
     run="$work/run"
     rm -rf "$run"
-    sets=(--set "discretisation.particles_per_side=$n" --set "heterogeneity.seed=$k"
-          --set "fissures.seed=$k" ${DURATION:+--set "stages.2.duration=$DURATION"}
+    sets=(--set "discretisation.particles_per_side=$n" --realisation "$k"
+          ${DURATION:+--set "stages.2.duration=$DURATION"}
           --set output.every=100000000 --set output.history_every=100 --set output.checkpoint_every=0 "$@")
     "$build/tools/ikspes-seed" -o "$run" "${sets[@]}" > "$work/seed.log" 2>&1
     t0=$(date +%s.%N)

@@ -13,8 +13,8 @@
 # sigma_c (depth / a = Rf / a - 1), and the Mine-by points (MINE_BY: "ratio,depth_over_a" of the
 # simulated Mine-by, e.g. from bench/mine_by.sh; the observed notch is drawn from its record).
 #   bench/depth_of_failure.sh BUILD_DIR OUT.csv [extra --set options for ikspes run]
-# RATIOS (default "0.3 0.4 0.5 0.6 0.7 0.85 1.0"), SEEDS (default "1": heterogeneity.seed =
-# fissures.seed = k, realisation k as in bench/damage_convergence.sh), STEPS (the excavation's
+# RATIOS (default "0.3 0.4 0.5 0.6 0.7 0.85 1.0"), SEEDS (default "1": --realisation k, the
+# one seed scheme, ikspes-sweep's seed-k rock; before 2026-12-24 the seeds were k themselves), STEPS (the excavation's
 # steps, default 3000) override; PLOT=0 skips the plot (OUT.csv with .png for .csv).
 set -euo pipefail
 build=${1:?build dir}; out=${2:?output csv}; shift 2
@@ -45,7 +45,7 @@ for ratio in ${RATIOS:-0.3 0.4 0.5 0.6 0.7 0.85 1.0}; do
           --set "in_situ_stress.sxy=$(python3 -c "print($sxy * $scale)")")
     # szz "auto" (nu (sxx + syy)) scales with them.
     [ "$szz" = auto ] || sets+=(--set "in_situ_stress.szz=$(python3 -c "print($szz * $scale)")")
-    sets+=(--set "stages.1.steps=${STEPS:-3000}" --set "heterogeneity.seed=$k" --set "fissures.seed=$k"
+    sets+=(--set "stages.1.steps=${STEPS:-3000}" --realisation "$k"
           --set output.every=100000000 --set output.history_every=50 --set output.checkpoint_every=0 "$@")
     "$build/tools/ikspes-seed" -o "$run" "${sets[@]}" > "$work/seed.log" 2>&1
     t0=$(date +%s.%N)

@@ -85,7 +85,7 @@ int main(int argc, char** argv) {
               "writes triaxial.md, triaxial.csv, triaxial_curves.csv, triaxial_envelope.csv "
               "and triaxial.png (at the scene's spacing unless --spacings)")
       .flag("no-plots", 0, "no PNG plot (it needs Debian's python3-matplotlib)");
-  pipeline::add_scene_options(p);
+  pipeline::add_scene_options(p, false);
   p.example(
        "ikspes-calibrate examples/base.json -o cal && ikspes run examples/base.json --set "
        "heterogeneity.calibration=$PWD/cal/calibration.json -o run",

@@ -49,7 +49,7 @@ int main(int argc, char** argv) {
       .flag("wait", 0, "with --slurm: wait for the aggregation job to end (sbatch --wait)")
       .option("task", 0, "K",
               "run only run K of SWEEP_DIR/plan.json (what each Slurm array task does)");
-  pipeline::add_scene_options(p);
+  pipeline::add_scene_options(p, false);
   p.note(
       "Each run is `ikspes run SCENE -o SWEEP_DIR/CASE/seed-K --set fissures.seed=... --set "
       "heterogeneity.seed=...` (plus every --set given here), in a child process with "

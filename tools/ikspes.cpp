@@ -131,7 +131,7 @@ int run(int argc, char** argv) {
 
   cli::Args a = p.parse(argc, argv, 2);
   if (a.has("print-scene")) {
-    if (a.positional.empty() && a.all("set").empty())
+    if (a.positional.empty() && a.all("set").empty() && !a.has("realisation"))
       std::cout << default_scene_text();
     else
       std::cout << pipeline::scene_from_args(a).resolved_json;

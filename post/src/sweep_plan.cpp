@@ -19,26 +19,6 @@ namespace fs = std::filesystem;
 using json = nlohmann::json;
 
 // ---------------------------------------------------------------------------------------------
-// Seeds
-
-namespace {
-std::uint64_t splitmix64(std::uint64_t x) {
-  std::uint64_t z = x + 0x9E3779B97F4A7C15ULL;
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-  return z ^ (z >> 31);
-}
-}  // namespace
-
-Seeds realisation_seeds(int k, std::uint64_t lcg_m) {
-  Seeds s;
-  const std::uint64_t range = lcg_m > 2 ? lcg_m - 1 : 1;
-  s.fissures = 1 + splitmix64(2ULL * std::uint64_t(k)) % range;
-  s.heterogeneity = 1 + splitmix64(2ULL * std::uint64_t(k) + 1ULL) % 2147483647ULL;
-  return s;
-}
-
-// ---------------------------------------------------------------------------------------------
 // The plan
 
 std::vector<std::string> Plan::run_arguments(const Run& run) const {

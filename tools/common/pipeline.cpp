@@ -16,16 +16,33 @@ namespace ikspes::pipeline {
 
 namespace fs = std::filesystem;
 
-void add_scene_options(cli::Parser& parser) {
+void add_scene_options(cli::Parser& parser, bool realisation) {
   parser.repeated("set", "KEY=VALUE",
                   "override one scene entry by its dotted path, e.g. --set fissures.count=30 "
                   "(VALUE is JSON, or a plain string)");
+  if (realisation)
+    parser.option("realisation", 0, "K",
+                  "the rock of realisation K (K >= 1): the fissure and strength seeds of "
+                  "ikspes-sweep's seed-K runs, the one seed scheme of every tool (docs/SCENE.md "
+                  "\"Realisations\"); not with --set fissures.seed or heterogeneity.seed");
+}
+
+namespace {
+Scene read_scene(const cli::Args& args, const std::vector<std::string>& sets) {
+  if (args.positional.empty()) return default_scene(sets);
+  return load_scene(args.positional.front(), sets);
+}
+}  // namespace
+
+std::vector<std::string> scene_overrides(const cli::Args& args) {
+  const auto sets = args.all("set");
+  if (!args.has("realisation")) return sets;
+  const int k = cli::positive_int(args, "realisation", 1, 1000000000, 1);
+  return realisation_overrides(k, read_scene(args, sets).fissures.lcg.m, sets);
 }
 
 Scene scene_from_args(const cli::Args& args) {
-  const auto sets = args.all("set");
-  if (args.positional.empty()) return default_scene(sets);
-  return load_scene(args.positional.front(), sets);
+  return read_scene(args, scene_overrides(args));
 }
 
 GeometrySet build_geometry(const Scene& scene, const std::optional<fs::path>& geometry_file) {

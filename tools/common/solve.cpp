@@ -126,6 +126,7 @@ std::string resume_command(const std::string& program, const cli::Args& args, co
   for (const auto& p : args.positional) cmd += " " + quote(p);
   cmd += " -o " + quote(dir.string());
   for (const auto& v : args.all("set")) cmd += " --set " + quote(v);
+  if (auto k = args.get("realisation")) cmd += " --realisation " + quote(*k);
   return cmd + " --resume";
 }
 

@@ -373,6 +373,20 @@ struct Scene {
   std::string resolved_json;  // the scene as run: every default filled in (pretty JSON)
 };
 
+// Realisation k (1, 2, ...) of a scene: the one seed scheme of every tool (`--realisation K`,
+// ikspes-sweep's seed-K runs, the benches), so that realisation k is the same rock everywhere.
+// Both seeds derive from k by splitmix64 (far apart in the generators' streams: consecutive
+// small seeds of a multiplicative LCG give correlated sequences); the fissure seed lies in
+// [1, lcg_m - 1] (fissures.lcg.m), the heterogeneity seed in [1, 2^31 - 1].
+struct RealisationSeeds {
+  std::uint64_t fissures = 1, heterogeneity = 2;
+};
+RealisationSeeds realisation_seeds(int k, std::uint64_t lcg_m = 2147483647ULL);
+// The overrides that make a scene (with `overrides`, the user's) realisation k: its two seeds,
+// after the given overrides. InputError if the overrides set either seed themselves.
+std::vector<std::string> realisation_overrides(int k, std::uint64_t lcg_m,
+                                               const std::vector<std::string>& overrides);
+
 // Reads a scene file; `overrides` are "dotted.key=VALUE" strings (VALUE parsed as JSON, else
 // taken as a string) applied before validation. Throws InputError.
 Scene load_scene(const std::filesystem::path& file, const std::vector<std::string>& overrides = {});

@@ -16,18 +16,16 @@
 #include <vector>
 
 #include "ikspes/post/statistics.hpp"  // the tests of the aggregate
+#include "ikspes/scene.hpp"
 
 namespace ikspes::sweep {
 
 // ---- seeds ------------------------------------------------------------------------------------
 
-// Realisation k (1, 2, ...) of every case uses the same two seeds, derived from k by splitmix64
-// (so seeds are far apart in the generators' streams; consecutive small seeds of a
-// multiplicative LCG give correlated sequences). The fissure seed lies in [1, lcg_m - 1].
-struct Seeds {
-  std::uint64_t fissures = 1, heterogeneity = 2;
-};
-Seeds realisation_seeds(int k, std::uint64_t lcg_m = 2147483647ULL);
+// Realisation k (1, 2, ...) of every case uses the same two seeds, the one scheme of every tool
+// (scene.hpp realisation_seeds, `--realisation K`).
+using Seeds = RealisationSeeds;
+using ikspes::realisation_seeds;
 
 // ---- the plan ---------------------------------------------------------------------------------
 
