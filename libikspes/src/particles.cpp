@@ -60,7 +60,8 @@ constexpr std::array<FieldInfo, kFieldCount> kRegistry = {{
      "the fracture model's failure index of the particle's stress, the larger of tension's and "
      "shear's: 1 on the envelope that breaks it (the spalling limit or the peak, on the effective "
      "stress, a broken particle's bounded, as the nonlocal damage averages it; the article "
-     "model's tension cut-off and shear envelope on the stress), below 1 inside it; 0 for an opening's and a fissure's particles "
+     "model's tension cut-off and shear envelope on the stress), below 1 inside it; 0 for an "
+     "opening's and a fissure's particles "
      "and without fracture. Written by the solver into its frames; 0 in a frame read back"},
 }};
 

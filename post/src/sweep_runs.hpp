@@ -28,9 +28,9 @@ struct RunData {
   // In physical units (report.json "damage" and each tunnel's "damaged" zone): areas per unit
   // thickness [m^2], the energy dissipated by fracture [J/m], the damaged zone's depth [m].
   double failed_area = 0, damaged_area = 0, weighted_area = 0, fracture_energy = 0;
-  std::vector<double> damaged_depth;                    // per tunnel
-  std::vector<double> contour_depth;                    // per tunnel: the D = 0.5 contour's
-  double fissures_met = 0;  // pre-existing fissures the wall-connected failed zone meets
+  std::vector<double> damaged_depth;  // per tunnel
+  std::vector<double> contour_depth;  // per tunnel: the D = 0.5 contour's
+  double fissures_met = 0;            // pre-existing fissures the wall-connected failed zone meets
   std::vector<std::array<double, 12>> damaged_sectors;  // per tunnel, index hour % 12
   std::vector<std::string> tunnel_names;
   std::vector<double> max_depth;                // per tunnel

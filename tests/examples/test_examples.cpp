@@ -67,8 +67,8 @@ class Example : public ::testing::TestWithParam<std::string> {};
 TEST_P(Example, RunsAsShipped) {
   const fs::path scene = kExamples / GetParam();
   // The scene as the tool reads it, every default filled in: its stages.
-  const Ran printed = run(quote(kIkspes.string()) + " run " + quote(scene.string()) +
-                          " --print-scene");
+  const Ran printed =
+      run(quote(kIkspes.string()) + " run " + quote(scene.string()) + " --print-scene");
   ASSERT_EQ(printed.status, 0) << printed.output;
   const json full = json::parse(printed.output);
   std::string sets;
@@ -81,8 +81,8 @@ TEST_P(Example, RunsAsShipped) {
   }
   std::string slug = GetParam();
   std::replace(slug.begin(), slug.end(), '/', '_');
-  const fs::path dir = fs::temp_directory_path() /
-                       ("ikspes_example_" + std::to_string(::getpid()) + "_" + slug);
+  const fs::path dir =
+      fs::temp_directory_path() / ("ikspes_example_" + std::to_string(::getpid()) + "_" + slug);
   fs::remove_all(dir);
   const Ran r = run(quote(kIkspes.string()) + " run " + quote(scene.string()) + " -o " +
                     quote(dir.string()) + sets);

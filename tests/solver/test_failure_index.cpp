@@ -77,8 +77,8 @@ TEST(FailureIndex, TensionCutOff) {
 // excavation the wall is past the envelope (the rock there is where it breaks), the far field
 // inside it (its in-situ stress, 0.68 of the UCS at the wall, is well inside the envelope).
 TEST(FailureIndex, InEveryFrameOfARun) {
-  const fs::path dir = fs::temp_directory_path() / ("ikspes_failure_index_" +
-                                                    std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("ikspes_failure_index_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   const Scene sc = load_scene(std::string(IKSPES_SOURCE_DIR) + "/examples/small.json",
                               {"stages.2.duration=0.02"});

@@ -250,10 +250,10 @@ TEST(SpecimenSolver, TimedRunEndsAtItsDurationWithoutAStepBudget) {
 // the plate is softer than the thin plate: measured 1.32; docs/VALIDATION.md); with artificial
 // viscosity off the total energy stays within 1 % (measured 0.02 %).
 TEST(SpecimenBench, OscillatingPlateShort) {
-  const auto [sc, t, uy, energy, end, T] = run_plate(
-      {"discretisation.spacing=0.005", "stages.0.duration=0.2",
-       "boundaries.1.region=[0.195,-0.02,0.21,0.02]", "initial_velocity.tip_factor=0.01",
-       "solver.formulation=updated_lagrangian"});
+  const auto [sc, t, uy, energy, end, T] =
+      run_plate({"discretisation.spacing=0.005", "stages.0.duration=0.2",
+                 "boundaries.1.region=[0.195,-0.02,0.21,0.02]", "initial_velocity.tip_factor=0.01",
+                 "solver.formulation=updated_lagrangian"});
   EXPECT_NEAR(T, 0.2541, 1e-4);
   EXPECT_NEAR(end, 0.2, 1e-4);
   const double quarter = specimen::first_extremum(t, uy);

@@ -235,8 +235,8 @@ TEST_F(Tools, RealisationIsTheSweepsRockOfTheSameNumber) {
   const ikspes::RealisationSeeds k3 = ikspes::realisation_seeds(3);
   ASSERT_EQ(run("ikspes-seed", s + " --realisation 3 -o " + at("a")).code, 0);
   ASSERT_EQ(run("ikspes-seed", s + " --set fissures.seed=" + std::to_string(k3.fissures) +
-                                   " --set heterogeneity.seed=" +
-                                   std::to_string(k3.heterogeneity) + " -o " + at("b"))
+                                   " --set heterogeneity.seed=" + std::to_string(k3.heterogeneity) +
+                                   " -o " + at("b"))
                 .code,
             0);
   EXPECT_EQ(read_file(dir_ / "a" / "particles.vtu"), read_file(dir_ / "b" / "particles.vtu"));
@@ -244,7 +244,8 @@ TEST_F(Tools, RealisationIsTheSweepsRockOfTheSameNumber) {
   ASSERT_EQ(run("ikspes-seed", s + " --realisation 4 -o " + at("c")).code, 0);
   EXPECT_NE(read_file(dir_ / "a" / "particles.vtu"), read_file(dir_ / "c" / "particles.vtu"));
   // Both ways at once is refused; so is a realisation below 1, and one for a whole ensemble.
-  const Result both = run("ikspes-seed", s + " --realisation 3 --set fissures.seed=5 -o " + at("d"));
+  const Result both =
+      run("ikspes-seed", s + " --realisation 3 --set fissures.seed=5 -o " + at("d"));
   EXPECT_EQ(both.code, 1);
   EXPECT_THAT(both.out, HasSubstr("--set fissures.seed=5: realisation 3 sets this seed"));
   EXPECT_FALSE(fs::exists(dir_ / "d"));

@@ -311,9 +311,10 @@ Result write_paraview_states(const fs::path& run_dir_in, const Options& options)
     cleanup();
     throw InputError(pvsm.string() + ": cannot be written: " + ec.message());
   }
-  result.written.push_back({pvsm,
-                            "ParaView XML state: stress | fracture, displacement, damage, failure index, failures "
-                            "(File > Load State)"});
+  result.written.push_back(
+      {pvsm,
+       "ParaView XML state: stress | fracture, displacement, damage, failure index, failures "
+       "(File > Load State)"});
   if (options.screenshots) {
     fs::remove_all(shots, ec);
     fs::rename(shots_tmp, shots, ec);

@@ -215,9 +215,9 @@ void failure_index(const Solver::State& s, std::span<double> out) {
       if (damage) {  // what compute_indices gives the average
         const PlaneStress e = dmg.effective({s.sxx[i], s.syy[i], s.szz[i], s.sxy[i]}, s.damage[i]);
         const InPlanePrincipal p = in_plane_principal(e.xx, e.yy, e.xy);
-        f = dmg.averaged(spalling ? indices<Criterion, true>(s, p, str)
-                                  : indices<Criterion, false>(s, p, str),
-                         s.damage[i], str);
+        f = dmg.averaged(
+            spalling ? indices<Criterion, true>(s, p, str) : indices<Criterion, false>(s, p, str),
+            s.damage[i], str);
       } else {  // the article's strength test, on the stress as it is
         f = failure_index(crit, in_plane_principal(s.sxx[i], s.syy[i], s.sxy[i]), str);
       }

@@ -1,0 +1,435 @@
+// Scene reading, the sections after the rock (boundaries, initial velocity, solver, stages,
+// output): the readers parse() in scene.cpp calls, each through a Section (scene_section.hpp),
+// which records what it used, so these readers and scene.cpp's are the one list of scene keys.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "ikspes/models/hoek_brown.hpp"
+#include "ikspes/models/mohr_coulomb.hpp"
+#include "ikspes/particles.hpp"
+#include "scene_readers.hpp"
+
+namespace ikspes::scene_reading {
+
+namespace {
+
+// [xmin, ymin, xmax, ymax] with xmin < xmax and ymin < ymax.
+Box read_box(Section& s, const std::string& key) {
+  if (!s.has(key)) s.fail(key, "missing: give the box as [xmin, ymin, xmax, ymax]");
+  const json& r = s.raw(key);
+  if (!r.is_array() || r.size() != 4 ||
+      !std::all_of(r.begin(), r.end(), [](const json& v) { return v.is_number(); }))
+    s.fail(key, "expected [xmin, ymin, xmax, ymax], got " + type_name(r));
+  const Box b{{r[0].get<double>(), r[1].get<double>()}, {r[2].get<double>(), r[3].get<double>()}};
+  if (!(b.min.x < b.max.x && b.min.y < b.max.y)) s.fail(key, "needs xmin < xmax and ymin < ymax");
+  s.record_raw(key, r, r, "m");
+  return b;
+}
+
+}  // namespace
+
+void read_boundary(Section& s, std::size_t k, Scene& sc) {
+  BoundarySpec b;
+  b.name = s.string("name", "boundary" + std::to_string(k + 1));
+  if (b.name.empty() || !std::all_of(b.name.begin(), b.name.end(), [](unsigned char c) {
+        return std::isalnum(c) != 0 || c == '_';
+      }))
+    s.fail("name",
+           "\"" + b.name + "\" must be letters, digits and _ (it names history.csv columns)");
+  for (const auto& other : sc.boundaries)
+    if (other.name == b.name) s.fail("name", "\"" + b.name + "\" is used by another boundary");
+  b.kind = s.choice<BoundaryKind>("kind", BoundaryKind::Fixed,
+                                  {{"fixed", BoundaryKind::Fixed},
+                                   {"velocity", BoundaryKind::Velocity},
+                                   {"free", BoundaryKind::Free},
+                                   {"traction", BoundaryKind::Traction}});
+  b.region = read_box(s, "region");
+  const Box dom = sc.domain.box();
+  if (b.region.max.x < dom.min.x || b.region.min.x > dom.max.x || b.region.max.y < dom.min.y ||
+      b.region.min.y > dom.max.y)
+    s.fail("region", "does not overlap the domain");
+  // A key of another kind, refused by name (a traction region with a velocity is either a
+  // platen or a load, not both).
+  if (b.kind != BoundaryKind::Traction && s.has("traction"))
+    s.fail("traction", std::string("is read with kind \"traction\" only (kind is \"") +
+                           (b.kind == BoundaryKind::Fixed      ? "fixed"
+                            : b.kind == BoundaryKind::Velocity ? "velocity"
+                                                               : "free") +
+                           "\")");
+  if (b.kind == BoundaryKind::Traction && s.has("velocity"))
+    s.fail("velocity",
+           "a traction region loads the body with a force; its particles move with the body "
+           "(a prescribed velocity is kind \"velocity\")");
+  if (b.kind == BoundaryKind::Fixed) {
+    s.hint("a fixed boundary takes: name, kind, region");
+    b.vx = b.vy = 0.0;
+  } else if (b.kind == BoundaryKind::Velocity) {
+    s.hint("a velocity boundary takes: name, kind, region, velocity, ramp_time");
+    if (!s.has("velocity")) s.fail("velocity", "missing: give [vx, vy], each a number or \"free\"");
+    const json& v = s.raw("velocity");
+    if (!v.is_array() || v.size() != 2)
+      s.fail("velocity", "expected [vx, vy], each a number or \"free\", got " + type_name(v));
+    std::optional<double> c[2];
+    for (int i = 0; i < 2; ++i) {
+      if (v[i].is_number() && std::isfinite(v[i].get<double>()))
+        c[i] = v[i].get<double>();
+      else if (!(v[i].is_string() && v[i].get<std::string>() == "free"))
+        s.fail("velocity[" + std::to_string(i) + "]",
+               "expected a number or \"free\", got " + type_name(v[i]));
+    }
+    if (!c[0] && !c[1]) s.fail("velocity", "both components free: use kind \"free\"");
+    b.vx = c[0], b.vy = c[1];
+    s.record_raw("velocity", v, v, "m/s");
+    b.ramp_time = s.number("ramp_time", 0.0, "s", Range::nonnegative());
+  } else if (b.kind == BoundaryKind::Traction) {
+    // The force per unit area on the body, tension positive like the code's stress (sigma n of
+    // the outside): a confining pressure p on a left face (outward normal -x) is [p, 0].
+    s.hint("a traction boundary takes: name, kind, region, traction, ramp_time");
+    if (!s.has("traction"))
+      s.fail("traction",
+             "missing: give [tx, ty] in Pa, the force per unit area on the body (a confining "
+             "pressure p on a left face is [p, 0], on a right face [-p, 0])");
+    const json& v = s.raw("traction");
+    if (!v.is_array() || v.size() != 2)
+      s.fail("traction",
+             "expected [tx, ty], two numbers (Pa), got " +
+                 (v.is_array() ? "an array of " + std::to_string(v.size()) : type_name(v)));
+    b.traction = s.vec2("traction", {}, "Pa", Range::any());
+    b.ramp_time = s.number("ramp_time", 0.0, "s", Range::nonnegative());
+  } else {
+    s.hint("a free boundary takes: name, kind, region");
+  }
+  sc.boundaries.push_back(std::move(b));
+}
+
+void read_initial_velocity(Section s, Scene& sc) {
+  auto& v = sc.initial_velocity;
+  v.kind =
+      s.choice<InitialVelocityKind>("kind", InitialVelocityKind::None,
+                                    {{"none", InitialVelocityKind::None},
+                                     {"cantilever_mode", InitialVelocityKind::CantileverMode}});
+  if (v.kind == InitialVelocityKind::CantileverMode) {
+    v.root = s.number("root", 0.0, "m", Range::any());
+    v.length = s.number("length", 0.2, "m", Range::positive());
+    v.tip_factor = s.number("tip_factor", 0.05, "1", Range::any());
+    v.kl = s.number("kl", 1.875, "1", Range::positive());
+  }
+  s.finish();
+}
+
+namespace {
+
+void read_damping(Section s, DampingSpec& d) {
+  d.kind = s.choice<DampingKind>("kind", DampingKind::Local,
+                                 {{"none", DampingKind::None},
+                                  {"local", DampingKind::Local},
+                                  {"viscous", DampingKind::Viscous}});
+  if (d.kind != DampingKind::None)
+    d.coefficient = s.number("coefficient", 0.7, "1", Range{0.0, 1.0, false, true});
+  s.finish();
+}
+
+}  // namespace
+
+void read_stage(Section& s, std::size_t k, Scene& sc) {
+  StageSpec st;
+  st.kind = s.choice<StageKind>("kind", StageKind::Balance,
+                                {{"balance", StageKind::Balance},
+                                 {"excavate", StageKind::Excavate},
+                                 {"run", StageKind::Run}});
+  st.name = s.string("name", "stage" + std::to_string(k + 1));
+  if (st.name.empty()) s.fail("name", "must not be empty");
+  for (const auto& other : sc.stages)
+    if (other.name == st.name) s.fail("name", "\"" + st.name + "\" is used by another stage");
+  // A run lasts a simulated time (kDefaultRunDuration), so that a larger time step shortens it;
+  // a run that gives a duration has no step budget unless it gives one, a run that gives only
+  // steps runs them. The article's model keeps SPEC §5's step count (3000).
+  const bool article = sc.solver.fracture_model == FractureModel::Article;
+  const bool run = st.kind == StageKind::Run;
+  const bool timed = run && (s.has("duration") || (!s.has("steps") && !article));
+  const long long def_steps = st.kind == StageKind::Balance ? 7000 : run && !timed ? 3000 : 0;
+  st.steps = static_cast<int>(s.integer("steps", def_steps, "", 0, 1000000000));
+  if (run)
+    st.duration =
+        s.number("duration", timed ? kDefaultRunDuration : 0.0, "s", Range::nonnegative());
+  if (st.kind == StageKind::Balance) {
+    st.tolerance = s.number("tolerance", 1e-4, "1", Range::positive());
+    st.window = static_cast<int>(s.integer("window", 50, "", 1, 1000000000));
+    st.fissure_opening = static_cast<int>(s.integer("fissure_opening", 0, "", 0, 1000000000));
+    if (st.fissure_opening > 0 && sc.fissures.behaviour != FissureBehaviour::Open)
+      s.fail("fissure_opening",
+             "opens the fissures gradually, so it needs fissures.behaviour \"open\" "
+             "(frictional fissures stay closed)");
+    if (st.fissure_opening > st.steps)
+      s.fail("fissure_opening", "must not exceed the stage's steps (" + std::to_string(st.steps) +
+                                    "), got " + std::to_string(st.fissure_opening));
+  }
+  if (st.kind == StageKind::Excavate) {
+    json names = json::array();
+    if (s.has("tunnels")) {
+      const json& v = s.raw("tunnels");
+      if (!v.is_array()) s.fail("tunnels", "expected an array of tunnel names");
+      for (const auto& n : v) {
+        if (!n.is_string()) s.fail("tunnels", "expected tunnel names, got " + type_name(n));
+        const std::string name = n.get<std::string>();
+        if (std::none_of(sc.tunnels.begin(), sc.tunnels.end(),
+                         [&](const TunnelSpec& t) { return t.name == name; }))
+          s.fail("tunnels", "no tunnel is named \"" + name + "\"");
+        st.tunnels.push_back(name);
+        names.push_back(name);
+      }
+    }
+    s.record_raw("tunnels", names, names, "");
+    st.support_pressure = s.number("support_pressure", 0.0, "Pa", Range::nonnegative());
+    if (st.support_pressure > 0 && st.steps == 0)
+      s.fail("support_pressure", "needs a gradual excavation (steps > 0)");
+  }
+  st.fracture = s.boolean("fracture", true);
+  read_damping(s.child("damping"), st.damping);
+  sc.stages.push_back(std::move(st));
+}
+
+namespace {
+
+// solver.fracture.hoek_brown: m_b, s, a directly, or m_i, gsi, disturbance (the default).
+void read_hoek_brown(Section s, HoekBrownSpec& h) {
+  const bool direct = s.has("m_b") || s.has("s") || s.has("a");
+  if (direct) {
+    for (const char* k : {"m_i", "gsi", "disturbance"})
+      if (s.has(k))
+        s.fail(k, "give either m_b, s and a, or m_i, gsi and disturbance, not keys of both");
+    h.from_gsi = false;
+    h.m_b = s.number("m_b", 1.0, "1", Range::positive());
+    h.s = s.number("s", 1.0, "1", Range::closed(0.0, 1.0));
+    h.a = s.number("a", 0.5, "1", Range::closed(0.5, 0.7));
+  } else {
+    h.m_i = s.number("m_i", 9.0, "1", Range::positive());
+    h.gsi = s.number("gsi", 75.0, "1", Range::closed(10.0, 100.0));
+    h.disturbance = s.number("disturbance", 0.0, "1", Range::closed(0.0, 1.0));
+    const HoekBrown hb = HoekBrown::from_gsi(h.m_i, h.gsi, h.disturbance);
+    h.m_b = hb.m_b, h.s = hb.s, h.a = hb.a;
+    s.set_resolved("m_b", h.m_b);
+    s.set_resolved("s", h.s);
+    s.set_resolved("a", h.a);
+  }
+  s.finish();
+}
+
+// The total-Lagrangian option is an elastic solid from a stress-free initial state.
+void check_total_lagrangian(Section& s, const Scene& sc) {
+  const auto& v = sc.solver;
+  if (v.formulation != Formulation::TotalLagrangian) return;
+  {
+    const char* why = "\"total_lagrangian\" is for elastic specimens only: ";
+    if (sc.domain.kind != DomainKind::Specimen)
+      s.fail("formulation", std::string(why) + "needs domain.kind \"specimen\"");
+    if (v.fracture) s.fail("formulation", std::string(why) + "needs fracture.enabled false");
+    const auto& st = sc.in_situ;
+    if (st.sxx != 0.0 || st.syy != 0.0 || st.sxy != 0.0 || st.szz != 0.0)
+      s.fail("formulation", std::string(why) + "starts stress-free: needs in_situ_stress 0");
+    if (v.eos != EquationOfState::Linear)
+      s.fail("formulation", std::string(why) + "needs eos \"linear\"");
+    if (v.viscosity_alpha != 0.0 || v.viscosity_beta != 0.0)
+      s.fail("formulation", std::string(why) +
+                                "has no artificial viscosity: needs artificial_viscosity.alpha "
+                                "and .beta 0");
+    if (v.artificial_stress)
+      s.fail("formulation", std::string(why) +
+                                "needs artificial_stress.enabled false (it has "
+                                "no tensile instability to cure)");
+  }
+}
+
+// solver.fracture.damage (models/nonlocal_damage.hpp).
+void read_damage(Section s, Scene& sc) {
+  auto& d = sc.solver.damage;
+  const double dx = sc.discretisation.spacing;
+  const bool spalling = sc.solver.fracture_model == FractureModel::Spalling;
+  // The spalling model's length follows the resolution (docs/SOLVER.md "The spalling model": the
+  // smallest average the particles resolve, kSpallingLengthRatio spacings, stands in for the
+  // thickness of a spalling slab; its results hold as both shrink); damage_peak's is the 2 m
+  // rock-mass length the default rock was calibrated with.
+  const Vec2 size = sc.domain.size;
+  const double half = 0.5 * std::min(size.x, size.y);
+  const auto given = s.number_or_auto("length", "m", Range::positive());
+  // "auto" in a model too small for 3 spacings (a few particles across) takes half its side.
+  d.length = given.value_or(spalling ? std::min(kSpallingLengthRatio * dx, half) : 2.0);
+  s.set_resolved("length", d.length);
+  const double least = spalling ? kSpallingLengthRatio : 1.5;
+  if ((given || !spalling) && d.length < least * dx * (1.0 - 1e-9))
+    s.fail("length",
+           "must be at least " + fmt(least) + " particle spacings (" + fmt(least * dx) + " m) " +
+               (spalling ? "for the spalling model (its default; below it the failed zone "
+                           "grows as the spacing shrinks with the length, "
+                           "docs/SOLVER.md \"The spalling model\"), got "
+                         : "for the average to hold more than the nearest neighbours, "
+                           "got ") +
+               fmt(d.length));
+  if (d.length > half)
+    s.fail("length", "must be at most half the domain's smaller side (" + fmt(half) + " m), got " +
+                         fmt(d.length) +
+                         ": the default 2 m is a rock-mass length; give a specimen its own");
+  // damage_peak's onset; the spalling model's envelope starts at material.crack_initiation.
+  if (sc.solver.fracture_model == FractureModel::Spalling && s.has("initiation"))
+    s.fail("initiation",
+           "is model \"damage_peak\"'s onset; model \"spalling\" starts damage on its "
+           "envelope, at material.crack_initiation (Pa)");
+  if (sc.solver.fracture_model != FractureModel::Spalling)
+    d.initiation = s.number("initiation", 0.4, "1", Range{0.0, 1.0, false, true});
+  d.hardening_exponent = s.number("hardening_exponent", 1.25, "1", Range::closed(1.0, 4.0));
+  d.shear_energy_ratio = s.number("shear_energy_ratio", 5.0, "1", Range::positive());
+  s.finish();
+}
+
+}  // namespace
+
+void read_solver(Section s, Scene& sc, bool article) {
+  auto& v = sc.solver;
+  const auto& m = sc.material;
+  v.eos = s.choice<EquationOfState>(
+      "eos", EquationOfState::Linear,
+      {{"linear", EquationOfState::Linear}, {"mie_gruneisen", EquationOfState::MieGruneisen}});
+  if (v.eos == EquationOfState::MieGruneisen) {
+    v.gruneisen_gamma = s.number("gruneisen_gamma", 1.0, "1", Range::nonnegative());
+    v.hugoniot_slope = s.number("hugoniot_slope", 1.5, "1", Range::nonnegative());
+    v.bulk_sound_speed = s.number_or_auto("bulk_sound_speed", "m/s", Range::positive())
+                             .value_or(std::sqrt(m.bulk_modulus() / m.density));
+    s.set_resolved("bulk_sound_speed", v.bulk_sound_speed);
+  }
+  v.formulation = s.choice<Formulation>("formulation", Formulation::UpdatedLagrangian,
+                                        {{"updated_lagrangian", Formulation::UpdatedLagrangian},
+                                         {"total_lagrangian", Formulation::TotalLagrangian}});
+  // Measured (docs/VALIDATION.md "The time step", kDefaultCourant*); the article's model keeps
+  // SPEC §1's 0.25.
+  const double courant = article                                         ? 0.25
+                         : v.formulation == Formulation::TotalLagrangian ? kDefaultCourantTotal
+                                                                         : kDefaultCourantUpdated;
+  v.courant = s.number("courant", courant, "1", Range{0.0, 2.0, true, false});
+  {
+    Section a = s.child("artificial_viscosity");
+    v.viscosity_alpha = a.number("alpha", 1.0, "1", Range::nonnegative());
+    v.viscosity_beta = a.number("beta", 1.0, "1", Range::nonnegative());
+    a.finish();
+  }
+  // The accurate defaults (docs/VALIDATION.md); the article's model keeps SPEC §1's plain form.
+  v.kernel_correction = s.boolean("kernel_correction", !article);
+  v.correction_floor = s.number("correction_floor", 0.8, "1", Range{0.0, 1.0, true, false});
+  // The rock mass's initial state is an equilibrium (its far-field layers hold the in-situ
+  // stress); a specimen's free surfaces carry their real loads.
+  v.well_balanced = s.boolean("well_balanced", !article && sc.domain.kind == DomainKind::RockMass);
+  v.balance_reference = s.choice<BalanceReference>(
+      "balance_reference", BalanceReference::Stress,
+      {{"stress", BalanceReference::Stress}, {"initial", BalanceReference::Initial}});
+  {
+    Section a = s.child("artificial_stress");
+    v.artificial_stress = a.boolean("enabled", false);
+    v.artificial_stress_epsilon = a.number("epsilon", 0.3, "1", Range::nonnegative());
+    v.artificial_stress_exponent = a.number("exponent", 4.0, "1", Range::positive());
+    a.finish();
+  }
+  {
+    Section f = s.child("fracture");
+    v.fracture = f.boolean("enabled", true);
+    check_total_lagrangian(s, sc);
+    // The in-situ envelope for a rock mass, the lab peak for a specimen (docs/SOLVER.md "The
+    // spalling model": a lab test measures the short-term peak).
+    if (f.has("model") && f.raw("model").is_string() &&
+        f.raw("model").get<std::string>() == "damage")
+      f.fail("model",
+             "\"damage\" is now \"damage_peak\" (the damage model on the lab peak envelope); "
+             "the default for a rock mass is \"spalling\" (docs/SOLVER.md)");
+    v.fracture_model =
+        f.choice<FractureModel>("model",
+                                sc.domain.kind == DomainKind::RockMass ? FractureModel::Spalling
+                                                                       : FractureModel::DamagePeak,
+                                {{"spalling", FractureModel::Spalling},
+                                 {"damage_peak", FractureModel::DamagePeak},
+                                 {"article", FractureModel::Article}});
+    const bool damage = is_damage_model(v.fracture_model);
+    const bool spalling = v.fracture_model == FractureModel::Spalling;
+    // Read with fracture on, or when given (a scene's own section stays valid with
+    // fracture switched off by --set).
+    if (damage && (v.fracture || f.has("damage")))
+      read_damage(f.child("damage"), sc);
+    else if (f.has("damage"))
+      f.fail("damage", "is read with the damage models only (model is \"article\")");
+    if (spalling && (v.fracture || f.has("spalling"))) {
+      Section sp = f.child("spalling");
+      // sigma1 / sigma3 past which confinement suppresses spalling (Diederichs 2007: about 10;
+      // Kaiser, Diederichs, Martin, Sharp & Steiner 2000: 10-20).
+      v.spalling_limit = sp.number("limit", 10.0, "1", Range::closed(3.0, 50.0));
+      sp.finish();
+    } else if (f.has("spalling")) {
+      f.fail("spalling", std::string("is read with model \"spalling\" only (model is \"") +
+                             (damage ? "damage_peak" : "article") + "\")");
+    }
+    v.criterion =
+        f.choice<FailureCriterionKind>("criterion", FailureCriterionKind::MohrCoulomb,
+                                       {{"mohr_coulomb", FailureCriterionKind::MohrCoulomb},
+                                        {"hoek_brown", FailureCriterionKind::HoekBrown}});
+    if (v.criterion == FailureCriterionKind::HoekBrown)
+      read_hoek_brown(f.child("hoek_brown"), v.hoek_brown);
+    else if (f.has("hoek_brown"))
+      f.fail("hoek_brown",
+             "is read with criterion \"hoek_brown\" only (criterion is \"mohr_coulomb\")");
+    v.mark = f.choice<MarkMode>("mark", MarkMode::Pair,
+                                {{"pair", MarkMode::Pair}, {"one_sided", MarkMode::OneSided}});
+    v.free_fragments = f.boolean("free_fragments", false);
+    v.residual_frictional =
+        f.choice<bool>("residual", false, {{"none", false}, {"frictional", true}});
+    v.residual_friction_angle_deg =
+        f.number("residual_friction_angle", 30.0, "deg", Range::closed(0.0, 89.0));
+    if (v.residual_frictional && v.free_fragments)
+      f.fail("residual",
+             "\"frictional\" keeps failed particles in the rock; it excludes "
+             "free_fragments");
+    if (damage && v.residual_frictional)
+      f.fail("residual",
+             "is an option of model \"article\": the damage model's broken rock "
+             "has its own friction (residual_friction_angle)");
+    if (damage && v.free_fragments)
+      f.fail("free_fragments",
+             "is an option of model \"article\": damaged particles stay "
+             "in the rock");
+    f.finish();
+  }
+  v.neighbour_skin = s.number("neighbour_skin", 0.2, "1", Range{0.0, 2.0, false, false});
+  const double cp = std::sqrt((m.bulk_modulus() + 4.0 * m.shear_modulus() / 3.0) / m.density);
+  // "auto": a tenth of the P-wave speed. The runs of the toolkit stay far below it (the
+  // excavation about v_ref = 4 m/s, 1e-3 c_p; the oscillating plate's tip 0.044 c_p), while a
+  // time step beyond the stability limit that local damping holds at a few hundred m/s (C = 1.5,
+  // docs/VALIDATION.md) would pass a bound of c_p unnoticed.
+  v.max_speed = s.number_or_auto("max_speed", "m/s", Range::positive()).value_or(0.1 * cp);
+  s.set_resolved("max_speed", v.max_speed);
+  v.threads = static_cast<int>(s.integer("threads", 0, "", 0, 4096));
+  v.simd = s.choice<SimdMode>("simd", SimdMode::Auto,
+                              {{"auto", SimdMode::Auto}, {"scalar", SimdMode::Scalar}});
+  s.finish();
+}
+
+void read_output(Section s, Scene& sc) {
+  sc.output.every = static_cast<int>(s.integer("every", 500, "", 1, 1000000000));
+  sc.output.history_every = static_cast<int>(s.integer("history_every", 10, "", 1, 1000000000));
+  sc.output.checkpoint_every =
+      static_cast<int>(s.integer("checkpoint_every", 1000, "", 0, 1000000000));
+  json names = json::array();
+  if (s.has("fields")) {
+    const json& v = s.raw("fields");
+    if (!v.is_array()) s.fail("fields", "expected an array of field names");
+    for (const auto& n : v) {
+      if (!n.is_string() || !find_field(n.get<std::string>()))
+        s.fail("fields", "unknown field " + n.dump() + " (see docs/SCENE.md for the list)");
+      sc.output.fields.push_back(n.get<std::string>());
+    }
+  } else {
+    for (const auto& f : field_registry())
+      if (f.output) sc.output.fields.emplace_back(f.name);
+  }
+  for (const auto& n : sc.output.fields) names.push_back(n);
+  s.record_raw("fields", names, names, "");
+  s.finish();
+}
+
+}  // namespace ikspes::scene_reading
