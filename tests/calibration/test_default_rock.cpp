@@ -84,54 +84,79 @@ TEST(DefaultRock, AFailedWeakPatchDoesNotBlowOutThePrismAtAQuarterMetre) {
 
 namespace {
 
-// The Brazilian disc is one (issue 15 item 3): the elastic disc of the default rock at
-// dx = 0.5 m (fracture off) carries at its centre (the mean over the particles within 1 m) a
-// horizontal tension sigma_xx and a vertical compression of -3 sigma_xx (Hondros 1959), the
-// Brazilian stress state. The load rings (the platen's reaction steps with the waves), so the
-// ratios are fitted over the frames of the loading's second half (least squares through the
-// origin). Measured: sigma_yy / sigma_xx = -3.06, and sigma_xx = 0.83 x 2 P / (pi D), below
-// Hondros's k = 0.960 for these flats: the damped disc's centre lags its platen's load, so the
-// indirect tensile strength k 2 P / (pi D) overstates the centre's tension at the peak (pinned
-// here so that a change of the loading shows; docs/CALIBRATION.md).
-TEST(BrazilianDisc, CentreCarriesTheBrazilianStressState) {
-  ikspes::Scene rock = ikspes::default_scene();
-  auto sc = ikspes::calibration::specimen_scene(rock, Specimen::Brazilian, 0.5, 1002,
-                                                rock.heterogeneity.ucs_factor,
-                                                rock.heterogeneity.tensile_factor);
-  sc.solver.fracture = false;
-  // the whole load (to a diametral strain of 0.005), elastic
-  sc.output.every = 20;
-  const ikspes::Particles start = ikspes::geometry::seed_particles(sc, {});
-  ikspes::Solver solver(sc, start);
-  double load = 0.0;
-  std::vector<std::array<double, 3>> samples;  // load, centre sigma_xx, sigma_yy
-  ikspes::SolverHooks hooks;
-  hooks.history = [&](const ikspes::HistoryRow& row) { load = row.regions.at(1).fy; };
-  hooks.frame = [&](const std::string&) {
-    const auto& p = solver.particles();
-    const auto x = p.real(ikspes::Field::Position, 0), y = p.real(ikspes::Field::Position, 1);
-    const auto sxx = p.real(ikspes::Field::Stress, ikspes::kXX);
-    const auto syy = p.real(ikspes::Field::Stress, ikspes::kYY);
-    double mx = 0.0, my = 0.0;
-    int n = 0;
-    for (std::size_t k = 0; k < p.size(); ++k)
-      if (p.state(k) == ikspes::ParticleState::Intact && std::hypot(x[k], y[k]) < 1.0)
-        mx += sxx[k], my += syy[k], ++n;
-    if (n > 0) samples.push_back({load, mx / n, my / n});
-  };
-  solver.run(hooks);
-  ASSERT_GT(samples.size(), 20u);
-  const double pmax = samples.back()[0];
-  ASSERT_GT(pmax, 1e8);  // the platen carries the disc's load (N/m)
-  double pp = 0.0, px = 0.0, xx = 0.0, xy = 0.0;
-  for (const auto& [p, sx, sy] : samples)
-    if (p > 0.5 * pmax) pp += p * p, px += p * sx, xx += sx * sx, xy += sx * sy;
-  const double per_nominal = (px / pp) * std::numbers::pi * 20.0 / 2.0;  // sxx / (2P/(pi D))
-  EXPECT_NEAR(per_nominal, 0.83, 0.03);
-  EXPECT_NEAR(xy / xx, -3.0, 0.15);
-  EXPECT_NEAR(ikspes::calibration::brazilian_factor(), 0.9596, 1e-4);
-  std::printf("sigma_xx / (2P/(pi D)) = %.4f, sigma_yy / sigma_xx = %.4f over %zu frames\n",
-              per_nominal, xy / xx, samples.size());
+// The elastic Brazilian disc of the default rock at dx = 0.5 m (fracture off; issue 15 item 3):
+// the centre's stresses (the mean over the particles within 1 m) against the platen's load,
+// fitted over the frames of the loading's second half (least squares through the origin: the
+// load rings, the platen's reaction steps with the waves). Run once for the two tests below.
+struct DiscCentre {
+  double per_nominal = 0.0;  // sigma_xx / (2 P / (pi D))
+  double ratio = 0.0;        // sigma_yy / sigma_xx
+  std::size_t frames = 0;
+};
+
+const DiscCentre& elastic_disc() {
+  static const DiscCentre d = [] {
+    ikspes::Scene rock = ikspes::default_scene();
+    auto sc = ikspes::calibration::specimen_scene(rock, Specimen::Brazilian, 0.5, 1002,
+                                                  rock.heterogeneity.ucs_factor,
+                                                  rock.heterogeneity.tensile_factor);
+    sc.solver.fracture = false;
+    // the whole load (to a diametral strain of 0.005), elastic
+    sc.output.every = 20;
+    const ikspes::Particles start = ikspes::geometry::seed_particles(sc, {});
+    ikspes::Solver solver(sc, start);
+    double load = 0.0;
+    std::vector<std::array<double, 3>> samples;  // load, centre sigma_xx, sigma_yy
+    ikspes::SolverHooks hooks;
+    hooks.history = [&](const ikspes::HistoryRow& row) { load = row.regions.at(1).fy; };
+    hooks.frame = [&](const std::string&) {
+      const auto& p = solver.particles();
+      const auto x = p.real(ikspes::Field::Position, 0), y = p.real(ikspes::Field::Position, 1);
+      const auto sxx = p.real(ikspes::Field::Stress, ikspes::kXX);
+      const auto syy = p.real(ikspes::Field::Stress, ikspes::kYY);
+      double mx = 0.0, my = 0.0;
+      int n = 0;
+      for (std::size_t k = 0; k < p.size(); ++k)
+        if (p.state(k) == ikspes::ParticleState::Intact && std::hypot(x[k], y[k]) < 1.0)
+          mx += sxx[k], my += syy[k], ++n;
+      if (n > 0) samples.push_back({load, mx / n, my / n});
+    };
+    solver.run(hooks);
+    DiscCentre r;
+    r.frames = samples.size();
+    if (samples.size() < 2) return r;
+    const double pmax = samples.back()[0];
+    double pp = 0.0, px = 0.0, xx = 0.0, xy = 0.0;
+    for (const auto& [p, sx, sy] : samples)
+      if (p > 0.5 * pmax) pp += p * p, px += p * sx, xx += sx * sx, xy += sx * sy;
+    r.per_nominal = (px / pp) * std::numbers::pi * 20.0 / 2.0;  // sxx / (2P/(pi D))
+    r.ratio = xy / xx;
+    std::printf("sigma_xx / (2P/(pi D)) = %.4f, sigma_yy / sigma_xx = %.4f over %zu frames\n",
+                r.per_nominal, r.ratio, r.frames);
+    return r;
+  }();
+  return d;
 }
 
 }  // namespace
+
+// Hondros (1959): at a loaded disc's centre the vertical compression is -3 times the horizontal
+// tension, the Brazilian stress state; 5 % (the Brazilian calibration's own tolerance is 10 %).
+TEST(BrazilianDisc, CentreCarriesTheBrazilianStressRatio) {
+  const DiscCentre& d = elastic_disc();
+  ASSERT_GT(d.frames, 20u);
+  EXPECT_NEAR(d.ratio, -3.0, 0.15);
+  EXPECT_NEAR(ikspes::calibration::brazilian_factor(), 0.9596, 1e-4);
+}
+
+// A known gap, pinned: the centre's tension is 0.83 of the nominal 2 P / (pi D), against
+// Hondros's k = 0.960 for these flats (the target): the damped disc's centre lags its platen's
+// load, so the indirect tensile strength k 2 P / (pi D) overstates the centre's tension at the
+// peak (docs/CALIBRATION.md; docs/VALIDATION.md "Known gaps"). The pin fails when the figure moves,
+// so that the docs move with it; closing the gap means a target of 0.96 +- 0.05.
+TEST(BrazilianDisc, KnownGap_BrazilianCentreStressBelowHondros) {
+  const DiscCentre& d = elastic_disc();
+  ASSERT_GT(d.frames, 20u);
+  EXPECT_NEAR(d.per_nominal, 0.83, 0.03)
+      << "measured " << d.per_nominal << " of 2P/(pi D); target (Hondros, flats) 0.960";
+}

@@ -8,7 +8,10 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
 #include <numbers>
+#include <string>
 
 #include "ikspes/post/kirsch.hpp"
 
@@ -147,15 +150,35 @@ TEST(KirschTool, ComparesARunAndSetsTheExitCode) {
                 "{\"kind\":\"excavate\",\"name\":\"e\"},{\"kind\":\"run\",\"name\":\"r\","
                 "\"steps\":1500}]' --set output.every=500"),
             0);
-  // Loose thresholds: a coarse run passes; the default (the accuracy targets) does not yet.
+  // The thresholds of this small model (a / dx = 6, the model's edge at 6.7 a): the first-ring
+  // peak within the accuracy target's 5 % and 5 deg (measured -1.7 %, 0.5 deg), and L2 within
+  // 5 %: the default options' first-order error at a / dx = 6.2 is 2.74 % (docs/VALIDATION.md
+  // "The default options", a 100 m model), and this 40 m model adds its edge's bias (measured
+  // 4.24 %). The accuracy targets (3 %, the tool's default) fail it, and so does 0.1 %.
   EXPECT_EQ(run(tools + "/ikspes-kirsch " + run_dir +
-                " --max-l2 0.2 --max-peak-error 0.4 --max-angle-error 5"),
+                " --max-l2 0.05 --max-peak-error 0.05 --max-angle-error 5"),
             0);
+  EXPECT_EQ(run(tools + "/ikspes-kirsch " + run_dir), 1);
   EXPECT_EQ(run(tools + "/ikspes-kirsch " + run_dir + " --max-l2 0.001"), 1);
-  EXPECT_TRUE(std::filesystem::exists(dir / "run" / "kirsch.csv"));
-  EXPECT_TRUE(std::filesystem::exists(dir / "run" / "kirsch.json"));
-  EXPECT_TRUE(std::filesystem::exists(dir / "run" / "kirsch_wall.png"));  // matplotlib plots
-  EXPECT_TRUE(std::filesystem::exists(dir / "run" / "kirsch_radial.png"));
+  // What it wrote: one CSV row per particle with a <= r <= 5a, the summary, and the two plots
+  // as PNG images (matplotlib's; a PNG's signature and more than a blank figure's bytes).
+  const auto kj =
+      nlohmann::json::parse(std::ifstream(dir / "run" / "kirsch.json", std::ios::binary));
+  std::size_t in_rings = 0;
+  for (const auto& ring : kj.at("rings")) in_rings += ring.at("particles").get<std::size_t>();
+  std::ifstream csv(dir / "run" / "kirsch.csv");
+  std::size_t rows = 0;
+  for (std::string line; std::getline(csv, line);) ++rows;
+  EXPECT_EQ(rows, in_rings + 1);  // and the header
+  EXPECT_GT(kj.at("l2_stt_1_3").get<double>(), 0.0);
+  EXPECT_LT(kj.at("l2_stt_1_3").get<double>(), 0.05);
+  for (const char* png : {"kirsch_wall.png", "kirsch_radial.png"}) {
+    std::ifstream f(dir / "run" / png, std::ios::binary);
+    char sig[8] = {};
+    f.read(sig, 8);
+    EXPECT_EQ(std::string(sig + 1, 3), "PNG") << png;
+    EXPECT_GT(std::filesystem::file_size(dir / "run" / png), 20000u) << png;
+  }
   EXPECT_EQ(run(tools + "/ikspes-kirsch " + (dir / "nothing").string()), 1);
   EXPECT_EQ(run(tools + "/ikspes-kirsch " + run_dir + " --max-l2 lots"), 2);
   std::filesystem::remove_all(dir);

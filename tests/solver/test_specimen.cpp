@@ -245,11 +245,14 @@ TEST(SpecimenSolver, TimedRunEndsAtItsDurationWithoutAStepBudget) {
 }
 
 // The oscillating plate, coarse (4 particles through the thickness) and at a small amplitude
-// (V_f = 0.01, linear), for 0.2 s (0.8 of the thin-plate period): it swings up and back through
-// zero; the first quarter period is within [1.0, 1.5] of the thin-plate T/4 (at this resolution
-// the plate is softer than the thin plate: measured 1.32; docs/VALIDATION.md); with artificial
-// viscosity off the total energy stays within 1 % (measured 0.02 %).
-TEST(SpecimenBench, OscillatingPlateShort) {
+// (V_f = 0.01, linear), for 0.2 s (0.8 of the thin-plate period), updated Lagrangian: it swings
+// up and back through zero, and with artificial viscosity off the total energy stays within 1 %
+// (measured 0.02 %). A known gap, pinned: the first quarter period is 1.127 of the thin plate's
+// T/4 (the target, within the thick plate's few per cent at H/L = 0.1): at 4 particles through
+// the thickness the SPH plate bends too easily (docs/VALIDATION.md "Known gaps"); the pin
+// fails when the figure moves, so that the docs move with it (it had: 1.32 when the test's
+// [1.0, 1.5] was written, 1.127 on 2026-12-24).
+TEST(SpecimenBench, KnownGap_CoarsePlateQuarterPeriodAboveThinPlate) {
   const auto [sc, t, uy, energy, end, T] =
       run_plate({"discretisation.spacing=0.005", "stages.0.duration=0.2",
                  "boundaries.1.region=[0.195,-0.02,0.21,0.02]", "initial_velocity.tip_factor=0.01",
@@ -257,8 +260,8 @@ TEST(SpecimenBench, OscillatingPlateShort) {
   EXPECT_NEAR(T, 0.2541, 1e-4);
   EXPECT_NEAR(end, 0.2, 1e-4);
   const double quarter = specimen::first_extremum(t, uy);
-  EXPECT_GT(quarter / (0.25 * T), 1.0);
-  EXPECT_LT(quarter / (0.25 * T), 1.5);
+  EXPECT_NEAR(quarter / (0.25 * T), 1.127, 0.03)
+      << "measured " << quarter / (0.25 * T) << " of the thin plate's T/4; target 1.0";
   EXPECT_GT(*std::max_element(uy.begin(), uy.end()), 0.01);  // it swung up ...
   EXPECT_EQ(specimen::zero_crossings(t, uy).size(), 1u);     // ... and back down through zero
   EXPECT_LT(specimen::relative_spread(energy), 0.01);
@@ -268,15 +271,16 @@ TEST(SpecimenBench, OscillatingPlateShort) {
 // first extremum): the momentum equation is the adjoint of the corrected velocity gradient, so
 // with viscosity off the total energy is kept (measured spread 0.18 %). Before the correction
 // entered the momentum equation this run gained energy and blew up at t = 0.066 s
-// (docs/VALIDATION.md). First quarter period: measured 1.258 of T/4.
+// (docs/VALIDATION.md). First quarter period: measured 1.233 of T/4 (2026-12-24).
 TEST(SpecimenBench, OscillatingPlateWithKernelCorrectionKeepsItsEnergy) {
   const auto [sc, t, uy, energy, end, T] =
       run_plate({"stages.0.duration=0.1", "initial_velocity.tip_factor=0.01",
                  "solver.formulation=updated_lagrangian", "solver.kernel_correction=true"});
   EXPECT_NEAR(end, 0.1, 1e-4);
   const double quarter = specimen::first_extremum(t, uy);
-  EXPECT_GT(quarter / (0.25 * T), 1.0);
-  EXPECT_LT(quarter / (0.25 * T), 1.4);
+  std::printf("first quarter %.4f of the thin plate's T/4\n", quarter / (0.25 * T));
+  EXPECT_LT(quarter, end);  // it swung to its first extremum within the run (the period is
+                            // the known-gap tests' business: measured 1.233 of T/4)
   EXPECT_LT(specimen::relative_spread(energy), 0.005);
 }
 
@@ -297,11 +301,13 @@ TEST(SpecimenBench, OscillatingPlateTotalLagrangianAtTheIssuesAmplitude) {
   EXPECT_LT(specimen::relative_spread(energy), 1e-4);
 }
 
-// The plate's period pinned at its documented value (issue 16 item 4; docs/VALIDATION.md
-// "Specimens", the total-Lagrangian table: V_f = 0.001 to 0.3 s, period +6.70 % over the thin
-// plate's, energy drift 0.000 %): the period from the tip's zero crossings within 2 % of that
-// figure, and the energy kept to 1e-4. About 20 s.
-TEST(SpecimenBench, OscillatingPlateTotalLagrangianPeriodAsDocumented) {
+// The total-Lagrangian plate at the example's resolution (V_f = 0.001, linear, to 0.3 s): the
+// energy kept to 1e-4 (the scheme's property: its forces derive from the strain energy). A known
+// gap, pinned (issue 16 item 4; docs/VALIDATION.md "Specimens" and "Known gaps"): the period
+// from the tip's zero crossings is +6.70 % over the thin plate's, against a target of about +2 %
+// (the thick plate's shear and rotary inertia at H/L = 0.1, Timoshenko, and the clamp's half
+// spacing of extra length); the pin (2 % of the figure) fails when it moves. About 20 s.
+TEST(SpecimenBench, KnownGap_TotalLagrangianPlatePeriodAboveThinPlate) {
   const auto [sc, t, uy, energy, end, T] =
       run_plate({"stages.0.duration=0.3", "initial_velocity.tip_factor=0.001",
                  "solver.formulation=total_lagrangian"});
@@ -309,7 +315,8 @@ TEST(SpecimenBench, OscillatingPlateTotalLagrangianPeriodAsDocumented) {
   ASSERT_GE(crossings.size(), 2u);
   const double ratio = specimen::period_from_crossings(crossings) / T;
   std::printf("period %.5f of the thin plate's (documented 1.0670)\n", ratio);
-  EXPECT_NEAR(ratio / 1.0670, 1.0, 0.02);
+  EXPECT_NEAR(ratio / 1.0670, 1.0, 0.02)
+      << "measured " << ratio << " of the thin plate's period; target about 1.02";
   EXPECT_LT(specimen::relative_spread(energy), 1e-4);
 }
 

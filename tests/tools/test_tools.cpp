@@ -408,16 +408,21 @@ TEST_F(Tools, CalibrateWritesATableThatGivesTheScenesStrength) {
   // by default) and in compression; direct tension, far weaker (its weakest patch fails
   // first), is verified but not fitted.
   EXPECT_EQ(t.at("tensile_fit"), "brazilian");
-  EXPECT_NEAR(t.at("tensile_factor").get<double>(), 1.0, 0.3);
-  EXPECT_NEAR(t.at("ucs_factor").get<double>(), 1.0, 0.3);
-  std::vector<double> peaks;
-  for (const auto& run : t.at("runs"))
-    if (run.at("calibrated").get<bool>() && run.at("test") == "compression")
-      peaks.push_back(run.at("peak_pa").get<double>());
-  ASSERT_EQ(peaks.size(), 8u);
-  double mean = 0.0;
-  for (const double p : peaks) mean += p / 8.0;
-  EXPECT_NEAR(mean / 155e6, 1.0, 0.10) << r.out;
+  // The targets (issue 15 item 7): the calibrated peaks of the realisations, the compressive
+  // within 10 % of material.ucs and the Brazilian within 10 % of material.tensile_strength
+  // (what the factors are for; their own values carry no target).
+  auto mean_peak = [&](const char* test) {
+    std::vector<double> peaks;
+    for (const auto& run : t.at("runs"))
+      if (run.at("calibrated").get<bool>() && run.at("test") == test)
+        peaks.push_back(run.at("peak_pa").get<double>());
+    EXPECT_EQ(peaks.size(), 8u) << test;
+    double mean = 0.0;
+    for (const double p : peaks) mean += p / static_cast<double>(peaks.size());
+    return mean;
+  };
+  EXPECT_NEAR(mean_peak("compression") / 155e6, 1.0, 0.10) << r.out;
+  EXPECT_NEAR(mean_peak("brazilian") / 15.5e6, 1.0, 0.10) << r.out;
   const std::string table = "heterogeneity.calibration=" + at("cal") + "/calibration.json";
   EXPECT_EQ(run("ikspes",
                 "run --dry-run -o " + at("x") + " --set discretisation.spacing=1 --set " + table)
