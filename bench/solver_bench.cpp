@@ -149,7 +149,7 @@ int main(int argc, char** argv) {
     std::vector<std::string> sets;
     std::int64_t target = 0;  // --simd: the one instruction set Highway may dispatch to
   };
-  std::vector<Variant> variants = {{"default (damage model, viscosity)", {}}};
+  std::vector<Variant> variants = {{"default (spalling model, viscosity)", {}}};
   if (simd) {  // the scalar loops, then each instruction set this processor runs
     variants = {{"scalar pair loops", {"solver.simd=scalar"}}};
     for (const std::int64_t t : {std::int64_t{HWY_AVX3}, std::int64_t{HWY_AVX2},
@@ -159,12 +159,14 @@ int main(int argc, char** argv) {
   }
   if (features) {
     variants.push_back({"default, scalar pair loops", {"solver.simd=scalar"}});
+    variants.push_back({"lab-peak damage model", {"solver.fracture.model=damage_peak"}});
     variants.push_back({"article fracture model", {"solver.fracture.model=article"}});
-    // The article's fracture check alone: its preset also turns the kernel correction and the
-    // far boundary off (the start is the same excavated base case for every variant).
+    // The article's fracture check alone: its preset also turns the kernel correction, the
+    // well-balanced start and the far boundary off (the start is the same excavated base case,
+    // wall layers and strengths, for every variant).
     variants.push_back({"article fracture check, default options",
                         {"solver.fracture.model=article", "solver.kernel_correction=true",
-                         "domain.far_boundary=auto"}});
+                         "solver.well_balanced=true", "domain.far_boundary=auto"}});
     variants.push_back({"fracture off", {"solver.fracture.enabled=false"}});
     variants.push_back(
         {"viscosity off",

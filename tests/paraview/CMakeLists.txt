@@ -33,6 +33,14 @@ ikspes_paraview_case(fracture yes yes --set solver.fracture.model=article)
 ikspes_paraview_case(nofracture no yes --set solver.fracture.enabled=false)
 ikspes_paraview_case(nofissures yes no --set fissures.count=0 --set solver.fracture.model=article)
 
+# The gallery script (docs/GALLERY.md) on cut runs: it runs the scenes, pvbatch draws their
+# zoomed views, and the pictures land in a scratch folder (not the docs' gallery).
+add_test(NAME paraview.gallery
+  COMMAND ${CMAKE_COMMAND} -E env QUICK=1 IKSPES_PARAVIEW_PYTHONPATH=${IKSPES_PARAVIEW_PYTHONPATH}
+    OMP_NUM_THREADS=1 bash ${PROJECT_SOURCE_DIR}/scripts/gallery.sh ${PROJECT_BINARY_DIR}
+    ${pv_work}/gallery)
+set_tests_properties(paraview.gallery PROPERTIES LABELS paraview TIMEOUT 300)
+
 # The tool's errors: a folder that is not a run, bad usage, and --help with an example.
 add_test(NAME paraview.pvstate_usage
   COMMAND ${CMAKE_COMMAND} -DPVSTATE=${pv_tools}/ikspes-pvstate -DWORK=${pv_work}/usage
