@@ -482,9 +482,9 @@ TEST(SeedInvalid, TooManyParticles) {
   EXPECT_EQ(available_memory(), 2e9);
   s.discretisation.spacing = 0.1;  // 1006^2 particles, about 1 GB: fits
   EXPECT_NO_THROW(check_memory(s, estimate_particle_count(s)));
-  s.discretisation.spacing = 0.05;  // 2006^2, about 3.9 GB
+  s.discretisation.spacing = 0.05;  // 2006^2, about 4 GB at 977 bytes a particle
   EXPECT_TRUE(
-      has(input_error([&] { seed_particles(s, {}); }), "4024036 particles, needing about 3.9"))
+      has(input_error([&] { seed_particles(s, {}); }), "4024036 particles, needing about 4 GB"))
       << input_error([&] { seed_particles(s, {}); });
   EXPECT_TRUE(
       has(input_error([&] { seed_particles(s, {}); }), "only 2 GB of memory are available"));

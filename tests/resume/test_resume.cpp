@@ -353,7 +353,8 @@ TEST(Checkpoint, WrittenFromTheSolversStateIsTheSnapshotsFile) {
 
 // RunWriter::frame(const Solver&), the tools' frame hook, waits until no frame is in flight
 // before it copies the particles (one copy at most, docs/PERFORMANCE.md "Memory per
-// particle"), and writes what a direct write of the solver's particles at its time gives.
+// particle"), and writes what a direct write of the solver's particles at its time gives (with
+// the solver's failure index, which only the solver can compute).
 TEST(Checkpoint, AFrameOfTheSolverIsItsParticlesAtItsStep) {
   const Scene scene = test_scene(20);
   Solver a(scene, pipeline::seed(scene).particles);
@@ -362,6 +363,7 @@ TEST(Checkpoint, AFrameOfTheSolverIsItsParticlesAtItsStep) {
   fs::create_directories(dir);
   Particles copy = a.particles();
   compute_derived(copy);
+  a.failure_index(copy.real(Field::FailureIndex));  // the solver's, as the writer's frame has
   io::write_particles_vtu(dir / "direct.vtu", copy, io::VtuOptions{.time = a.time(), .fields = {}});
   {
     io::RunWriter w(dir / "run", {});

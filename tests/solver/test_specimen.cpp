@@ -453,7 +453,8 @@ TEST(SpecimenBench, BarInTensionClumpsWithoutArtificialStress) {
 // 25 /s): elastic (fracture off), the stress rises linearly with a tangent modulus (10-50 % of the
 // peak) within 15 % below E/(1 - nu^2) = 52.7 GPa (measured 47.1 GPa: the SPH free surfaces of a
 // specimen 20 particles wide carry less stress, docs/CALIBRATION.md); with fracture on and
-// Weibull m = 5 it peaks below the Weibull scale and then drops below 80 % of the peak.
+// Weibull m = 5 it peaks between the weakest-link and the mean strength of its particles, then
+// softens.
 TEST(SpecimenBench, UniaxialSmallSpecimen) {
   const std::vector<std::string> small = {"domain.size=[0.02,0.046]",
                                           "domain.origin=[-0.01,-0.023]",
@@ -484,8 +485,16 @@ TEST(SpecimenBench, UniaxialSmallSpecimen) {
   EXPECT_FALSE(elastic.softened);
   EXPECT_EQ(elastic.tensile + elastic.shear, 0u);
   const auto broken = run(true);
-  EXPECT_LT(broken.peak_stress, 155e6);
-  EXPECT_GT(broken.peak_stress, 0.2 * 155e6);
+  // The bounds of a Weibull bundle (m = 5, scale x0 = 155 MPa, one strength per particle): the
+  // specimen is no stronger than its mean particle, x0 Gamma(1 + 1/m) = 0.918 x0, and no weaker
+  // than the expected weakest of its N particles, x0 Gamma(1 + 1/m) N^(-1/m) (0.24 x0 for the
+  // 800 of this 20 x 40 specimen), which fails first.
+  const double mean_strength = 155e6 * std::tgamma(1.0 + 1.0 / 5.0);
+  const double n = 20.0 * 40.0;
+  std::printf("uniaxial peak %.2f MPa (bounds %.1f to %.1f MPa)\n", broken.peak_stress / 1e6,
+              mean_strength * std::pow(n, -1.0 / 5.0) / 1e6, mean_strength / 1e6);
+  EXPECT_LT(broken.peak_stress, mean_strength);
+  EXPECT_GT(broken.peak_stress, mean_strength * std::pow(n, -1.0 / 5.0));
   EXPECT_TRUE(broken.softened);
   EXPECT_GT(broken.tensile + broken.shear, 0u);
 }
