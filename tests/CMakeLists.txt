@@ -80,3 +80,10 @@ if(reliability_sources)
   gtest_discover_tests(test_reliability DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
     PROPERTIES LABELS reliability ENVIRONMENT "OMP_NUM_THREADS=1")
 endif()
+
+# The figures the README quotes are in the docs it cites (scripts/check_readme_figures.py).
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME docs.readme_figures
+  COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check_readme_figures.py
+    ${PROJECT_SOURCE_DIR})
+set_tests_properties(docs.readme_figures PROPERTIES LABELS docs)
