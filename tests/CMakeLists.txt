@@ -87,3 +87,8 @@ add_test(NAME docs.readme_figures
   COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check_readme_figures.py
     ${PROJECT_SOURCE_DIR})
 set_tests_properties(docs.readme_figures PROPERTIES LABELS docs)
+# ARCHITECTURE.md's criterion recipe against the code (scripts/check_recipes.py).
+add_test(NAME docs.recipes
+  COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check_recipes.py
+    ${PROJECT_SOURCE_DIR})
+set_tests_properties(docs.recipes PROPERTIES LABELS docs)
