@@ -15,7 +15,8 @@
 #   bench/depth_of_failure.sh BUILD_DIR OUT.csv [extra --set options for ikspes run]
 # RATIOS (default "0.3 0.4 0.5 0.6 0.7 0.85 1.0"), SEEDS (default "1": --realisation k, the
 # one seed scheme, ikspes-sweep's seed-k rock; before 2026-12-24 the seeds were k themselves), STEPS (the excavation's
-# steps, default 3000) override; PLOT=0 skips the plot (OUT.csv with .png for .csv).
+# steps, default 3000) override; PLOT=0 skips the plot (OUT.csv with .png for .csv); PLOT_ONLY=1
+# plots OUT.csv as it is (e.g. the rows of several runs put together), running nothing.
 set -euo pipefail
 build=${1:?build dir}; out=${2:?output csv}; shift 2
 work=$(mktemp -d)
@@ -34,6 +35,7 @@ smax0=$(python3 -c "
 import math; x, y, t = $sxx, $syy, $sxy
 c, r = 0.5 * (x + y), math.hypot(0.5 * (x - y), t)
 print(3 * (c + r) - (c - r))")
+if [ "${PLOT_ONLY:-0}" != 1 ]; then
 echo "ratio,scale,seed,sigma_max_mpa,failed,tensile,shear,zone_failed_m2,depth_m,depth_over_a,contour_depth_m,contour_over_a,clock_deg,settled,wall_s" > "$out"
 for ratio in ${RATIOS:-0.3 0.4 0.5 0.6 0.7 0.85 1.0}; do
   for k in ${SEEDS:-1}; do
@@ -74,6 +76,7 @@ PY
     tail -1 "$out"
   done
 done
+fi
 [ "${PLOT:-1}" = 0 ] && exit 0
 # Debian's python3, which has matplotlib (scripts/install-deps.sh), not another one on PATH.
 /usr/bin/python3 - "$out" "${MINE_BY:-}" <<'PY'
