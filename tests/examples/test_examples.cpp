@@ -10,12 +10,12 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
+
+#include "run_command.hpp"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -42,21 +42,7 @@ std::vector<std::string> example_files() {
   return v;
 }
 
-struct Ran {
-  int status = -1;
-  std::string output;
-};
-
-Ran run(const std::string& cmd) {
-  Ran r;
-  FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
-  if (p == nullptr) return r;
-  char buf[4096];
-  while (std::fgets(buf, sizeof buf, p) != nullptr) r.output += buf;
-  const int st = ::pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
-}
+using ikspes::testing::run_command;
 
 std::string quote(const std::string& s) {
   return "'" + s + "'";
@@ -67,10 +53,10 @@ class Example : public ::testing::TestWithParam<std::string> {};
 TEST_P(Example, RunsAsShipped) {
   const fs::path scene = kExamples / GetParam();
   // The scene as the tool reads it, every default filled in: its stages.
-  const Ran printed =
-      run(quote(kIkspes.string()) + " run " + quote(scene.string()) + " --print-scene");
-  ASSERT_EQ(printed.status, 0) << printed.output;
-  const json full = json::parse(printed.output);
+  const auto printed =
+      run_command(quote(kIkspes.string()) + " run " + quote(scene.string()) + " --print-scene");
+  ASSERT_EQ(printed.code, 0) << printed.out;
+  const json full = json::parse(printed.out);
   std::string sets;
   const bool whole = std::find(kWhole.begin(), kWhole.end(), GetParam()) != kWhole.end();
   for (std::size_t k = 0; k < full.at("stages").size() && !whole; ++k) {
@@ -84,9 +70,9 @@ TEST_P(Example, RunsAsShipped) {
   const fs::path dir =
       fs::temp_directory_path() / ("ikspes_example_" + std::to_string(::getpid()) + "_" + slug);
   fs::remove_all(dir);
-  const Ran r = run(quote(kIkspes.string()) + " run " + quote(scene.string()) + " -o " +
-                    quote(dir.string()) + sets);
-  EXPECT_EQ(r.status, 0) << GetParam() << ":\n" << r.output;
+  const auto r = run_command(quote(kIkspes.string()) + " run " + quote(scene.string()) + " -o " +
+                             quote(dir.string()) + sets);
+  EXPECT_EQ(r.code, 0) << GetParam() << ":\n" << ikspes::testing::output_tail(r.out);
   EXPECT_TRUE(fs::exists(dir / "summary.json")) << GetParam();
   // The run report is a tunnel's (a specimen has none: its measures are ikspes-calibrate's).
   if (full.at("domain").at("kind") != "specimen") {
