@@ -880,8 +880,8 @@ TEST(ReportEndToEnd, DamageAtTwoResolutionsOfASmallTunnel) {
     // A damaged zone exists (the wall is past the onset), deepest where the elastic hoop stress
     // peaks: on the sigma3 axis, within the +-15 deg of the notch target.
     EXPECT_GT(z.area, 0.0);
-    EXPECT_LE(z.deepest.to_sigma3_deg, 15.0) << "deepest damage " << z.deepest.to_sigma3_deg
-                                             << " deg from the sigma3 axis";
+    EXPECT_LE(z.deepest.to_sigma3_deg, 15.0)
+        << "deepest damage " << z.deepest.to_sigma3_deg << " deg from the sigma3 axis";
   }
   const auto& coarse = reports[0].tunnels[0].damaged;
   const auto& fine = reports[1].tunnels[0].damaged;
