@@ -159,7 +159,13 @@ int main(int argc, char** argv) {
   }
   if (features) {
     variants.push_back({"default, scalar pair loops", {"solver.simd=scalar"}});
-    variants.push_back({"lab-peak damage model", {"solver.fracture.model=damage_peak"}});
+    // Its default length (2 m) at the base case's spacing; at least 3 spacings on a coarse
+    // smoke-size lattice, which refuses a length below 1.5.
+    const double dx = default_scene({n}).discretisation.spacing;
+    variants.push_back(
+        {"lab-peak damage model",
+         {"solver.fracture.model=damage_peak",
+          "solver.fracture.damage.length=" + std::to_string(std::max(2.0, 3.0 * dx))}});
     variants.push_back({"article fracture model", {"solver.fracture.model=article"}});
     // The article's fracture check alone: its preset also turns the kernel correction, the
     // well-balanced start and the far boundary off (the start is the same excavated base case,
