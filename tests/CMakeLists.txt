@@ -92,3 +92,8 @@ add_test(NAME docs.recipes
   COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check_recipes.py
     ${PROJECT_SOURCE_DIR})
 set_tests_properties(docs.recipes PROPERTIES LABELS docs)
+# SCENE.md's default column against the scene reader's defaults (scripts/check_scene_defaults.py).
+add_test(NAME docs.scene_defaults
+  COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check_scene_defaults.py
+    ${PROJECT_BINARY_DIR}/tools/ikspes ${PROJECT_SOURCE_DIR})
+set_tests_properties(docs.scene_defaults PROPERTIES LABELS docs)
