@@ -10,10 +10,10 @@
 using namespace ikspes;
 
 int main(int argc, char** argv) {
-  cli::Parser p(
-      "ikspes-pvstate",
-      "ParaView views of a finished run: stress, fracture, displacement, damage, failure index, failures",
-      "RUN_DIR [--screenshots] [--pvbatch PATH]");
+  cli::Parser p("ikspes-pvstate",
+                "ParaView views of a finished run: stress, fracture, displacement, damage, failure "
+                "index, failures",
+                "RUN_DIR [--screenshots] [--pvbatch PATH]");
   p.positional("RUN_DIR", "a finished run folder (result.pvd, geometry.vtp, scene.json)", true)
       .flag("screenshots", 0, "also render RUN_DIR/screenshots/*.png (headless, under xvfb-run)")
       .option("pvbatch", 0, "PATH", "ParaView's pvbatch (default: $IKSPES_PVBATCH, else PATH)");
