@@ -24,8 +24,18 @@ draw() {
   local run="$work/$name"
   "$build/tools/ikspes" run ${scene:+"$scene"} -o "$run" "${quick[@]}" > "$work/$name.log" 2>&1 ||
     { tail -20 "$work/$name.log"; echo "gallery.sh: ikspes run failed for $name" >&2; exit 1; }
-  xvfb-run -a env PYTHONPATH="$pythonpath" pvbatch "$run/ikspes_state.py" \
-    --screenshots "$run/shots" --zoom "$zoom" > "$work/$name.pv.log" 2>&1 ||
+  # The X server, not the state, fails now and then when several pvbatch start together (the
+  # same race ikspes-pvstate retries, tools/common/pvstate.cpp): retried, and only that.
+  local try ok=0
+  for try in 1 2 3 4 5; do
+    if xvfb-run -a -n $((100 + ($$ + try) % 2000)) env PYTHONPATH="$pythonpath" pvbatch \
+        "$run/ikspes_state.py" --screenshots "$run/shots" --zoom "$zoom" > "$work/$name.pv.log" 2>&1; then
+      ok=1; break
+    fi
+    grep -q "bad X server connection\|CreateAWindow\|Xvfb failed to start" "$work/$name.pv.log" || break
+    sleep "$try"
+  done
+  [ "$ok" = 1 ] ||
     { tail -20 "$work/$name.pv.log"; echo "gallery.sh: pvbatch failed for $name" >&2; exit 1; }
   if grep -q "ERR|\|Traceback" "$work/$name.pv.log"; then
     tail -20 "$work/$name.pv.log"; echo "gallery.sh: pvbatch reported errors for $name" >&2; exit 1

@@ -32,14 +32,15 @@ Scene read_scene(const cli::Args& args, const std::vector<std::string>& sets) {
   if (args.positional.empty()) return default_scene(sets);
   return load_scene(args.positional.front(), sets);
 }
-}  // namespace
 
+// --set's overrides, then --realisation's seeds.
 std::vector<std::string> scene_overrides(const cli::Args& args) {
   const auto sets = args.all("set");
   if (!args.has("realisation")) return sets;
   const int k = cli::positive_int(args, "realisation", 1, 1000000000, 1);
   return realisation_overrides(k, read_scene(args, sets).fissures.lcg.m, sets);
 }
+}  // namespace
 
 Scene scene_from_args(const cli::Args& args) {
   return read_scene(args, scene_overrides(args));

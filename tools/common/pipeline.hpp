@@ -22,11 +22,9 @@ namespace ikspes::pipeline {
 // --realisation K.
 void add_scene_options(cli::Parser& parser, bool realisation = true);
 // The scene named by the first positional argument (or the built-in default when absent and
-// allowed), with the --set overrides applied, then --realisation's seeds.
+// allowed), with the --set overrides applied, then --realisation's seeds (the scene's
+// fissures.lcg.m bounds the fissure seed, so with --realisation the scene is read twice).
 Scene scene_from_args(const cli::Args& args);
-// The overrides of the command line: --set's, then --realisation's seeds (the scene's
-// fissures.lcg.m bounds the fissure seed, so the scene is read for it).
-std::vector<std::string> scene_overrides(const cli::Args& args);
 
 // Outlines and fissures of the scene, or the geometry of a .vtp a user supplies (its outlines
 // are validated against the scene's domain and against each other).

@@ -48,6 +48,17 @@ FailureIndex indices(const Solver::State& s, const InPlanePrincipal& p,
   return f;
 }
 
+// Particle i's indices as the nonlocal average reads them: of its effective stress, a broken
+// particle's bounded (NonlocalDamage::averaged). Step 1's, and the failure index field's.
+template <typename Criterion, bool Spalling>
+FailureIndex rock_indices(const Solver::State& s, std::size_t i) {
+  const NonlocalDamage& dmg = std::get<NonlocalDamage>(s.models);
+  const PlaneStress e = dmg.effective({s.sxx[i], s.syy[i], s.szz[i], s.sxy[i]}, s.damage[i]);
+  const ParticleStrength str{s.ucs[i], s.sigt[i], s.coh[i]};
+  return dmg.averaged(indices<Criterion, Spalling>(s, in_plane_principal(e.xx, e.yy, e.xy), str),
+                      s.damage[i], str);
+}
+
 // Step 1: the indices, and the hot cells; returns whether any particle is past its onset.
 template <typename Criterion, bool Spalling>
 bool compute_indices(Solver::State& s) {
@@ -62,11 +73,7 @@ bool compute_indices(Solver::State& s) {
       s.index_t[i] = s.index_s[i] = 0.0f;
       continue;
     }
-    const PlaneStress e = dmg.effective({s.sxx[i], s.syy[i], s.szz[i], s.sxy[i]}, s.damage[i]);
-    const ParticleStrength str{s.ucs[i], s.sigt[i], s.coh[i]};
-    const FailureIndex f =
-        dmg.averaged(indices<Criterion, Spalling>(s, in_plane_principal(e.xx, e.yy, e.xy), str),
-                     s.damage[i], str);
+    const FailureIndex f = rock_indices<Criterion, Spalling>(s, static_cast<std::size_t>(i));
     s.index_t[i] = static_cast<float>(f.tensile);
     s.index_s[i] = static_cast<float>(f.shear);
     if (s.index_t[i] > 1.0f || s.index_s[i] > static_cast<float>(dmg.onset)) {
@@ -202,25 +209,18 @@ void failure_index(const Solver::State& s, std::span<double> out) {
   const bool spalling = s.scene.solver.fracture_model == FractureModel::Spalling;
   with_failure_criterion(s.scene, [&]<typename Criterion>(std::type_identity<Criterion>) {
     const Criterion& crit = std::get<Criterion>(s.models);
-    const NonlocalDamage& dmg = std::get<NonlocalDamage>(s.models);
     const auto n = static_cast<std::ptrdiff_t>(s.p.size());
 #pragma omp parallel for schedule(static) num_threads(s.threads)
-    for (std::ptrdiff_t i = 0; i < n; ++i) {
-      if (!in_rock(s.state[i])) {
-        out[i] = 0.0;
-        continue;
-      }
-      const ParticleStrength str{s.ucs[i], s.sigt[i], s.coh[i]};
+    for (std::ptrdiff_t k = 0; k < n; ++k) {
+      const auto i = static_cast<std::size_t>(k);
       FailureIndex f;
-      if (damage) {  // what compute_indices gives the average
-        const PlaneStress e = dmg.effective({s.sxx[i], s.syy[i], s.szz[i], s.sxy[i]}, s.damage[i]);
-        const InPlanePrincipal p = in_plane_principal(e.xx, e.yy, e.xy);
-        f = dmg.averaged(
-            spalling ? indices<Criterion, true>(s, p, str) : indices<Criterion, false>(s, p, str),
-            s.damage[i], str);
-      } else {  // the article's strength test, on the stress as it is
-        f = failure_index(crit, in_plane_principal(s.sxx[i], s.syy[i], s.sxy[i]), str);
-      }
+      if (!in_rock(s.state[i]))
+        f = {};
+      else if (damage)  // what step 1 gives the average
+        f = spalling ? rock_indices<Criterion, true>(s, i) : rock_indices<Criterion, false>(s, i);
+      else  // the article's strength test, on the stress as it is
+        f = failure_index(crit, in_plane_principal(s.sxx[i], s.syy[i], s.sxy[i]),
+                          {s.ucs[i], s.sigt[i], s.coh[i]});
       out[i] = std::max(f.tensile, f.shear);
     }
   });
