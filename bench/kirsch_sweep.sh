@@ -4,7 +4,8 @@
 #   bench/kirsch_sweep.sh BUILD_DIR OUT.csv [DX ...] [-- extra ikspes run options]
 # The run stage lasts the example's simulated time (0.2 s, the same at every dx: the time step,
 # and so the step count, follows dx). One CSV row per run: dx, particles, steps, wall time, particle-steps/s, peak memory,
-# and the Kirsch errors of ikspes-kirsch.
+# and the Kirsch errors of ikspes-kirsch (l2_stt_1_3 over the particles, l2_stt_1_3_area weighted by
+# their volumes: the L2 norm over the area, the one to compare a graded model by).
 set -euo pipefail
 build=${1:?build dir}; out=${2:?output csv}; shift 2
 dxs=(); extra=()
@@ -16,7 +17,7 @@ done
 root=$(cd "$(dirname "$0")/.." && pwd)
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-echo "dx,particles,steps,wall_s,particle_steps_per_s,peak_mb,l2_stt_1_3,l2_stt_ring1,l2_stt_ring2,l2_stt_ring3,first_ring_peak_error,peak_angle_error_deg,convergence_sph_mm,convergence_exact_mm,options" > "$out"
+echo "dx,particles,steps,wall_s,particle_steps_per_s,peak_mb,l2_stt_1_3,l2_stt_ring1,l2_stt_ring2,l2_stt_ring3,first_ring_peak_error,peak_angle_error_deg,convergence_sph_mm,convergence_exact_mm,l2_stt_1_3_area,options" > "$out"
 for dx in "${dxs[@]}"; do
   run="$work/run-$dx"
   sets=(--set "discretisation.spacing=$dx" --set output.every=100000
@@ -38,7 +39,7 @@ ang = abs(w["peak_angle_deg"] - w["exact_peak_angle_deg"]); ang = min(ang, 180 -
 r = [x["l2_stt"] for x in k["rings"]]
 print(f'{float(dx):.6g},{s["particles"]},{s["steps"]},{float(wall):.1f},{s["particle_steps_per_second"]:.4g},'
       f'{int(mem)/1024:.0f},{k["l2_stt_1_3"]:.5f},{r[0]:.5f},{r[1]:.5f},{r[2]:.5f},{peak:.5f},{ang:.2f},'
-      f'{1e3*w["convergence_m"]:.4f},{1e3*w["exact_convergence_m"]:.4f},"{opts}"')
+      f'{1e3*w["convergence_m"]:.4f},{1e3*w["exact_convergence_m"]:.4f},{k["l2_stt_1_3_area"]:.5f},"{opts}"')
 PY
   tail -1 "$out"
 done

@@ -280,63 +280,137 @@ double ring_length(const std::vector<Vec2>& v) {
 struct WallPoint {
   Vec2 pos;
   double volume;
-  int outline;  // the outline it follows
-  bool first;   // on the first layer, (1/2) dx off the outline: stays on that curve
+  int outline;       // the outline it follows
+  bool first;        // on the first layer, (1/2) dx off the outline: stays on that curve
+  double thickness;  // its layer's thickness, the particle's spacing
 };
 
-// L layers of particles on each side of every outline, on the offset curves at (k + 1/2) dx,
-// k = 0..L-1, each resampled to the spacing closest to dx; volume = arc spacing x dx, so a layer
-// holds the area of its band. A point is kept only if it lies in the model at least dx/2 from
-// its edges, on the right side of its own outline, (k + 1/2) dx from it (to dx/4: where an offset
-// folds over at a concave corner it is not) and nearer to it than to any other outline, and at
-// least 0.6 dx from every point kept before it.
-std::vector<WallPoint> wall_points(const Plan& p, const Scene& scene,
-                                   const std::vector<Outline>& tunnels, int layers) {
+// The layers that follow one outline, on each side: their thicknesses (the spacing of their
+// particles) and the distance from the outline the last one ends at. Without a refinement,
+// discretisation.wall_layers layers of dx; with one, refinement_layers().
+struct LayerPlan {
+  std::vector<double> thickness;
+  std::vector<double> centre;  // distance of each layer's curve from the outline
+  double depth = 0.0;
+  int refinement = -1;  // the discretisation.refinement entry, -1 for none
+};
+
+// A refined outline's graded zone must stay inside the model, off its edges by a coarse spacing
+// (discretisation.refinement[k].band names it: the band and the transition it sets).
+void check_refined_zones(const Scene& scene, const std::vector<Outline>& tunnels,
+                         const std::vector<LayerPlan>& plans) {
+  const Vec2 lo = scene.domain.origin;
+  const Vec2 hi{lo.x + scene.domain.size.x, lo.y + scene.domain.size.y};
+  const double dx = scene.discretisation.spacing;
+  for (std::size_t t = 0; t < tunnels.size(); ++t) {
+    if (plans[t].refinement < 0) continue;
+    Box bb{tunnels[t].vertices.front(), tunnels[t].vertices.front()};
+    for (const Vec2& v : tunnels[t].vertices) {
+      bb.min = {std::min(bb.min.x, v.x), std::min(bb.min.y, v.y)};
+      bb.max = {std::max(bb.max.x, v.x), std::max(bb.max.y, v.y)};
+    }
+    const double d = plans[t].depth + dx;
+    if (bb.min.x - d < lo.x || bb.min.y - d < lo.y || bb.max.x + d > hi.x || bb.max.y + d > hi.y) {
+      const auto& r =
+          scene.discretisation.refinement[static_cast<std::size_t>(plans[t].refinement)];
+      throw InputError(
+          scene.source + ": discretisation.refinement[" + std::to_string(plans[t].refinement) +
+          "].band: the graded zone around tunnel \"" + scene.tunnels[t].name + "\" (the band " +
+          num(r.band) + " m and the transition to " + num(dx) + " m, " + num(plans[t].depth, 4) +
+          " m from the wall, and one coarse spacing) leaves the model [" + num(lo.x) + ", " +
+          num(hi.x) + "] x [" + num(lo.y) + ", " + num(hi.y) +
+          "] m: give a narrower band, a larger growth or a larger model");
+    }
+  }
+}
+
+std::vector<LayerPlan> plan_layers(const Scene& scene, std::size_t tunnels, double dx, int layers) {
+  std::vector<LayerPlan> out(tunnels);
+  for (std::size_t t = 0; t < tunnels; ++t) {
+    LayerPlan& lp = out[t];
+    lp.refinement = refinement_index(scene, t);
+    if (lp.refinement < 0) {
+      lp.thickness.assign(static_cast<std::size_t>(layers), dx);
+      for (int k = 0; k < layers; ++k) lp.centre.push_back((k + 0.5) * dx);
+      lp.depth = layers * dx;  // the band nodes_in_wall_band has always dropped
+      continue;
+    }
+    lp.thickness = refinement_layers(
+        scene.discretisation.refinement[static_cast<std::size_t>(lp.refinement)], dx);
+    for (const double th : lp.thickness) {
+      lp.centre.push_back(lp.depth + 0.5 * th);
+      lp.depth += th;
+    }
+  }
+  return out;
+}
+
+// The layers of each outline on both sides, on the offset curves at the centres of their
+// bands (k + 1/2) dx for L layers of dx, each resampled to the arc spacing closest to its
+// thickness t; volume = arc spacing x t, so a layer holds the area of its band. A point is kept
+// only if it lies in the model at least t/2 from its edges, on the right side of its own outline,
+// at its layer's distance from it (to t/4: where an offset folds over at a concave corner it is
+// not) and nearer to it than to any other outline, and at least 0.6 t from every point kept
+// before it (0.6 of the smaller thickness of the two).
+std::vector<WallPoint> wall_points(const Scene& scene, const std::vector<Outline>& tunnels,
+                                   const std::vector<LayerPlan>& plans) {
   std::vector<WallPoint> out;
-  const double dx = p.dx;
+  double cell_size = std::numeric_limits<double>::infinity();
+  for (const LayerPlan& lp : plans)
+    for (const double th : lp.thickness) cell_size = std::min(cell_size, th);
+  if (!std::isfinite(cell_size)) return out;
   const Box model{
       scene.domain.origin,
       {scene.domain.origin.x + scene.domain.size.x, scene.domain.origin.y + scene.domain.size.y}};
-  // Accepted points in cells of size dx, for the spacing check.
-  std::unordered_map<std::int64_t, std::vector<Vec2>> grid;
-  auto cell = [&](double c) { return static_cast<std::int64_t>(std::floor(c / dx)); };
+  // Accepted points in cells of the finest thickness, for the spacing check.
+  struct Kept {
+    Vec2 pos;
+    double thickness;
+  };
+  std::unordered_map<std::int64_t, std::vector<Kept>> grid;
+  auto cell = [&](double c) { return static_cast<std::int64_t>(std::floor(c / cell_size)); };
   auto key = [](std::int64_t cx, std::int64_t cy) { return cx * 73856093LL ^ cy * 19349663LL; };
-  auto crowded = [&](Vec2 q) {
+  auto crowded = [&](Vec2 q, double th) {
     const std::int64_t cx = cell(q.x), cy = cell(q.y);
-    for (std::int64_t a = cx - 1; a <= cx + 1; ++a)
-      for (std::int64_t b = cy - 1; b <= cy + 1; ++b) {
+    const auto reach = static_cast<std::int64_t>(std::ceil(0.6 * th / cell_size));
+    for (std::int64_t a = cx - reach; a <= cx + reach; ++a)
+      for (std::int64_t b = cy - reach; b <= cy + reach; ++b) {
         const auto it = grid.find(key(a, b));
         if (it == grid.end()) continue;
-        for (const Vec2& o : it->second)
-          if (std::hypot(o.x - q.x, o.y - q.y) < 0.6 * dx) return true;
+        for (const Kept& o : it->second)
+          if (std::hypot(o.pos.x - q.x, o.pos.y - q.y) < 0.6 * std::min(th, o.thickness))
+            return true;
       }
     return false;
   };
   for (std::size_t t = 0; t < tunnels.size(); ++t) {
     const Outline& o = tunnels[t];
-    for (int k = 0; k < layers; ++k)
+    const std::vector<double>& layer = plans[t].thickness;
+    for (std::size_t k = 0; k < layer.size(); ++k) {
+      const double th = layer[k];
       for (const int side : {+1, -1}) {
-        const double d = side * (k + 0.5) * dx;
+        const double d = side * plans[t].centre[k];
         const std::vector<Vec2> ring = offset_ring(o.vertices, d);
         const double length = ring_length(ring);
-        const auto count = static_cast<std::size_t>(std::llround(length / dx));
+        const auto count = static_cast<std::size_t>(std::llround(length / th));
         if (count < 3) continue;
-        const double volume = length / static_cast<double>(count) * dx;
+        const double volume = length / static_cast<double>(count) * th;
         for (const Vec2 q : resample_ring(ring, count, length)) {
-          if (q.x < model.min.x + 0.5 * dx || q.x > model.max.x - 0.5 * dx ||
-              q.y < model.min.y + 0.5 * dx || q.y > model.max.y - 0.5 * dx)
+          if (q.x < model.min.x + 0.5 * th || q.x > model.max.x - 0.5 * th ||
+              q.y < model.min.y + 0.5 * th || q.y > model.max.y - 0.5 * th)
             continue;
           if (contains(o, q) != (side < 0)) continue;
           const double dist = outline_distance(o, q);
-          if (std::abs(dist - std::abs(d)) > 0.25 * dx) continue;
+          if (std::abs(dist - std::abs(d)) > 0.25 * th) continue;
           bool other = false;
           for (std::size_t u = 0; u < tunnels.size() && !other; ++u)
             other = u != t && (contains(tunnels[u], q) || outline_distance(tunnels[u], q) < dist);
-          if (other || crowded(q)) continue;
-          grid[key(cell(q.x), cell(q.y))].push_back(q);
-          out.push_back({q, volume, static_cast<int>(t), k == 0});
+          if (other || crowded(q, th)) continue;
+          grid[key(cell(q.x), cell(q.y))].push_back({q, th});
+          out.push_back({q, volume, static_cast<int>(t), k == 0, th});
         }
       }
+    }
   }
   return out;
 }
@@ -378,10 +452,20 @@ template <typename K>
 std::pair<double, double> relax_wall_zone(const Scene& scene, const std::vector<Outline>& tunnels,
                                           std::span<double> px, std::span<double> py,
                                           std::span<const double> vol,
-                                          const std::vector<Movable>& movable) {
+                                          const std::vector<Movable>& movable,
+                                          std::span<const double> hs, bool graded) {
   const double dx = scene.discretisation.spacing, h = scene.discretisation.smoothing_length();
+  const double ratio = scene.discretisation.smoothing_ratio;
   const KernelEval<K> kern(h);
-  const double reach = kern.support + 0.5 * dx;  // candidate lists, rebuilt every 20 iterations
+  // Candidate lists, rebuilt every 20 iterations: the pairs within the support and half a
+  // spacing. Graded, a pair's support is h_i + h_j and the half spacing the larger one's; the
+  // cells are then the finest pair's reach wide, and each particle looks as far as its own
+  // length and the largest can reach.
+  double h_min = h, h_max = h;
+  if (graded)
+    for (const double hv : hs) h_min = std::min(h_min, hv), h_max = std::max(h_max, hv);
+  const double reach = graded ? 2.0 * h_min + 0.5 * h_min / ratio : kern.support + 0.5 * dx;
+  const double reach_max = graded ? 2.0 * h_max + 0.5 * h_max / ratio : reach;
   const std::size_t n = px.size();
   // Cells of size `reach` over every particle (the fixed ones are neighbours too).
   const double x0 = *std::min_element(px.begin(), px.end()) - reach;
@@ -399,7 +483,7 @@ std::pair<double, double> relax_wall_zone(const Scene& scene, const std::vector<
     near.min = {std::min(near.min.x, px[m.index]), std::min(near.min.y, py[m.index])};
     near.max = {std::max(near.max.x, px[m.index]), std::max(near.max.y, py[m.index])};
   }
-  const double widen = reach + 2.0 * dx;
+  const double widen = reach_max + 2.0 * dx;
   auto rebuild = [&] {
     cells.clear();
     for (std::size_t i = 0; i < n; ++i)
@@ -410,12 +494,20 @@ std::pair<double, double> relax_wall_zone(const Scene& scene, const std::vector<
       const std::size_t i = movable[m].index;
       cand[m].clear();
       const std::int64_t a = cx(px[i]), b = cy(py[i]);
-      for (std::int64_t u = a - 1; u <= a + 1; ++u)
-        for (std::int64_t v = b - 1; v <= b + 1; ++v) {
+      const std::int64_t k =
+          graded
+              ? static_cast<std::int64_t>(std::ceil((hs[i] + h_max + 0.5 * h_max / ratio) / reach))
+              : 1;
+      for (std::int64_t u = a - k; u <= a + k; ++u)
+        for (std::int64_t v = b - k; v <= b + k; ++v) {
           const auto it = cells.find(key(u, v));
           if (it == cells.end()) continue;
-          for (const std::size_t j : it->second)
-            if (j != i && std::hypot(px[i] - px[j], py[i] - py[j]) < reach) cand[m].push_back(j);
+          for (const std::size_t j : it->second) {
+            if (j == i) continue;
+            const double r = std::hypot(px[i] - px[j], py[i] - py[j]);
+            if (graded ? r < hs[i] + hs[j] + 0.5 * std::max(hs[i], hs[j]) / ratio : r < reach)
+              cand[m].push_back(j);
+          }
         }
       std::sort(cand[m].begin(), cand[m].end());
     }
@@ -429,12 +521,18 @@ std::pair<double, double> relax_wall_zone(const Scene& scene, const std::vector<
       for (const std::size_t j : cand[m]) {
         const double ddx = px[i] - px[j], ddy = py[i] - py[j];
         const double r2 = ddx * ddx + ddy * ddy;
-        if (r2 >= kern.support2) continue;
-        const double f = kern.grad_factor(std::sqrt(r2)) * vol[j];
+        double f = 0.0;
+        if (graded) {
+          if (r2 >= PairKernel<K>::support2_of(hs[i], hs[j])) continue;
+          f = PairKernel<K>(hs[i], hs[j]).grad_factor(std::sqrt(r2)) * vol[j];
+        } else {
+          if (r2 >= kern.support2) continue;
+          f = kern.grad_factor(std::sqrt(r2)) * vol[j];
+        }
         s.x += f * ddx, s.y += f * ddy;
       }
       g[m] = s;
-      worst = std::max(worst, std::hypot(s.x, s.y) * h);
+      worst = std::max(worst, std::hypot(s.x, s.y) * (graded ? hs[i] : h));
     }
     return worst;
   };
@@ -447,8 +545,9 @@ std::pair<double, double> relax_wall_zone(const Scene& scene, const std::vector<
     if (it > 0) after = gradients();
     for (std::size_t m = 0; m < movable.size(); ++m) {
       const std::size_t i = movable[m].index;
-      double sx = -0.1 * h * h * g[m].x, sy = -0.1 * h * h * g[m].y;
-      const double l = std::hypot(sx, sy), cap = 0.05 * dx;
+      const double hi = graded ? hs[i] : h;  // the step and its cap follow the local spacing
+      double sx = -0.1 * hi * hi * g[m].x, sy = -0.1 * hi * hi * g[m].y;
+      const double l = std::hypot(sx, sy), cap = 0.05 * (graded ? hi / ratio : dx);
       if (l > cap) sx *= cap / l, sy *= cap / l;
       px[i] += sx, py[i] += sy;
       if (movable[m].outline >= 0) {  // back onto its curve
@@ -464,12 +563,14 @@ std::pair<double, double> relax_wall_zone(const Scene& scene, const std::vector<
   return {before, after};
 }
 
-// Interior lattice nodes within layers * dx of an outline give way to the wall layers.
+// Interior lattice nodes within an outline's layers (LayerPlan::depth) give way to them.
 std::vector<char> nodes_in_wall_band(const Plan& p, const std::vector<Outline>& tunnels,
-                                     int layers) {
+                                     const std::vector<LayerPlan>& plans) {
   std::vector<char> drop(p.interior(), 0);
-  const double band = layers * p.dx;
-  for (const Outline& o : tunnels) {
+  for (std::size_t t = 0; t < tunnels.size(); ++t) {
+    const Outline& o = tunnels[t];
+    const double band = plans[t].depth;
+    if (band <= 0.0) continue;
     Box bb{o.vertices.front(), o.vertices.front()};
     for (const Vec2& v : o.vertices) {
       bb.min = {std::min(bb.min.x, v.x), std::min(bb.min.y, v.y)};
@@ -533,6 +634,24 @@ void set_initial_velocity(const Scene& scene, Particles& parts) {
 
 }  // namespace
 
+std::vector<double> refinement_layers(const RefinementSpec& r, double coarse) {
+  if (!(r.spacing > 0.0) || !(r.spacing < coarse) || !(r.band > 0.0) || !(r.growth > 1.0))
+    throw std::invalid_argument(
+        "refinement_layers: needs 0 < spacing < coarse, band > 0 and growth > 1 (load_scene "
+        "checks them)");
+  std::vector<double> out;
+  const auto fine = static_cast<std::size_t>(std::max(1.0, std::ceil(r.band / r.spacing - 1e-9)));
+  out.assign(fine, r.spacing);
+  // m layers between the fine band and the lattice, at the ratio g' = (coarse / fine)^(1/(m+1))
+  // <= growth, so that the lattice is the next step of the same progression.
+  const double steps = std::ceil(std::log(coarse / r.spacing) / std::log(r.growth) - 1e-9);
+  const int m = std::max(0, static_cast<int>(steps) - 1);
+  const double g = std::pow(coarse / r.spacing, 1.0 / (m + 1));
+  double t = r.spacing;
+  for (int k = 0; k < m; ++k) out.push_back(t *= g);
+  return out;
+}
+
 std::size_t estimate_particle_count(const Scene& scene) {
   const Plan p = plan_lattice(scene);
   // nx and ny are each below 1e12, but their product may not fit: saturate.
@@ -540,7 +659,39 @@ std::size_t estimate_particle_count(const Scene& scene) {
       static_cast<double>(p.nx + 2 * p.layers) * static_cast<double>(p.ny + 2 * p.layers);
   if (n >= static_cast<double>(std::numeric_limits<std::size_t>::max()))
     return std::numeric_limits<std::size_t>::max();
-  return p.total();
+  // A refinement's layers, from the outline's length estimated from the scene (a polygon file's
+  // outline is not read here: seed_particles checks its exact count): each layer's curves on
+  // both sides, less the lattice nodes they replace.
+  double graded = 0.0;
+  const double kPi = 3.14159265358979323846;
+  for (std::size_t t = 0; t < scene.tunnels.size(); ++t) {
+    const int k = refinement_index(scene, t);
+    if (k < 0) continue;
+    const TunnelSpec& ts = scene.tunnels[t];
+    double perimeter = 0.0, area = 0.0;
+    if (ts.shape == TunnelShape::Circular) {
+      perimeter = kPi * ts.diameter, area = 0.25 * kPi * ts.diameter * ts.diameter;
+    } else if (ts.shape == TunnelShape::Polygon) {
+      for (std::size_t v = 0; v < ts.vertices.size(); ++v) {
+        const Vec2 a = ts.vertices[v], b = ts.vertices[(v + 1) % ts.vertices.size()];
+        perimeter += std::hypot(b.x - a.x, b.y - a.y);
+        area += 0.5 * (a.x * b.y - b.x * a.y);
+      }
+      area = std::abs(area);
+    } else {
+      perimeter = 2.0 * (ts.span + ts.height), area = ts.span * ts.height;
+    }
+    const auto layers =
+        refinement_layers(scene.discretisation.refinement[static_cast<std::size_t>(k)], p.dx);
+    double c = 0.0;
+    for (const double th : layers) {
+      c += 0.5 * th;
+      graded += (perimeter + 2.0 * kPi * c + std::max(perimeter - 2.0 * kPi * c, 0.0)) / th;
+      c += 0.5 * th;
+    }
+    graded -= (perimeter * c + kPi * c * c + std::min(area, perimeter * c)) / p.cell_area();
+  }
+  return graded > 0.0 ? p.total() + static_cast<std::size_t>(graded) : p.total();
 }
 
 namespace {
@@ -643,18 +794,24 @@ Particles seed_particles(const Scene& scene, const GeometrySet& geometry, SeedCo
   check_memory(scene, estimate_particle_count(scene));
   require_seedable(scene);
 
-  // Wall layers replace the lattice nodes near the outlines (discretisation.wall_layers).
+  // Wall layers replace the lattice nodes near the outlines (discretisation.wall_layers), or a
+  // refinement's graded layers (discretisation.refinement) near the outlines it names.
   const int layers = scene.discretisation.wall_layers;
-  const bool walls = layers > 0 && !geometry.tunnels.empty();
-  if (walls && layers > 100)  // only a band (wall_thickness) gives more: a count is <= 100
+  const std::vector<LayerPlan> plans =
+      plan_layers(scene, geometry.tunnels.size(), p.dx, std::max(layers, 0));
+  const bool graded = std::any_of(plans.begin(), plans.end(),
+                                  [](const LayerPlan& lp) { return lp.refinement >= 0; });
+  const bool walls = (layers > 0 && !geometry.tunnels.empty()) || graded;
+  if (layers > 100 && !geometry.tunnels.empty())  // only a band (wall_thickness) gives more
     throw InputError(scene.source + ": discretisation.wall_thickness: " +
                      num(scene.discretisation.wall_thickness) + " m is " + std::to_string(layers) +
                      " layers of spacing " + num(scene.discretisation.spacing) +
                      " m, at most 100 (give a thinner band or wall_layers)");
+  if (graded) check_refined_zones(scene, geometry.tunnels, plans);
   const std::vector<char> dropped =
-      walls ? nodes_in_wall_band(p, geometry.tunnels, layers) : std::vector<char>(p.interior(), 0);
+      walls ? nodes_in_wall_band(p, geometry.tunnels, plans) : std::vector<char>(p.interior(), 0);
   const std::vector<WallPoint> wall =
-      walls ? wall_points(p, scene, geometry.tunnels, layers) : std::vector<WallPoint>{};
+      walls ? wall_points(scene, geometry.tunnels, plans) : std::vector<WallPoint>{};
   const auto kept = static_cast<std::size_t>(std::count(dropped.begin(), dropped.end(), 0));
   const std::size_t n = kept + wall.size() + (p.total() - p.interior());
   check_memory(scene, n);
@@ -698,6 +855,14 @@ Particles seed_particles(const Scene& scene, const GeometrySet& geometry, SeedCo
   const auto vol = parts.real(Field::Volume), mass = parts.real(Field::Mass);
   std::fill_n(vol.begin(), n, volume);
   for (std::size_t w = 0; w < wall.size(); ++w) vol[first_wall + w] = wall[w].volume;
+  // h = smoothing_ratio x the particle's spacing: the lattice's, or a graded layer's thickness
+  // (a uniform wall layer's is dx: the scene's h exactly).
+  const auto hs = parts.real(Field::SmoothingLength);
+  std::fill_n(hs.begin(), n, scene.discretisation.smoothing_length());
+  if (graded)
+    for (std::size_t w = 0; w < wall.size(); ++w)
+      if (plans[static_cast<std::size_t>(wall[w].outline)].refinement >= 0)
+        hs[first_wall + w] = scene.discretisation.smoothing_ratio * wall[w].thickness;
   for (std::size_t q = 0; q < n; ++q) mass[q] = mat.density * vol[q];
   std::fill_n(parts.real(Field::Density).begin(), n, mat.density);
   std::fill_n(parts.real(Field::Mark).begin(), n, 1.0);
@@ -718,25 +883,31 @@ Particles seed_particles(const Scene& scene, const GeometrySet& geometry, SeedCo
     // their curves (relax_wall_zone).
     std::vector<Movable> movable;
     const double zone = (layers + 3) * p.dx;
+    // A refined outline's zone: its graded layers and 3 coarse spacings beyond.
+    std::vector<double> zones(geometry.tunnels.size(), zone);
+    for (std::size_t t = 0; t < zones.size(); ++t)
+      if (plans[t].refinement >= 0) zones[t] = plans[t].depth + 3 * p.dx;
     for (std::size_t q = 0; q < interior; ++q) {
       if (q >= first_wall && wall[q - first_wall].first) {
         const WallPoint& w = wall[q - first_wall];
-        if (scene.discretisation.first_layer_slides) movable.push_back({q, w.outline, 0.5 * p.dx});
+        if (scene.discretisation.first_layer_slides)
+          movable.push_back({q, w.outline, 0.5 * w.thickness});
         continue;
       }
       if (relax == Relaxation::All) {
         movable.push_back({q});
         continue;
       }
-      for (const Outline& o : geometry.tunnels)
-        if (outline_distance(o, {px[q], py[q]}) < zone) {
+      for (std::size_t t = 0; t < geometry.tunnels.size(); ++t)
+        if (outline_distance(geometry.tunnels[t], {px[q], py[q]}) < zones[t]) {
           movable.push_back({q});
           break;
         }
     }
     relaxed_count = movable.size();
     relaxed = with_kernel(scene.discretisation.kernel, [&](auto kernel) {
-      return relax_wall_zone<decltype(kernel)>(scene, geometry.tunnels, px, py, vol, movable);
+      return relax_wall_zone<decltype(kernel)>(scene, geometry.tunnels, px, py, vol, movable, hs,
+                                               graded);
     });
   }
   mark_tunnels(p, geometry.tunnels, node, parts);
@@ -753,8 +924,14 @@ Particles seed_particles(const Scene& scene, const GeometrySet& geometry, SeedCo
   const auto mark = parts.real(Field::Mark);
   for (std::size_t q = first_wall; q < interior; ++q) {
     if (parts.state(q) != ParticleState::Intact) continue;
+    // A graded layer marks within the distance scaled to its spacing (the same fissure is as
+    // many particles wide at every spacing).
+    const WallPoint& w = wall[q - first_wall];
+    const double scale =
+        plans[static_cast<std::size_t>(w.outline)].refinement >= 0 ? w.thickness / p.dx : 1.0;
+    const double rq2 = scale == 1.0 ? r2 : r2 * scale * scale;
     for (const Segment& f : geometry.fissures)
-      if (squared_distance({px[q], py[q]}, f) <= r2) {
+      if (squared_distance({px[q], py[q]}, f) <= rq2) {
         parts.set_state(q, ParticleState::Fissure);
         mark[q] = 0.0;
         break;
@@ -770,6 +947,13 @@ Particles seed_particles(const Scene& scene, const GeometrySet& geometry, SeedCo
     counts->tunnel = parts.count(ParticleState::Tunnel);
     counts->fissure = parts.count(ParticleState::Fissure);
     counts->wall = wall.size();
+    counts->refined = 0;
+    counts->finest = 0.0;
+    for (const WallPoint& w : wall)
+      if (plans[static_cast<std::size_t>(w.outline)].refinement >= 0) {
+        counts->refined += 1;
+        counts->finest = counts->finest > 0.0 ? std::min(counts->finest, w.thickness) : w.thickness;
+      }
     counts->relaxed = relaxed_count;
     counts->relax_before = relaxed.first;
     counts->relax_after = relaxed.second;

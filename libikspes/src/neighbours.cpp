@@ -186,19 +186,19 @@ void CellList::build(std::span<const double> x, std::span<const double> y, doubl
   }
 }
 
-void build_neighbour_list(const CellList& cells, double radius, NeighbourList& out,
-                          NeighbourScratch& scratch, int threads) {
-  const int nt = thread_count(threads);
-  check_radius(radius, "build_neighbour_list");
+namespace {
+
+// The sweep of build_neighbour_list and build_graded_neighbour_list: gather(xs, ys, order,
+// begin, end, p, buf, k) appends the sorted positions q of [begin, end) that pair with p.
+template <typename Gather>
+void sweep_cells(const CellList& cells, NeighbourList& out, NeighbourScratch& scratch, int nt,
+                 const std::string& what, Gather gather) {
   const std::size_t n = cells.particles();
-  if (n > 0 && radius > cells.cell_size())
-    throw std::invalid_argument("build_neighbour_list: radius exceeds the cell size");
   const std::size_t ncells = cells.cells();
   const std::uint32_t* start = cells.cell_start().data();
   const std::uint32_t* order = cells.order().data();
   const double* xs = cells.sorted_x().data();
   const double* ys = cells.sorted_y().data();
-  const double r2max = radius * radius;
   const bool parallel = n >= kParallelMin;
 
   // One distance sweep: each thread appends the sorted list of every particle of its cells to
@@ -227,7 +227,7 @@ void build_neighbour_list(const CellList& cells, double radius, NeighbourList& o
         std::uint32_t* list = store.data() + used;
         std::uint32_t k = 0;
         for (int r = 0; r < b.rows; ++r)
-          k = gather_within(xs, ys, order, b.begin[r], b.end[r], p, r2max, list, k);
+          k = gather(xs, ys, order, b.begin[r], b.end[r], p, list, k);
         // Cell order is not index order. Clustered points can give long lists: std::sort then.
         if (k <= 64) {
           sort_short(list, k);
@@ -248,8 +248,7 @@ void build_neighbour_list(const CellList& cells, double radius, NeighbourList& o
     offsets[i + 1] = static_cast<std::uint32_t>(total);
   }
   if (total > std::numeric_limits<std::uint32_t>::max())
-    throw std::invalid_argument("build_neighbour_list: more than 2^32 - 1 pairs (radius " +
-                                std::to_string(radius) + " too large for 32-bit offsets)");
+    throw std::invalid_argument(what + ": more than 2^32 - 1 pairs (too large for 32-bit offsets)");
 
   // Into place, in particle order.
   out.indices.resize(offsets[n]);
@@ -259,6 +258,62 @@ void build_neighbour_list(const CellList& cells, double radius, NeighbourList& o
     const std::uint32_t* from = scratch.stores[owner[i]].data() + where[i];
     std::copy(from, from + (offsets[i + 1] - offsets[i]), indices + offsets[i]);
   }
+}
+
+}  // namespace
+
+void build_neighbour_list(const CellList& cells, double radius, NeighbourList& out,
+                          NeighbourScratch& scratch, int threads) {
+  const int nt = thread_count(threads);
+  check_radius(radius, "build_neighbour_list");
+  if (cells.particles() > 0 && radius > cells.cell_size())
+    throw std::invalid_argument("build_neighbour_list: radius exceeds the cell size");
+  const double r2max = radius * radius;
+  sweep_cells(
+      cells, out, scratch, nt, "build_neighbour_list (radius " + std::to_string(radius) + ")",
+      [r2max](const double* xs, const double* ys, const std::uint32_t* order, std::uint32_t begin,
+              std::uint32_t end, std::uint32_t p, std::uint32_t* buf, std::uint32_t k) {
+        return gather_within(xs, ys, order, begin, end, p, r2max, buf, k);
+      });
+}
+
+void build_graded_neighbour_list(const CellList& cells, std::span<const double> lengths,
+                                 double skin, NeighbourList& out, NeighbourScratch& scratch,
+                                 int threads) {
+  const int nt = thread_count(threads);
+  const std::size_t n = cells.particles();
+  if (lengths.size() != n)
+    throw std::invalid_argument("build_graded_neighbour_list: " + std::to_string(lengths.size()) +
+                                " lengths for " + std::to_string(n) + " particles");
+  if (!(skin >= 0.0) || !std::isfinite(skin))
+    throw std::invalid_argument("build_graded_neighbour_list: skin must be >= 0 and finite");
+  double h_max = 0.0;
+  for (const double h : lengths) {
+    if (!(h > 0.0) || !std::isfinite(h))
+      throw std::invalid_argument("build_graded_neighbour_list: a length is not > 0 and finite");
+    h_max = std::max(h_max, h);
+  }
+  if (n > 0 && 2.0 * h_max + skin > cells.cell_size())
+    throw std::invalid_argument(
+        "build_graded_neighbour_list: 2 max(h) + skin exceeds the cell size");
+  // The lengths in cell order, beside the sorted positions.
+  std::vector<double> hs(n);
+  const std::uint32_t* order = cells.order().data();
+  for (std::size_t p = 0; p < n; ++p) hs[p] = lengths[order[p]];
+  const double* hp = hs.data();
+  sweep_cells(
+      cells, out, scratch, nt, "build_graded_neighbour_list",
+      [hp, skin](const double* xs, const double* ys, const std::uint32_t* ord, std::uint32_t begin,
+                 std::uint32_t end, std::uint32_t p, std::uint32_t* buf, std::uint32_t k) {
+        const double xi = xs[p], yi = ys[p], hi = hp[p] + skin;
+        for (std::uint32_t q = begin; q < end; ++q) {
+          const double reach = hi + hp[q];
+          buf[k] = ord[q];
+          k += static_cast<std::uint32_t>((distance2(xi, yi, xs[q], ys[q]) < reach * reach) &
+                                          (q != p));
+        }
+        return k;
+      });
 }
 
 void build_neighbour_list(const CellList& cells, double radius, NeighbourList& out) {
@@ -293,6 +348,23 @@ NeighbourList brute_force_neighbours(std::span<const double> x, std::span<const 
   return out;
 }
 
+NeighbourList brute_force_graded_neighbours(std::span<const double> x, std::span<const double> y,
+                                            std::span<const double> lengths, double skin) {
+  check_sizes(x, y, "brute_force_graded_neighbours");
+  const std::size_t n = x.size();
+  NeighbourList out;
+  out.offsets.assign(n + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t j = 0; j < n; ++j) {
+      const double reach = lengths[i] + skin + lengths[j];
+      if (j != i && distance2(x[i], y[i], x[j], y[j]) < reach * reach)
+        out.indices.push_back(static_cast<std::uint32_t>(j));
+    }
+    out.offsets[i + 1] = static_cast<std::uint32_t>(out.indices.size());
+  }
+  return out;
+}
+
 void NeighbourSearch::build(std::span<const double> x, std::span<const double> y, double radius,
                             double skin) {
   check_radius(radius, "NeighbourSearch::build");
@@ -302,7 +374,10 @@ void NeighbourSearch::build(std::span<const double> x, std::span<const double> y
   const double reach = radius + skin;
   cells_.build(x, y, reach, threads_);
   NeighbourScratch scratch;  // released after the build: up to twice the list's size, and
-  build_neighbour_list(cells_, reach, list_, scratch, threads_);  // rebuilds are rare (skin)
+  if (lengths_.empty())      // rebuilds are rare (skin)
+    build_neighbour_list(cells_, reach, list_, scratch, threads_);
+  else
+    build_graded_neighbour_list(cells_, lengths_, skin, list_, scratch, threads_);
   x_built_.assign(x.begin(), x.end());
   y_built_.assign(y.begin(), y.end());
   radius_ = radius;

@@ -44,6 +44,11 @@ constexpr std::array<FieldInfo, kFieldCount> kRegistry = {{
     {Field::Damage, "damage", Shape::Scalar, ValueType::Float64, "1", true, false,
      "damage D: 0 intact, 1 broken (the damage models, solver.fracture.model \"spalling\" or "
      "\"damage_peak\"; failed at 0.99)"},
+    {Field::SmoothingLength, "smoothing_length", Shape::Scalar, ValueType::Float64, "m", true,
+     false,
+     "smoothing length h of the particle: discretisation.smoothing_ratio times its spacing (the "
+     "coarse one, or a refined layer's: discretisation.refinement); a pair's kernel has the mean "
+     "of the two"},
     {Field::Pressure, "pressure", Shape::Scalar, ValueType::Float64, "Pa", true, true,
      "pressure p = -tr(stress)/3, compression positive"},
     {Field::Sigma1, "sigma1", Shape::Scalar, ValueType::Float64, "Pa", true, true,

@@ -165,7 +165,46 @@ void read_discretisation(Section s, Scene& sc, bool article) {
   for (const auto& [name, r] : relaxations)
     if (r == d.relax) s.set_resolved("relax", name);
   d.first_layer_slides = s.choice<bool>("first_layer", true, {{"slide", true}, {"fixed", false}});
+  read_array(s, "refinement", json::array(), [&](Section& r, std::size_t, std::size_t) {
+    RefinementSpec f;
+    f.around = r.string("around", "tunnels");
+    if (!r.has("spacing")) r.fail("spacing", "is required (the fine spacing at the wall, in m)");
+    f.spacing = r.number("spacing", 0.0, "m", Range::positive());
+    if (!(f.spacing < d.spacing))
+      r.fail("spacing", fmt(f.spacing) + " m must be below discretisation.spacing " +
+                            fmt(d.spacing) + " m (the coarse spacing it grows to)");
+    if (!r.has("band")) r.fail("band", "is required (the width of the fine band, in m)");
+    f.band = r.number("band", 0.0, "m", Range::positive());
+    f.growth = r.number("growth", 1.1, "1", Range{1.0, 2.0, true, false});
+    d.refinement.push_back(std::move(f));
+  });
   s.finish();
+}
+
+// discretisation.refinement[k].around names "tunnels" or a tunnel; a tunnel is refined once.
+void check_refinement(const Scene& sc) {
+  std::vector<int> by(sc.tunnels.size(), -1);
+  for (std::size_t k = 0; k < sc.discretisation.refinement.size(); ++k) {
+    const std::string& a = sc.discretisation.refinement[k].around;
+    const std::string key = "discretisation.refinement[" + std::to_string(k) + "].around";
+    bool found = false;
+    std::string names;
+    for (std::size_t t = 0; t < sc.tunnels.size(); ++t) {
+      names += (names.empty() ? "\"" : ", \"") + sc.tunnels[t].name + "\"";
+      if (a != "tunnels" && a != sc.tunnels[t].name) continue;
+      found = true;
+      if (by[t] >= 0)
+        throw InputError(sc.source + ": " + key + ": tunnel \"" + sc.tunnels[t].name +
+                         "\" is refined already by discretisation.refinement[" +
+                         std::to_string(by[t]) + "]");
+      by[t] = static_cast<int>(k);
+    }
+    if (!found)
+      throw InputError(sc.source + ": " + key + ": no tunnel is named \"" + a +
+                       "\" (expected \"tunnels\" or one of " +
+                       (names.empty() ? std::string("no tunnel: the scene has none") : names) +
+                       ")");
+  }
 }
 
 void read_material(Section s, Scene& sc) {
@@ -550,6 +589,7 @@ Parsed parse(const json& in, const std::string& source, const fs::path& base_dir
   if (rock && sc.tunnels.empty())
     top.fail("tunnels",
              "needs at least one tunnel (a body without one is domain.kind \"specimen\")");
+  check_refinement(sc);
   read_fissures(top.child("fissures"), sc);
   read_heterogeneity(top.child("heterogeneity"), sc, article);
   read_array(top, "boundaries", json::array(),

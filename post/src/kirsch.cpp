@@ -21,6 +21,7 @@ double degrees_mod180(double rad) {
 struct Sample {
   double r, t;
   Polar sph, ex;
+  double volume;
 };
 
 // Intact particles with a <= r <= 5a, in polar terms (compression positive stresses).
@@ -44,7 +45,7 @@ std::vector<Sample> samples(const Particles& res, const Particles& ref, const Fa
     p.zz = szz;
     p.ur = ux * c + uy * s;
     p.ut = -ux * s + uy * c;
-    out.push_back({r, t, p, exact(f, a, r, t)});
+    out.push_back({r, t, p, exact(f, a, r, t), ref.real(Field::Volume)[i]});
   }
   return out;
 }
@@ -123,12 +124,15 @@ Comparison compare(const Particles& res, const Particles& ref, const FarField& f
   const double surface = std::min(1.0 + 2.0 * h / a, 3.0);
   for (const auto& [r0, r1] : {std::pair{1.0, surface}, {surface, 3.0}, {3.0, 5.0}})
     c.bands.push_back(ring_error(r0, r1));
-  double sum = 0;
+  double sum = 0, sum_area = 0, area = 0;
   std::size_t n13 = 0;
   std::vector<std::array<double, 2>> wall, wall_exact;
   double usph = 0, uex = 0;
   for (const auto& s : all) {
-    if (s.r < 3 * a) sum += std::pow(s.sph.tt - s.ex.tt, 2), ++n13;
+    if (s.r < 3 * a) {
+      sum += std::pow(s.sph.tt - s.ex.tt, 2), ++n13;
+      sum_area += s.volume * std::pow(s.sph.tt - s.ex.tt, 2), area += s.volume;
+    }
     if (s.r < a + 1.5 * dx) {
       wall.push_back({s.t, s.sph.tt});
       wall_exact.push_back({s.t, s.ex.tt});
@@ -136,6 +140,7 @@ Comparison compare(const Particles& res, const Particles& ref, const FarField& f
     }
   }
   c.tt_l2_1_3 = n13 ? std::sqrt(sum / double(n13)) / smag : 0.0;
+  c.tt_l2_1_3_area = area > 0 ? std::sqrt(sum_area / area) / smag : 0.0;
   c.wall_particles = wall.size();
   if (!wall.empty()) {
     const auto [A, B, C] = fit_cos2(wall);

@@ -102,6 +102,7 @@ std::string comparison_json(const fs::path& run, double radius, const FarField& 
   for (const auto& r : cmp.rings) j["rings"].push_back(ring_json(r));
   for (const auto& r : cmp.bands) j["bands"].push_back(ring_json(r));
   j["l2_stt_1_3"] = cmp.tt_l2_1_3;
+  j["l2_stt_1_3_area"] = cmp.tt_l2_1_3_area;
   j["wall"] = {{"particles", cmp.wall_particles},
                {"peak_pa", cmp.peak_sph},
                {"peak_angle_deg", cmp.peak_angle_sph},
@@ -137,6 +138,8 @@ void print_comparison(const fs::path& run, double radius, const Comparison& cmp)
         &r == &cmp.bands.front() ? "  (the surface: r < a + 2h)" : "");
   std::printf("  wall convergence (first ring, outward): SPH %.4g mm, exact %.4g mm\n",
               1e3 * cmp.convergence_sph, 1e3 * cmp.convergence_exact);
+  std::printf("  L2(sigma_theta, [a, 3a]) by particle %.2f %%, by area %.2f %%\n",
+              100 * cmp.tt_l2_1_3, 100 * cmp.tt_l2_1_3_area);
 }
 
 }  // namespace
@@ -153,8 +156,11 @@ bool check_run(const fs::path& run, const fs::path& out, const Thresholds& th, b
   const FarField f = far_field(sc);
   const double radius = sc.tunnels[0].diameter / 2;
   const Vec2 c = sc.tunnels[0].center;
-  const auto cmp = compare(res, ref, f, radius, c.x, c.y, sc.discretisation.spacing,
-                           sc.discretisation.smoothing_length());
+  // The wall's spacing (a refinement's, discretisation.refinement) sets the first ring and the
+  // surface band.
+  const double wall_dx = wall_spacing(sc, 0);
+  const auto cmp =
+      compare(res, ref, f, radius, c.x, c.y, wall_dx, sc.discretisation.smoothing_ratio * wall_dx);
   bool pass = false;
   const std::string line = verdict(cmp, th, &pass);
 

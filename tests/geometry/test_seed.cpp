@@ -482,9 +482,9 @@ TEST(SeedInvalid, TooManyParticles) {
   EXPECT_EQ(available_memory(), 2e9);
   s.discretisation.spacing = 0.1;  // 1006^2 particles, about 1 GB: fits
   EXPECT_NO_THROW(check_memory(s, estimate_particle_count(s)));
-  s.discretisation.spacing = 0.05;  // 2006^2, about 4 GB at 977 bytes a particle
+  s.discretisation.spacing = 0.05;  // 2006^2, about 4 GB at 993 bytes a particle
   EXPECT_TRUE(
-      has(input_error([&] { seed_particles(s, {}); }), "4024036 particles, needing about 4 GB"))
+      has(input_error([&] { seed_particles(s, {}); }), "4024036 particles, needing about 4.06 GB"))
       << input_error([&] { seed_particles(s, {}); });
   EXPECT_TRUE(
       has(input_error([&] { seed_particles(s, {}); }), "only 2 GB of memory are available"));
@@ -680,4 +680,139 @@ TEST(SeedWallLayers, TheDefaultBandIsTheSameThicknessAtEverySpacing) {
   EXPECT_NEAR(band_area(R"({"spacing": 0.25})"), ring, 0.01 * ring);
   EXPECT_NEAR(band_area(R"({"spacing": 0.4})"), 4 * std::numbers::pi * 6.2 * 1.6, 0.01 * ring);
   EXPECT_NEAR(band_area(R"({"spacing": 0.25, "wall_layers": 3})"), ring / 2, 0.01 * ring);
+}
+
+// ---- Graded resolution (discretisation.refinement) ---------------------------------------------
+
+// The layers: ceil(band / fine) of the fine spacing, then a geometric progression of ratio
+// g' <= growth whose next step is the coarse spacing exactly.
+TEST(SeedGraded, RefinementLayersGrowGeometricallyToTheCoarseSpacing) {
+  RefinementSpec r;
+  r.spacing = 0.125, r.band = 2.0, r.growth = 1.2;
+  const std::vector<double> t = refinement_layers(r, 1.0);
+  ASSERT_GT(t.size(), 16u);
+  for (std::size_t k = 0; k < 16; ++k) EXPECT_EQ(t[k], 0.125);
+  const double g = t[16] / t[15];
+  EXPECT_LE(g, 1.2);
+  EXPECT_GT(g, 1.1);  // the fewest layers: one fewer would need more than 1.2
+  for (std::size_t k = 17; k < t.size(); ++k) EXPECT_NEAR(t[k] / t[k - 1], g, 1e-12);
+  EXPECT_NEAR(t.back() * g, 1.0, 1e-12);
+  // log(8) / log(1.2) = 11.4: 12 steps to the lattice, 11 layers between.
+  EXPECT_EQ(t.size(), 16u + 11u);
+  r.growth = 2.0;  // 0.125 -> 0.25 -> 0.5 -> (1.0, the lattice)
+  std::vector<double> doubling(16, 0.125);
+  doubling.push_back(0.25), doubling.push_back(0.5);
+  EXPECT_EQ(refinement_layers(r, 1.0), doubling);
+  r.spacing = 1.0;
+  EXPECT_THROW(refinement_layers(r, 1.0), std::invalid_argument);
+}
+
+namespace {
+
+// The Kirsch model's 12.4 m tunnel at 1 m, refined to 0.25 m in a 2 m band (growth 1.2).
+WallCase graded_case(double fine = 0.25, double band = 2.0) {
+  WallCase c{model_scene(), {{circle({0, 0}, 6.2, 512)}, {}}, Particles(0)};
+  c.scene.discretisation.spacing = 1.0;
+  c.scene.discretisation.wall_layers = 2;
+  TunnelSpec t;
+  t.name = "tunnel";
+  c.scene.tunnels.push_back(t);
+  RefinementSpec r;
+  r.spacing = fine, r.band = band, r.growth = 1.2;
+  c.scene.discretisation.refinement.push_back(r);
+  c.parts = seed_particles(c.scene, c.geometry);
+  return c;
+}
+
+}  // namespace
+
+// Each particle's smoothing length is smoothing_ratio times its spacing: the fine one in the
+// band, growing through the transition, the coarse one on the lattice; the volumes add up to
+// the model; no two particles are closer than 0.45 of the finer one's spacing; and the
+// relaxation leaves the zeroth moment's largest residual max |sum V grad W| h in the range the
+// uniform wall zones have (the Kirsch model's: 0.025 at 1 m, 0.041 at 0.25 m).
+TEST(SeedGraded, LengthsFollowTheLayersAndVolumeIsConserved) {
+  SeedCounts counts;
+  WallCase c = graded_case();
+  c.parts = seed_particles(c.scene, c.geometry, &counts);
+  const auto x = c.parts.real(Field::Position, 0), y = c.parts.real(Field::Position, 1);
+  const auto vol = c.parts.real(Field::Volume), h = c.parts.real(Field::SmoothingLength);
+  const auto layers = refinement_layers(c.scene.discretisation.refinement[0], 1.0);
+  double depth = 0;
+  for (const double t : layers) depth += t;
+  double total = 0;
+  std::size_t fine = 0;
+  for (std::size_t k = 0; k < c.parts.size(); ++k) {
+    if (c.parts.state(k) != ParticleState::Boundary) total += vol[k];
+    const double d = std::abs(std::hypot(x[k], y[k]) - 6.2);
+    if (d < 2.0 - 0.125) {  // the fine band, on both sides of the wall
+      EXPECT_DOUBLE_EQ(h[k], 1.3 * 0.25) << k;
+      ++fine;
+    } else if (d > depth + 0.5) {
+      EXPECT_DOUBLE_EQ(h[k], 1.3) << k;
+    } else {
+      EXPECT_GE(h[k], 1.3 * 0.25 * (1 - 1e-12));
+      EXPECT_LE(h[k], 1.3 * (1 + 1e-12));
+    }
+  }
+  EXPECT_NEAR(total / (100.0 * 100.0), 1.0, 1e-3);
+  // The fine band (counted to 1.875 m, half a spacing inside its 2 m) each side of the 6.2 m
+  // circle, at 0.25 m: (a + d)^2 - (a - d)^2 = 4 a d.
+  const double band_area = std::numbers::pi * 4 * 6.2 * 1.875;
+  EXPECT_NEAR(double(fine) / (band_area / 0.0625), 1.0, 0.05);
+  EXPECT_EQ(counts.refined, counts.wall);
+  EXPECT_LT(counts.relax_after, 0.05);
+  EXPECT_LT(counts.relax_after, 0.2 * counts.relax_before);
+  double dmin = 1e9;
+  for (std::size_t a = 0; a < c.parts.size(); ++a) {
+    if (std::hypot(x[a], y[a]) > 6.2 + depth + 2) continue;
+    for (std::size_t b = a + 1; b < c.parts.size(); ++b) {
+      const double d = std::hypot(x[a] - x[b], y[a] - y[b]);
+      dmin = std::min(dmin, d / (std::min(h[a], h[b]) / 1.3));
+    }
+  }
+  EXPECT_GT(dmin, 0.45);
+  // The estimate without the geometry (the memory check before seeding) is within 5 %.
+  const double estimate = double(estimate_particle_count(c.scene));
+  EXPECT_NEAR(estimate / double(c.parts.size()), 1.0, 0.05);
+}
+
+// A uniform model's lengths are the scene's h, wall layers included; a refinement around one
+// tunnel leaves another's layers uniform.
+TEST(SeedGraded, UniformModelsAndUnrefinedTunnelsKeepTheScenesLength) {
+  const WallCase u = wall_case(3, {circle({0, 0}, 6.2, 512)});
+  for (const double h : u.parts.real(Field::SmoothingLength))
+    ASSERT_EQ(h, u.scene.discretisation.smoothing_length());
+  WallCase c{
+      model_scene(), {{circle({-20, 0}, 4, 256), circle({20, 0}, 4, 256)}, {}}, Particles(0)};
+  c.scene.discretisation.spacing = 1.0;
+  TunnelSpec a, b;
+  a.name = "left", b.name = "right";
+  c.scene.tunnels = {a, b};
+  RefinementSpec r;
+  r.around = "right", r.spacing = 0.25, r.band = 1.0;
+  c.scene.discretisation.refinement.push_back(r);
+  c.parts = seed_particles(c.scene, c.geometry);
+  const auto x = c.parts.real(Field::Position, 0);
+  const auto h = c.parts.real(Field::SmoothingLength);
+  std::size_t fine_left = 0, fine_right = 0;
+  for (std::size_t k = 0; k < c.parts.size(); ++k)
+    if (h[k] < 1.3) (x[k] < 0 ? fine_left : fine_right) += 1;
+  EXPECT_EQ(fine_left, 0u);
+  EXPECT_GT(fine_right, 1000u);
+}
+
+// A graded zone that leaves the model is refused, naming the refinement's band.
+TEST(SeedGraded, AZoneLeavingTheModelIsRefused) {
+  WallCase c{model_scene(), {{circle({40, 0}, 6.2, 256)}, {}}, Particles(0)};
+  c.scene.discretisation.spacing = 1.0;
+  TunnelSpec t;
+  t.name = "tunnel";
+  c.scene.tunnels.push_back(t);
+  RefinementSpec r;
+  r.spacing = 0.25, r.band = 2.0;
+  c.scene.discretisation.refinement.push_back(r);
+  const std::string e = input_error([&] { seed_particles(c.scene, c.geometry); });
+  EXPECT_TRUE(has(e, "discretisation.refinement[0].band")) << e;
+  EXPECT_TRUE(has(e, "leaves the model")) << e;
 }

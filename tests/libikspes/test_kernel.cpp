@@ -313,3 +313,35 @@ TEST(KernelValues, KnownPoints) {
   EXPECT_DOUBLE_EQ(WendlandC2::W(h, h), sw * 3.0 / 16.0);
   EXPECT_DOUBLE_EQ(WendlandC2::dWdr(h, h), -5.0 / 8.0 * sw / h);
 }
+
+// Graded resolution (discretisation.refinement): a pair's kernel is the kernel of the mean
+// length, so it is symmetric in the pair, and with equal lengths it is KernelEval's, bit for bit
+// (the graded loops on a uniform model compute what the uniform loops do).
+template <typename K>
+void check_pair_kernel() {
+  for (const double h : {0.1625, 0.65, 1.3, 0.013}) {
+    const KernelEval<K> one(h);
+    const PairKernel<K> pair(h, h);
+    EXPECT_EQ(pair.support2, one.support2);
+    EXPECT_EQ(PairKernel<K>::support2_of(h, h), one.support2);
+    for (int k = 0; k <= 400; ++k) {
+      const double r = 2.0 * h * k / 397.0;  // past the support too
+      EXPECT_EQ(pair.W(r), one.W(r)) << K::kName << " h " << h << " r " << r;
+      EXPECT_EQ(pair.grad_factor(r), one.grad_factor(r)) << K::kName << " h " << h << " r " << r;
+    }
+  }
+  const double hi = 0.1625, hj = 0.4;
+  const PairKernel<K> ij(hi, hj), ji(hj, hi), mean(0.5 * (hi + hj), 0.5 * (hi + hj));
+  EXPECT_EQ(PairKernel<K>::support2_of(hi, hj), (hi + hj) * (hi + hj));
+  for (int k = 0; k < 50; ++k) {
+    const double r = (hi + hj) * k / 50.0;
+    EXPECT_EQ(ij.grad_factor(r), ji.grad_factor(r));
+    EXPECT_EQ(ij.W(r), ji.W(r));
+    EXPECT_DOUBLE_EQ(ij.W(r), KernelEval<K>(0.5 * (hi + hj)).W(r));
+  }
+}
+
+TEST(PairKernelTest, EqualLengthsGiveTheUniformKernelBitForBitAndPairsAreSymmetric) {
+  check_pair_kernel<CubicSpline>();
+  check_pair_kernel<WendlandC2>();
+}

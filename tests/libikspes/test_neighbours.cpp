@@ -350,3 +350,55 @@ TEST(NeighbourSearch, RejectsBadInput) {
   NeighbourList l;
   EXPECT_THROW(build_neighbour_list(cells, 2.0, l), std::invalid_argument);  // radius > cell
 }
+
+// Graded resolution: the pairs within h_i + h_j (+ skin), against the brute force, on points of
+// two spacings side by side (a fine patch in a coarse field), for 1 and 2 threads; and with
+// equal lengths the list of the one radius 2h + skin.
+TEST(GradedNeighbourList, MatchesBruteForceAcrossTwoSpacings) {
+  Points p;
+  std::vector<double> h;
+  for (int j = 0; j < 40; ++j)
+    for (int i = 0; i < 40; ++i) {
+      const double x = 0.5 * i, y = 0.5 * j;
+      if (x >= 5.0 && x < 15.0 && y >= 5.0 && y < 15.0) continue;  // the fine patch's place
+      p.add(x, y), h.push_back(0.65);
+    }
+  for (int j = 0; j < 80; ++j)
+    for (int i = 0; i < 80; ++i)
+      p.add(5.0 + 0.125 * i + 0.01 * (j % 3), 5.0 + 0.125 * j), h.push_back(0.1625);
+  const double skin = 0.03;
+  const NeighbourList want = brute_force_graded_neighbours(p.x, p.y, h, skin);
+  for (const int threads : {1, 2}) {
+    CellList cells;
+    cells.build(p.x, p.y, 2 * 0.65 + skin, threads);
+    NeighbourList got;
+    NeighbourScratch scratch;
+    build_graded_neighbour_list(cells, h, skin, got, scratch, threads);
+    EXPECT_EQ(got, want) << threads << " threads";
+  }
+  // A fine particle deep in the patch pairs with fine ones only; one at its edge with coarse too.
+  NeighbourSearch s;
+  s.set_lengths(h);
+  s.build(p.x, p.y, 2 * 0.65, skin);
+  EXPECT_EQ(s.list(), want);
+  const std::vector<double> same(p.size(), 0.65);
+  EXPECT_EQ(brute_force_graded_neighbours(p.x, p.y, same, skin),
+            brute_force_neighbours(p.x, p.y, 2 * 0.65 + skin));
+}
+
+TEST(GradedNeighbourList, RejectsBadLengthsAndCellsTooSmall) {
+  const Points p = random_points(50, 5.0, 5.0, 7);
+  CellList cells;
+  cells.build(p.x, p.y, 1.0);
+  NeighbourList out;
+  NeighbourScratch scratch;
+  std::vector<double> h(p.size(), 0.4);
+  EXPECT_NO_THROW(build_graded_neighbour_list(cells, h, 0.1, out, scratch));
+  h[3] = 0.6;  // 2 x 0.6 + 0.1 > the cells
+  EXPECT_THROW(build_graded_neighbour_list(cells, h, 0.1, out, scratch), std::invalid_argument);
+  h[3] = 0.0;
+  EXPECT_THROW(build_graded_neighbour_list(cells, h, 0.1, out, scratch), std::invalid_argument);
+  h[3] = 0.4;
+  h.pop_back();
+  EXPECT_THROW(build_graded_neighbour_list(cells, h, 0.1, out, scratch), std::invalid_argument);
+}

@@ -70,8 +70,9 @@ TEST(Particles, WrongTypeOrComponentIsALogicError) {
 }
 
 TEST(Particles, MemoryPerParticle) {
-  // Doubles: position, velocity, displacement (2 each), stress (4), 9 scalars of state (with the
-  // damage) and the derived pressure, sigma1, sigma3, sigma1_direction (2), von_mises,
-  // max_shear, failure_index; two int32 (failure step, tunnel), two uint8 (state, failure mode).
-  EXPECT_EQ(Particles::bytes_per_particle(), (10 + 9 + 8) * 8u + 2u * 4u + 2u);
+  // Doubles: position, velocity, displacement (2 each), stress (4), 10 scalars of state (with the
+  // damage and the smoothing length) and the derived pressure, sigma1, sigma3, sigma1_direction
+  // (2), von_mises, max_shear, failure_index; two int32 (failure step, tunnel), two uint8 (state,
+  // failure mode).
+  EXPECT_EQ(Particles::bytes_per_particle(), (10 + 10 + 8) * 8u + 2u * 4u + 2u);
 }

@@ -381,3 +381,43 @@ TEST(SceneDocs, EveryKeyIsDocumented) {
   for (const auto& k : keys)
     EXPECT_NE(doc.find("`" + k + "`"), std::string::npos) << "docs/SCENE.md lacks `" << k << "`";
 }
+
+// discretisation.refinement: read with its default growth, and every bad value refused with the
+// key named (docs/BAD_INPUT.md rows of the refinement).
+TEST(SceneRefinement, ReadsAndRefusesBadValues) {
+  const Scene s = parse(R"({"discretisation": {"spacing": 1.0, "refinement":
+      [{"around": "tunnels", "spacing": 0.125, "band": 4.0}]}})");
+  ASSERT_EQ(s.discretisation.refinement.size(), 1u);
+  EXPECT_EQ(s.discretisation.refinement[0].around, "tunnels");
+  EXPECT_EQ(s.discretisation.refinement[0].spacing, 0.125);
+  EXPECT_EQ(s.discretisation.refinement[0].band, 4.0);
+  EXPECT_EQ(s.discretisation.refinement[0].growth, 1.1);
+  EXPECT_EQ(refinement_index(s, 0), 0);
+  EXPECT_EQ(wall_spacing(s, 0), 0.125);
+  EXPECT_EQ(wall_spacing(parse("{}"), 0), 0.5);
+  EXPECT_EQ(refinement_index(parse("{}"), 0), -1);
+  auto refine = [](const std::string& entry) {
+    return R"({"discretisation": {"spacing": 1.0, "refinement": [)" + entry + "]}}";
+  };
+  EXPECT_THAT(error_of(refine(R"({"spacing": 1.0, "band": 4})")),
+              HasSubstr("s.json: discretisation.refinement[0].spacing: 1 m must be below "
+                        "discretisation.spacing 1 m"));
+  EXPECT_THAT(error_of(refine(R"({"spacing": 0.1, "band": 4, "growth": 1.0})")),
+              HasSubstr("discretisation.refinement[0].growth: must be in (1, 2], got 1"));
+  EXPECT_THAT(error_of(refine(R"({"spacing": 0.1, "band": 4, "growth": 2.5})")),
+              HasSubstr("discretisation.refinement[0].growth: must be in (1, 2], got 2.5"));
+  EXPECT_THAT(error_of(refine(R"({"band": 4})")),
+              HasSubstr("discretisation.refinement[0].spacing: is required"));
+  EXPECT_THAT(error_of(refine(R"({"spacing": 0.1})")),
+              HasSubstr("discretisation.refinement[0].band: is required"));
+  EXPECT_THAT(error_of(refine(R"({"spacing": 0.1, "band": 4, "around": "adit"})")),
+              HasSubstr("discretisation.refinement[0].around: no tunnel is named \"adit\" "
+                        "(expected \"tunnels\" or one of \"tunnel\")"));
+  EXPECT_THAT(error_of(refine(R"({"spacing": 0.1, "band": 4}, {"spacing": 0.2, "band": 1,
+                                  "around": "tunnel"})")),
+              HasSubstr("discretisation.refinement[1].around: tunnel \"tunnel\" is refined "
+                        "already by discretisation.refinement[0]"));
+  EXPECT_THAT(
+      error_of(refine(R"({"spacing": 0.1, "band": 4, "grow": 1.5})")),
+      HasSubstr("discretisation.refinement[0].grow: unknown key (did you mean \"growth\"?)"));
+}

@@ -68,6 +68,7 @@ def particle_arrays():
         ("internal_energy", "Float64", 1, [0.0] * n),
         ("tunnel", "Int32", 1, tunnel),
         ("damage", "Float64", 1, [0.0] * n),
+        ("smoothing_length", "Float64", 1, [1.3] * n),
     ]
     points = []
     for x, y, _ in pts:
@@ -155,6 +156,8 @@ def main():
     write("vtu_nan_stress.vtu", vtu(n, points, set_value(arrays, "stress", 6 * 17 + 0, float("nan"))))
     write("vtu_inf_velocity.vtu", vtu(n, points, set_value(arrays, "velocity", 3 * 5 + 1, float("inf"))))
     write("vtu_zero_mass.vtu", vtu(n, points, set_value(arrays, "mass", 42, 0.0)))
+    write("vtu_bad_smoothing_length.vtu",
+          vtu(n, points, set_value(arrays, "smoothing_length", 42, 0.65)))
     write("vtu_negative_volume.vtu", vtu(n, points, set_value(arrays, "volume", 3, -1.0)))
     nan_points = list(points)
     nan_points[3 * 7] = float("nan")

@@ -110,8 +110,9 @@ void check_particles(const Scene& scene, const Particles& particles, const fs::p
   mean /= static_cast<double>(n);
   // Within 1 %: the wall layers' particles hold their band's area at the arc spacing nearest dx,
   // which moves the mean by up to 0.1 % at a coarse spacing (5 m around a 12.4 m tunnel); a
-  // particle file seeded at another spacing is off by far more.
-  if (std::abs(mean - cell) > 1e-2 * cell) {
+  // particle file seeded at another spacing is off by far more. A graded model's mean volume is
+  // no lattice cell's: its lengths are checked instead.
+  if (d.refinement.empty() && std::abs(mean - cell) > 1e-2 * cell) {
     std::ostringstream o;
     o.precision(6);
     o << name << ": the mean particle volume " << mean << " m^2 does not match the cell area "
@@ -119,6 +120,24 @@ void check_particles(const Scene& scene, const Particles& particles, const fs::p
       << "): the particles were seeded for another scene";
     throw InputError(o.str());
   }
+  // Smoothing lengths: the scene's h everywhere on a uniform model; with a refinement, between
+  // the finest layer's and the coarse lattice's.
+  double h_lo = d.smoothing_length(), h_hi = d.smoothing_length();
+  for (const RefinementSpec& r : d.refinement) h_lo = std::min(h_lo, d.smoothing_ratio * r.spacing);
+  const auto hs = particles.real(Field::SmoothingLength);
+  for (std::size_t i = 0; i < n; ++i)
+    if (!(hs[i] >= h_lo * (1 - 1e-9) && hs[i] <= h_hi * (1 + 1e-9))) {
+      std::ostringstream o;
+      o.precision(6);
+      o << name << ": array 'smoothing_length' holds " << hs[i] << " at point " << i
+        << ": the scene " << scene.source << " gives ";
+      if (d.refinement.empty())
+        o << "h = " << h_hi << " m";
+      else
+        o << "h between " << h_lo << " and " << h_hi << " m";
+      o << " (smoothing_ratio x spacing): the particles were seeded for another scene";
+      throw InputError(o.str());
+    }
   geometry::check_memory(scene, n);
 }
 
@@ -148,6 +167,8 @@ std::string describe_counts(const Seeded& s) {
     << " x " << s.counts.ny << "), " << s.counts.boundary << " boundary, " << s.counts.tunnel
     << " tunnel, " << s.counts.fissure << " on fissures";
   if (s.counts.wall > 0) o << "; " << s.counts.wall << " in wall layers";
+  if (s.counts.refined > 0)
+    o << " (" << s.counts.refined << " graded, from " << s.counts.finest << " m)";
   if (s.counts.relaxed > 0)
     o << "; " << s.counts.relaxed << " relaxed: max |sum V grad W| h " << s.counts.relax_before
       << " -> " << s.counts.relax_after;

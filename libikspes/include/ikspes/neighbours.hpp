@@ -86,12 +86,22 @@ struct NeighbourScratch {
 // `threads`: of the sweep (0: OpenMP's default); the list is the same for any count.
 void build_neighbour_list(const CellList& cells, double radius, NeighbourList& out,
                           NeighbourScratch& scratch, int threads = 0);
+// Graded resolution: the pairs with |x_i - x_j| < lengths[i] + lengths[j] + skin (lengths: each
+// particle's smoothing length h, indexed by particle; a pair's support is 2 h_ij = h_i + h_j).
+// Every such pair must be within the cell size: throws std::invalid_argument when 2 max(h) +
+// skin exceeds it, for a negative skin or a length not > 0.
+void build_graded_neighbour_list(const CellList& cells, std::span<const double> lengths,
+                                 double skin, NeighbourList& out, NeighbourScratch& scratch,
+                                 int threads = 0);
 void build_neighbour_list(const CellList& cells, double radius, NeighbourList& out);
 // Convenience: cell list and neighbour list in one call.
 NeighbourList find_neighbours(std::span<const double> x, std::span<const double> y, double radius);
 // The O(n^2) reference the tests compare against (Cabana style).
 NeighbourList brute_force_neighbours(std::span<const double> x, std::span<const double> y,
                                      double radius);
+// The graded list's reference: |x_i - x_j| < lengths[i] + lengths[j] + skin.
+NeighbourList brute_force_graded_neighbours(std::span<const double> x, std::span<const double> y,
+                                            std::span<const double> lengths, double skin);
 
 // A Verlet list: list() holds the pairs within radius + skin at the last build, which covers
 // every pair within `radius` until some particle has moved more than skin / 2 since (two such
@@ -101,6 +111,11 @@ class NeighbourSearch {
   // Throws std::invalid_argument as CellList::build, or for radius <= 0 or skin < 0.
   void build(std::span<const double> x, std::span<const double> y, double radius,
              double skin = 0.0);
+  // Graded resolution: builds keep the pairs within h_i + h_j + skin (the pair's support and the
+  // skin; build_graded_neighbour_list) with `radius` then the largest support, 2 max(h). The
+  // lengths are the caller's, indexed by particle, and must outlive the search; empty: the one
+  // radius of build().
+  void set_lengths(std::span<const double> lengths) { lengths_ = lengths; }
   // True before the first build, when the particle count changed, or when any particle moved
   // more than skin / 2 (any motion at all for skin = 0; a non-finite position also counts).
   bool needs_rebuild(std::span<const double> x, std::span<const double> y) const;
@@ -123,6 +138,7 @@ class NeighbourSearch {
   double skin_ = 0.0;
   bool built_ = false;
   int threads_ = 0;
+  std::span<const double> lengths_;
 };
 
 }  // namespace ikspes

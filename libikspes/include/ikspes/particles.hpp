@@ -112,6 +112,7 @@ enum class Field : std::uint8_t {
   InternalEnergy,
   Tunnel,
   Damage,
+  SmoothingLength,
   // Derived fields: computed from the state for output (compute_derived; the failure index by the
   // solver's fracture model, Solver::failure_index), never read back.
   Pressure,

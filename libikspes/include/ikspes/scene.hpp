@@ -53,8 +53,18 @@ struct DomainSpec {
   Box box() const { return {origin, {origin.x + size.x, origin.y + size.y}}; }
 };
 
+// Graded resolution (discretisation.refinement): around the tunnels it names, a band of
+// particles at a fine spacing, then layers whose spacing grows geometrically to the coarse one
+// (geometry/seed.hpp says how they are placed).
+struct RefinementSpec {
+  std::string around = "tunnels";  // "tunnels" (every tunnel) or one tunnel's name
+  double spacing = 0.0;            // the fine spacing at the wall [m] (< discretisation.spacing)
+  double band = 0.0;               // the width of the fine band [m]
+  double growth = 1.1;             // ratio of one layer's spacing to the one inside it, (1, 2]
+};
+
 struct DiscretisationSpec {
-  double spacing = 0.5;  // particle spacing dx [m]
+  double spacing = 0.5;  // particle spacing dx [m]; with a refinement, the coarse one
   Lattice lattice = Lattice::Square;
   KernelKind kernel = KernelKind::CubicSpline;
   double smoothing_ratio = 1.3;   // h / dx
@@ -67,6 +77,7 @@ struct DiscretisationSpec {
   // The first wall layer in the relaxation: slides along its curve ("slide"), or stays where
   // the resampling put it, evenly along the curve ("fixed") (discretisation.first_layer).
   bool first_layer_slides = true;
+  std::vector<RefinementSpec> refinement;  // empty: the uniform spacing everywhere
   double smoothing_length() const { return smoothing_ratio * spacing; }
   double support_radius() const { return 2.0 * smoothing_length(); }
 };
@@ -372,6 +383,23 @@ struct Scene {
   OutputSpec output;
   std::string resolved_json;  // the scene as run: every default filled in (pretty JSON)
 };
+
+// The discretisation.refinement entry around tunnel t ("tunnels", or the tunnel's name), -1 for
+// none (load_scene checks that at most one names a tunnel).
+inline int refinement_index(const Scene& scene, std::size_t t) {
+  const auto& r = scene.discretisation.refinement;
+  for (std::size_t k = 0; k < r.size(); ++k)
+    if (r[k].around == "tunnels" ||
+        (t < scene.tunnels.size() && r[k].around == scene.tunnels[t].name))
+      return static_cast<int>(k);
+  return -1;
+}
+// The particle spacing at tunnel t's wall: its refinement's, or discretisation.spacing.
+inline double wall_spacing(const Scene& scene, std::size_t t) {
+  const int k = refinement_index(scene, t);
+  return k < 0 ? scene.discretisation.spacing
+               : scene.discretisation.refinement[static_cast<std::size_t>(k)].spacing;
+}
 
 // Realisation k (1, 2, ...) of a scene: the one seed scheme of every tool (`--realisation K`,
 // ikspes-sweep's seed-K runs, the benches), so that realisation k is the same rock everywhere.

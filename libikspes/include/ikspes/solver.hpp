@@ -129,7 +129,11 @@ class Solver {
  public:
   // Takes the seeded particles (positions, volumes, masses, states, marks, strengths, and the
   // initial stress, usually the in-situ state). Density is set from the stress through the
-  // equation of state, so the start is at rest and self-consistent.
+  // equation of state, so the start is at rest and self-consistent. Each particle's smoothing
+  // length (Field::SmoothingLength) is its own: lengths that differ make the model graded (a
+  // pair's kernel has their mean; the time step follows the smallest); a length of 0, as in
+  // particles built without one, takes the scene's h. std::invalid_argument for a negative or
+  // non-finite length.
   Solver(const Scene& scene, Particles particles);
   ~Solver();
   Solver(const Solver&) = delete;

@@ -12,12 +12,56 @@
 
 namespace ikspes::detail {
 
+// The kernel of the pairs of a step: the scene's one h (KernelEval) on a uniform model, each
+// pair's mean h_ij with graded resolution (PairKernel; Solver::State::graded). Graded = false
+// compiles to exactly the uniform loops' arithmetic.
+template <typename K, bool Graded>
+struct PairKernels {
+  using Kernel = K;
+  static constexpr bool kGraded = Graded;
+  KernelEval<K> kern;
+  const double* hs;
+  double ratio;  // h / dx
+
+  explicit PairKernels(const Solver::State& s)
+      : kern(s.h), hs(s.hs.data()), ratio(s.scene.discretisation.smoothing_ratio) {}
+  double support2(Index i, Index j) const {
+    if constexpr (Graded) return PairKernel<K>::support2_of(hs[i], hs[j]);
+    return kern.support2;
+  }
+  double grad_factor(Index i, Index j, double r) const {
+    if constexpr (Graded) return PairKernel<K>(hs[i], hs[j]).grad_factor(r);
+    return kern.grad_factor(r);
+  }
+  double W(Index i, Index j, double r) const {
+    if constexpr (Graded) return PairKernel<K>(hs[i], hs[j]).W(r);
+    return kern.W(r);
+  }
+  double h(const Solver::State& s, Index i, Index j) const {
+    if constexpr (Graded) return 0.5 * (hs[i] + hs[j]);
+    return s.h;
+  }
+  double h(const Solver::State& s, Index i) const {
+    if constexpr (Graded) return hs[i];
+    return s.h;
+  }
+  // The Monaghan-Gray ratio W(r_ij) / W(dx): graded, the pair's kernel at its own spacing
+  // h_ij / ratio, so f_ij is the same function of r / h_ij at every spacing.
+  double artificial_ratio(const Solver::State& s, Index i, Index j, double r) const {
+    if constexpr (Graded) {
+      const PairKernel<K> pk(hs[i], hs[j]);
+      return pk.W(r) / pk.W(pk.h / ratio);
+    }
+    return kern.W(r) / std::get<MonaghanGray>(s.models).w_dx;
+  }
+};
+
 // Calls f(k, j, dx, dy, r2, w) for each neighbour j of i inside the support whose pair mark
 // w = xi_ij = recv_i send_j is not zero (SPEC §2: a broken pair neither sends nor receives);
 // k is the pair's place in the neighbour list (the index into the pair cache `gf`).
 // Every pair it skips gets gf[k] = 0 here, so the cache needs no clearing pass.
-template <typename K, typename F>
-inline void for_each_pair(Solver::State& s, const KernelEval<K>& kern, Index i, F&& f) {
+template <typename PK, typename F>
+inline void for_each_pair(Solver::State& s, const PK& kern, Index i, F&& f) {
   const double xi = s.x[i], yi = s.y[i], ri = s.recv[i];
   const auto& list = s.nbr.list();
   const std::uint32_t end = list.offsets[i + 1];
@@ -26,7 +70,7 @@ inline void for_each_pair(Solver::State& s, const KernelEval<K>& kern, Index i, 
     const double dx = xi - s.x[j], dy = yi - s.y[j];
     const double r2 = dx * dx + dy * dy;
     const double w = ri * s.send[j];
-    if (r2 >= kern.support2 || w == 0.0) {
+    if (r2 >= kern.support2(i, j) || w == 0.0) {
       s.gf[k] = 0.0;
       continue;
     }
@@ -162,9 +206,9 @@ struct PairTensor {
 // stress terms are sigma_i L_i/rho_i^2 + sigma_j L_j/rho_j^2 (cache_stress): the momentum
 // equation is then the adjoint of the corrected velocity gradient, so the work the forces do is
 // the work the stress update stores (energy conserved), and momentum stays conserved.
-template <typename K, bool Visc, bool Art, bool Corr>
-inline PairTensor pair_tensor(const Solver::State& s, const KernelEval<K>& kern, Index i, Index j,
-                              double dx, double dy, double r2, double vijx, double vijy) {
+template <typename PK, bool Visc, bool Art, bool Corr>
+inline PairTensor pair_tensor(const Solver::State& s, const PK& kern, Index i, Index j, double dx,
+                              double dy, double r2, double vijx, double vijy) {
   const double txy = s.srxy[i] + s.srxy[j];
   PairTensor t{s.srxx[i] + s.srxx[j], s.sryy[i] + s.sryy[j], txy,
                Corr ? s.sryx[i] + s.sryx[j] : txy};
@@ -172,7 +216,8 @@ inline PairTensor pair_tensor(const Solver::State& s, const KernelEval<K>& kern,
     // Monaghan viscosity (eq. 8, typo fixed); it acts as a pressure: -Pi I.
     const double vdotx = vijx * dx + vijy * dy;
     if (vdotx < 0) {
-      const double mu = s.h * vdotx / (r2 + 0.01 * s.h * s.h);
+      const double hij = kern.h(s, i, j);
+      const double mu = hij * vdotx / (r2 + 0.01 * hij * hij);
       const double pi_ij =
           (-s.alpha * s.cp * mu + s.beta * mu * mu) / (0.5 * (s.rho[i] + s.rho[j]));
       t.xx -= pi_ij;
@@ -181,7 +226,8 @@ inline PairTensor pair_tensor(const Solver::State& s, const KernelEval<K>& kern,
   }
   if constexpr (Art) {
     // Monaghan-Gray artificial stress, f_ij = W(r) / W(dx).
-    const double fn = std::get<MonaghanGray>(s.models).pair_factor(kern.W(std::sqrt(r2)));
+    const double fn = std::get<MonaghanGray>(s.models).pair_factor_of(
+        kern.artificial_ratio(s, i, j, std::sqrt(r2)));
     t.xx += (s.rxx[i] + s.rxx[j]) * fn;
     t.yy += (s.ryy[i] + s.ryy[j]) * fn;
     t.xy += (s.rxy[i] + s.rxy[j]) * fn;

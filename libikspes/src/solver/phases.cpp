@@ -129,7 +129,7 @@ double Solver::State::max_speed_now() const {
 
 double Solver::State::next_dt() const {
   if (fixed_dt > 0) return fixed_dt;
-  return scene.solver.courant * h / (cp + max_speed_now());
+  return scene.solver.courant * h_min / (cp + max_speed_now());
 }
 
 void Solver::State::advance_time() {

@@ -70,6 +70,29 @@ void set_views(Solver::State& s) {
   s.fstep = p.int32(Field::FailureStep), s.tunnel = p.int32(Field::Tunnel);
   s.ucs = p.real(Field::Ucs), s.sigt = p.real(Field::TensileStrength);
   s.coh = p.real(Field::Cohesion);
+  s.hs = p.real(Field::SmoothingLength);
+}
+
+// Graded resolution: a model whose particles' smoothing lengths are not all the scene's h. The
+// search then pairs particles within h_i + h_j (+ the skin, in the finest spacing), the largest
+// support sizes its cells, and the time step follows the smallest length. A uniform model keeps
+// every constant as it was.
+// A length of 0 (particles built without one: the field's zero fill) takes the scene's h.
+void set_graded(Solver::State& s) {
+  s.h_min = s.h;
+  double h_max = s.h;
+  for (double& h : s.p.real(Field::SmoothingLength)) {
+    if (h == 0.0) h = s.h;
+    if (!(h > 0.0) || !std::isfinite(h))
+      throw std::invalid_argument("Solver: a particle's smoothing length is not > 0 and finite");
+    s.graded = s.graded || h != s.h;
+    s.h_min = std::min(s.h_min, h), h_max = std::max(h_max, h);
+  }
+  if (!s.graded) return;
+  s.support2 = 4.0 * h_max * h_max;
+  s.skin = s.scene.solver.neighbour_skin * s.h_min / s.scene.discretisation.smoothing_ratio;
+  s.nbr.set_lengths(s.hs);
+  s.nbr0.set_lengths(s.hs);
 }
 
 void allocate(Solver::State& s) {
@@ -110,6 +133,7 @@ Solver::Solver(const Scene& scene, Particles particles) : s_(std::make_unique<St
   s.p = std::move(particles);
   set_constants(s);
   set_views(s);
+  set_graded(s);
   allocate(s);
   const std::size_t n = s.p.size();
   s.nbr.set_threads(s.threads);

@@ -43,6 +43,8 @@ void find_wall(Solver::State& s, const std::vector<char>& sel) {
   }
   s.wall.clear(), s.wall_nx.clear(), s.wall_ny.clear(), s.wall_x0.clear(), s.wall_y0.clear();
   const double lim2 = 2.25 * s.dx * s.dx;
+  // Graded: 1.5 of the particle's own spacing, h_i / smoothing_ratio.
+  const double ratio = s.scene.discretisation.smoothing_ratio;
   const auto& list = s.nbr.list();
   for (std::size_t i = 0; i < s.p.size(); ++i) {
     const auto st = static_cast<ParticleState>(s.state[i]);
@@ -52,7 +54,8 @@ void find_wall(Solver::State& s, const std::vector<char>& sel) {
     for (const Index j : list.of(i)) {
       if (!is_selected_tunnel(s, sel, j)) continue;
       const double ddx = s.x[i] - s.x[j], ddy = s.y[i] - s.y[j];
-      if (ddx * ddx + ddy * ddy > lim2) continue;
+      const double lim2_i = s.graded ? 2.25 * (s.hs[i] / ratio) * (s.hs[i] / ratio) : lim2;
+      if (ddx * ddx + ddy * ddy > lim2_i) continue;
       const auto t = static_cast<std::size_t>(s.tunnel[j]);
       const double nx = s.x[i] - cx[t] / cnt[t], ny = s.y[i] - cy[t] / cnt[t];
       const double len = std::hypot(nx, ny);

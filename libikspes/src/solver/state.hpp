@@ -44,6 +44,12 @@ struct Solver::State : SolverPersistent {
 
   // Material and method constants.
   double K = 0, G = 0, rho0 = 0, cp = 0, h = 0, dx = 0, support2 = 0;
+  // Graded resolution (discretisation.refinement): the particles' smoothing lengths differ, a
+  // pair's kernel has their mean (PairKernel), the largest support sizes the search (support2)
+  // and the smallest length the time step. h_min = h on a uniform model.
+  bool graded = false;
+  double h_min = 0;
+  std::span<const double> hs;  // Field::SmoothingLength
   double vref = 0, max_speed = 0;
   double alpha = 0, beta = 0;
   double viscous_omega = 0;  // ViscousDamping::lowest_mode

@@ -40,14 +40,13 @@ void total_lagrangian_step(Solver::State& s) {
 }
 
 // Calls f(j, dX, dY, r2, w) for each initial neighbour j of i inside the support.
-template <typename K, typename F>
-inline void for_each_initial_pair(const Solver::State& s, const KernelEval<K>& kern, Index i,
-                                  F&& f) {
+template <typename PK, typename F>
+inline void for_each_initial_pair(const Solver::State& s, const PK& kern, Index i, F&& f) {
   const double xi = s.x0[i], yi = s.y0[i], ri = s.recv[i];
   for (const Index j : s.nbr0.list().of(i)) {
     const double dx = xi - s.x0[j], dy = yi - s.y0[j];
     const double r2 = dx * dx + dy * dy;
-    if (r2 >= kern.support2) continue;
+    if (r2 >= kern.support2(i, j)) continue;
     const double w = ri * s.send[j];
     if (w == 0.0) continue;
     f(j, dx, dy, r2, w);
@@ -107,21 +106,22 @@ void tl_forces(Solver::State& s) {
 }
 
 // L0 from the initial configuration.
-template <typename K>
+template <typename PK>
 void tl_correction(Solver::State& s) {
-  const KernelEval<K> kern(s.h);
+  const PK kern(s);
   const auto n = static_cast<std::ptrdiff_t>(s.p.size());
 #pragma omp parallel for schedule(static) num_threads(s.threads)
   for (std::ptrdiff_t i = 0; i < n; ++i) {
     double mxx = 0, mxy = 0, myx = 0, myy = 0;
-    for_each_initial_pair(s, kern, static_cast<Index>(i),
-                          [&](Index j, double dx, double dy, double r2, double w) {
-                            const double f = kern.grad_factor(std::sqrt(r2)) * w * s.m[j] / s.rho0;
-                            mxx -= f * dx * dx;
-                            mxy -= f * dx * dy;
-                            myx -= f * dy * dx;
-                            myy -= f * dy * dy;
-                          });
+    for_each_initial_pair(
+        s, kern, static_cast<Index>(i), [&](Index j, double dx, double dy, double r2, double w) {
+          const double f =
+              kern.grad_factor(static_cast<Index>(i), j, std::sqrt(r2)) * w * s.m[j] / s.rho0;
+          mxx -= f * dx * dx;
+          mxy -= f * dx * dy;
+          myx -= f * dy * dx;
+          myy -= f * dy * dy;
+        });
     const double det = mxx * myy - mxy * myx;
     double bxx = 1, bxy = 0, byx = 0, byy = 1;
     if (std::abs(det) > 1e-3) bxx = myy / det, bxy = -mxy / det, byx = -myx / det, byy = mxx / det;
@@ -130,9 +130,9 @@ void tl_correction(Solver::State& s) {
 }
 
 // The pair cache of the initial configuration (tl_mgx, tl_mgy, tl_vcx, tl_vcy), after L0.
-template <typename K>
+template <typename PK>
 void tl_pair_cache(Solver::State& s) {
-  const KernelEval<K> kern(s.h);
+  const PK kern(s);
   const auto& list = s.nbr0.list();
   for (auto* v : {&s.tl_mgx, &s.tl_mgy, &s.tl_vcx, &s.tl_vcy}) v->assign(list.pairs(), 0.0);
   const auto n = static_cast<std::ptrdiff_t>(s.p.size());
@@ -143,7 +143,7 @@ void tl_pair_cache(Solver::State& s) {
     for (std::uint32_t k = list.offsets[i]; k < list.offsets[i + 1]; ++k) {
       const Index j = list.indices[k];
       const double dx = s.x0[i] - s.x0[j], dy = s.y0[i] - s.y0[j];
-      const double f = kern.grad_factor(std::sqrt(dx * dx + dy * dy));
+      const double f = kern.grad_factor(i, j, std::sqrt(dx * dx + dy * dy));
       const double gx = f * dx, gy = f * dy;
       const double v0 = s.m[j] / s.rho0;
       s.tl_mgx[k] = s.m[j] * gx, s.tl_mgy[k] = s.m[j] * gy;
@@ -154,11 +154,12 @@ void tl_pair_cache(Solver::State& s) {
 
 // The initial configuration's neighbours, L0 and pair cache (at construction and after a
 // restore, from the stored x0, y0).
-template <typename K>
+// Graded resolution: nbr0's lengths are the particles' (the pairs within h_i + h_j).
+template <typename PK>
 void tl_reference(Solver::State& s) {
   s.nbr0.build(s.x0, s.y0, std::sqrt(s.support2), 0.0);  // skin 0: exactly the pairs in the support
-  tl_correction<K>(s);
-  tl_pair_cache<K>(s);
+  tl_correction<PK>(s);
+  tl_pair_cache<PK>(s);
 }
 
 void no_stress_cache(Solver::State&) {}  // tl_rates fills the cache with P L0 / rho0^2
@@ -176,8 +177,10 @@ void select_total_lagrangian(Solver::State& s) {
   }
   s.cache_stress = &no_stress_cache;
   // The one kernel dispatch of the total-Lagrangian step (its loops read the cached pair terms).
-  with_kernel(s.scene.discretisation.kernel,
-              [&]<typename K>(K) { s.reference = &tl_reference<K>; });
+  with_kernel(s.scene.discretisation.kernel, [&]<typename K>(K) {
+    s.reference =
+        s.graded ? &tl_reference<PairKernels<K, true>> : &tl_reference<PairKernels<K, false>>;
+  });
   select_fracture(s);  // unused: the scene refuses fracture here; kept so step() never sees null
 }
 

@@ -51,9 +51,9 @@ void updated_lagrangian_step(Solver::State& s) {
 // accumulated together and B_i = M_i^-1 applied once at the end (grad v = L0 B^T), and the
 // density rate is the continuity equation with that gradient, -rho_i tr(grad v_i) (a mass-
 // weighted sum beside it cost 17 % of the step in register spills; docs/SOLVER.md).
-template <typename K, bool Visc, bool Energy, bool Corr, bool Art>
+template <typename PK, bool Visc, bool Energy, bool Corr, bool Art>
 void rates_loop(Solver::State& s) {
-  const KernelEval<K> kern(s.h);
+  const PK kern(s);
   const KernelCorrection& corr = std::get<KernelCorrection>(s.models);
   start_rates(s);
   const auto n = static_cast<std::ptrdiff_t>(s.active.size());
@@ -66,7 +66,7 @@ void rates_loop(Solver::State& s) {
     int links = 0;
     for_each_pair(
         s, kern, i, [&](std::uint32_t pk, Index j, double dx, double dy, double r2, double w) {
-          const double f = kern.grad_factor(std::sqrt(r2));
+          const double f = kern.grad_factor(i, j, std::sqrt(r2));
           s.gf[pk] = f;
           ++links;
           const double gx = f * dx, gy = f * dy;
@@ -87,7 +87,7 @@ void rates_loop(Solver::State& s) {
           // The pair work with the plain gradient, as in forces_loop (the correction
           // is in the tensor).
           if constexpr (Energy)
-            de += pair_work(pair_tensor<K, Visc, Art, Corr>(s, kern, i, j, dx, dy, r2, vijx, vijy),
+            de += pair_work(pair_tensor<PK, Visc, Art, Corr>(s, kern, i, j, dx, dy, r2, vijx, vijy),
                             mw, vijx, vijy, gx, gy);
         });
     finish_rates<Corr>(s, corr, i, {lxx, lxy, lyx, lyy, mxx, mxy, myy, drho}, links);
@@ -136,9 +136,9 @@ inline std::array<double, 4> corrected_stress(double sxx, double syy, double sxy
 constexpr double kCompleteSupport = 0.9;
 constexpr double kFollowLimit = 0.02;
 
-template <typename K, bool Corr>
+template <typename PK, bool Corr>
 void balance_reference(Solver::State& s) {
-  const KernelEval<K> kern(s.h);
+  const PK kern(s);
   const KernelCorrection& corr = std::get<KernelCorrection>(s.models);
   const std::size_t np = s.p.size();
   const auto& list = s.nbr.list();
@@ -151,7 +151,7 @@ void balance_reference(Solver::State& s) {
       const Index j = list.indices[k];
       const double dx = s.x[i] - s.x[j], dy = s.y[i] - s.y[j];
       const double r2 = dx * dx + dy * dy;
-      if (r2 < kern.support2) f(j, dx, dy, r2, kern.grad_factor(std::sqrt(r2)));
+      if (r2 < kern.support2(i, j)) f(j, dx, dy, r2, kern.grad_factor(i, j, std::sqrt(r2)));
     }
   };
   const auto n = static_cast<std::ptrdiff_t>(np);
@@ -161,12 +161,12 @@ void balance_reference(Solver::State& s) {
     // One pass over the pairs: the moment matrix (held particles keep the identity, as in the
     // steps) and, with "stress", the Shepard sum of the support.
     const bool moments = Corr && !s.held[i];
-    double mxx = 0, mxy = 0, myy = 0, shepard = s.m[i] / s.rho[i] * kern.W(0.0);
+    double mxx = 0, mxy = 0, myy = 0, shepard = s.m[i] / s.rho[i] * kern.W(i, i, 0.0);
     if (moments || follow)
       each_pair(i, [&](Index j, double dx, double dy, double r2, double f) {
         const double v = s.m[j] / s.rho[j];
         if (moments) mxx -= v * f * dx * dx, mxy -= v * f * dx * dy, myy -= v * f * dy * dy;
-        if (follow) shepard += v * kern.W(std::sqrt(r2));
+        if (follow) shepard += v * kern.W(i, j, std::sqrt(r2));
       });
     CorrectionMatrix b;  // (allocate)
     if (moments) b = corr.inverse(mxx, mxy, myy);
@@ -202,7 +202,7 @@ void balance_reference(Solver::State& s) {
       }
     });
     if (inside) {  // sigma_i(0) G_i / rho_i(0)^2 moves from a0 to the term that follows sigma_i
-      const double eps = std::hypot(gx0, gy0) * s.h / (2.0 * s.rho[i]);
+      const double eps = std::hypot(gx0, gy0) * kern.h(s, i) / (2.0 * s.rho[i]);
       if (eps > kFollowLimit) gx0 *= kFollowLimit / eps, gy0 *= kFollowLimit / eps;
       const auto [cx, cy] = stress_on_imbalance(s, i, gx0, gy0);
       if (tunnel == -1) {
@@ -227,9 +227,9 @@ void balance_reference(Solver::State& s) {
 
 // Momentum (eq. 6): dv_i/dt = sum_j m_j xi_ij (sigma_i/rho_i^2 + sigma_j/rho_j^2 - Pi_ij I
 // [+ (R_i + R_j) f_ij^n]) . grad_i W_ij.
-template <typename K, bool Visc, bool Energy, bool Corr, bool Art>
+template <typename PK, bool Visc, bool Energy, bool Corr, bool Art>
 void forces_loop(Solver::State& s) {
-  const KernelEval<K> kern(s.h);
+  const PK kern(s);
   const auto n = static_cast<std::ptrdiff_t>(s.active.size());
 #pragma omp parallel for schedule(static) num_threads(s.threads)
   for (std::ptrdiff_t k = 0; k < n; ++k) {
@@ -240,7 +240,7 @@ void forces_loop(Solver::State& s) {
       const double r2 = dx * dx + dy * dy;
       const double gx = f * dx, gy = f * dy;
       const double vijx = vxi - s.vx[j], vijy = vyi - s.vy[j];
-      const PairTensor t = pair_tensor<K, Visc, Art, Corr>(s, kern, i, j, dx, dy, r2, vijx, vijy);
+      const PairTensor t = pair_tensor<PK, Visc, Art, Corr>(s, kern, i, j, dx, dy, r2, vijx, vijy);
       const double mw = s.m[j] * w;
       ax += mw * (t.xx * gx + t.xy * gy);
       ay += mw * (t.yx * gx + t.yy * gy);
@@ -349,17 +349,20 @@ void select_updated_lagrangian(Solver::State& s) {
   // The one kernel dispatch of the updated-Lagrangian step.
   with_kernel(s.scene.discretisation.kernel, [&]<typename K>(K) {
     dispatch_flags(
-        [&]<bool Visc, bool Energy, bool Corr, bool Art>() {
-          s.rates = &rates_loop<K, Visc, Energy, Corr, Art>;
-          s.forces = &forces_loop<K, Visc, Energy, Corr, Art>;
+        [&]<bool Graded, bool Visc, bool Energy, bool Corr, bool Art>() {
+          using PK = PairKernels<K, Graded>;
+          s.rates = &rates_loop<PK, Visc, Energy, Corr, Art>;
+          s.forces = &forces_loop<PK, Visc, Energy, Corr, Art>;
           s.cache_stress = &cache_stress<Corr, Art>;
-          s.balance_reference = &balance_reference<K, Corr>;
+          s.balance_reference = &balance_reference<PK, Corr>;
         },
-        visc, energy, sol.kernel_correction, sol.artificial_stress);
+        s.graded, visc, energy, sol.kernel_correction, sol.artificial_stress);
   });
   // The vectorised pair loops (simd_loops.hpp) where they exist for the scene's features.
   if (sol.simd == SimdMode::Scalar) {
     s.simd = "scalar (solver.simd)";
+  } else if (s.graded) {
+    s.simd = "scalar (graded resolution, discretisation.refinement, has no vectorised loop)";
   } else if (energy || sol.artificial_stress) {
     s.simd = energy ? "scalar (the energy equation's pair work has no vectorised loop)"
                     : "scalar (the artificial stress has no vectorised loop)";

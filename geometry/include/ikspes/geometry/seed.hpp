@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstddef>
+#include <vector>
 
 #include "ikspes/geometry_types.hpp"
 #include "ikspes/particles.hpp"
@@ -15,7 +16,9 @@ struct SeedCounts {
   std::size_t boundary = 0;
   std::size_t tunnel = 0;
   std::size_t fissure = 0;
-  std::size_t wall = 0;  // particles of the wall layers (discretisation.wall_layers)
+  std::size_t wall = 0;     // particles of the wall layers (discretisation.wall_layers)
+  std::size_t refined = 0;  // of them, in a refinement's graded layers (discretisation.refinement)
+  double finest = 0.0;      // the finest graded layer's spacing [m] (0 without a refinement)
   // The particles relaxed (discretisation.relax), and max |sum_j V_j grad W_ij| h over them
   // before and after the relaxation (0 on a regular lattice).
   std::size_t relaxed = 0;
@@ -50,6 +53,15 @@ struct SeedCounts {
 // that breaks them (ucs or density not > 0, mark_distance < 0, Weibull modulus not > 0).
 Particles seed_particles(const Scene& scene, const GeometrySet& geometry,
                          SeedCounts* counts = nullptr);
+
+// The layer thicknesses of a refinement (discretisation.refinement) from the wall outwards:
+// ceil(band / spacing) layers of the fine spacing, then m layers growing by the ratio g' =
+// (coarse / spacing)^(1 / (m + 1)), the fewest with g' <= growth, so that the coarse lattice
+// beyond is the progression's next step. Each layer is a curve of particles at the outline's
+// offset by the layer's middle, spaced along it by its thickness; the lattice gives way within
+// their total depth, inside the tunnel too (the same layers mirrored, where the offset curves
+// exist). std::invalid_argument unless 0 < spacing < coarse, band > 0 and growth > 1.
+std::vector<double> refinement_layers(const RefinementSpec& r, double coarse);
 
 // The number of particles seed_particles would make (interior and boundary), computed without
 // allocating: exact on the lattice; with wall layers the count differs by the few particles the

@@ -37,8 +37,9 @@ struct MonaghanGray {
     return monaghan_gray_stress(sxx, syy, sxy, inv_rho2, epsilon);
   }
   // f_ij^n from the kernel value w = W(r_ij).
-  double pair_factor(double w) const {
-    const double q = w / w_dx;
+  double pair_factor(double w) const { return pair_factor_of(w / w_dx); }
+  // f_ij^n from the ratio f_ij = W(r_ij) / W(dx) (graded resolution: the pair's own spacing).
+  double pair_factor_of(double q) const {
     return exponent == 4.0 ? (q * q) * (q * q) : std::pow(q, exponent);  // n = 4 by default
   }
 };

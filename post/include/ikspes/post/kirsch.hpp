@@ -50,6 +50,9 @@ struct Comparison {
   // the hole), [a + 2h, 3a), [3a, 5a); r0, r1 in units of a.
   std::vector<RingError> bands;
   double tt_l2_1_3 = 0;  // sigma_theta: rms error / |s1| on r in [a, 3a]
+  // The same weighted by particle volume: the L2 norm over the area, which a graded model's
+  // crowded wall band does not tilt (on a uniform lattice it is about tt_l2_1_3).
+  double tt_l2_1_3_area = 0;
   // Wall hoop stress: A + B cos 2t + C sin 2t fitted over the first particle ring
   // (r < a + 1.5 dx), its peak and angle, for SPH and for the exact field at the same
   // particles (the verdict compares these two: the ring lies about dx/2 off the wall, where

@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# Graded resolution against the uniform model at the wall's spacing (docs/VALIDATION.md "Graded
+# resolution"): examples/kirsch.json at a uniform WALL spacing, and at 1 m with a refinement of
+# WALL in a 2 m band around the tunnel, for each GROWTH. One CSV (bench/kirsch_sweep.sh's
+# columns, the refinement in `options`), solver wall time on this machine's cores.
+#   bench/graded_kirsch.sh BUILD_DIR OUT.csv [WALL [GROWTH ...]]   (defaults: 0.125, 1.1 1.2)
+# Not part of the tests: the uniform 0.125 m model (650 000 particles) takes about 10 minutes.
+set -euo pipefail
+build=${1:?build dir}; out=${2:?output csv}; wall=${3:-0.125}
+shift $(( $# < 3 ? $# : 3 ))
+growths=("$@"); [ ${#growths[@]} -gt 0 ] || growths=(1.1 1.2)
+here=$(cd "$(dirname "$0")" && pwd)
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+bash "$here/kirsch_sweep.sh" "$build" "$tmp/uniform.csv" "$wall"
+cp "$tmp/uniform.csv" "$out"
+for g in "${growths[@]}"; do
+  bash "$here/kirsch_sweep.sh" "$build" "$tmp/graded.csv" 1.0 -- --set \
+    "discretisation.refinement=[{\"spacing\":$wall,\"band\":2,\"growth\":$g}]"
+  tail -n +2 "$tmp/graded.csv" >> "$out"
+done
+cat "$out"
