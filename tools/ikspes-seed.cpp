@@ -11,8 +11,9 @@ using namespace ikspes;
 int main(int argc, char** argv) {
   cli::Parser p("ikspes-seed",
                 "seed particles over the model: lattice, wall layers along the tunnels (a "
-                "1.5 m band by default: 3 layers at 0.5 m), relaxed near the walls (everywhere "
-                "when jittered), boundary layers, tunnel and fissure marks, strengths",
+                "1.5 m band by default: 3 layers at 0.5 m; with discretisation.refinement a "
+                "fine band and layers growing to the lattice), relaxed near the walls "
+                "(everywhere when jittered), boundary layers, tunnel and fissure marks, strengths",
                 "[SCENE] -o DIR [options]");
   p.positional("SCENE", "scene file (JSON); the built-in default scene if absent", false)
       .option("output", 'o', "DIR",

@@ -50,6 +50,10 @@ void print_plan(const Scene& scene, const GeometrySet& g, std::size_t particles)
       scene.domain.size.x, scene.domain.size.y, d.spacing,
       d.lattice == Lattice::Square ? "square" : "hexagonal", d.smoothing_ratio, d.boundary_layers,
       d.wall_layers);
+  for (std::size_t k = 0; k < d.refinement.size(); ++k)
+    std::printf("  refined    around %s: %g m in a %g m band, growing by at most %g to %g m\n",
+                d.refinement[k].around.c_str(), d.refinement[k].spacing, d.refinement[k].band,
+                d.refinement[k].growth, d.spacing);
   const auto& v = scene.solver;
   std::printf(
       "  gradient   %s, %s start\n",

@@ -269,9 +269,9 @@ std::vector<int> openings(const Frame& f, const GeometrySet& geometry, Report& r
 // The graph of a zone: its particles (`rule`), fissure particles and openings, linked closer
 // than link_distance. A fissure particle is never a member (pre-existing, not damage).
 Graph zone_graph(const Frame& f, const std::vector<int>& inside, double link_distance,
-                 ZoneRule rule) {
+                 ZoneRule rule, double graded_ratio = 0.0) {
   Graph g;
-  std::vector<double> gx, gy;
+  std::vector<double> gx, gy, half;
   for (std::size_t i = 0; i < f.p.size(); ++i) {
     Node kind;
     if (inside[i] >= 0) {
@@ -288,8 +288,23 @@ Graph zone_graph(const Frame& f, const std::vector<int>& inside, double link_dis
     g.opening.push_back(kind == Node::Opening ? inside[i] : -1);
     gx.push_back(f.xs[i]);
     gy.push_back(f.ys[i]);
+    // Graded resolution: half the link factor times the particle's own spacing h / ratio, so a
+    // pair links within the factor times their mean spacing.
+    if (graded_ratio > 0.0)
+      half.push_back(0.5 * link_distance * f.p.real(Field::SmoothingLength)[i] / graded_ratio);
   }
-  g.links = find_neighbours(gx, gy, link_distance);
+  if (graded_ratio <= 0.0) {
+    g.links = find_neighbours(gx, gy, link_distance);
+    return g;
+  }
+  double reach = 0.0;
+  for (const double l : half) reach = std::max(reach, 2.0 * l);
+  CellList cells;
+  if (!gx.empty()) {
+    cells.build(gx, gy, reach);
+    NeighbourScratch scratch;
+    build_graded_neighbour_list(cells, half, 0.0, g.links, scratch);
+  }
   return g;
 }
 
@@ -634,6 +649,12 @@ void add_notes(Report& r) {
     if (!t.excavated)
       r.notes.push_back(t.name + " is not excavated in the final frame: depths are measured " +
                         "from its outline all the same");
+  if (r.failed_beyond_band > 0)
+    r.notes.push_back(std::to_string(r.failed_beyond_band) +
+                      " failed particles lie where the spacing exceeds a third of the damage "
+                      "length (beyond the fine band of discretisation.refinement): the failed "
+                      "zone is not resolved there (docs/SOLVER.md \"Graded resolution\"); widen "
+                      "the band");
 }
 
 }  // namespace
@@ -646,7 +667,13 @@ Report analyse_run(const fs::path& run_dir, const Options& options) {
 
   // Inputs, all read and checked before any analysis.
   const Scene scene = load_scene(run_dir / "scene.json");
+  // Graded resolution (discretisation.refinement): the contour and the depths' cells at the
+  // finest wall's spacing; zones link by each pair's mean spacing (link factor x spacing).
+  const bool graded = !scene.discretisation.refinement.empty();
   r.spacing = scene.discretisation.spacing;
+  for (std::size_t t = 0; t < scene.tunnels.size(); ++t)
+    r.spacing = std::min(r.spacing, wall_spacing(scene, t));
+  const double ratio = graded ? scene.discretisation.smoothing_ratio : 0.0;
   r.link_distance = options.link_factor * r.spacing;
   r.stress = stress_directions(scene.in_situ);
   const GeometrySet geometry = read_outlines(run_dir);
@@ -665,14 +692,23 @@ Report analyse_run(const fs::path& run_dir, const Options& options) {
   const std::vector<int> inside = openings(f, geometry, r);
   measure_areas(f, inside, r);
   if (!r.history.empty()) r.fracture_energy_j_per_m = r.history.back().fracture_energy;
-  const Graph g = zone_graph(f, inside, r.link_distance, kFailedZone);
-  const Graph damaged = zone_graph(f, inside, r.link_distance, kDamagedZone);
+  // The link factor times the spacing: zone_graph scales it by each particle's own (graded).
+  const double link = graded ? options.link_factor : r.link_distance;
+  const Graph g = zone_graph(f, inside, link, kFailedZone, ratio);
+  const Graph damaged = zone_graph(f, inside, link, kDamagedZone, ratio);
+  if (graded && is_damage_model(scene.solver.fracture_model)) {
+    // The failed zone should stay where the damage length spans 3 spacings (the fine band).
+    const double l3 = scene.solver.damage.length / 3.0;
+    for (std::size_t i = 0; i < p.size(); ++i)
+      if (f.is_failed(i) && p.real(Field::SmoothingLength)[i] / ratio > l3 * (1 + 1e-9))
+        ++r.failed_beyond_band;
+  }
   std::vector<char> connected(g.particle.size(), 0);
   for (int k = 0; k < outlines; ++k)
     r.tunnels.push_back(tunnel_damage(f, g, damaged, geometry.tunnels[static_cast<std::size_t>(k)],
                                       k, options.fissure_hops, r.stress, connected));
   for (const char c : connected) r.wall_connected += c != 0 ? 1u : 0u;
-  r.smoothing_length = scene.discretisation.smoothing_length();
+  r.smoothing_length = scene.discretisation.smoothing_ratio * r.spacing;
   with_kernel(scene.discretisation.kernel, [&](auto kernel) {
     using K = decltype(kernel);
     r.kernel = std::string(K::kName);

@@ -145,6 +145,7 @@ std::string to_json(const Report& r) {
                  {"near_fissures", r.near_fissures},
                  {"isolated", r.isolated},
                  {"fissures_met", r.fissures_met},
+                 {"failed_beyond_fine_band", r.failed_beyond_band},
                  {"inside_openings", r.failed_inside},
                  {"failed_area_m2", r.failed_area_m2},
                  {"damaged_area_m2", r.damaged_area_m2},

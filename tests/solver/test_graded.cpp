@@ -263,3 +263,30 @@ TEST(GradedSolver, PinUniformModelBitForBitAsBeforeGradedResolution) {
     EXPECT_EQ(h, kBefore) << threads << " threads: 0x" << std::hex << h;
   }
 }
+
+// A graded model with the spalling model (the damage average in its own cells, l + skin wide)
+// gives the same particles, bit for bit, on 1 and 2 threads: excavated, 400 steps, damage and
+// failures on.
+TEST(GradedSolver, DamageRunIsTheSameForOneAndTwoThreads) {
+  std::vector<Particles> out;
+  std::vector<std::size_t> failed;
+  for (const int threads : {1, 2}) {
+    const Scene sc = graded_scene({"solver.threads=" + std::to_string(threads)});
+    ASSERT_EQ(sc.solver.fracture_model, FractureModel::Spalling);
+    Solver s(sc, seed(sc));
+    s.run_stage(sc.stages[1]);  // the excavation
+    for (int k = 0; k < 400; ++k) s.step();
+    out.push_back(s.particles());
+    failed.push_back(s.tensile_failures() + s.shear_failures());
+  }
+  EXPECT_GT(failed[0], 0u);
+  EXPECT_EQ(failed[0], failed[1]);
+  double damaged = 0;
+  for (const double d : out[0].real(Field::Damage)) damaged += d > 0;
+  EXPECT_GT(damaged, 10);
+  for (const Field f : {Field::Position, Field::Stress, Field::Damage})
+    for (int c = 0; c < (f == Field::Position ? 2 : f == Field::Stress ? 4 : 1); ++c) {
+      const auto a = out[0].real(f, c), b = out[1].real(f, c);
+      ASSERT_TRUE(std::equal(a.begin(), a.end(), b.begin())) << info(f).name << " " << c;
+    }
+}

@@ -144,7 +144,8 @@ TEST_F(Tools, EveryExampleSceneValidates) {
     article += e.path().parent_path().filename() == "article" ? 1 : 0;
   }
   EXPECT_GE(scenes, 25u);
-  EXPECT_EQ(article, 20u);  // A1-A3, B1-B4, C1-C4, D1-D4, the four resolutions, uniaxial
+  // A1-A3, B1-B4, C1-C4, D1-D4, the four resolutions, the graded one, uniaxial.
+  EXPECT_EQ(article, 21u);
 }
 
 TEST_F(Tools, BadInputExitsOneNamesTheProblemAndWritesNothing) {

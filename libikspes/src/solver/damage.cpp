@@ -63,7 +63,7 @@ FailureIndex rock_indices(const Solver::State& s, std::size_t i) {
 template <typename Criterion, bool Spalling>
 bool compute_indices(Solver::State& s) {
   const NonlocalDamage& dmg = std::get<NonlocalDamage>(s.models);
-  const CellList& cells = s.nbr.cells();
+  const CellList& cells = s.damage_cells();
   s.damage_hot.assign(cells.cells(), 0);
   const auto n = static_cast<std::ptrdiff_t>(s.p.size());
   int hot = 0;
@@ -114,14 +114,15 @@ void scalar_average(const Solver::State::AverageBlock& b, const double* xi, cons
   }
 }
 
-// Steps 2-3. The neighbour search's cells are at least radius + skin wide and were filled at
-// the list's build, since which no particle has moved more than skin / 2: the particles within
+// Steps 2-3. The cells (the neighbour search's, at least radius + skin wide, or with graded
+// resolution the average's own, l + skin: State::damage_cells) were filled at the list's
+// build, since which no particle has moved more than skin / 2: the particles within
 // l of a particle now were within l + skin of it then, in the cells within k = ceil((l + skin) /
 // cell size) of its cell. The particles of one cell share that block of cells: it is packed
 // once, and its particles are averaged together (State::Average, vectorised over them with the
 // vectorised loops).
 void grow_damage(Solver::State& s) {
-  const CellList& cells = s.nbr.cells();
+  const CellList& cells = s.damage_cells();
   const NonlocalDamage& dmg = std::get<NonlocalDamage>(s.models);
   const int nx = static_cast<int>(cells.nx()), ny = static_cast<int>(cells.ny());
   const int k = static_cast<int>(std::ceil((dmg.length + s.nbr.skin()) / cells.cell_size()));

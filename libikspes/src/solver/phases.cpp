@@ -41,7 +41,13 @@ void Solver::State::record_failure(Index i) {
 }
 
 void Solver::State::update_neighbours() {
-  if (nbr.needs_rebuild(x, y)) nbr.build(x, y, std::sqrt(support2), skin);
+  if (nbr.needs_rebuild(x, y)) build_neighbours(x, y);
+}
+
+void Solver::State::build_neighbours(std::span<const double> px, std::span<const double> py) {
+  nbr.build(px, py, std::sqrt(support2), skin);
+  if (own_damage_cells)
+    dcells.build(px, py, std::get<NonlocalDamage>(models).length + skin, threads);
 }
 
 void Solver::State::kick(double half_dt) {

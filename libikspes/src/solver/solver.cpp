@@ -163,7 +163,9 @@ Solver::Solver(const Scene& scene, Particles particles) : s_(std::make_unique<St
       if (s.state[i] == static_cast<std::uint8_t>(ParticleState::Fissure)) s.xi[i] = 1.0;
   s.fracture = scene.solver.fracture;  // for step() outside of stages; each stage sets its own
   s.refresh_lists();
-  s.nbr.build(s.x, s.y, std::sqrt(s.support2), s.skin);
+  s.own_damage_cells =
+      s.graded && scene.solver.fracture && is_damage_model(scene.solver.fracture_model);
+  s.build_neighbours(s.x, s.y);
   if (scene.solver.formulation == Formulation::TotalLagrangian) {
     s.tl = true;
     s.lame = s.K - 2.0 * s.G / 3.0;
@@ -360,7 +362,7 @@ void Solver::restore(const SolverSnapshot& c) {
     }
   }
   static_cast<SolverPersistent&>(s) = c;
-  s.nbr.build(c.neighbour_x, c.neighbour_y, std::sqrt(s.support2), s.skin);
+  s.build_neighbours(c.neighbour_x, c.neighbour_y);
   s.resumed = true;
   s.refresh_lists();             // active and drifting particles, mark roles
   s.cache_stress(s);             // sigma / rho^2 as the last step left them

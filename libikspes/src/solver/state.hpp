@@ -85,8 +85,8 @@ struct Solver::State : SolverPersistent {
   // float: they are averaged, not integrated), the energy of each cell this step, and the cells
   // holding a particle past its onset.
   std::vector<float> index_t, index_s;
-  std::vector<double> dissipated;  // per cell of the neighbour search's cell list [J/m]
-  // Per cell of the neighbour search's cell list (built with the list, at its positions): it
+  std::vector<double> dissipated;  // per cell of damage_cells() [J/m]
+  // Per cell of damage_cells() (built with the list, at its positions): it
   // holds a particle past its onset this step; the average runs only near such cells.
   std::vector<std::uint8_t> damage_hot;
   // The damage model's nonlocal average over one cell's packed block of candidates (damage.cpp):
@@ -103,6 +103,12 @@ struct Solver::State : SolverPersistent {
   std::vector<Index> active;    // particles that are integrated: not held, receive forces
   std::vector<Index> drifting;  // free fragments: failed, still moving
   NeighbourSearch nbr;
+  // Graded resolution with a damage model: cells of the nonlocal average's own reach (l + skin),
+  // built with the neighbour list at its positions; the list's cells are the coarsest support
+  // wide and would hold hundreds of fine particles each (damage.cpp reads damage_cells()).
+  CellList dcells;
+  bool own_damage_cells = false;
+  const CellList& damage_cells() const { return own_damage_cells ? dcells : nbr.cells(); }
   double skin = 0;
   detail::BoundaryConditions bc;  // scene.boundaries: prescribed velocities, reactions
 
@@ -161,6 +167,8 @@ struct Solver::State : SolverPersistent {
   // step, the count; clears failed_now[i]. Both fracture checks, in index order.
   void record_failure(Index i);
   void update_neighbours();
+  // The neighbour list (and the damage cells) at positions x, y.
+  void build_neighbours(std::span<const double> x, std::span<const double> y);
   void kick(double half_dt);
   void drift();
   void apply_ramp();

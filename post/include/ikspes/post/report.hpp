@@ -196,6 +196,9 @@ struct Report {
   double wall_convergence_m = 0.0;  // the last stage's
   RunStats stats;
   std::vector<std::string> notes;  // consistency remarks
+  // Graded resolution: failed particles whose spacing exceeds a third of the damage length
+  // (outside the refinement's fine band; a note says so).
+  std::size_t failed_beyond_band = 0;
   std::vector<std::string> plots;  // file names of the plots written (set by write_report)
 };
 
