@@ -15,7 +15,7 @@
 
 namespace ikspes {
 
-inline constexpr std::uint32_t kCheckpointFormat = 7;
+inline constexpr std::uint32_t kCheckpointFormat = 8;
 // SolverPersistent::pend_tunnel of a particle next to more than one tunnel.
 inline constexpr std::uint32_t kEveryTunnel = 0xFFFFFFFFu;
 
