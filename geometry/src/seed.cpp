@@ -315,7 +315,8 @@ void check_refined_zones(const Scene& scene, const std::vector<Outline>& tunnels
           scene.discretisation.refinement[static_cast<std::size_t>(plans[t].refinement)];
       throw InputError(
           scene.source + ": discretisation.refinement[" + std::to_string(plans[t].refinement) +
-          "].band: the graded zone around tunnel \"" + scene.tunnels[t].name + "\" (the band " +
+          "].band: the graded zone around tunnel \"" +
+          (t < scene.tunnels.size() ? scene.tunnels[t].name : tunnels[t].name) + "\" (the band " +
           num(r.band) + " m and the transition to " + num(dx) + " m, " + num(plans[t].depth, 4) +
           " m from the wall, and one coarse spacing) leaves the model [" + num(lo.x) + ", " +
           num(hi.x) + "] x [" + num(lo.y) + ", " + num(hi.y) +
