@@ -54,6 +54,8 @@ for q in ["failed area (m²)", "failed depth (m)", "D = 0.5 contour depth (m)"]:
     sd = math.sqrt(sum((v - md) ** 2 for v in d) / (n - 1))
     h = t95(n - 1) * sd / math.sqrt(n)
     ma = sum(a) / n
+    rel = (f"{100 * md / ma:+.1f} % ({100 * (md - h) / ma:+.1f} to {100 * (md + h) / ma:+.1f} %)"
+           if ma != 0 else "n/a (the uniform mean is 0)")
     print(f"| {q} | {ma:.3f} | {sum(b) / n:.3f} | {md:+.3f} ({md - h:+.3f} to {md + h:+.3f}) | "
-          f"{100 * md / ma:+.1f} % ({100 * (md - h) / ma:+.1f} to {100 * (md + h) / ma:+.1f} %) |")
+          f"{rel} |")
 print(f"\nfailed particles beyond the fine band (graded): {[g[k]['beyond the fine band'] for k in both]}")

@@ -88,6 +88,15 @@ expect mine_by/mine_by.csv 2
 expect mine_by/mine_by.png
 smoke bash "$root/bench/kirsch_sweep.sh" "$build" kirsch.csv 5 -- "${few[@]}"
 expect kirsch.csv 2
+COARSE=5 BAND=5 SETS="${few[*]}" smoke bash "$root/bench/graded_kirsch.sh" "$build" graded.csv 2.5 1.5
+expect graded.csv 3
+# graded_damage_table.py reads two ikspes-sweep case folders: two tiny cases, two realisations.
+smoke "$build/tools/ikspes-sweep" "$root/examples/article/res-graded.json" -o graded_sweep -n 2 \
+  --no-plots --set discretisation.spacing=5 --set 'discretisation.refinement.0.spacing=2.5' \
+  --set discretisation.refinement.0.growth=1.5 --set solver.fracture.damage.length=7.5 "${few[@]}"
+smoke "$build/tools/ikspes-sweep" "$root/examples/article/A1.json" -o uniform_sweep -n 2 \
+  --no-plots --set discretisation.spacing=2.5 "${few[@]}"
+smoke python3 "$root/bench/graded_damage_table.py" uniform_sweep/A1 graded_sweep/res-graded
 # Debian's python3, which has matplotlib (scripts/install-deps.sh), not another one on PATH.
 smoke /usr/bin/python3 "$root/bench/pareto_plot.py" pareto.png kirsch.csv
 expect pareto.png
