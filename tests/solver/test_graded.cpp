@@ -18,6 +18,7 @@
 #include "ikspes/geometry/seed.hpp"
 #include "ikspes/post/kirsch.hpp"
 #include "ikspes/solver.hpp"
+#include "kirsch_case.hpp"
 #include "pipeline.hpp"
 
 using namespace ikspes;
@@ -172,18 +173,11 @@ TEST(GradedSolver, AGradedModelHoldsItsInSituStateToRoundOff) {
 // |sigma1|.
 TEST(GradedKirsch, ErrorWithinATenthOfTheUniformModelAtTheWallSpacing) {
   constexpr double kUniformAreaL2At025 = 0.0065;
-  const Scene sc =
-      load_scene(std::string(IKSPES_SOURCE_DIR) + "/examples/kirsch.json",
-                 {"discretisation.spacing=1",
-                  R"(discretisation.refinement=[{"spacing": 0.25, "band": 2.0, "growth": 1.1}])"});
-  const pipeline::Seeded seeded = pipeline::seed(sc, std::nullopt);
-  Solver s(sc, seeded.particles);
-  s.run_stage(sc.stages[0]);
-  const Particles before = s.particles();
-  s.run_stage(sc.stages[1]);
-  s.run_stage(sc.stages[2]);
-  const kirsch::FarField f = kirsch::far_field(sc);
-  const Particles& p = s.particles();
+  const ikspes::testing::KirschCase k = ikspes::testing::run_kirsch(
+      {"discretisation.spacing=1",
+       R"(discretisation.refinement=[{"spacing": 0.25, "band": 2.0, "growth": 1.1}])"});
+  const kirsch::FarField f = kirsch::far_field(k.scene);
+  const Particles &p = k.after, &before = k.before;
   const kirsch::Comparison c = kirsch::compare(p, before, f, 6.2, 0.0, 0.0, 0.25, 1.3 * 0.25);
   // The transition: lengths strictly between the band's and the lattice's.
   const auto pr = kirsch::principal(f);

@@ -18,6 +18,7 @@
 
 #include "ikspes/post/kirsch.hpp"
 #include "ikspes/solver.hpp"
+#include "kirsch_case.hpp"
 #include "pipeline.hpp"
 
 using namespace ikspes;
@@ -35,17 +36,11 @@ kirsch::Comparison kirsch_at(double dx, const std::vector<std::string>& sets = {
                              long* steps = nullptr) {
   std::vector<std::string> all = {"discretisation.spacing=" + number(dx)};
   all.insert(all.end(), sets.begin(), sets.end());
-  const Scene sc = load_scene(std::string(IKSPES_SOURCE_DIR) + "/examples/kirsch.json", all);
-  const pipeline::Seeded seeded = pipeline::seed(sc, std::nullopt);
-  Solver s(sc, seeded.particles);
-  s.run_stage(sc.stages[0]);
-  const Particles before = s.particles();
-  s.run_stage(sc.stages[1]);
-  s.run_stage(sc.stages[2]);
-  if (steps) *steps = s.step_count();
-  const kirsch::FarField f = kirsch::far_field(sc);
-  return kirsch::compare(s.particles(), before, f, 6.2, 0.0, 0.0, dx,
-                         sc.discretisation.smoothing_length());
+  const ikspes::testing::KirschCase k = ikspes::testing::run_kirsch(all);
+  if (steps) *steps = k.steps;
+  const kirsch::FarField f = kirsch::far_field(k.scene);
+  return kirsch::compare(k.after, k.before, f, 6.2, 0.0, 0.0, dx,
+                         k.scene.discretisation.smoothing_length());
 }
 
 double angle_error(double a, double b) {
