@@ -133,6 +133,16 @@ void node_range(double a, double b, double base, double off, double step, long k
   hi = std::min(kmax, static_cast<long>(std::ceil((b - base) / step - off)) + 1);
 }
 
+// The bounding box of a (non-empty) outline.
+Box bounds_of(const Outline& o) {
+  Box bb{o.vertices.front(), o.vertices.front()};
+  for (const Vec2& v : o.vertices) {
+    bb.min = {std::min(bb.min.x, v.x), std::min(bb.min.y, v.y)};
+    bb.max = {std::max(bb.max.x, v.x), std::max(bb.max.y, v.y)};
+  }
+  return bb;
+}
+
 // Interior lattice node (j nx + i) -> particle index, kNoParticle where a wall layer took its
 // place.
 using NodeIndex = std::vector<std::size_t>;
@@ -147,11 +157,7 @@ void mark_tunnels(const Plan& p, const std::vector<Outline>& tunnels, const Node
   for (std::size_t t = 0; t < tunnels.size(); ++t) {
     const Outline& o = tunnels[t];
     if (o.vertices.empty()) continue;
-    Box bb{o.vertices.front(), o.vertices.front()};
-    for (const Vec2& v : o.vertices) {
-      bb.min = {std::min(bb.min.x, v.x), std::min(bb.min.y, v.y)};
-      bb.max = {std::max(bb.max.x, v.x), std::max(bb.max.y, v.y)};
-    }
+    const Box bb = bounds_of(o);
     long j0 = 0, j1 = 0;
     node_range(bb.min.y, bb.max.y, p.y_first, 0.0, p.dy, 0, p.ny - 1, j0, j1);
     for (long j = j0; j <= j1; ++j) {
@@ -283,6 +289,7 @@ struct WallPoint {
   int outline;       // the outline it follows
   bool first;        // on the first layer, (1/2) dx off the outline: stays on that curve
   double thickness;  // its layer's thickness, the particle's spacing
+  bool refined;      // in a refinement's graded layers (discretisation.refinement)
 };
 
 // The layers that follow one outline, on each side: their thicknesses (the spacing of their
@@ -299,16 +306,12 @@ struct LayerPlan {
 // (discretisation.refinement[k].band names it: the band and the transition it sets).
 void check_refined_zones(const Scene& scene, const std::vector<Outline>& tunnels,
                          const std::vector<LayerPlan>& plans) {
-  const Vec2 lo = scene.domain.origin;
-  const Vec2 hi{lo.x + scene.domain.size.x, lo.y + scene.domain.size.y};
+  const Box model = scene.domain.box();
+  const Vec2 lo = model.min, hi = model.max;
   const double dx = scene.discretisation.spacing;
   for (std::size_t t = 0; t < tunnels.size(); ++t) {
     if (plans[t].refinement < 0) continue;
-    Box bb{tunnels[t].vertices.front(), tunnels[t].vertices.front()};
-    for (const Vec2& v : tunnels[t].vertices) {
-      bb.min = {std::min(bb.min.x, v.x), std::min(bb.min.y, v.y)};
-      bb.max = {std::max(bb.max.x, v.x), std::max(bb.max.y, v.y)};
-    }
+    const Box bb = bounds_of(tunnels[t]);
     const double d = plans[t].depth + dx;
     if (bb.min.x - d < lo.x || bb.min.y - d < lo.y || bb.max.x + d > hi.x || bb.max.y + d > hi.y) {
       const auto& r =
@@ -360,9 +363,7 @@ std::vector<WallPoint> wall_points(const Scene& scene, const std::vector<Outline
   for (const LayerPlan& lp : plans)
     for (const double th : lp.thickness) cell_size = std::min(cell_size, th);
   if (!std::isfinite(cell_size)) return out;
-  const Box model{
-      scene.domain.origin,
-      {scene.domain.origin.x + scene.domain.size.x, scene.domain.origin.y + scene.domain.size.y}};
+  const Box model = scene.domain.box();
   // Accepted points in cells of the finest thickness, for the spacing check.
   struct Kept {
     Vec2 pos;
@@ -408,7 +409,7 @@ std::vector<WallPoint> wall_points(const Scene& scene, const std::vector<Outline
             other = u != t && (contains(tunnels[u], q) || outline_distance(tunnels[u], q) < dist);
           if (other || crowded(q, th)) continue;
           grid[key(cell(q.x), cell(q.y))].push_back({q, th});
-          out.push_back({q, volume, static_cast<int>(t), k == 0, th});
+          out.push_back({q, volume, static_cast<int>(t), k == 0, th, plans[t].refinement >= 0});
         }
       }
     }
@@ -572,11 +573,7 @@ std::vector<char> nodes_in_wall_band(const Plan& p, const std::vector<Outline>& 
     const Outline& o = tunnels[t];
     const double band = plans[t].depth;
     if (band <= 0.0) continue;
-    Box bb{o.vertices.front(), o.vertices.front()};
-    for (const Vec2& v : o.vertices) {
-      bb.min = {std::min(bb.min.x, v.x), std::min(bb.min.y, v.y)};
-      bb.max = {std::max(bb.max.x, v.x), std::max(bb.max.y, v.y)};
-    }
+    const Box bb = bounds_of(o);
     long j0 = 0, j1 = 0;
     node_range(bb.min.y - band, bb.max.y + band, p.y_first, 0.0, p.dy, 0, p.ny - 1, j0, j1);
     for (long j = j0; j <= j1; ++j) {
@@ -860,10 +857,9 @@ Particles seed_particles(const Scene& scene, const GeometrySet& geometry, SeedCo
   // (a uniform wall layer's is dx: the scene's h exactly).
   const auto hs = parts.real(Field::SmoothingLength);
   std::fill_n(hs.begin(), n, scene.discretisation.smoothing_length());
-  if (graded)
-    for (std::size_t w = 0; w < wall.size(); ++w)
-      if (plans[static_cast<std::size_t>(wall[w].outline)].refinement >= 0)
-        hs[first_wall + w] = scene.discretisation.smoothing_ratio * wall[w].thickness;
+  for (std::size_t w = 0; w < wall.size(); ++w)
+    if (wall[w].refined)
+      hs[first_wall + w] = scene.discretisation.smoothing_ratio * wall[w].thickness;
   for (std::size_t q = 0; q < n; ++q) mass[q] = mat.density * vol[q];
   std::fill_n(parts.real(Field::Density).begin(), n, mat.density);
   std::fill_n(parts.real(Field::Mark).begin(), n, 1.0);
@@ -928,8 +924,7 @@ Particles seed_particles(const Scene& scene, const GeometrySet& geometry, SeedCo
     // A graded layer marks within the distance scaled to its spacing (the same fissure is as
     // many particles wide at every spacing).
     const WallPoint& w = wall[q - first_wall];
-    const double scale =
-        plans[static_cast<std::size_t>(w.outline)].refinement >= 0 ? w.thickness / p.dx : 1.0;
+    const double scale = w.refined ? w.thickness / p.dx : 1.0;
     const double rq2 = scale == 1.0 ? r2 : r2 * scale * scale;
     for (const Segment& f : geometry.fissures)
       if (squared_distance({px[q], py[q]}, f) <= rq2) {
@@ -951,7 +946,7 @@ Particles seed_particles(const Scene& scene, const GeometrySet& geometry, SeedCo
     counts->refined = 0;
     counts->finest = 0.0;
     for (const WallPoint& w : wall)
-      if (plans[static_cast<std::size_t>(w.outline)].refinement >= 0) {
+      if (w.refined) {
         counts->refined += 1;
         counts->finest = counts->finest > 0.0 ? std::min(counts->finest, w.thickness) : w.thickness;
       }

@@ -192,7 +192,7 @@ namespace {
 // begin, end, p, buf, k) appends the sorted positions q of [begin, end) that pair with p.
 template <typename Gather>
 void sweep_cells(const CellList& cells, NeighbourList& out, NeighbourScratch& scratch, int nt,
-                 const std::string& what, Gather gather) {
+                 const char* what, Gather gather) {
   const std::size_t n = cells.particles();
   const std::size_t ncells = cells.cells();
   const std::uint32_t* start = cells.cell_start().data();
@@ -248,7 +248,8 @@ void sweep_cells(const CellList& cells, NeighbourList& out, NeighbourScratch& sc
     offsets[i + 1] = static_cast<std::uint32_t>(total);
   }
   if (total > std::numeric_limits<std::uint32_t>::max())
-    throw std::invalid_argument(what + ": more than 2^32 - 1 pairs (too large for 32-bit offsets)");
+    throw std::invalid_argument(std::string(what) +
+                                ": more than 2^32 - 1 pairs (too large for 32-bit offsets)");
 
   // Into place, in particle order.
   out.indices.resize(offsets[n]);
@@ -270,7 +271,7 @@ void build_neighbour_list(const CellList& cells, double radius, NeighbourList& o
     throw std::invalid_argument("build_neighbour_list: radius exceeds the cell size");
   const double r2max = radius * radius;
   sweep_cells(
-      cells, out, scratch, nt, "build_neighbour_list (radius " + std::to_string(radius) + ")",
+      cells, out, scratch, nt, "build_neighbour_list",
       [r2max](const double* xs, const double* ys, const std::uint32_t* order, std::uint32_t begin,
               std::uint32_t end, std::uint32_t p, std::uint32_t* buf, std::uint32_t k) {
         return gather_within(xs, ys, order, begin, end, p, r2max, buf, k);

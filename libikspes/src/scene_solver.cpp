@@ -247,8 +247,7 @@ void read_damage(Section s, Scene& sc) {
   auto& d = sc.solver.damage;
   // The spacing where the rock breaks: the wall's, the finest refinement's with graded
   // resolution (discretisation.refinement; the failed zone should stay in its band).
-  double dx = sc.discretisation.spacing;
-  for (const RefinementSpec& r : sc.discretisation.refinement) dx = std::min(dx, r.spacing);
+  const double dx = finest_spacing(sc);
   const bool spalling = sc.solver.fracture_model == FractureModel::Spalling;
   // The spalling model's length follows the resolution (docs/SOLVER.md "The spalling model": the
   // smallest average the particles resolve, kSpallingLengthRatio spacings, stands in for the

@@ -267,9 +267,11 @@ std::vector<int> openings(const Frame& f, const GeometrySet& geometry, Report& r
 }
 
 // The graph of a zone: its particles (`rule`), fissure particles and openings, linked closer
-// than link_distance. A fissure particle is never a member (pre-existing, not damage).
-Graph zone_graph(const Frame& f, const std::vector<int>& inside, double link_distance,
-                 ZoneRule rule, double graded_ratio = 0.0) {
+// than link_factor x spacing; with graded resolution (graded_ratio = smoothing_ratio > 0) than
+// link_factor x the pair's mean spacing, each particle's its smoothing length / ratio. A fissure
+// particle is never a member (pre-existing, not damage).
+Graph zone_graph(const Frame& f, const std::vector<int>& inside, double link_factor, double spacing,
+                 ZoneRule rule, double graded_ratio) {
   Graph g;
   std::vector<double> gx, gy, half;
   for (std::size_t i = 0; i < f.p.size(); ++i) {
@@ -288,13 +290,11 @@ Graph zone_graph(const Frame& f, const std::vector<int>& inside, double link_dis
     g.opening.push_back(kind == Node::Opening ? inside[i] : -1);
     gx.push_back(f.xs[i]);
     gy.push_back(f.ys[i]);
-    // Graded resolution: half the link factor times the particle's own spacing h / ratio, so a
-    // pair links within the factor times their mean spacing.
-    if (graded_ratio > 0.0)
-      half.push_back(0.5 * link_distance * f.p.real(Field::SmoothingLength)[i] / graded_ratio);
+    if (graded_ratio > 0.0)  // half the link: a pair's is the sum of its two halves
+      half.push_back(0.5 * link_factor * f.p.real(Field::SmoothingLength)[i] / graded_ratio);
   }
   if (graded_ratio <= 0.0) {
-    g.links = find_neighbours(gx, gy, link_distance);
+    g.links = find_neighbours(gx, gy, link_factor * spacing);
     return g;
   }
   double reach = 0.0;
@@ -671,8 +671,7 @@ Report analyse_run(const fs::path& run_dir, const Options& options) {
   // finest wall's spacing; zones link by each pair's mean spacing (link factor x spacing).
   const bool graded = !scene.discretisation.refinement.empty();
   r.spacing = scene.discretisation.spacing;
-  for (std::size_t t = 0; t < scene.tunnels.size(); ++t)
-    r.spacing = std::min(r.spacing, wall_spacing(scene, t));
+  r.spacing = finest_spacing(scene);
   const double ratio = graded ? scene.discretisation.smoothing_ratio : 0.0;
   r.link_distance = options.link_factor * r.spacing;
   r.stress = stress_directions(scene.in_situ);
@@ -692,10 +691,8 @@ Report analyse_run(const fs::path& run_dir, const Options& options) {
   const std::vector<int> inside = openings(f, geometry, r);
   measure_areas(f, inside, r);
   if (!r.history.empty()) r.fracture_energy_j_per_m = r.history.back().fracture_energy;
-  // The link factor times the spacing: zone_graph scales it by each particle's own (graded).
-  const double link = graded ? options.link_factor : r.link_distance;
-  const Graph g = zone_graph(f, inside, link, kFailedZone, ratio);
-  const Graph damaged = zone_graph(f, inside, link, kDamagedZone, ratio);
+  const Graph g = zone_graph(f, inside, options.link_factor, r.spacing, kFailedZone, ratio);
+  const Graph damaged = zone_graph(f, inside, options.link_factor, r.spacing, kDamagedZone, ratio);
   if (graded && is_damage_model(scene.solver.fracture_model)) {
     // The failed zone should stay where the damage length spans 3 spacings (the fine band).
     const double l3 = scene.solver.damage.length / 3.0;

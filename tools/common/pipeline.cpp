@@ -122,8 +122,7 @@ void check_particles(const Scene& scene, const Particles& particles, const fs::p
   }
   // Smoothing lengths: the scene's h everywhere on a uniform model; with a refinement, between
   // the finest layer's and the coarse lattice's.
-  double h_lo = d.smoothing_length(), h_hi = d.smoothing_length();
-  for (const RefinementSpec& r : d.refinement) h_lo = std::min(h_lo, d.smoothing_ratio * r.spacing);
+  const double h_lo = d.smoothing_ratio * finest_spacing(scene), h_hi = d.smoothing_length();
   const auto hs = particles.real(Field::SmoothingLength);
   for (std::size_t i = 0; i < n; ++i)
     if (!(hs[i] >= h_lo * (1 - 1e-9) && hs[i] <= h_hi * (1 + 1e-9))) {

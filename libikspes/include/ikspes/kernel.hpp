@@ -149,25 +149,16 @@ struct KernelEval {
 // The kernel of a pair of particles with smoothing lengths h_i, h_j (graded resolution,
 // discretisation.refinement): the kernel of their mean h_ij = (h_i + h_j) / 2, symmetric in i and
 // j, so grad_i W_ij = -grad_j W_ji and the pair forces stay equal and opposite (momentum is
-// conserved with unequal masses and lengths). The same arithmetic as KernelEval(h_ij), so equal
-// lengths give KernelEval's numbers bit for bit.
+// conserved with unequal masses and lengths). It is KernelEval(h_ij), so equal lengths give
+// KernelEval's numbers bit for bit.
 template <typename K>
-struct PairKernel {
-  using Kernel = K;
-  double h, inv_h, support2, norm_w, norm_grad;
-  PairKernel(double hi, double hj) : h(0.5 * (hi + hj)), inv_h(1.0 / h) {
-    const double support = K::kSupport * h;
-    support2 = support * support;
-    norm_w = K::kSigma * inv_h * inv_h;
-    norm_grad = norm_w * inv_h * inv_h;
-  }
+struct PairKernel : KernelEval<K> {
+  PairKernel(double hi, double hj) : KernelEval<K>(0.5 * (hi + hj)) {}
   // (h_i + h_j)^2 = (2 h_ij)^2 for a pair's support test, without the division.
   static double support2_of(double hi, double hj) {
     const double support = K::kSupport * (0.5 * (hi + hj));
     return support * support;
   }
-  double W(double r) const { return norm_w * K::shape(r * inv_h); }
-  double grad_factor(double r) const { return norm_grad * K::shape_dq_over_q(r * inv_h); }
 };
 
 // Calls f(CubicSpline{}) or f(WendlandC2{}): the one place a KernelKind becomes a type. Both

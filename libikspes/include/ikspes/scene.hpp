@@ -5,6 +5,7 @@
 // before anything else happens; an InputError names the file and the dotted key.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <filesystem>
 #include <limits>
@@ -393,6 +394,12 @@ inline int refinement_index(const Scene& scene, std::size_t t) {
         (t < scene.tunnels.size() && r[k].around == scene.tunnels[t].name))
       return static_cast<int>(k);
   return -1;
+}
+// The finest particle spacing of the scene: the finest refinement's, or discretisation.spacing.
+inline double finest_spacing(const Scene& scene) {
+  double dx = scene.discretisation.spacing;
+  for (const RefinementSpec& r : scene.discretisation.refinement) dx = std::min(dx, r.spacing);
+  return dx;
 }
 // The particle spacing at tunnel t's wall: its refinement's, or discretisation.spacing.
 inline double wall_spacing(const Scene& scene, std::size_t t) {

@@ -51,10 +51,10 @@ void find_wall(Solver::State& s, const std::vector<char>& sel) {
     if (st == ParticleState::Tunnel || st == ParticleState::Boundary ||
         st == ParticleState::Excavated)
       continue;
+    const double lim2_i = s.graded ? 2.25 * (s.hs[i] / ratio) * (s.hs[i] / ratio) : lim2;
     for (const Index j : list.of(i)) {
       if (!is_selected_tunnel(s, sel, j)) continue;
       const double ddx = s.x[i] - s.x[j], ddy = s.y[i] - s.y[j];
-      const double lim2_i = s.graded ? 2.25 * (s.hs[i] / ratio) * (s.hs[i] / ratio) : lim2;
       if (ddx * ddx + ddy * ddy > lim2_i) continue;
       const auto t = static_cast<std::size_t>(s.tunnel[j]);
       const double nx = s.x[i] - cx[t] / cnt[t], ny = s.y[i] - cy[t] / cnt[t];
