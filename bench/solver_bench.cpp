@@ -2,11 +2,13 @@
 // cost of each optional feature (DESIGN.md "Skip what a scene does not need").
 //
 //   ikspes-bench-solver [--per-side N] [--steps S] [--repeat R] [--threads T] [--features]
-//                       [--simd] [--rounds N] [--set KEY=VALUE]...
+//                       [--simd] [--rounds N] [--order lattice|morton|hilbert] [--set KEY=VALUE]...
 //
 // --features: the cost of each option; --simd: the scalar pair loops against the vectorised ones
 // on each instruction set the processor runs; --rounds: the variants one after the other, N
-// times (this VM drifts); --set: for every variant.
+// times (this VM drifts); --order: the particles renumbered along a space-filling curve over
+// cells one spacing wide before the runs (Z-order or Hilbert; the seeder's lattice order by
+// default), with the renumbering's own time printed; --set: for every variant.
 //
 // Prints particle-steps per second (min / median / max over R runs of S steps each, after a
 // warm-up step) and the peak resident memory. Not part of the tests: timings depend on the
@@ -18,9 +20,12 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "ikspes/geometry/fissures.hpp"
@@ -97,6 +102,46 @@ Particles seed(const Scene& sc) {
   return geometry::seed_particles(sc, g);
 }
 
+// A renumbering of the points along a space-filling curve over square cells `cell` wide from
+// their lower-left corner: "morton" (Z-order: the column's and the row's bits interleaved) or
+// "hilbert" (no jumps between cells); points of one cell keep their ascending index.
+std::vector<std::uint32_t> curve_order(std::span<const double> x, std::span<const double> y,
+                                       double cell, const std::string& curve) {
+  const double x0 = *std::min_element(x.begin(), x.end());
+  const double y0 = *std::min_element(y.begin(), y.end());
+  constexpr std::uint64_t kSide = std::uint64_t{1} << 20;  // cells per side the keys can hold
+  auto spread = [](std::uint64_t v) {                      // v's bits to the even positions
+    v = (v | (v << 16)) & 0x0000FFFF0000FFFFull;
+    v = (v | (v << 8)) & 0x00FF00FF00FF00FFull;
+    v = (v | (v << 4)) & 0x0F0F0F0F0F0F0F0Full;
+    v = (v | (v << 2)) & 0x3333333333333333ull;
+    return (v | (v << 1)) & 0x5555555555555555ull;
+  };
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed(x.size());
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    std::uint64_t cx = std::min(kSide - 1, static_cast<std::uint64_t>((x[i] - x0) / cell));
+    std::uint64_t cy = std::min(kSide - 1, static_cast<std::uint64_t>((y[i] - y0) / cell));
+    std::uint64_t key = 0;
+    if (curve == "morton") {
+      key = spread(cx) | (spread(cy) << 1);
+    } else {  // Hilbert: the quadrant of each level, the rest rotated into its frame
+      for (std::uint64_t q = kSide / 2; q > 0; q /= 2) {
+        const std::uint64_t rx = (cx & q) ? 1 : 0, ry = (cy & q) ? 1 : 0;
+        key += q * q * ((3 * rx) ^ ry);
+        if (ry == 0) {
+          if (rx == 1) cx = kSide - 1 - cx, cy = kSide - 1 - cy;
+          std::swap(cx, cy);
+        }
+      }
+    }
+    keyed[i] = {key, static_cast<std::uint32_t>(i)};
+  }
+  std::sort(keyed.begin(), keyed.end());
+  std::vector<std::uint32_t> order(x.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = keyed[k].second;
+  return order;
+}
+
 // The base case after excavation (the state the run stage spends its steps in): fissures,
 // failures, an open tunnel.
 Particles excavated_start(const Scene& sc) {
@@ -111,6 +156,7 @@ int main(int argc, char** argv) {
   int per_side = 200, steps = 200, repeat = 5, threads = 0;
   bool features = false, simd = false;
   int rounds = 1;
+  std::string order_curve = "lattice";
   std::vector<std::string> extra;  // --set KEY=VALUE, for every variant
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -129,15 +175,23 @@ int main(int argc, char** argv) {
       simd = true;
     else if (a == "--rounds")
       rounds = std::max(1, next());
+    else if (a == "--order" && i + 1 < argc)
+      order_curve = argv[++i];
     else if (a == "--set" && i + 1 < argc)
       extra.emplace_back(argv[++i]);
     else {
       std::fprintf(stderr,
                    "usage: %s [--per-side N] [--steps S] [--repeat R] [--threads T] "
-                   "[--features] [--simd] [--rounds N] [--set KEY=VALUE]...\n",
+                   "[--features] [--simd] [--rounds N] [--order lattice|morton|hilbert] "
+                   "[--set KEY=VALUE]...\n",
                    argv[0]);
       return 2;
     }
+  }
+  if (order_curve != "lattice" && order_curve != "morton" && order_curve != "hilbert") {
+    std::fprintf(stderr, "%s: --order must be lattice, morton or hilbert, not '%s'\n", argv[0],
+                 order_curve.c_str());
+    return 2;
   }
   if (threads > 0) omp_set_num_threads(threads);
   const std::string n = "discretisation.particles_per_side=" + std::to_string(per_side);
@@ -197,6 +251,14 @@ int main(int argc, char** argv) {
     const Scene sc = default_scene(sets);
     if (!base_start) {
       base = excavated_start(sc);
+      if (order_curve != "lattice") {
+        const auto t0 = std::chrono::steady_clock::now();
+        const auto o = curve_order(base.real(Field::Position, 0), base.real(Field::Position, 1),
+                                   sc.discretisation.spacing, order_curve);
+        base.permute(o);
+        std::printf("  renumbered along the %s curve in %.3f s\n", order_curve.c_str(),
+                    std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      }
       base_start = &base;
     }
     hwy::SetSupportedTargetsForTest(v.target);  // 0: all the processor supports

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 namespace ikspes {
 
@@ -143,6 +144,28 @@ void Particles::reserve(std::size_t n) {
   for (auto& v : real_) v.reserve(n);
   for (auto& v : int32_) v.reserve(n);
   for (auto& v : uint8_) v.reserve(n);
+}
+
+void Particles::permute(std::span<const std::uint32_t> order) {
+  if (order.size() != n_)
+    throw std::invalid_argument("Particles::permute: " + std::to_string(order.size()) +
+                                " entries for " + std::to_string(n_) + " particles");
+  std::vector<std::uint8_t> seen(n_, 0);
+  for (const auto k : order) {
+    if (k >= n_ || seen[k])
+      throw std::invalid_argument("Particles::permute: not a permutation (entry " +
+                                  std::to_string(k) + ")");
+    seen[k] = 1;
+  }
+  auto apply = [&](auto& columns) {
+    using T = typename std::decay_t<decltype(columns)>::value_type::value_type;
+    std::vector<T> tmp(n_);
+    for (auto& v : columns) {
+      for (std::size_t k = 0; k < n_; ++k) tmp[k] = v[order[k]];
+      v.swap(tmp);
+    }
+  };
+  apply(real_), apply(int32_), apply(uint8_);
 }
 
 std::size_t Particles::slot(Field f, int c, ValueType t) const {

@@ -1,7 +1,9 @@
 #include <gtest/gtest.h>
 
+#include <cstdint>
 #include <set>
 #include <stdexcept>
+#include <vector>
 
 #include "ikspes/particles.hpp"
 
@@ -75,4 +77,32 @@ TEST(Particles, MemoryPerParticle) {
   // (2), von_mises, max_shear, failure_index; two int32 (failure step, tunnel), two uint8 (state,
   // failure mode).
   EXPECT_EQ(Particles::bytes_per_particle(), (10 + 10 + 8) * 8u + 2u * 4u + 2u);
+}
+
+// A renumbering moves every field of a particle together (each type of column alike), and
+// refuses what is not a permutation.
+TEST(Particles, PermuteMovesEveryFieldOfAParticleTogether) {
+  Particles p(4);
+  for (std::size_t i = 0; i < 4; ++i) {
+    p.real(Field::Position, 1)[i] = 10.0 + double(i);
+    p.real(Field::Stress, kXY)[i] = -double(i);
+    p.int32(Field::FailureStep)[i] = static_cast<std::int32_t>(100 + i);
+    p.set_state(i, i == 2 ? ParticleState::Fissure : ParticleState::Intact);
+  }
+  const std::vector<std::uint32_t> order = {2, 0, 3, 1};
+  Particles q = p;
+  q.permute(order);
+  for (std::size_t k = 0; k < 4; ++k) {
+    const std::size_t i = order[k];
+    EXPECT_EQ(q.real(Field::Position, 1)[k], p.real(Field::Position, 1)[i]);
+    EXPECT_EQ(q.real(Field::Stress, kXY)[k], p.real(Field::Stress, kXY)[i]);
+    EXPECT_EQ(q.int32(Field::FailureStep)[k], p.int32(Field::FailureStep)[i]);
+    EXPECT_EQ(q.state(k), p.state(i));
+  }
+  EXPECT_EQ(q.state(0), ParticleState::Fissure);
+  const std::vector<std::uint32_t> repeated = {0, 0, 1, 2}, short_list = {0, 1, 2},
+                                   outside = {0, 1, 2, 4};
+  EXPECT_THROW(q.permute(repeated), std::invalid_argument);
+  EXPECT_THROW(q.permute(short_list), std::invalid_argument);
+  EXPECT_THROW(q.permute(outside), std::invalid_argument);
 }

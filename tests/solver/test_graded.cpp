@@ -284,3 +284,142 @@ TEST(GradedSolver, DamageRunIsTheSameForOneAndTwoThreads) {
       ASSERT_TRUE(std::equal(a.begin(), a.end(), b.begin())) << info(f).name << " " << c;
     }
 }
+
+namespace {
+
+// A free strip of rock at rest (no stress), one column of particles per layer across x from
+// x = 0: the columns' thicknesses are `layers`, then columns of `coarse` out to `length`; each
+// column holds particles across the height spaced by its own thickness (the seeder's layers,
+// unrolled: a layer is a curve of particles spaced along it by its thickness). Mass and
+// smoothing length are the column's.
+struct Strip {
+  Particles p;
+  std::vector<double> column_x;  // per particle: its column's middle
+};
+Strip strip(const std::vector<double>& layers, double coarse, double length, double height) {
+  std::vector<double> widths = layers;
+  double x = 0;
+  for (const double t : layers) x += t;
+  while (x + coarse <= length + 1e-9) widths.push_back(coarse), x += coarse;
+  std::vector<std::array<double, 4>> pts;  // x, y, thickness, cell height
+  double left = 0;
+  for (const double t : widths) {
+    const int rows = std::max(1, int(std::lround(height / t)));
+    const double dy = height / rows;
+    for (int j = 0; j < rows; ++j)
+      pts.push_back({left + 0.5 * t, -0.5 * height + (j + 0.5) * dy, t, dy});
+    left += t;
+  }
+  Strip s{Particles(pts.size()), {}};
+  Particles& p = s.p;
+  for (std::size_t k = 0; k < pts.size(); ++k) {
+    const auto [px, py, t, dy] = pts[k];
+    p.real(Field::Position, 0)[k] = px, p.real(Field::Position, 1)[k] = py;
+    p.real(Field::Volume)[k] = t * dy;
+    p.real(Field::Mass)[k] = 2700.0 * t * dy;
+    p.real(Field::SmoothingLength)[k] = 1.3 * t;
+    p.real(Field::Mark)[k] = 1.0;
+    p.real(Field::Ucs)[k] = 155e6;
+    p.real(Field::TensileStrength)[k] = 15.5e6;
+    p.real(Field::Cohesion)[k] = 36.1e6;
+    p.int32(Field::FailureStep)[k] = -1;
+    p.int32(Field::Tunnel)[k] = -1;
+    s.column_x.push_back(px);
+  }
+  return s;
+}
+
+// A right-running plane P-wave in uniaxial strain: v_x = v0 exp(-((x - x0) / w)^2),
+// sigma_xx = -rho0 c_p v_x, sigma_yy = sigma_zz = lambda / (lambda + 2 G) sigma_xx.
+void launch_pulse(Particles& p, const Scene& sc, double x0, double w) {
+  const double K = sc.material.bulk_modulus(), G = sc.material.shear_modulus();
+  const double lambda = K - 2.0 * G / 3.0, cp = std::sqrt((K + 4.0 * G / 3.0) / 2700.0);
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    const double z = (p.real(Field::Position, 0)[k] - x0) / w;
+    const double v = 0.1 * std::exp(-z * z);
+    const double sxx = -2700.0 * cp * v;
+    p.real(Field::Velocity, 0)[k] = v;
+    p.real(Field::Stress, kXX)[k] = sxx;
+    p.real(Field::Stress, kYY)[k] = p.real(Field::Stress, kZZ)[k] = lambda / (lambda + 2 * G) * sxx;
+  }
+}
+
+// The energy a P-wave pulse of half-width w (1/e of the velocity) loses to reflection at the
+// graded transition 0.1 -> 0.5 m (growth 1.1, the seeder's layers): the graded strip against a
+// uniform 0.1 m strip whose first columns are the same particles. Until anything comes back from
+// beyond the transition, the fine band of both holds the same wave; the difference of their
+// velocities there is the reflected wave. Its energy (twice its kinetic energy: a travelling
+// wave holds as much strain energy) over the pulse's (twice its kinetic energy at the start),
+// both over the middle rows, away from the strip's free edges, the largest over the run.
+// grade false: the band's fine columns end in the coarse ones at once (no growing layers).
+double reflected_share(double w, bool grade = true) {
+  constexpr double kFine = 0.1, kCoarse = 0.5, kBand = 12.0, kHeight = 48.0;
+  const Scene sc = default_scene({"solver.fracture.enabled=false", "solver.well_balanced=false",
+                                  "discretisation.spacing=0.1"});
+  const std::vector<double> layers =
+      geometry::refinement_layers({"tunnels", kFine, kBand, 1.1}, kCoarse);
+  const double x0 = 3.0 * w;
+  std::vector<double> band = layers;
+  if (!grade) band.resize(std::size_t(std::lround(kBand / kFine)));
+  double depth = 0;  // of the fine band and the growing layers
+  for (const double t : band) depth += t;
+  // The far end so far that its echo (the pulse's tail 5 w ahead of its middle) comes back
+  // into the measured band well after the run's end.
+  const double length = depth + kBand + 8.0 * w;
+  Strip graded = strip(band, kCoarse, length, kHeight);
+  Strip uniform = strip({}, kFine, length, kHeight);
+  launch_pulse(graded.p, sc, x0, w);
+  launch_pulse(uniform.p, sc, x0, w);
+  const std::size_t shared =
+      std::size_t(std::lround(kBand / kFine)) * std::size_t(std::lround(kHeight / kFine));
+  for (std::size_t k = 0; k < shared; ++k)  // the band's columns: the same particles in both
+    EXPECT_EQ(graded.p.real(Field::Position, 0)[k], uniform.p.real(Field::Position, 0)[k]);
+  Solver g(sc, graded.p), u(sc, uniform.p);
+  EXPECT_EQ(g.dt(), u.dt());
+  auto measured = [&](std::size_t k) {
+    return graded.column_x[k] < kBand - 0.5 && std::abs(graded.p.real(Field::Position, 1)[k]) < 2.0;
+  };
+  double incident = 0;  // twice the kinetic energy: its mass * v^2
+  for (std::size_t k = 0; k < uniform.p.size(); ++k)
+    if (std::abs(uniform.p.real(Field::Position, 1)[k]) < 2.0)
+      incident +=
+          uniform.p.real(Field::Mass)[k] * std::pow(uniform.p.real(Field::Velocity, 0)[k], 2);
+  // Until the reflection of the layers' far end has crossed the band: its middle travels
+  // 2 depth - x0.
+  const double travel = 2.0 * depth - x0 + 3.0 * w;
+  const int steps = int(std::ceil(travel / (g.p_wave_speed() * g.dt())));
+  double worst = 0;
+  for (int n = 0; n < steps; ++n) {
+    g.step(), u.step();
+    const auto gvx = g.particles().real(Field::Velocity, 0),
+               gvy = g.particles().real(Field::Velocity, 1);
+    const auto uvx = u.particles().real(Field::Velocity, 0),
+               uvy = u.particles().real(Field::Velocity, 1);
+    const auto m = g.particles().real(Field::Mass);
+    double diff = 0;
+    for (std::size_t k = 0; k < shared; ++k)
+      if (measured(k)) diff += m[k] * (std::pow(gvx[k] - uvx[k], 2) + std::pow(gvy[k] - uvy[k], 2));
+    worst = std::max(worst, diff);
+  }
+  return worst / incident;
+}
+
+}  // namespace
+
+// No spurious reflection at the transition (the issue's target: a P-wave crossing it reflects
+// less than 1 % of its energy), for a pulse the coarse spacing resolves (half-width 2.5 coarse
+// spacings). The measure sees a reflection where there is one: the same band ending in the
+// coarse lattice at once, without the grading, reflects ten times more (0.84 % when measured,
+// 2026-12-25); the shorter pulse's share is printed beside them (docs/VALIDATION.md "Graded
+// resolution").
+TEST(GradedSolver, APWaveCrossingTheTransitionReflectsUnderOnePercentOfItsEnergy) {
+  const double resolved = reflected_share(1.25);
+  const double abrupt = reflected_share(1.25, false);
+  const double short_pulse = reflected_share(0.75);
+  std::printf(
+      "P-wave reflected at the 0.1 -> 0.5 m transition (growth 1.1): %.3g %% of its energy "
+      "(half-width 1.25 m), %.3g %% (0.75 m); without the grading %.3g %% (1.25 m)\n",
+      100 * resolved, 100 * short_pulse, 100 * abrupt);
+  EXPECT_LT(resolved, 0.01);
+  EXPECT_GT(abrupt, 10 * resolved);
+}

@@ -153,6 +153,9 @@ class Particles {
   // Resizes every field; new entries are zero (state Intact, mode None).
   void resize(std::size_t n);
   void reserve(std::size_t n);
+  // Renumbers the particles: particle k becomes old particle order[k], every field alike.
+  // `order` must be a permutation of 0 .. size() - 1 (std::invalid_argument otherwise).
+  void permute(std::span<const std::uint32_t> order);
 
   // Component `c` of a Float64 field.
   std::span<double> real(Field f, int c = 0);
