@@ -9,6 +9,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -214,6 +217,66 @@ TEST(SimdLoops, TheTotalLagrangianPlateMatchesTheScalarLoops) {
       EXPECT_EQ(name.rfind(hwy::TargetName(t), 0), 0u);
     }
     for (const auto& c : compare(scalar, vec)) EXPECT_LT(c.difference, 1e-10) << c.field;
+  }
+}
+
+namespace {
+
+// FNV-1a over the bytes of the arrays, in order.
+std::uint64_t fnv1a(const std::vector<std::span<const double>>& arrays) {
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  for (const auto& a : arrays)
+    for (const double v : a) {
+      unsigned char b[sizeof v];
+      std::memcpy(b, &v, sizeof v);
+      for (const unsigned char c : b) h = (h ^ c) * 0x100000001b3ULL;
+    }
+  return h;
+}
+
+}  // namespace
+
+// The total-Lagrangian step's fused passes (kick and drift in one, the second kick with the
+// blow-up check and the next step's speed in another) move the particles exactly as the
+// separate passes did: examples/oscillating_plate.json, total Lagrangian, 3000 steps (its clamp
+// a region of prescribed velocity), the scalar loops (the vectorised ones sum in as many lanes as
+// the processor has; they were compared frame by frame with the commit before, 8d406c5), on 1
+// and 2 threads: the hash of the positions and velocities is the one 8d406c5's ikspes-seed +
+// ikspes-solve wrote in their last frame (these --set options; FNV-1a of the arrays in this
+// order). A pin: any change to the motion's arithmetic fails it; a deliberate one updates the
+// constant and says why. (The Cauchy stress and density, output only here, moved by an ulp:
+// one division by J, not five.)
+TEST(SimdLoops, PinTotalLagrangianPlateMotionBitForBitAsBeforeTheFusedKicks) {
+  constexpr std::uint64_t kBefore = 0x1276d858cc08064aULL;
+  for (const int threads : {1, 2}) {
+    const Scene sc =
+        load_scene(std::string(IKSPES_SOURCE_DIR) + "/examples/oscillating_plate.json",
+                   {"solver.formulation=total_lagrangian", "stages.0.steps=3000",
+                    "solver.simd=scalar", "solver.threads=" + std::to_string(threads)});
+    Solver s(sc, pipeline::seed(sc, std::nullopt).particles);
+    s.run({});
+    const Particles& p = s.particles();
+    const std::uint64_t h = fnv1a({p.real(Field::Position, 0), p.real(Field::Position, 1),
+                                   p.real(Field::Velocity, 0), p.real(Field::Velocity, 1)});
+    EXPECT_EQ(h, kBefore) << threads << " threads: 0x" << std::hex << h;
+  }
+}
+
+// A blow-up in the total-Lagrangian step (found by its fused second kick) ends with the same
+// message as the updated Lagrangian's check: an absurd fixed time step on the plate.
+TEST(SimdLoops, TotalLagrangianBlowUpEndsWithAMessage) {
+  const Scene sc = load_scene(std::string(IKSPES_SOURCE_DIR) + "/examples/oscillating_plate.json",
+                              {"solver.formulation=total_lagrangian"});
+  const Particles p = pipeline::seed(sc, std::nullopt).particles;
+  Solver s(sc, p);
+  s.set_fixed_dt(50 * s.dt());
+  try {
+    for (int k = 0; k < 2000; ++k) s.step();
+    FAIL() << "no blow-up";
+  } catch (const BlowUpError& e) {
+    EXPECT_NE(std::string(e.what()).find("numerical blow-up at step"), std::string::npos)
+        << e.what();
+    EXPECT_LT(e.particle(), p.size());
   }
 }
 

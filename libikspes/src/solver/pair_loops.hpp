@@ -183,12 +183,14 @@ inline void finish_tl_rates(Solver::State& s, Index i, DisplacementGradient hg, 
   const double Szz = s.lame * tr;
   const double pxx = fxx * Sxx + fxy * Sxy, pxy = fxx * Sxy + fxy * Syy;
   const double pyx = fyx * Sxx + fyy * Sxy, pyy = fyx * Sxy + fyy * Syy;
-  const double J = fxx * fyy - fxy * fyx;
-  s.sxx[i] = (pxx * fxx + pxy * fxy) / J;
-  s.syy[i] = (pyx * fyx + pyy * fyy) / J;
-  s.sxy[i] = (pxx * fyx + pxy * fyy) / J;
-  s.szz[i] = Szz / J;
-  s.rho[i] = s.rho0 / J;
+  // The Cauchy stress and the density are for the output, the history and the blow-up check
+  // (the forces take P): one division, not five (the motion is the same to the bit).
+  const double inv_j = 1.0 / (fxx * fyy - fxy * fyx);
+  s.sxx[i] = (pxx * fxx + pxy * fxy) * inv_j;
+  s.syy[i] = (pyx * fyx + pyy * fyy) * inv_j;
+  s.sxy[i] = (pxx * fyx + pxy * fyy) * inv_j;
+  s.szz[i] = Szz * inv_j;
+  s.rho[i] = s.rho0 * inv_j;
   s.srxx[i] = (pxx * bxx + pxy * byx) * inv;
   s.srxy[i] = (pxx * bxy + pxy * byy) * inv;
   s.sryx[i] = (pyx * bxx + pyy * byx) * inv;

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "models.hpp"
+#include "simd_loops.hpp"
 
 namespace ikspes {
 
@@ -18,16 +19,19 @@ void Solver::State::refresh_lists() {
   const std::size_t n = p.size();
   const bool one_sided = scene.solver.mark == MarkMode::OneSided;
   active.clear();
+  active_pinned.clear();
   drifting.clear();
   for (std::size_t i = 0; i < n; ++i) {
     recv[i] = xi[i];
     send[i] = one_sided ? 1.0 : xi[i];  // SPEC §2: pair mark xi_i xi_j, or literal xi_i
     if (integrated(i)) active.push_back(static_cast<Index>(i));
+    if (integrated(i) && pinned[i]) active_pinned.push_back(static_cast<Index>(i));
     const auto st = static_cast<ParticleState>(state[i]);
     if (scene.solver.free_fragments && xi[i] == 0.0 &&
         (st == ParticleState::TensileFailed || st == ParticleState::ShearFailed))
       drifting.push_back(static_cast<Index>(i));
   }
+  if (tl) detail::fold_total_lagrangian(*this);  // the marks the vectorised loops fold in
 }
 
 void Solver::State::record_failure(Index i) {
@@ -76,6 +80,63 @@ void Solver::State::drift() {
       uy[i] += dt * vy[i];
     }
   }
+}
+
+void Solver::State::kick_drift(double half_dt) {
+  detail::with_damping(damping, viscous_omega, [&](const auto damp) {
+    const auto n = static_cast<std::ptrdiff_t>(active.size());
+    const bool freeze = !scene.solver.free_fragments;
+#pragma omp parallel for schedule(static) num_threads(threads)
+    for (std::ptrdiff_t k = 0; k < n; ++k) {
+      const Index i = active[k];
+      vx[i] += half_dt * damp.force(ax[i], vx[i]);
+      vy[i] += half_dt * damp.force(ay[i], vy[i]);
+      if (freeze && isolated[i]) vx[i] = vy[i] = 0.0;
+      if (pinned[i]) continue;  // its velocity is the region's: drifted below
+      x[i] += dt * vx[i];
+      y[i] += dt * vy[i];
+      ux[i] += dt * vx[i];
+      uy[i] += dt * vy[i];
+    }
+  });
+  bc.apply(time + half_dt, vx, vy);
+  for (const auto* list : {&active_pinned, &drifting})
+    for (const Index i : *list) {
+      x[i] += dt * vx[i];
+      y[i] += dt * vy[i];
+      ux[i] += dt * vx[i];
+      uy[i] += dt * vy[i];
+    }
+}
+
+double Solver::State::kick_check(double half_dt) {
+  double v2max = 0.0;
+  std::size_t bad = std::numeric_limits<std::size_t>::max();
+  detail::with_damping(damping, viscous_omega, [&](const auto damp) {
+    const auto n = static_cast<std::ptrdiff_t>(active.size());
+    const bool freeze = !scene.solver.free_fragments;
+#pragma omp parallel for schedule(static) num_threads(threads) reduction(max                    \
+                                                                         : v2max) reduction(min \
+                                                                                            : bad)
+    for (std::ptrdiff_t k = 0; k < n; ++k) {
+      const Index i = active[k];
+      vx[i] += half_dt * damp.force(ax[i], vx[i]);
+      vy[i] += half_dt * damp.force(ay[i], vy[i]);
+      if (freeze && isolated[i]) vx[i] = vy[i] = 0.0;
+      if (pinned[i]) continue;  // checked below, with the region's velocity
+      const double v2 = checked_speed2(i);
+      if (v2 < 0.0) bad = std::min<std::size_t>(bad, i);
+      v2max = std::max(v2max, v2);
+    }
+  });
+  bc.apply(time + 2.0 * half_dt, vx, vy);
+  for (const Index i : active_pinned) {
+    const double v2 = checked_speed2(i);
+    if (v2 < 0.0) bad = std::min<std::size_t>(bad, i);
+    v2max = std::max(v2max, v2);
+  }
+  if (bad != std::numeric_limits<std::size_t>::max()) blowup(bad);
+  return std::sqrt(v2max);
 }
 
 double Solver::State::density_for_pressure(double pressure, double energy) const {
@@ -135,7 +196,12 @@ double Solver::State::max_speed_now() const {
 
 double Solver::State::next_dt() const {
   if (fixed_dt > 0) return fixed_dt;
-  return scene.solver.courant * h_min / (cp + max_speed_now());
+  return next_dt(max_speed_now());
+}
+
+double Solver::State::next_dt(double speed) const {
+  if (fixed_dt > 0) return fixed_dt;
+  return scene.solver.courant * h_min / (cp + speed);
 }
 
 void Solver::State::advance_time() {
@@ -144,18 +210,24 @@ void Solver::State::advance_time() {
   dt = next_dt();
 }
 
+void Solver::State::advance_time(double speed) {
+  step += 1;
+  time += dt;
+  dt = next_dt(speed);
+}
+
 void Solver::State::check_blowup() const {
   const auto n = static_cast<std::ptrdiff_t>(active.size());
   std::size_t bad = std::numeric_limits<std::size_t>::max();
-  const double vmax2 = max_speed * max_speed;
 #pragma omp parallel for schedule(static) num_threads(threads) reduction(min : bad)
   for (std::ptrdiff_t k = 0; k < n; ++k) {
     const Index i = active[k];
-    const double v2 = vx[i] * vx[i] + vy[i] * vy[i];
-    if (!(v2 <= vmax2) || !std::isfinite(sxx[i] + syy[i] + sxy[i] + szz[i] + rho[i]))
-      bad = std::min<std::size_t>(bad, i);
+    if (checked_speed2(i) < 0.0) bad = std::min<std::size_t>(bad, i);
   }
-  if (bad == std::numeric_limits<std::size_t>::max()) return;
+  if (bad != std::numeric_limits<std::size_t>::max()) blowup(bad);
+}
+
+void Solver::State::blowup(std::size_t bad) const {
   std::ostringstream msg;
   msg << "numerical blow-up at step " << step + 1 << ": particle " << bad << " at (" << x[bad]
       << ", " << y[bad] << "): ";

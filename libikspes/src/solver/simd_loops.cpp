@@ -263,29 +263,23 @@ void forces_range(Solver::State& s, std::size_t first, std::size_t last) {
   }
 }
 
-// The total-Lagrangian rates (total_lagrangian.cpp tl_rates): H_i from the cached V0_j L0_i g_ij.
+// The total-Lagrangian rates (total_lagrangian.cpp tl_rates): H_i from the folded
+// w V0_j L0_i g_ij, each particle's run of pairs whole vectors (fold_total_lagrangian: the
+// padding adds zero pairs with j = i, so u_ij = 0), the same lanes and sums as the pairs
+// unpadded with their marks applied in the loop.
 void tl_rates_range(Solver::State& s, std::size_t first, std::size_t last) {
-  const auto& list = s.nbr0.list();
   const D d;
   const std::size_t lanes = hn::Lanes(d);
   for (std::size_t a = first; a < last; ++a) {
     const Index i = s.active[a];
-    const V uxi = hn::Set(d, s.ux[i]), uyi = hn::Set(d, s.uy[i]), ri = hn::Set(d, s.recv[i]);
+    const V uxi = hn::Set(d, s.ux[i]), uyi = hn::Set(d, s.uy[i]);
     const V zero = hn::Zero(d);
     V hxx = zero, hxy = zero, hyx = zero, hyy = zero;
-    std::size_t links = 0;
-    const std::uint32_t end = list.offsets[i + 1];
-    for (std::uint32_t k = list.offsets[i]; k < end; k += static_cast<std::uint32_t>(lanes)) {
-      const std::size_t valid = std::min<std::size_t>(lanes, end - k);
-      const Block j(d, &list.indices[k], valid, i);
-      const Four u = gather4(d, s.simd_kin, j);  // ux, uy, send
-      const V w = hn::Mul(ri, u.c);
-      auto pair = hn::Ne(w, zero);
-      if (valid < lanes) pair = hn::And(pair, hn::FirstN(d, valid));
-      links += hn::CountTrue(d, pair);
-      const V wm = hn::IfThenElseZero(pair, w);
-      const V cx = hn::Mul(wm, load_pairs(d, &s.tl_vcx[k], valid));
-      const V cy = hn::Mul(wm, load_pairs(d, &s.tl_vcy[k], valid));
+    const std::uint32_t end = s.tl_start[i + 1];
+    for (std::uint32_t k = s.tl_start[i]; k < end; k += static_cast<std::uint32_t>(lanes)) {
+      const Block j(d, &s.tl_j[k], lanes, i);
+      const Four u = gather4(d, s.simd_kin, j);  // ux, uy
+      const V cx = hn::LoadU(d, &s.tl_wvcx[k]), cy = hn::LoadU(d, &s.tl_wvcy[k]);
       const V uijx = hn::Sub(uxi, u.a), uijy = hn::Sub(uyi, u.b);
       hxx = hn::Sub(hxx, hn::Mul(uijx, cx));
       hxy = hn::Sub(hxy, hn::Mul(uijx, cy));
@@ -293,31 +287,25 @@ void tl_rates_range(Solver::State& s, std::size_t first, std::size_t last) {
       hyy = hn::Sub(hyy, hn::Mul(uijy, cy));
     }
     finish_tl_rates(s, i, {sum(d, hxx), sum(d, hxy), sum(d, hyx), sum(d, hyy)},
-                    static_cast<int>(links));
+                    static_cast<int>(s.tl_links[i]));
   }
 }
 
-// The total-Lagrangian forces (total_lagrangian.cpp tl_forces), from the cached m_j g_ij.
+// The total-Lagrangian forces (total_lagrangian.cpp tl_forces), from the folded w m_j g_ij.
 void tl_forces_range(Solver::State& s, std::size_t first, std::size_t last) {
-  const auto& list = s.nbr0.list();
   const D d;
   const std::size_t lanes = hn::Lanes(d);
   for (std::size_t a = first; a < last; ++a) {
     const Index i = s.active[a];
-    const V ri = hn::Set(d, s.recv[i]), zero = hn::Zero(d);
+    const V zero = hn::Zero(d);
     const V sxxi = hn::Set(d, s.srxx[i]), sxyi = hn::Set(d, s.srxy[i]);
     const V syxi = hn::Set(d, s.sryx[i]), syyi = hn::Set(d, s.sryy[i]);
     V ax = zero, ay = zero;
-    const std::uint32_t end = list.offsets[i + 1];
-    for (std::uint32_t k = list.offsets[i]; k < end; k += static_cast<std::uint32_t>(lanes)) {
-      const std::size_t valid = std::min<std::size_t>(lanes, end - k);
-      const Block j(d, &list.indices[k], valid, i);
-      const Four u = gather4(d, s.simd_kin, j);    // send in u.c
+    const std::uint32_t end = s.tl_start[i + 1];
+    for (std::uint32_t k = s.tl_start[i]; k < end; k += static_cast<std::uint32_t>(lanes)) {
+      const Block j(d, &s.tl_j[k], lanes, i);
       const Four frc = gather4(d, s.simd_frc, j);  // srxx, sryy, srxy, sryx
-      V w = hn::Mul(ri, u.c);
-      if (valid < lanes) w = hn::IfThenElseZero(hn::FirstN(d, valid), w);
-      const V gx = hn::Mul(w, load_pairs(d, &s.tl_mgx[k], valid));
-      const V gy = hn::Mul(w, load_pairs(d, &s.tl_mgy[k], valid));
+      const V gx = hn::LoadU(d, &s.tl_wmgx[k]), gy = hn::LoadU(d, &s.tl_wmgy[k]);
       ax = hn::Add(ax,
                    hn::Add(hn::Mul(hn::Add(sxxi, frc.a), gx), hn::Mul(hn::Add(sxyi, frc.c), gy)));
       ay = hn::Add(ay,
@@ -413,13 +401,12 @@ void pack(Solver::State& s) {
   });
 }
 
-// Total Lagrangian: (ux, uy, send, 0) of every particle (nothing changes them before the
-// forces loop).
+// Total Lagrangian: (ux, uy, 0, 0) of every particle (the marks are folded into the pairs).
 void pack_tl(Solver::State& s) {
   s.simd_kin.resize(4 * s.p.size());
   each_particle(s, [&](std::size_t i) {
     double* k = &s.simd_kin[4 * i];
-    k[0] = s.ux[i], k[1] = s.uy[i], k[2] = s.send[i], k[3] = 0.0;
+    k[0] = s.ux[i], k[1] = s.uy[i], k[2] = 0.0, k[3] = 0.0;
   });
 }
 
@@ -466,6 +453,37 @@ void tl_forces(Solver::State& s) {
 }
 
 }  // namespace
+
+void fold_total_lagrangian(Solver::State& s) {
+  const std::size_t lanes = s.simd_lanes;
+  const auto& list = s.nbr0.list();
+  if (lanes == 0 || list.particles() != s.p.size() || s.tl_mgx.size() != list.pairs()) return;
+  const std::size_t n = s.p.size();
+  s.tl_start.assign(n + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t run = list.offsets[i + 1] - list.offsets[i];
+    s.tl_start[i + 1] =
+        s.tl_start[i] + static_cast<std::uint32_t>((run + lanes - 1) / lanes * lanes);
+  }
+  const std::size_t total = s.tl_start[n];
+  s.tl_j.assign(total, 0);
+  for (auto* v : {&s.tl_wmgx, &s.tl_wmgy, &s.tl_wvcx, &s.tl_wvcy}) v->assign(total, 0.0);
+  s.tl_links.assign(n, 0);
+  each_particle(s, [&](std::size_t i) {
+    std::uint32_t q = s.tl_start[i], links = 0;
+    for (std::uint32_t k = list.offsets[i]; k < list.offsets[i + 1]; ++k, ++q) {
+      const Index j = list.indices[k];
+      const double w = s.recv[i] * s.send[j];
+      s.tl_j[q] = j;
+      if (w == 0.0) continue;  // the pair does not interact: zero terms, as the padding's
+      ++links;
+      s.tl_wmgx[q] = w * s.tl_mgx[k], s.tl_wmgy[q] = w * s.tl_mgy[k];
+      s.tl_wvcx[q] = w * s.tl_vcx[k], s.tl_wvcy[q] = w * s.tl_vcy[k];
+    }
+    for (; q < s.tl_start[i + 1]; ++q) s.tl_j[q] = static_cast<std::uint32_t>(i);
+    s.tl_links[i] = links;
+  });
+}
 
 HWY_EXPORT(select_updated);
 HWY_EXPORT(select_total);

@@ -33,6 +33,11 @@ SimdPhases simd_updated_lagrangian(KernelKind kernel, bool viscosity, bool corre
 // The total-Lagrangian loops (the pair terms of the initial configuration, cached).
 SimdPhases simd_total_lagrangian();
 
+// The vectorised total-Lagrangian loops' pair layout (State::tl_start, tl_j, tl_w*, tl_links)
+// from nbr0's list, its cached pair terms and the present marks; nothing with the scalar loops
+// (s.simd_lanes 0) or before the reference is built.
+void fold_total_lagrangian(Solver::State& s);
+
 // Takes the vectorised loops, unless the processor has no vector unit Highway supports (its
 // one-lane fallback is slower than the scalar loops: 4.1 against 5.1 x 10^6 particle-steps/s):
 // then the scalar loops stay. Sets s.simd to what runs.
@@ -44,6 +49,7 @@ inline void use_simd(Solver::State& s, const SimdPhases& v) {
   s.simd_rates = v.rates, s.simd_forces = v.forces;
   s.rates = v.rates_phase, s.forces = v.forces_phase;
   s.damage_average = v.damage_average;
+  s.simd_lanes = v.lanes;
   s.simd = std::string(v.target) + " (" + std::to_string(v.lanes) + " doubles)";
 }
 

@@ -143,6 +143,8 @@ Solver::Solver(const Scene& scene, Particles particles) : s_(std::make_unique<St
   // prescribed; only far-field boundary particles are held.
   s.bc = detail::BoundaryConditions(scene, s.x, s.y, s.state);
   s.bc.apply(0.0, s.vx, s.vy);
+  s.pinned.assign(n, 0);
+  for (std::size_t i = 0; i < n; ++i) s.pinned[i] = s.bc.constrained(i);
   // The rock starts at its stress: density from the equation of state (SPEC §5).
   for (std::size_t i = 0; i < n; ++i) {
     const double pr = -(s.sxx[i] + s.syy[i] + s.szz[i]) / 3.0;

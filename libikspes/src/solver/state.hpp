@@ -4,6 +4,7 @@
 #pragma once
 
 #include <chrono>
+#include <cmath>
 #include <cstdint>
 #include <span>
 #include <tuple>
@@ -100,7 +101,11 @@ struct Solver::State : SolverPersistent {
   using Average = void (*)(const AverageBlock& b, const double* xi, const double* yi, std::size_t m,
                            double l2, double* sw, double* st, double* ss);
   Average damage_average = nullptr;
-  std::vector<Index> active;    // particles that are integrated: not held, receive forces
+  std::vector<Index> active;  // particles that are integrated: not held, receive forces
+  // Boundary regions: the particles whose velocity a region prescribes (bc.constrained), per
+  // particle, and those of them in `active` (refresh_lists), for the fused kicks.
+  std::vector<std::uint8_t> pinned;
+  std::vector<Index> active_pinned;
   std::vector<Index> drifting;  // free fragments: failed, still moving
   NeighbourSearch nbr;
   // Graded resolution with a damage model: cells of the nonlocal average's own reach (l + skin),
@@ -145,6 +150,15 @@ struct Solver::State : SolverPersistent {
   // V0_j L0_i g_ij. Functions of the initial configuration only, so computed once (and again
   // after a restore, from the stored x0, y0), exactly the numbers the loops would compute.
   std::vector<double> tl_mgx, tl_mgy, tl_vcx, tl_vcy;
+  // The vectorised total-Lagrangian loops (simd_loops.cpp fold_total_lagrangian): the same pairs
+  // with the pair's mark w_ij folded in (w m_j g_ij, w V0_j L0_i g_ij: the products the loops
+  // took each step), each particle's run padded with zero pairs to whole vectors (tl_start: per
+  // particle, the run's first entry; tl_j: the neighbour, the particle itself in the padding),
+  // and each particle's count of pairs that interact. Refolded when the marks change
+  // (refresh_lists); empty with the scalar loops. simd_lanes: the loops' vector width.
+  std::vector<std::uint32_t> tl_start, tl_j, tl_links;
+  std::vector<double> tl_wmgx, tl_wmgy, tl_wvcx, tl_wvcy;
+  std::size_t simd_lanes = 0;
 
   // The phases, chosen once for the scene's formulation, kernel, features and models
   // (updated_lagrangian.cpp, total_lagrangian.cpp, phases.cpp): templates instantiated for
@@ -171,6 +185,14 @@ struct Solver::State : SolverPersistent {
   void build_neighbours(std::span<const double> x, std::span<const double> y);
   void kick(double half_dt);
   void drift();
+  // The total-Lagrangian step's fused passes over the particles (the same arithmetic, each
+  // particle's in the same order, as kick + bc.apply + drift and as kick + bc.apply +
+  // check_blowup + the next dt's speed): kick_drift kicks every active particle and drifts
+  // those no region prescribes at once, the prescribed ones after bc.apply; kick_check kicks,
+  // applies the regions, checks for a blow-up and returns the largest speed of the active
+  // particles (BlowUpError as check_blowup).
+  void kick_drift(double half_dt);
+  double kick_check(double half_dt);
   void apply_ramp();
   // domain.far_boundary "infinite", after the half kick, once a tunnel is open: the far-field
   // layers' velocity from the exterior field fitted to the band's, and their position,
@@ -179,8 +201,19 @@ struct Solver::State : SolverPersistent {
   void open_fissures(double mark);
   void recompute_accelerations();
   void check_blowup() const;
-  void advance_time();  // step, time, the next dt
+  // The blow-up error for particle `bad` (check_blowup, kick_check).
+  [[noreturn]] void blowup(std::size_t bad) const;
+  // Particle i's speed squared, or -1 when it is past the blow-up bound or not finite.
+  double checked_speed2(Index i) const {
+    const double v2 = vx[i] * vx[i] + vy[i] * vy[i];
+    return v2 <= max_speed * max_speed && std::isfinite(sxx[i] + syy[i] + sxy[i] + szz[i] + rho[i])
+               ? v2
+               : -1.0;
+  }
+  void advance_time();              // step, time, the next dt
+  void advance_time(double speed);  // the same with the largest speed known (kick_check)
   double next_dt() const;
+  double next_dt(double speed) const;
   double max_speed_now() const;
   // Density of the scene's equation of state for a pressure (and internal energy).
   double density_for_pressure(double pressure, double energy) const;

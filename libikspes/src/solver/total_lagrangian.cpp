@@ -22,19 +22,18 @@ namespace {
 // fracture (the scene refuses fracture with this formulation).
 void total_lagrangian_step(Solver::State& s) {
   PhaseClock clock(s.profile);
-  s.kick(0.5 * s.dt);                           // v(n+1/2) = v(n) + dt/2 a(n)
-  s.bc.apply(s.time + 0.5 * s.dt, s.vx, s.vy);  // boundary regions: prescribed velocities
-  s.drift();                                    // x(n+1) = x(n) + dt v(n+1/2), u too
+  // v(n+1/2) = v(n) + dt/2 a(n), the boundary regions' prescribed velocities, then
+  // x(n+1) = x(n) + dt v(n+1/2), u too: one pass (kick_drift).
+  s.kick_drift(0.5 * s.dt);
   clock.lap(&StepProfile::integrate);
   s.rates(s);  // F, E, the Cauchy stress and P L0 / rho0^2 (tl_rates)
   clock.lap(&StepProfile::rates);
   s.forces(s);  // a_i = sum_j m_j (P_i L0_i + P_j L0_j) g_ij / rho0^2
   s.bc.add_tractions(s.time + s.dt, s.m, s.xi, s.ax, s.ay);  // traction regions: surface loads
   clock.lap(&StepProfile::forces);
-  s.kick(0.5 * s.dt);  // v(n+1) = v(n+1/2) + dt/2 a(n+1)
-  s.bc.apply(s.time + s.dt, s.vx, s.vy);
-  s.check_blowup();
-  s.advance_time();
+  // v(n+1) = v(n+1/2) + dt/2 a(n+1), the regions, the blow-up check and the largest speed
+  // for the next dt: one pass (kick_check).
+  s.advance_time(s.kick_check(0.5 * s.dt));
   clock.lap(&StepProfile::integrate);
   s.profile.steps += 1;
 }
@@ -160,6 +159,7 @@ void tl_reference(Solver::State& s) {
   s.nbr0.build(s.x0, s.y0, std::sqrt(s.support2), 0.0);  // skin 0: exactly the pairs in the support
   tl_correction<PK>(s);
   tl_pair_cache<PK>(s);
+  fold_total_lagrangian(s);  // the vectorised loops' padded pairs, the marks folded in
 }
 
 void no_stress_cache(Solver::State&) {}  // tl_rates fills the cache with P L0 / rho0^2
