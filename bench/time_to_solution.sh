@@ -13,7 +13,9 @@
 #           C = 0.25, the default until 2026-12-18); figures: the damaged area (m^2) and the
 #           energy dissipated by fracture (J/m)
 # KIRSCH_SETS, BASE_SETS, PLATE_SETS: extra "--set KEY=VALUE" options for one case, given to
-# both builds (scripts/bench-smoke.sh's tiny size). One CSV row per case, build and round: steps, simulated end time, the solver's wall time
+# both builds (scripts/bench-smoke.sh's tiny size). Each build's figures come from its own
+# ikspes-kirsch and ikspes-report (a newer tool refuses an older run's scene.json where a key's
+# value was renamed since). One CSV row per case, build and round: steps, simulated end time, the solver's wall time
 # (ikspes-solve, or the plate bench's timed run), the figure(s).
 set -euo pipefail
 before=${1:?before build}; after=${2:?after build}; out=${3:?output csv}; rounds=${4:-1}
@@ -56,10 +58,10 @@ PY
           "$b/tools/ikspes-solve" -o "$run" > "$work/log" 2>&1 || { cat "$work/log"; exit 1; }
           t1=$(date +%s.%N)
           if [ $c = kirsch ]; then
-            "$after/tools/ikspes-kirsch" "$run" --no-plots > /dev/null 2>&1 || true
+            "$b/tools/ikspes-kirsch" "$run" --no-plots > /dev/null 2>&1 || true
             fig=$(python3 -c "import json;print(f\"{100*json.load(open('$run/kirsch.json'))['l2_stt_1_3']:.3f},\")")
           else
-            "$after/tools/ikspes-report" "$run" -o "$run/report" --no-plots > /dev/null 2>&1
+            "$b/tools/ikspes-report" "$run" -o "$run/report" --no-plots > /dev/null 2>&1
             fig=$(python3 -c "import json;d=json.load(open('$run/report/report.json'))['damage'];print(f\"{d['damaged_area_m2']:.4g},{d['fracture_energy_j_per_m']:.5g}\")")
           fi
           row="$(tail -1 "$run/history.csv" | cut -d, -f1,2),$(python3 -c "print(f'{$t1 - $t0:.2f}')"),$fig" ;;
