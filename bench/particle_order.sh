@@ -5,7 +5,8 @@
 # within each size and thread count, ROUNDS times (this VM's speed drifts). Also records the
 # renumbering's own time. Not part of the tests (about 10 minutes on 2 idle cores).
 #   bash bench/particle_order.sh [BUILD_DIR] [OUT.csv] [ROUNDS]
-# Environment: SIDES, particles per side ("100 300 1000"); REPEAT (3).
+# Environment: SIDES, particles per side ("100 300 1000"); STEPS, steps per run (about 2e7
+# particle-steps, at least 20); REPEAT (3). CI's smoke run (scripts/bench-smoke.sh) sets them tiny.
 set -euo pipefail
 build=${1:-build}
 out=${2:-/dev/stdout}
@@ -17,6 +18,7 @@ bench="$build/bench/ikspes-bench-solver"
   echo "per_side,particles,threads,order,round,steps,min,median,max,renumber_s"
   for n in ${SIDES:-100 300 1000}; do
     steps=$(( 20000000 / (n * n) )); [ "$steps" -ge 20 ] || steps=20
+    steps=${STEPS:-$steps}
     for t in 1 2; do
       for r in $(seq "$rounds"); do
         for order in lattice morton hilbert; do

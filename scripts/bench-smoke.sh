@@ -105,4 +105,6 @@ STEPS=2 smoke bash "$root/bench/memory_sweep.sh" "$build" 20
 SIDES=20 STEPS=2 REPEAT=1 smoke bash "$root/bench/scaling.sh" "$build" scaling.csv
 smoke bash "$root/bench/ab_solver.sh" "$build" "$build" 1 1 2
 expect scaling.csv 4
+SIDES=20 STEPS=2 REPEAT=1 smoke bash "$root/bench/particle_order.sh" "$build" order.csv 1
+expect order.csv 8
 echo "bench-smoke: $ran commands ran at smoke size, all exited 0"
