@@ -8,11 +8,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <cstring>
 #include <span>
 #include <string>
 #include <vector>
 
+#include "ikspes/checkpoint.hpp"
 #include "ikspes/geometry/fissures.hpp"
 #include "ikspes/geometry/outline.hpp"
 #include "ikspes/geometry/seed.hpp"
@@ -217,15 +217,10 @@ TEST(GradedKirsch, ErrorWithinATenthOfTheUniformModelAtTheWallSpacing) {
 
 namespace {
 
-// FNV-1a over the bytes of the arrays, in order.
+// FNV-1a over the bytes of the arrays, in order (the checkpoint's hash, fnv1a64).
 std::uint64_t fnv1a(const std::vector<std::span<const double>>& arrays) {
   std::uint64_t h = 0xcbf29ce484222325ULL;
-  for (const auto& a : arrays)
-    for (const double v : a) {
-      unsigned char b[sizeof v];
-      std::memcpy(b, &v, sizeof v);
-      for (const unsigned char c : b) h = (h ^ c) * 0x100000001b3ULL;
-    }
+  for (const auto& a : arrays) h = fnv1a64(a.data(), a.size_bytes(), h);
   return h;
 }
 

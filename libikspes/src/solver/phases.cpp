@@ -59,12 +59,7 @@ void Solver::State::kick(double half_dt) {
     const auto n = static_cast<std::ptrdiff_t>(active.size());
     const bool freeze = !scene.solver.free_fragments;
 #pragma omp parallel for schedule(static) num_threads(threads)
-    for (std::ptrdiff_t k = 0; k < n; ++k) {
-      const Index i = active[k];
-      vx[i] += half_dt * damp.force(ax[i], vx[i]);
-      vy[i] += half_dt * damp.force(ay[i], vy[i]);
-      if (freeze && isolated[i]) vx[i] = vy[i] = 0.0;  // a fragment cut loose stays in place
-    }
+    for (std::ptrdiff_t k = 0; k < n; ++k) kick_particle(active[k], damp, half_dt, freeze);
   });
 }
 
@@ -72,13 +67,7 @@ void Solver::State::drift() {
   for (const auto* list : {&active, &drifting}) {
     const auto n = static_cast<std::ptrdiff_t>(list->size());
 #pragma omp parallel for schedule(static) num_threads(threads)
-    for (std::ptrdiff_t k = 0; k < n; ++k) {
-      const Index i = (*list)[k];
-      x[i] += dt * vx[i];
-      y[i] += dt * vy[i];
-      ux[i] += dt * vx[i];
-      uy[i] += dt * vy[i];
-    }
+    for (std::ptrdiff_t k = 0; k < n; ++k) drift_particle((*list)[k]);
   }
 }
 
@@ -89,24 +78,13 @@ void Solver::State::kick_drift(double half_dt) {
 #pragma omp parallel for schedule(static) num_threads(threads)
     for (std::ptrdiff_t k = 0; k < n; ++k) {
       const Index i = active[k];
-      vx[i] += half_dt * damp.force(ax[i], vx[i]);
-      vy[i] += half_dt * damp.force(ay[i], vy[i]);
-      if (freeze && isolated[i]) vx[i] = vy[i] = 0.0;
-      if (pinned[i]) continue;  // its velocity is the region's: drifted below
-      x[i] += dt * vx[i];
-      y[i] += dt * vy[i];
-      ux[i] += dt * vx[i];
-      uy[i] += dt * vy[i];
+      kick_particle(i, damp, half_dt, freeze);
+      if (!pinned[i]) drift_particle(i);  // a prescribed one drifts with the region's velocity
     }
   });
   bc.apply(time + half_dt, vx, vy);
   for (const auto* list : {&active_pinned, &drifting})
-    for (const Index i : *list) {
-      x[i] += dt * vx[i];
-      y[i] += dt * vy[i];
-      ux[i] += dt * vx[i];
-      uy[i] += dt * vy[i];
-    }
+    for (const Index i : *list) drift_particle(i);
 }
 
 double Solver::State::kick_check(double half_dt) {
@@ -115,14 +93,12 @@ double Solver::State::kick_check(double half_dt) {
   detail::with_damping(damping, viscous_omega, [&](const auto damp) {
     const auto n = static_cast<std::ptrdiff_t>(active.size());
     const bool freeze = !scene.solver.free_fragments;
-#pragma omp parallel for schedule(static) num_threads(threads) reduction(max                    \
-                                                                         : v2max) reduction(min \
-                                                                                            : bad)
+    // clang-format off
+#pragma omp parallel for schedule(static) num_threads(threads) reduction(max : v2max) reduction(min : bad)
+    // clang-format on
     for (std::ptrdiff_t k = 0; k < n; ++k) {
       const Index i = active[k];
-      vx[i] += half_dt * damp.force(ax[i], vx[i]);
-      vy[i] += half_dt * damp.force(ay[i], vy[i]);
-      if (freeze && isolated[i]) vx[i] = vy[i] = 0.0;
+      kick_particle(i, damp, half_dt, freeze);
       if (pinned[i]) continue;  // checked below, with the region's velocity
       const double v2 = checked_speed2(i);
       if (v2 < 0.0) bad = std::min<std::size_t>(bad, i);

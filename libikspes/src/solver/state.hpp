@@ -185,6 +185,20 @@ struct Solver::State : SolverPersistent {
   void build_neighbours(std::span<const double> x, std::span<const double> y);
   void kick(double half_dt);
   void drift();
+  // One particle's half kick (the stage's damping; a fragment cut loose, unless free fragments,
+  // stays in place) and drift (x and u by dt v): the kick and drift passes' one arithmetic.
+  template <typename Damp>
+  void kick_particle(Index i, const Damp& damp, double half_dt, bool freeze) {
+    vx[i] += half_dt * damp.force(ax[i], vx[i]);
+    vy[i] += half_dt * damp.force(ay[i], vy[i]);
+    if (freeze && isolated[i]) vx[i] = vy[i] = 0.0;
+  }
+  void drift_particle(Index i) {
+    x[i] += dt * vx[i];
+    y[i] += dt * vy[i];
+    ux[i] += dt * vx[i];
+    uy[i] += dt * vy[i];
+  }
   // The total-Lagrangian step's fused passes over the particles (the same arithmetic, each
   // particle's in the same order, as kick + bc.apply + drift and as kick + bc.apply +
   // check_blowup + the next dt's speed): kick_drift kicks every active particle and drifts
