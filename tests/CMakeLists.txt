@@ -92,6 +92,12 @@ add_test(NAME docs.recipes
   COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check_recipes.py
     ${PROJECT_SOURCE_DIR})
 set_tests_properties(docs.recipes PROPERTIES LABELS docs)
+# Every "SPEC §N" cited names a section of docs/SPEC.md; nothing points outside the repository
+# (scripts/check_spec_citations.py).
+add_test(NAME docs.spec_citations
+  COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check_spec_citations.py
+    ${PROJECT_SOURCE_DIR})
+set_tests_properties(docs.spec_citations PROPERTIES LABELS docs)
 # SCENE.md's default column against the scene reader's defaults (scripts/check_scene_defaults.py).
 add_test(NAME docs.scene_defaults
   COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check_scene_defaults.py
