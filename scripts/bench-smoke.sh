@@ -107,4 +107,6 @@ smoke bash "$root/bench/ab_solver.sh" "$build" "$build" 1 1 2
 expect scaling.csv 4
 SIDES=20 STEPS=2 REPEAT=1 smoke bash "$root/bench/particle_order.sh" "$build" order.csv 1
 expect order.csv 8
+BANDS="1 2" STEPS=1 smoke bash "$root/bench/graded_memory.sh" "$build" graded_memory.csv
+expect graded_memory.csv 5
 echo "bench-smoke: $ran commands ran at smoke size, all exited 0"
