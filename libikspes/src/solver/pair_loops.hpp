@@ -56,10 +56,17 @@ struct PairKernels {
   }
 };
 
+// The scalar loops' pair cache (State::gf): kept by uniform models (a sqrt and the kernel's
+// polynomial saved per pair in the forces loop), not by graded ones (PairKernel's mean length
+// would cost as much again; recomputed, for 8 bytes a pair less).
+template <typename PK>
+inline constexpr bool kUsesPairCache = !PK::kGraded;
+
 // Calls f(k, j, dx, dy, r2, w) for each neighbour j of i inside the support whose pair mark
 // w = xi_ij = recv_i send_j is not zero (SPEC §2: a broken pair neither sends nor receives);
 // k is the pair's place in the neighbour list (the index into the pair cache `gf`).
-// Every pair it skips gets gf[k] = 0 here, so the cache needs no clearing pass.
+// Every pair it skips gets gf[k] = 0 here, so the cache needs no clearing pass. Graded models
+// keep no pair cache (kUsesPairCache).
 template <typename PK, typename F>
 inline void for_each_pair(Solver::State& s, const PK& kern, Index i, F&& f) {
   const double xi = s.x[i], yi = s.y[i], ri = s.recv[i];
@@ -71,11 +78,23 @@ inline void for_each_pair(Solver::State& s, const PK& kern, Index i, F&& f) {
     const double r2 = dx * dx + dy * dy;
     const double w = ri * s.send[j];
     if (r2 >= kern.support2(i, j) || w == 0.0) {
-      s.gf[k] = 0.0;
+      if constexpr (kUsesPairCache<PK>) s.gf[k] = 0.0;
       continue;
     }
     f(k, j, dx, dy, r2, w);
   }
+}
+
+// The pairs the rates loop found, again, with their gradient factor recomputed (graded models:
+// the positions have not moved since, so it is exactly the factor the rates used; a pair cache
+// would cost 8 bytes a pair, about 170 a particle, and measured no faster there,
+// docs/PERFORMANCE.md "Memory per particle"). Fracture may have broken pairs in between: the
+// mark is read again.
+template <typename PK, typename F>
+inline void for_each_pair_again(Solver::State& s, const PK& kern, Index i, F&& f) {
+  for_each_pair(s, kern, i, [&](std::uint32_t, Index j, double dx, double dy, double r2, double w) {
+    f(j, dx, dy, kern.grad_factor(i, j, std::sqrt(r2)), w);
+  });
 }
 
 // The pairs the rates loop found, again, with their cached gradient factor (gf[k] != 0: inside
@@ -104,9 +123,10 @@ inline void volumes(Solver::State& s) {
   for (std::ptrdiff_t i = 0; i < np; ++i) s.vol[i] = s.m[i] / s.rho[i];
 }
 // Before the scalar rates loop: the pair cache sized for this step's list (forces_loop reads
-// it) and the volumes.
+// it; not with graded resolution) and the volumes.
+template <typename PK>
 inline void start_rates(Solver::State& s) {
-  s.gf.resize(s.nbr.list().pairs());
+  if constexpr (kUsesPairCache<PK>) s.gf.resize(s.nbr.list().pairs());
   volumes(s);
 }
 

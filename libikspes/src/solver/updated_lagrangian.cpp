@@ -55,7 +55,7 @@ template <typename PK, bool Visc, bool Energy, bool Corr, bool Art>
 void rates_loop(Solver::State& s) {
   const PK kern(s);
   const KernelCorrection& corr = std::get<KernelCorrection>(s.models);
-  start_rates(s);
+  start_rates<PK>(s);
   const auto n = static_cast<std::ptrdiff_t>(s.active.size());
 #pragma omp parallel for schedule(static) num_threads(s.threads)
   for (std::ptrdiff_t k = 0; k < n; ++k) {
@@ -67,7 +67,7 @@ void rates_loop(Solver::State& s) {
     for_each_pair(
         s, kern, i, [&](std::uint32_t pk, Index j, double dx, double dy, double r2, double w) {
           const double f = kern.grad_factor(i, j, std::sqrt(r2));
-          s.gf[pk] = f;
+          if constexpr (kUsesPairCache<PK>) s.gf[pk] = f;
           ++links;
           const double gx = f * dx, gy = f * dy;
           const double vijx = vxi - s.vx[j], vijy = vyi - s.vy[j];
@@ -236,7 +236,7 @@ void forces_loop(Solver::State& s) {
     const Index i = s.active[k];
     const double vxi = s.vx[i], vyi = s.vy[i];
     double ax = 0, ay = 0, de = 0;
-    for_each_cached_pair(s, i, [&](Index j, double dx, double dy, double f, double w) {
+    auto pair = [&](Index j, double dx, double dy, double f, double w) {
       const double r2 = dx * dx + dy * dy;
       const double gx = f * dx, gy = f * dy;
       const double vijx = vxi - s.vx[j], vijy = vyi - s.vy[j];
@@ -247,7 +247,12 @@ void forces_loop(Solver::State& s) {
       // The same pair work as in rates_loop, with the updated stress: the internal energy is
       // advanced with the mean of the two (second order, like the leapfrog).
       if constexpr (Energy) de += pair_work(t, mw, vijx, vijy, gx, gy);
-    });
+    };
+    if constexpr (kUsesPairCache<PK>) {
+      for_each_cached_pair(s, i, pair);
+    } else {
+      for_each_pair_again(s, kern, i, pair);
+    }
     finish_forces(s, i, ax, ay);  // solver.well_balanced
     if constexpr (Energy) s.e[i] += 0.5 * s.dt * (de - s.de[i]);
   }
