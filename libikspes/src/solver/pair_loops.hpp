@@ -57,8 +57,9 @@ struct PairKernels {
 };
 
 // The scalar loops' pair cache (State::gf): kept by uniform models (a sqrt and the kernel's
-// polynomial saved per pair in the forces loop), not by graded ones (PairKernel's mean length
-// would cost as much again; recomputed, for 8 bytes a pair less).
+// polynomial saved per pair in the forces loop: recomputing measured 11 % slower), not by graded
+// ones (recomputing measured no slower there, and saves 8 bytes a pair; docs/PERFORMANCE.md
+// "Memory per particle").
 template <typename PK>
 inline constexpr bool kUsesPairCache = !PK::kGraded;
 

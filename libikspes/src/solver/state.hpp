@@ -70,6 +70,7 @@ struct Solver::State : SolverPersistent {
   std::vector<double> recv, send;        // the mark split by role: xi_ij = recv_i * send_j
   // Pair cache of one step, parallel to the neighbour list: the kernel gradient factor of each
   // pair the rates loop used (0: outside the support or a broken pair), reused by the forces.
+  // The scalar loops of uniform models only (kUsesPairCache, pair_loops.hpp); empty otherwise.
   std::vector<double> gf;
   std::vector<double> vol;  // m / rho of each particle at the start of the step
   // The vectorised loops (simd_loops.cpp): each particle's fields the pair loops read of their
