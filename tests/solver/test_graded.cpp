@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "ikspes/checkpoint.hpp"
+#include "array_hash.hpp"
 #include "ikspes/geometry/fissures.hpp"
 #include "ikspes/geometry/outline.hpp"
 #include "ikspes/geometry/seed.hpp"
@@ -215,16 +215,7 @@ TEST(GradedKirsch, ErrorWithinATenthOfTheUniformModelAtTheWallSpacing) {
   for (const double v : err) EXPECT_LE(v, 0.005);
 }
 
-namespace {
-
-// FNV-1a over the bytes of the arrays, in order (the checkpoint's hash, fnv1a64).
-std::uint64_t fnv1a(const std::vector<std::span<const double>>& arrays) {
-  std::uint64_t h = 0xcbf29ce484222325ULL;
-  for (const auto& a : arrays) h = fnv1a64(a.data(), a.size_bytes(), h);
-  return h;
-}
-
-}  // namespace
+using ikspes::testing::fnv1a;
 
 // A uniform model runs exactly as before graded resolution was added, bit for bit (the graded
 // pair kernel is compiled only for graded models). examples/small.json cut to 200 + 300 steps

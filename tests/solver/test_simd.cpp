@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "ikspes/checkpoint.hpp"
+#include "array_hash.hpp"
 #include "ikspes/solver.hpp"
 #include "pipeline.hpp"
 
@@ -220,16 +220,7 @@ TEST(SimdLoops, TheTotalLagrangianPlateMatchesTheScalarLoops) {
   }
 }
 
-namespace {
-
-// FNV-1a over the bytes of the arrays, in order (the checkpoint's hash, fnv1a64).
-std::uint64_t fnv1a(const std::vector<std::span<const double>>& arrays) {
-  std::uint64_t h = 0xcbf29ce484222325ULL;
-  for (const auto& a : arrays) h = fnv1a64(a.data(), a.size_bytes(), h);
-  return h;
-}
-
-}  // namespace
+using ikspes::testing::fnv1a;
 
 // The total-Lagrangian step's fused passes (kick and drift in one, the second kick with the
 // blow-up check and the next step's speed in another) move the particles exactly as the

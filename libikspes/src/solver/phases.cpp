@@ -181,9 +181,7 @@ double Solver::State::next_dt(double speed) const {
 }
 
 void Solver::State::advance_time() {
-  step += 1;
-  time += dt;
-  dt = next_dt();
+  advance_time(fixed_dt > 0 ? 0.0 : max_speed_now());  // a fixed step needs no speed
 }
 
 void Solver::State::advance_time(double speed) {

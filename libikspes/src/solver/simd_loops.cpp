@@ -107,14 +107,6 @@ HWY_INLINE Four gather4(D d, const std::vector<double>& records, const Block& b)
 #endif
 }
 
-// n entries of a per-pair array from p, zero beyond.
-HWY_INLINE V load_pairs(D d, const double* p, std::size_t n) {
-  if (n == hn::Lanes(d)) return hn::LoadU(d, p);
-  alignas(HWY_MAX_BYTES) double buf[kMaxLanes] = {};
-  for (std::size_t l = 0; l < n && l < kMaxLanes; ++l) buf[l] = p[l];
-  return hn::Load(d, buf);
-}
-
 HWY_INLINE double sum(D d, V v) {
   return hn::GetLane(hn::SumOfLanes(d, v));
 }
